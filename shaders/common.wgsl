@@ -1,0 +1,48 @@
+// common.wgsl: helpers shared by every kernel. src/kernels.rs prepends this
+// file to each kernel's source before naga or wgpu sees it, so every kernel
+// is validated together with exactly these definitions. Twin: src/cpu/common.rs.
+
+// Threads per workgroup, for every kernel. Dispatches are two-dimensional
+// (x up to 32768 workgroups) so that one dispatch can cover any supported size.
+const WG: u32 = 64u;
+
+// The flat invocation index of a thread in a 2-D dispatch of 1-D workgroups.
+fn flat_index(gid: vec3<u32>, nwg: vec3<u32>) -> u32 {
+    return gid.x + gid.y * nwg.x * WG;
+}
+
+// Clamps a signed coordinate into 0..n-1 (the replicate border rule).
+fn clamp_coord(v: i32, n: u32) -> u32 {
+    return u32(clamp(v, 0, i32(n) - 1));
+}
+
+// floor(sqrt(x)) for any u32, digit by digit (no float).
+fn isqrt(x: u32) -> u32 {
+    var op = x;
+    var res = 0u;
+    var one = 1u << 30u;
+    while (one > op) {
+        one = one >> 2u;
+    }
+    while (one != 0u) {
+        if (op >= res + one) {
+            op = op - (res + one);
+            res = (res >> 1u) + one;
+        } else {
+            res = res >> 1u;
+        }
+        one = one >> 2u;
+    }
+    return res;
+}
+
+// Reads one 8-bit channel (0..8) of pixel p from the packed channel plane.
+// Word 0: H | S<<8 | V<<16 | I<<24; word 1: R | G<<8 | B<<16 | Y<<24.
+fn channel_value(word: u32, channel: u32) -> u32 {
+    return (word >> (8u * (channel % 4u))) & 255u;
+}
+
+// Unpacks one 16-bit count from a plane of packed pairs (even x low, odd x high).
+fn unpack_pair(word: u32, x: u32) -> u32 {
+    return (word >> (16u * (x % 2u))) & 65535u;
+}

@@ -1,0 +1,43 @@
+// laws_combine.wgsl: the 9 rotation-invariant Laws energy maps from the 16
+// window energies (transposed pairs summed, symmetric kernels doubled), and
+// optionally their ratio to the L5L5 energy in 1/256 (zero guard: L5L5 of 0
+// counts as 1; ratios of 2^24 or more saturate).
+// Twin: src/cpu/laws_combine.rs. docs/SPEC.md, "Stage 4".
+
+struct Params {
+    n: u32,
+    normalise: u32,  // 0 or 1
+    _p2: u32, _p3: u32,
+}
+
+@group(0) @binding(0) var<uniform> params: Params;
+@group(0) @binding(1) var<storage, read> energy: array<u32>;
+@group(0) @binding(2) var<storage, read_write> maps: array<u32>;
+
+// Index pairs (4v + h) combined into each map, in the thesis's order:
+// L5E5/E5L5, L5R5/R5L5, E5S5/S5E5, S5S5, R5R5, L5S5/S5L5, E5E5, E5R5/R5E5, S5R5/R5S5.
+const PAIRS = array<vec2<u32>, 9>(
+    vec2<u32>(1u, 4u), vec2<u32>(3u, 12u), vec2<u32>(6u, 9u),
+    vec2<u32>(10u, 10u), vec2<u32>(15u, 15u), vec2<u32>(2u, 8u),
+    vec2<u32>(5u, 5u), vec2<u32>(7u, 13u), vec2<u32>(11u, 14u),
+);
+
+@compute @workgroup_size(64)
+fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
+    let p = flat_index(gid, nwg);
+    if (p >= params.n) {
+        return;
+    }
+    let l5l5 = max(energy[p], 1u);
+    for (var k = 0u; k < 9u; k++) {
+        let pair = PAIRS[k];
+        let e = energy[pair.x * params.n + p] + energy[pair.y * params.n + p];
+        var out = e;
+        if (params.normalise == 1u) {
+            let q = e / l5l5;
+            let rem = e % l5l5;
+            out = select(0xffffffffu, (q << 8u) + (rem << 8u) / l5l5, q < (1u << 24u));
+        }
+        maps[k * params.n + p] = out;
+    }
+}

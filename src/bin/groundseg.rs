@@ -1,0 +1,375 @@
+//! The groundseg command line. Parsing and printing only: every piece of
+//! work is a library call.
+
+use clap::{Parser, Subcommand, ValueEnum};
+use groundseg::engine::BackendChoice;
+use groundseg::frame::{overlay, save_mask, save_rgb};
+use groundseg::{Engine, Error, Frame, Method, Params, Reference};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Instant;
+
+#[derive(Parser)]
+#[command(
+    name = "groundseg",
+    version,
+    about = "Floor recognition for AR.Drone 2 obstacle avoidance (bottom camera as the floor reference)"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Clone, Copy, ValueEnum, PartialEq, Eq)]
+enum BackendArg {
+    /// The GPU if an adapter exists, else the CPU with a warning.
+    Auto,
+    /// A GPU adapter; an error if there is none.
+    Gpu,
+    /// The scalar CPU reference.
+    Cpu,
+}
+
+#[derive(clap::Args)]
+struct EngineArgs {
+    /// Backend to run on.
+    #[arg(long, value_enum, default_value = "auto")]
+    backend: BackendArg,
+    /// GPU adapter: part of its name, a backend (vulkan, metal, dx12) or
+    /// software / hardware / discrete / integrated (also GROUNDSEG_ADAPTER).
+    #[arg(long)]
+    adapter: Option<String>,
+    /// Parameter file (TOML); absent fields keep their defaults.
+    #[arg(long)]
+    params: Option<PathBuf>,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Segments one front image against one or more bottom images.
+    Segment {
+        /// Front camera image.
+        #[arg(long)]
+        front: PathBuf,
+        /// Bottom camera image(s), oldest first; the last `bottom_history` are used.
+        #[arg(long, required = true)]
+        bottom: Vec<PathBuf>,
+        /// Method: hsv-outlier, rgb-outlier, edges-outlier, laws-outlier,
+        /// hsv-distance, rgb-distance, edges-distance, laws-distance.
+        #[arg(long, default_value = "hsv-outlier")]
+        method: String,
+        #[command(flatten)]
+        engine: EngineArgs,
+        /// Mask PNG to write (255 floor, 0 obstacle).
+        #[arg(long)]
+        out: PathBuf,
+        /// Overlay PNG to write (floor green, obstacles red).
+        #[arg(long)]
+        overlay: Option<PathBuf>,
+        /// Folder to write every feature plane into, as 16-bit PNGs (values clamped to 65535).
+        #[arg(long)]
+        features: Option<PathBuf>,
+    },
+    /// The main job on the built-in default: every method on every fixture
+    /// scene, masks and overlays written, accuracy against the labels printed.
+    Demo {
+        /// Folder with the fixture scenes.
+        #[arg(long, default_value = "fixtures")]
+        fixtures: PathBuf,
+        /// Output folder.
+        #[arg(long, default_value = "out/demo")]
+        out: PathBuf,
+        #[command(flatten)]
+        engine: EngineArgs,
+    },
+    /// Regenerates the fixture scenes (deterministic).
+    Fixtures {
+        /// Output folder.
+        #[arg(long, default_value = "fixtures")]
+        out: PathBuf,
+    },
+    /// Lists the GPU adapters wgpu can run compute on, best first.
+    Adapters,
+    /// Measures frames per second of a method on the GPU and on the CPU.
+    Bench {
+        /// Front frame size, WIDTHxHEIGHT.
+        #[arg(long, default_value = "640x360")]
+        size: String,
+        /// Method to time.
+        #[arg(long, default_value = "hsv-outlier")]
+        method: String,
+        /// Frames to time per backend.
+        #[arg(long, default_value_t = 10)]
+        frames: u32,
+        #[command(flatten)]
+        engine: EngineArgs,
+    },
+}
+
+fn load_params(path: &Option<PathBuf>) -> Result<Params, Error> {
+    match path {
+        Some(p) => Params::load(p),
+        None => Ok(Params::default()),
+    }
+}
+
+fn open_engine(args: &EngineArgs) -> Result<Engine, Error> {
+    let params = load_params(&args.params)?;
+    match args.backend {
+        BackendArg::Cpu => Engine::open(&BackendChoice::Cpu, params),
+        BackendArg::Gpu => Engine::open(&BackendChoice::Gpu(args.adapter.clone()), params),
+        BackendArg::Auto => {
+            match Engine::open(&BackendChoice::Gpu(args.adapter.clone()), params.clone()) {
+                Ok(e) => Ok(e),
+                Err(e @ (Error::NoAdapter(_) | Error::Gpu(_))) => {
+                    eprintln!("warning: {e}; falling back to the CPU backend");
+                    Engine::open(&BackendChoice::Cpu, params)
+                }
+                Err(e) => Err(e),
+            }
+        }
+    }
+}
+
+fn make_dir(dir: &Path) -> Result<(), Error> {
+    std::fs::create_dir_all(dir).map_err(|source| Error::Io {
+        path: dir.to_path_buf(),
+        source,
+    })
+}
+
+fn parent_dir(file: &Path) -> Result<(), Error> {
+    match file.parent() {
+        Some(p) if !p.as_os_str().is_empty() => make_dir(p),
+        _ => Ok(()),
+    }
+}
+
+fn segment(
+    front: &Path,
+    bottoms: &[PathBuf],
+    method: &str,
+    engine_args: &EngineArgs,
+    out: &Path,
+    overlay_path: Option<&Path>,
+    features: Option<&Path>,
+) -> Result<(), Error> {
+    let method = Method::parse(method)?;
+    let front_frame = Frame::load(front)?;
+    let bottom_frames = bottoms
+        .iter()
+        .map(|b| Frame::load(b))
+        .collect::<Result<Vec<_>, _>>()?;
+    let mut engine = open_engine(engine_args)?;
+    eprintln!("backend: {}", engine.backend_name());
+    let mut reference = Reference::new(engine.params().bottom_history as usize);
+    for b in &bottom_frames {
+        engine.observe_bottom(&mut reference, b, &[method.family])?;
+    }
+    let seg = engine.segment(&front_frame, &reference, method, features.is_some(), None)?;
+    parent_dir(out)?;
+    save_mask(out, seg.width, seg.height, &seg.mask)?;
+    if let Some(o) = overlay_path {
+        parent_dir(o)?;
+        save_rgb(o, &overlay(&front_frame, &seg.mask))?;
+    }
+    if let Some(dir) = features {
+        make_dir(dir)?;
+        for (name, plane) in &seg.features {
+            let data: Vec<u16> = plane.iter().map(|&v| v.min(65535) as u16).collect();
+            let img =
+                image::ImageBuffer::<image::Luma<u16>, _>::from_raw(seg.width, seg.height, data)
+                    .expect("plane size");
+            let path = dir.join(format!("{}.png", name.replace([' ', '+'], "_")));
+            img.save(&path).map_err(|e| Error::Image {
+                path: path.clone(),
+                reason: e.to_string(),
+            })?;
+        }
+    }
+    let floor = seg.mask.iter().filter(|&&m| m == 255).count();
+    println!(
+        "{method}: {} of {} pixels floor ({:.1} %), mask {}",
+        floor,
+        seg.mask.len(),
+        100.0 * floor as f64 / seg.mask.len() as f64,
+        out.display()
+    );
+    Ok(())
+}
+
+fn demo(fixtures: &Path, out: &Path, engine_args: &EngineArgs) -> Result<(), Error> {
+    let mut engine = open_engine(engine_args)?;
+    println!("backend: {}", engine.backend_name());
+    let scenes = groundseg::synth::Floor::ALL.map(|f| f.name());
+    println!(
+        "{:<13} {:<15} {:>8} {:>8} {:>8} {:>9}",
+        "scene", "method", "pixel", "balanced", "floorIoU", "ms/frame"
+    );
+    for scene in scenes {
+        let dir = fixtures.join(scene);
+        let front = Frame::load(&dir.join("front/000001.png"))?;
+        let bottom = Frame::load(&dir.join("bottom/000001.png"))?;
+        let label_path = dir.join("label/000001.png");
+        let label = image::open(&label_path)
+            .map_err(|e| Error::Image {
+                path: label_path.clone(),
+                reason: e.to_string(),
+            })?
+            .to_luma8();
+        let mut reference = Reference::new(engine.params().bottom_history as usize);
+        for method in Method::all() {
+            engine.observe_bottom(&mut reference, &bottom, &[method.family])?;
+        }
+        let scene_out = out.join(scene);
+        make_dir(&scene_out)?;
+        for method in Method::all() {
+            let start = Instant::now();
+            let seg = engine.segment(&front, &reference, method, false, None)?;
+            let ms = start.elapsed().as_secs_f64() * 1e3;
+            let s = groundseg::score::Score::of(&seg.mask, label.as_raw());
+            println!(
+                "{:<13} {:<15} {:>8.3} {:>8.3} {:>8.3} {:>9.1}",
+                scene,
+                method.to_string(),
+                s.pixel_accuracy(),
+                s.balanced_accuracy(),
+                s.floor_iou(),
+                ms
+            );
+            save_mask(
+                &scene_out.join(format!("{method}.png")),
+                seg.width,
+                seg.height,
+                &seg.mask,
+            )?;
+            save_rgb(
+                &scene_out.join(format!("{method}-overlay.png")),
+                &overlay(&front, &seg.mask),
+            )?;
+        }
+    }
+    println!("masks and overlays in {}", out.display());
+    Ok(())
+}
+
+fn write_fixtures(out: &Path) -> Result<(), Error> {
+    for floor in groundseg::synth::Floor::ALL {
+        let s = groundseg::synth::scene(
+            floor,
+            groundseg::synth::FIXTURE_SEED,
+            groundseg::synth::FIXTURE_FRONT,
+            groundseg::synth::FIXTURE_BOTTOM,
+        );
+        let dir = out.join(floor.name());
+        for sub in ["front", "bottom", "label"] {
+            make_dir(&dir.join(sub))?;
+        }
+        save_rgb(&dir.join("front/000001.png"), &s.front.to_rgb())?;
+        save_rgb(&dir.join("bottom/000001.png"), &s.bottom.to_rgb())?;
+        save_mask(
+            &dir.join("label/000001.png"),
+            s.front.width,
+            s.front.height,
+            &s.label,
+        )?;
+        println!("wrote {}", dir.display());
+    }
+    Ok(())
+}
+
+fn parse_size(s: &str) -> Result<(u32, u32), Error> {
+    let bad = || Error::param("size", format!("`{s}` is not WIDTHxHEIGHT"));
+    let (w, h) = s.split_once('x').ok_or_else(bad)?;
+    Ok((w.parse().map_err(|_| bad())?, h.parse().map_err(|_| bad())?))
+}
+
+fn bench(size: &str, method: &str, frames: u32, engine_args: &EngineArgs) -> Result<(), Error> {
+    let (w, h) = parse_size(size)?;
+    let method = Method::parse(method)?;
+    let frames = frames.max(1);
+    let s = groundseg::synth::scene(groundseg::synth::Floor::Carpet, 1, (w, h), (w, h));
+    let mut backends = vec![];
+    if engine_args.backend != BackendArg::Cpu {
+        backends.push(open_engine(&EngineArgs {
+            backend: engine_args.backend,
+            adapter: engine_args.adapter.clone(),
+            params: engine_args.params.clone(),
+        })?);
+    }
+    if engine_args.backend != BackendArg::Gpu {
+        backends.push(Engine::open(
+            &BackendChoice::Cpu,
+            load_params(&engine_args.params)?,
+        )?);
+    }
+    for mut engine in backends {
+        let mut reference = Reference::new(engine.params().bottom_history as usize);
+        engine.observe_bottom(&mut reference, &s.bottom, &[method.family])?;
+        engine.segment(&s.front, &reference, method, false, None)?; // warm-up: plans, buffers
+        let start = Instant::now();
+        for _ in 0..frames {
+            engine.segment(&s.front, &reference, method, false, None)?;
+        }
+        let secs = start.elapsed().as_secs_f64();
+        println!(
+            "{method} {w}x{h} on {}: {:.2} frames/s ({:.1} ms/frame, {frames} frames)",
+            engine.backend_name(),
+            frames as f64 / secs,
+            1e3 * secs / frames as f64
+        );
+    }
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match &cli.command {
+        Command::Segment {
+            front,
+            bottom,
+            method,
+            engine,
+            out,
+            overlay,
+            features,
+        } => segment(
+            front,
+            bottom,
+            method,
+            engine,
+            out,
+            overlay.as_deref(),
+            features.as_deref(),
+        ),
+        Command::Demo {
+            fixtures,
+            out,
+            engine,
+        } => demo(fixtures, out, engine),
+        Command::Fixtures { out } => write_fixtures(out),
+        Command::Adapters => {
+            let list = groundseg::gpu::list_adapters();
+            if list.is_empty() {
+                println!("no compute-capable adapter found");
+            }
+            for a in list {
+                println!("{a}");
+            }
+            Ok(())
+        }
+        Command::Bench {
+            size,
+            method,
+            frames,
+            engine,
+        } => bench(size, method, *frames, engine),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,76 @@
+//! The library's error type: one enum for everything a caller can get wrong
+//! or an environment can lack. Each message names the file or field.
+
+use std::path::PathBuf;
+
+/// Everything that can go wrong in groundseg.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// A parameter is out of its documented range.
+    #[error("parameter `{field}`: {reason}")]
+    Param {
+        /// The field's name as in the TOML file.
+        field: String,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// A parameter file could not be read or parsed.
+    #[error("{path}: {reason}")]
+    ParamFile {
+        /// The file.
+        path: PathBuf,
+        /// Why it failed.
+        reason: String,
+    },
+    /// An image file could not be read, decoded or written.
+    #[error("{path}: {reason}")]
+    Image {
+        /// The file.
+        path: PathBuf,
+        /// Why it failed.
+        reason: String,
+    },
+    /// A frame's size is outside what the engine supports.
+    #[error("frame size {width}x{height}: {reason}")]
+    FrameSize {
+        /// Width in pixels.
+        width: u32,
+        /// Height in pixels.
+        height: u32,
+        /// The bound it breaks.
+        reason: String,
+    },
+    /// A method needs a bottom reference and none was given.
+    #[error("no bottom frame: the {0} method needs at least one bottom image")]
+    NoBottom(String),
+    /// An unknown method name.
+    #[error("unknown method `{0}`; known methods: {1}")]
+    UnknownMethod(String, String),
+    /// No GPU adapter could be found or opened.
+    #[error("no GPU adapter: {0}")]
+    NoAdapter(String),
+    /// The GPU reported an error while running the engine.
+    #[error("GPU: {0}")]
+    Gpu(String),
+    /// An I/O error on a named path.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file or folder.
+        path: PathBuf,
+        /// The underlying error.
+        source: std::io::Error,
+    },
+}
+
+/// The library's result type.
+pub type Result<T> = std::result::Result<T, Error>;
+
+impl Error {
+    /// A parameter error.
+    pub fn param(field: &str, reason: impl Into<String>) -> Self {
+        Error::Param {
+            field: field.to_string(),
+            reason: reason.into(),
+        }
+    }
+}

@@ -1,0 +1,110 @@
+//! Frames in memory and on disk: packed RGB frames, reading PNG (and the
+//! other formats `image` decodes) with conversion of grey, RGBA and 16-bit
+//! images to RGB8, writing masks and overlays.
+
+use crate::error::{Error, Result};
+use std::path::Path;
+
+/// An RGB8 frame, one word a pixel: R | G<<8 | B<<16.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Frame {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// Packed pixels, row-major.
+    pub pixels: Vec<u32>,
+}
+
+impl Frame {
+    /// A frame from packed pixels.
+    pub fn new(width: u32, height: u32, pixels: Vec<u32>) -> Frame {
+        assert_eq!(pixels.len(), (width * height) as usize, "frame size");
+        Frame {
+            width,
+            height,
+            pixels,
+        }
+    }
+
+    /// A frame from an RGB8 image.
+    pub fn from_rgb(img: &image::RgbImage) -> Frame {
+        let pixels = img.pixels().map(|p| pack(p.0[0], p.0[1], p.0[2])).collect();
+        Frame {
+            width: img.width(),
+            height: img.height(),
+            pixels,
+        }
+    }
+
+    /// The frame as an RGB8 image.
+    pub fn to_rgb(&self) -> image::RgbImage {
+        let mut img = image::RgbImage::new(self.width, self.height);
+        for (p, &w) in img.pixels_mut().zip(&self.pixels) {
+            *p = image::Rgb(unpack(w));
+        }
+        img
+    }
+
+    /// Reads an image file as RGB8: grey, grey+alpha, RGBA and 16-bit
+    /// images are converted (alpha dropped, 16-bit scaled to 8); an empty
+    /// or unreadable image is an error naming the file.
+    pub fn load(path: &Path) -> Result<Frame> {
+        let err = |reason: String| Error::Image {
+            path: path.to_path_buf(),
+            reason,
+        };
+        if !path.exists() {
+            return Err(err("no such file".into()));
+        }
+        let img = image::ImageReader::open(path)
+            .map_err(|e| err(e.to_string()))?
+            .with_guessed_format()
+            .map_err(|e| err(e.to_string()))?
+            .decode()
+            .map_err(|e| err(format!("cannot decode: {e}")))?;
+        if img.width() == 0 || img.height() == 0 {
+            return Err(err("the image is empty (0 pixels)".into()));
+        }
+        Ok(Frame::from_rgb(&img.to_rgb8()))
+    }
+}
+
+/// Packs one RGB8 pixel.
+pub fn pack(r: u8, g: u8, b: u8) -> u32 {
+    r as u32 | (g as u32) << 8 | (b as u32) << 16
+}
+
+/// Unpacks one pixel.
+pub fn unpack(w: u32) -> [u8; 3] {
+    [w as u8, (w >> 8) as u8, (w >> 16) as u8]
+}
+
+/// Writes an 8-bit grey PNG (a mask: 255 floor, 0 obstacle).
+pub fn save_mask(path: &Path, width: u32, height: u32, mask: &[u8]) -> Result<()> {
+    let img = image::GrayImage::from_raw(width, height, mask.to_vec()).expect("mask size");
+    img.save(path).map_err(|e| Error::Image {
+        path: path.to_path_buf(),
+        reason: e.to_string(),
+    })
+}
+
+/// The thesis's picture of a segmentation: floor tinted green, obstacles red.
+pub fn overlay(frame: &Frame, mask: &[u8]) -> image::RgbImage {
+    let mut img = frame.to_rgb();
+    for (p, &m) in img.pixels_mut().zip(mask) {
+        let tint: [u16; 3] = if m == 255 { [0, 255, 0] } else { [255, 0, 0] };
+        for c in 0..3 {
+            p.0[c] = ((p.0[c] as u16 + tint[c]) / 2) as u8;
+        }
+    }
+    img
+}
+
+/// Writes an RGB8 PNG.
+pub fn save_rgb(path: &Path, img: &image::RgbImage) -> Result<()> {
+    img.save(path).map_err(|e| Error::Image {
+        path: path.to_path_buf(),
+        reason: e.to_string(),
+    })
+}

@@ -1,0 +1,9 @@
+//! The GPU backend: the wgpu context (adapter choice, device, queue) and the
+//! executor that runs plans with the WGSL kernels. Knows the shaders and the
+//! plan format, nothing of drones or datasets.
+
+mod context;
+mod executor;
+
+pub use context::{list_adapters, GpuContext, ADAPTER_ENV};
+pub use executor::GpuBackend;

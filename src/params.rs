@@ -1,0 +1,261 @@
+//! Every tunable of the engine in one struct, with the documented defaults,
+//! loadable from TOML (`--params FILE`) and checked field by field.
+//! Real-valued thresholds are turned into integers here, once, by the rules
+//! in docs/SPEC.md ("Thresholds").
+
+use crate::error::{Error, Result};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// Smallest and largest window side.
+pub const WINDOW_RANGE: (u32, u32) = (3, 31);
+/// Smallest and largest bin count.
+pub const BINS_RANGE: (u32, u32) = (2, 32);
+/// Largest bottom-frame history.
+pub const MAX_HISTORY: u32 = 64;
+
+/// Per-family count thresholds of the outlier methods: a pixel is an
+/// obstacle when more of its features than this are outliers.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MaxOutliers {
+    /// HSV family (3 * (bins + 3) features).
+    pub hsv: u32,
+    /// RGB family (3 * (bins + 3) features).
+    pub rgb: u32,
+    /// Edges family (1 feature).
+    pub edges: u32,
+    /// Laws family (the selected maps).
+    pub laws: u32,
+}
+
+impl Default for MaxOutliers {
+    fn default() -> Self {
+        MaxOutliers {
+            hsv: 6,
+            rgb: 6,
+            edges: 0,
+            laws: 0,
+        }
+    }
+}
+
+/// Thresholds of the distance methods.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Distance {
+    /// L1 distance thresholds for H, S, V on the 0..2 scale.
+    pub hsv: [f64; 3],
+    /// L1 distance thresholds for R, G, B on the 0..2 scale.
+    pub rgb: [f64; 3],
+    /// Largest |front edgeness - bottom edgeness| that is floor (0..1).
+    pub edges: f64,
+    /// Largest relative difference |E - mean| / mean of a selected Laws map (0..16).
+    pub laws: f64,
+}
+
+impl Default for Distance {
+    fn default() -> Self {
+        // The thesis's figure D-14 (HSV), D-12 (RGB), appendix D-2-1 (edges)
+        // and table D-1 mask 2 (Laws).
+        Distance {
+            hsv: [1.3, 1.3, 2.0],
+            rgb: [1.97, 1.97, 1.97],
+            edges: 0.3,
+            laws: 0.4,
+        }
+    }
+}
+
+/// All parameters of the engine.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Params {
+    /// Side of the feature window (odd, 3..=31).
+    pub window: u32,
+    /// Histogram bins per channel (2..=32).
+    pub bins: u32,
+    /// Bottom frames in the reference (1..=64).
+    pub bottom_history: u32,
+    /// IQR multiple of the outlier fences (0..=16), rounded to 1/4.
+    pub iqr_factor: f64,
+    /// Side of the Laws energy window (odd, 3..=31).
+    pub laws_window: u32,
+    /// Remove the local mean before the Laws filters.
+    pub laws_remove_mean: bool,
+    /// Side of the local-mean window (odd, 3..=31).
+    pub laws_mean_window: u32,
+    /// Divide the Laws energies by the L5L5 energy.
+    pub laws_normalise: bool,
+    /// Laws maps used by both Laws methods, numbered 1..=9 as in the thesis.
+    pub laws_maps: Vec<u32>,
+    /// Count thresholds of the outlier methods.
+    pub max_outliers: MaxOutliers,
+    /// Thresholds of the distance methods.
+    pub distance: Distance,
+}
+
+impl Default for Params {
+    fn default() -> Self {
+        Params {
+            window: 15,
+            bins: 10,
+            bottom_history: 3,
+            iqr_factor: 1.5,
+            laws_window: 15,
+            laws_remove_mean: true,
+            laws_mean_window: 15,
+            laws_normalise: false,
+            laws_maps: vec![2],
+            max_outliers: MaxOutliers::default(),
+            distance: Distance::default(),
+        }
+    }
+}
+
+fn odd_window(field: &str, w: u32) -> Result<()> {
+    if w < WINDOW_RANGE.0 || w > WINDOW_RANGE.1 || w % 2 == 0 {
+        return Err(Error::param(
+            field,
+            format!("{w} is not an odd window side in 3..=31"),
+        ));
+    }
+    Ok(())
+}
+
+fn unit_range(field: &str, v: f64, hi: f64) -> Result<()> {
+    if !(v.is_finite() && (0.0..=hi).contains(&v)) {
+        return Err(Error::param(field, format!("{v} is outside 0..={hi}")));
+    }
+    Ok(())
+}
+
+impl Params {
+    /// Reads and checks a TOML parameter file; absent fields keep their defaults.
+    pub fn load(path: &Path) -> Result<Params> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::ParamFile {
+            path: path.to_path_buf(),
+            reason: e.to_string(),
+        })?;
+        let params: Params = toml::from_str(&text).map_err(|e| Error::ParamFile {
+            path: path.to_path_buf(),
+            reason: e.to_string().trim().replace('\n', " "),
+        })?;
+        params.validate()?;
+        Ok(params)
+    }
+
+    /// Checks every field against its documented range.
+    pub fn validate(&self) -> Result<()> {
+        odd_window("window", self.window)?;
+        odd_window("laws_window", self.laws_window)?;
+        odd_window("laws_mean_window", self.laws_mean_window)?;
+        if self.bins < BINS_RANGE.0 || self.bins > BINS_RANGE.1 {
+            return Err(Error::param(
+                "bins",
+                format!("{} is outside 2..=32", self.bins),
+            ));
+        }
+        if self.bottom_history == 0 || self.bottom_history > MAX_HISTORY {
+            return Err(Error::param(
+                "bottom_history",
+                format!("{} is outside 1..=64", self.bottom_history),
+            ));
+        }
+        unit_range("iqr_factor", self.iqr_factor, 16.0)?;
+        if self.laws_maps.is_empty() {
+            return Err(Error::param(
+                "laws_maps",
+                "needs at least one map number in 1..=9",
+            ));
+        }
+        for &m in &self.laws_maps {
+            if !(1..=9).contains(&m) {
+                return Err(Error::param(
+                    "laws_maps",
+                    format!("{m} is not a map number in 1..=9"),
+                ));
+            }
+        }
+        for (i, &t) in self.distance.hsv.iter().enumerate() {
+            unit_range(&format!("distance.hsv[{i}]"), t, 2.0)?;
+        }
+        for (i, &t) in self.distance.rgb.iter().enumerate() {
+            unit_range(&format!("distance.rgb[{i}]"), t, 2.0)?;
+        }
+        unit_range("distance.edges", self.distance.edges, 1.0)?;
+        unit_range("distance.laws", self.distance.laws, 16.0)?;
+        let features = 3 * (self.bins + 3);
+        for (field, v, most) in [
+            ("max_outliers.hsv", self.max_outliers.hsv, features),
+            ("max_outliers.rgb", self.max_outliers.rgb, features),
+            ("max_outliers.edges", self.max_outliers.edges, 1),
+            ("max_outliers.laws", self.max_outliers.laws, 9),
+        ] {
+            if v > most {
+                return Err(Error::param(
+                    field,
+                    format!("{v} is more than the family's {most} features"),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// The IQR factor in quarters: round(iqr_factor * 4).
+    pub fn iqr_quarters(&self) -> i64 {
+        (self.iqr_factor * 4.0).round() as i64
+    }
+
+    /// Whether Laws map `k` (0-based) is selected.
+    pub fn laws_selected(&self, k: usize) -> bool {
+        self.laws_maps.contains(&(k as u32 + 1))
+    }
+}
+
+/// A real threshold t as an integer number of 1/65536: round(t * 65536).
+pub fn to_q16(t: f64) -> u64 {
+    (t * 65536.0).round() as u64
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_valid() {
+        Params::default().validate().unwrap();
+        assert_eq!(Params::default().iqr_quarters(), 6);
+    }
+
+    #[test]
+    fn bad_fields_are_named() {
+        let mut p = Params::default();
+        p.window = 16;
+        assert!(p.validate().unwrap_err().to_string().contains("`window`"));
+        let mut p = Params::default();
+        p.bins = 33;
+        assert!(p.validate().unwrap_err().to_string().contains("`bins`"));
+        let mut p = Params::default();
+        p.distance.hsv[1] = 2.5;
+        assert!(p
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("distance.hsv[1]"));
+        let mut p = Params::default();
+        p.laws_maps = vec![10];
+        assert!(p.validate().unwrap_err().to_string().contains("laws_maps"));
+    }
+
+    #[test]
+    fn toml_round_trip_and_unknown_field() {
+        let p: Params =
+            toml::from_str("window = 31\nbins = 32\n[max_outliers]\nhsv = 4\n").unwrap();
+        assert_eq!(
+            (p.window, p.bins, p.max_outliers.hsv, p.max_outliers.rgb),
+            (31, 32, 4, 6)
+        );
+        assert!(toml::from_str::<Params>("windw = 3").is_err());
+    }
+}
