@@ -1,0 +1,241 @@
+//! The command line as a user meets it: the fixtures segment on both
+//! backends into identical files, and bad input gets one clear error line,
+//! a non-zero exit and no panic.
+
+use crate::support::gpu_engine;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn groundseg(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_groundseg"))
+        .args(args)
+        .output()
+        .expect("run groundseg")
+}
+
+fn fixture(scene: &str, what: &str) -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("fixtures")
+        .join(scene)
+        .join(what)
+        .join("000001.png")
+        .display()
+        .to_string()
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("groundseg-test-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).to_string()
+}
+
+/// Asserts a run failed with an error line containing `needle`, without a panic.
+fn assert_clean_failure(o: &Output, needle: &str) {
+    let err = stderr(o);
+    assert!(
+        !o.status.success(),
+        "expected failure, got success; stderr: {err}"
+    );
+    assert!(!err.contains("panicked"), "panic: {err}");
+    assert!(err.contains(needle), "stderr lacks `{needle}`: {err}");
+}
+
+#[test]
+fn gpu_and_cpu_masks_are_identical_files() {
+    if gpu_engine(groundseg::Params::default()).is_none() {
+        return;
+    }
+    let dir = temp_dir("same-mask");
+    for method in ["hsv-outlier", "laws-distance", "edges-outlier"] {
+        let mut files = vec![];
+        for backend in ["cpu", "gpu"] {
+            let mask = dir.join(format!("{method}-{backend}.png"));
+            let over = dir.join(format!("{method}-{backend}-overlay.png"));
+            let o = groundseg(&[
+                "segment",
+                "--front",
+                &fixture("carpet", "front"),
+                "--bottom",
+                &fixture("carpet", "bottom"),
+                "--method",
+                method,
+                "--backend",
+                backend,
+                "--out",
+                mask.to_str().unwrap(),
+                "--overlay",
+                over.to_str().unwrap(),
+            ]);
+            assert!(o.status.success(), "{backend}: {}", stderr(&o));
+            files.push((std::fs::read(&mask).unwrap(), std::fs::read(&over).unwrap()));
+        }
+        assert!(
+            files[0] == files[1],
+            "{method}: the CPU and GPU files differ"
+        );
+    }
+}
+
+#[test]
+fn missing_and_unreadable_files_are_named() {
+    let dir = temp_dir("bad-files");
+    let out = dir.join("m.png");
+    let o = groundseg(&[
+        "segment",
+        "--front",
+        "/no/such/front.png",
+        "--bottom",
+        &fixture("carpet", "bottom"),
+        "--backend",
+        "cpu",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_clean_failure(&o, "/no/such/front.png");
+    let junk = dir.join("junk.png");
+    std::fs::write(&junk, b"not a png at all").unwrap();
+    let o = groundseg(&[
+        "segment",
+        "--front",
+        junk.to_str().unwrap(),
+        "--bottom",
+        &fixture("carpet", "bottom"),
+        "--backend",
+        "cpu",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_clean_failure(&o, "junk.png");
+    // A PNG header claiming 0 x 0 pixels.
+    let empty = dir.join("empty.png");
+    let mut png = vec![
+        0x89, b'P', b'N', b'G', 0x0d, 0x0a, 0x1a, 0x0a, 0, 0, 0, 13, b'I', b'H', b'D', b'R',
+    ];
+    png.extend_from_slice(&[0, 0, 0, 0, 0, 0, 0, 0, 8, 2, 0, 0, 0, 0, 0, 0, 0]);
+    std::fs::write(&empty, &png).unwrap();
+    let o = groundseg(&[
+        "segment",
+        "--front",
+        empty.to_str().unwrap(),
+        "--bottom",
+        &fixture("carpet", "bottom"),
+        "--backend",
+        "cpu",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_clean_failure(&o, "empty.png");
+    assert!(!out.exists(), "nothing is written on failure");
+}
+
+#[test]
+fn grey_rgba_and_16_bit_images_are_converted() {
+    let dir = temp_dir("convert");
+    let front = groundseg::Frame::load(Path::new(&fixture("carpet", "front")))
+        .unwrap()
+        .to_rgb();
+    let grey = image::DynamicImage::ImageRgb8(front.clone()).to_luma8();
+    let rgba = image::DynamicImage::ImageRgb8(front.clone()).to_rgba8();
+    let deep = image::DynamicImage::ImageRgb8(front).to_rgb16();
+    grey.save(dir.join("grey.png")).unwrap();
+    rgba.save(dir.join("rgba.png")).unwrap();
+    deep.save(dir.join("deep.png")).unwrap();
+    for name in ["grey.png", "rgba.png", "deep.png"] {
+        let out = dir.join(format!("mask-{name}"));
+        let o = groundseg(&[
+            "segment",
+            "--front",
+            dir.join(name).to_str().unwrap(),
+            "--bottom",
+            dir.join("rgba.png").to_str().unwrap(),
+            "--backend",
+            "cpu",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{name}: {}", stderr(&o));
+        let mask = image::open(&out).unwrap();
+        assert_eq!((mask.width(), mask.height()), (320, 180));
+    }
+}
+
+#[test]
+fn bad_parameters_are_named() {
+    let dir = temp_dir("bad-params");
+    let out = dir.join("m.png");
+    for (text, needle) in [
+        ("window = 16", "`window`"),
+        ("window = 33", "`window`"),
+        ("bins = 1", "`bins`"),
+        ("bins = 40", "`bins`"),
+        ("bottom_history = 0", "`bottom_history`"),
+        ("[distance]\nhsv = [1.0, 3.0, 1.0]", "distance.hsv[1]"),
+        ("windw = 15", "windw"),
+    ] {
+        let p = dir.join("p.toml");
+        std::fs::write(&p, text).unwrap();
+        let o = groundseg(&[
+            "segment",
+            "--front",
+            &fixture("carpet", "front"),
+            "--bottom",
+            &fixture("carpet", "bottom"),
+            "--backend",
+            "cpu",
+            "--params",
+            p.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_clean_failure(&o, needle);
+        assert_eq!(
+            stderr(&o).trim().lines().count(),
+            1,
+            "one error line: {}",
+            stderr(&o)
+        );
+    }
+}
+
+#[test]
+fn unknown_method_and_no_bottom() {
+    let o = groundseg(&[
+        "segment",
+        "--front",
+        &fixture("carpet", "front"),
+        "--bottom",
+        &fixture("carpet", "bottom"),
+        "--method",
+        "magic",
+        "--backend",
+        "cpu",
+        "--out",
+        "/tmp/x.png",
+    ]);
+    assert_clean_failure(&o, "hsv-outlier");
+    let o = groundseg(&[
+        "segment",
+        "--front",
+        &fixture("carpet", "front"),
+        "--backend",
+        "cpu",
+        "--out",
+        "/tmp/x.png",
+    ]);
+    assert_clean_failure(&o, "--bottom");
+}
+
+#[test]
+fn oversized_frames_are_refused() {
+    let err = groundseg::plan::check_size(4097, 10)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("4097x10"), "{err}");
+    assert!(groundseg::plan::check_size(2048, 1025).is_err());
+    assert!(groundseg::plan::check_size(1920, 1080).is_ok());
+    assert!(groundseg::plan::check_size(0, 5).is_err());
+}

@@ -1,0 +1,7 @@
+//! One integration-test crate, a module per area (one link, one binary).
+
+mod by_hand;
+mod cli;
+mod exactness;
+mod fixtures;
+mod support;

@@ -1,0 +1,131 @@
+//! Shared test helpers: opening the GPU (never a silent pass) and comparing
+//! traces word for word with readable reports.
+
+use groundseg::backend::Trace;
+use groundseg::gpu::{GpuBackend, GpuContext};
+use groundseg::plan::Plan;
+use groundseg::{Engine, Params};
+
+/// Set to 1 to let GPU tests skip (loudly) when no adapter exists.
+pub const ALLOW_NO_GPU: &str = "GROUNDSEG_ALLOW_NO_GPU";
+
+/// A GPU engine, or None when skipping was explicitly allowed; otherwise
+/// a missing adapter fails the test.
+pub fn gpu_engine(params: Params) -> Option<Engine> {
+    match GpuContext::open(None).and_then(GpuBackend::new) {
+        Ok(backend) => {
+            let engine = Engine::new(Box::new(backend), params).expect("valid params");
+            println!("GPU tests run on: {}", engine.backend_name());
+            Some(engine)
+        }
+        Err(e) => {
+            if std::env::var(ALLOW_NO_GPU).as_deref() == Ok("1") {
+                println!("SKIPPED ({ALLOW_NO_GPU}=1): {e}");
+                eprintln!("SKIPPED ({ALLOW_NO_GPU}=1): {e}");
+                None
+            } else {
+                panic!(
+                    "no GPU adapter for the GPU tests: {e}\n\
+                     Install a Vulkan driver (Debian: apt-get install mesa-vulkan-drivers for lavapipe), \
+                     or set {ALLOW_NO_GPU}=1 to skip the GPU tests explicitly."
+                );
+            }
+        }
+    }
+}
+
+/// Where word `i` of a buffer sits, in words a reader can check.
+fn locate(plan: &Plan, buffer: &str, i: usize) -> String {
+    let (w, h) = (plan.width as usize, plan.height as usize);
+    let n = w * h;
+    let pairs = w.div_ceil(2);
+    if buffer.ends_with("hist") || buffer == "hist columns" {
+        let plane = i / (h * pairs);
+        let rem = i % (h * pairs);
+        return format!(
+            "bin {plane}, y {}, x {}..{}",
+            rem / pairs,
+            2 * (rem % pairs),
+            2 * (rem % pairs) + 1
+        );
+    }
+    if buffer == "channels" {
+        let p = i / 2;
+        return format!("x {}, y {}, word {}", p % w, p / w, i % 2);
+    }
+    if buffer == "mask" {
+        let p = 4 * i;
+        return format!("pixels {p}..{} (x {}, y {})", p + 3, p % w, p / w);
+    }
+    if buffer == "refdata" || buffer == "nlogn" {
+        return format!("word {i}");
+    }
+    format!("plane {}, x {}, y {}", i / n, (i % n) % w, (i % n) / w)
+}
+
+/// Asserts two traces are equal step by step; a mismatch names the step,
+/// the buffer and the first differing words with their positions and both values.
+pub fn assert_traces_equal(case: &str, plan: &Plan, cpu: &Trace, gpu: &Trace) {
+    assert_eq!(
+        cpu.entries.len(),
+        gpu.entries.len(),
+        "{case}: step counts differ"
+    );
+    for (c, g) in cpu.entries.iter().zip(&gpu.entries) {
+        assert_eq!(c.label, g.label);
+        assert_eq!(
+            c.data.len(),
+            g.data.len(),
+            "{case}: step {} `{}` sizes differ",
+            c.step,
+            c.label
+        );
+        if c.data == g.data {
+            continue;
+        }
+        let diffs: Vec<usize> = (0..c.data.len())
+            .filter(|&i| c.data[i] != g.data[i])
+            .collect();
+        let mut msg = format!(
+            "{case}: step {} `{}` (buffer `{}`): {} of {} words differ; first:\n",
+            c.step,
+            c.label,
+            c.buffer,
+            diffs.len(),
+            c.data.len()
+        );
+        for &i in diffs.iter().take(8) {
+            msg += &format!(
+                "  word {i} ({}): cpu {:#010x} gpu {:#010x}\n",
+                locate(plan, &c.buffer, i),
+                c.data[i],
+                g.data[i]
+            );
+        }
+        panic!("{msg}");
+    }
+}
+
+/// Asserts two planes are equal, naming the first differing pixels.
+pub fn assert_planes_equal(what: &str, width: u32, a: &[u32], b: &[u32]) {
+    assert_eq!(a.len(), b.len(), "{what}: sizes differ");
+    if a == b {
+        return;
+    }
+    let diffs: Vec<usize> = (0..a.len()).filter(|&i| a[i] != b[i]).collect();
+    let mut msg = format!(
+        "{what}: {} of {} values differ; first:\n",
+        diffs.len(),
+        a.len()
+    );
+    for &i in diffs.iter().take(8) {
+        msg += &format!(
+            "  x {}, y {}: cpu {} gpu {}\n",
+            i as u32 % width,
+            i as u32 / width,
+            a[i],
+            b[i]
+        );
+    }
+    panic!("{msg}");
+}
