@@ -94,8 +94,8 @@ pub fn overlay(frame: &Frame, mask: &[u8]) -> image::RgbImage {
     let mut img = frame.to_rgb();
     for (p, &m) in img.pixels_mut().zip(mask) {
         let tint: [u16; 3] = if m == 255 { [0, 255, 0] } else { [255, 0, 0] };
-        for c in 0..3 {
-            p.0[c] = ((p.0[c] as u16 + tint[c]) / 2) as u8;
+        for (c, t) in p.0.iter_mut().zip(tint) {
+            *c = ((*c as u16 + t) / 2) as u8;
         }
     }
     img

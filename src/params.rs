@@ -114,7 +114,7 @@ impl Default for Params {
 }
 
 fn odd_window(field: &str, w: u32) -> Result<()> {
-    if w < WINDOW_RANGE.0 || w > WINDOW_RANGE.1 || w % 2 == 0 {
+    if w < WINDOW_RANGE.0 || w > WINDOW_RANGE.1 || w.is_multiple_of(2) {
         return Err(Error::param(
             field,
             format!("{w} is not an odd window side in 3..=31"),
@@ -230,11 +230,9 @@ mod tests {
 
     #[test]
     fn bad_fields_are_named() {
-        let mut p = Params::default();
-        p.window = 16;
+        let p = Params { window: 16, ..Params::default() };
         assert!(p.validate().unwrap_err().to_string().contains("`window`"));
-        let mut p = Params::default();
-        p.bins = 33;
+        let p = Params { bins: 33, ..Params::default() };
         assert!(p.validate().unwrap_err().to_string().contains("`bins`"));
         let mut p = Params::default();
         p.distance.hsv[1] = 2.5;
@@ -243,8 +241,7 @@ mod tests {
             .unwrap_err()
             .to_string()
             .contains("distance.hsv[1]"));
-        let mut p = Params::default();
-        p.laws_maps = vec![10];
+        let p = Params { laws_maps: vec![10], ..Params::default() };
         assert!(p.validate().unwrap_err().to_string().contains("laws_maps"));
     }
 

@@ -13,7 +13,9 @@ pub struct Params {
     pub pad: [u32; 3],
 }
 
-/// H (0..179, half degrees), S and V (0..255) of one RGB8 pixel.
+/// H (0..179, half degrees, rounded half up), S and V (0..255) of one RGB8
+/// pixel, in the shader's shape (explicit guards rather than checked ops).
+#[allow(clippy::manual_checked_ops)]
 pub fn hsv(r: u32, g: u32, b: u32) -> [u32; 3] {
     let v = r.max(g.max(b));
     let mn = r.min(g.min(b));

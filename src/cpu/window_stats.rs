@@ -32,7 +32,7 @@ pub fn stats(
         acc += nlogn[c as usize];
     }
     let total = nlogn[area as usize];
-    let entropy = if acc < total { total - acc } else { 0 } / area;
+    let entropy = total.saturating_sub(acc) / area;
     let mean16 = (16 * s1) / area;
     let m = s1 / area;
     let centred = (s2 + area * m * m) - 2 * m * s1;

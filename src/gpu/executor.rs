@@ -121,7 +121,7 @@ impl GpuBackend {
         let limits = device.limits();
         for b in &plan.buffers {
             let bytes = 4 * b.words as u64;
-            if bytes > limits.max_storage_buffer_binding_size as u64
+            if bytes > limits.max_storage_buffer_binding_size
                 || bytes > limits.max_buffer_size
             {
                 return Err(Error::FrameSize {
@@ -268,7 +268,7 @@ impl Backend for GpuBackend {
         rgb: &[u32],
         refdata: &[u32],
         read: &[BufId],
-        mut trace: Option<&mut Trace>,
+        trace: Option<&mut Trace>,
     ) -> Result<Vec<Vec<u32>>> {
         let index = self.prepare(plan)?;
         let gp = &self.plans[index].1;
@@ -302,7 +302,7 @@ impl Backend for GpuBackend {
                 pass.dispatch_workgroups(x, y, 1);
             }
         };
-        if let Some(t) = trace.as_deref_mut() {
+        if let Some(t) = trace {
             // One submission per step, so that every step's output is seen
             // before a later step overwrites its buffer.
             for (i, step) in plan.steps.iter().enumerate() {
