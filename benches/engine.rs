@@ -1,1 +1,61 @@
-fn main() {}
+//! Throughput of the engine per front frame, on the GPU (the best adapter,
+//! or GROUNDSEG_ADAPTER) and on the CPU reference, at the AR.Drone 2's
+//! 640x360. The device is built once; every GPU sample waits for the queue
+//! and reads the mask back, as the ground station does.
+//!
+//!     cargo bench --bench engine
+
+use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use groundseg::synth::{scene, Floor};
+use groundseg::{Engine, Method, Params, Reference};
+
+fn engines() -> Vec<Engine> {
+    let mut v = Vec::new();
+    match Engine::gpu(Params::default(), None) {
+        Ok(e) => v.push(e),
+        Err(e) => eprintln!("no GPU engine, benchmarking the CPU only: {e}"),
+    }
+    v.push(Engine::cpu(Params::default()).expect("default params"));
+    v
+}
+
+fn bench(c: &mut Criterion) {
+    let s = scene(Floor::Carpet, 1, (640, 360), (640, 360));
+    let mut group = c.benchmark_group("segment 640x360");
+    group.sample_size(10);
+    group.throughput(Throughput::Elements(640 * 360));
+    for mut engine in engines() {
+        let name = engine.backend_name();
+        let short = if name.starts_with("cpu") {
+            "cpu".to_string()
+        } else {
+            format!("gpu {}", name.split(" (").next().unwrap_or(""))
+        };
+        for method in [
+            "hsv-outlier",
+            "edges-outlier",
+            "laws-outlier",
+            "hsv-distance",
+        ] {
+            let method = Method::parse(method).unwrap();
+            let mut reference = Reference::new(3);
+            engine
+                .observe_bottom(&mut reference, &s.bottom, &[method.family])
+                .unwrap();
+            engine
+                .segment(&s.front, &reference, method, false, None)
+                .unwrap();
+            group.bench_function(format!("{method} / {short}"), |b| {
+                b.iter(|| {
+                    engine
+                        .segment(&s.front, &reference, method, false, None)
+                        .unwrap()
+                })
+            });
+        }
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

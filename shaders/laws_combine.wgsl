@@ -1,7 +1,8 @@
 // laws_combine.wgsl: the 9 rotation-invariant Laws energy maps from the 16
 // window energies (transposed pairs summed, symmetric kernels doubled), and
 // optionally their ratio to the L5L5 energy in 1/256 (zero guard: L5L5 of 0
-// counts as 1; ratios of 2^24 or more saturate).
+// counts as 1; both are halved until L5L5 < 2^24 so that the remainder
+// times 256 fits in u32; ratios of 2^24 or more saturate).
 // Twin: src/cpu/laws_combine.rs. docs/SPEC.md, "Stage 4".
 
 struct Params {
@@ -22,21 +23,31 @@ const PAIRS = array<vec2<u32>, 9>(
     vec2<u32>(5u, 5u), vec2<u32>(7u, 13u), vec2<u32>(11u, 14u),
 );
 
+// e / l in 1/256, exactly as src/cpu/laws_combine.rs::ratio256.
+fn ratio256(e0: u32, l0: u32) -> u32 {
+    var e = e0;
+    var l = max(l0, 1u);
+    while (l >= (1u << 24u)) {
+        e = e >> 1u;
+        l = l >> 1u;
+    }
+    let q = e / l;
+    let rem = e % l;
+    return select(0xffffffffu, (q << 8u) + (rem << 8u) / l, q < (1u << 24u));
+}
+
 @compute @workgroup_size(64)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     let p = flat_index(gid, nwg);
     if (p >= params.n) {
         return;
     }
-    let l5l5 = max(energy[p], 1u);
     for (var k = 0u; k < 9u; k++) {
         let pair = PAIRS[k];
         let e = energy[pair.x * params.n + p] + energy[pair.y * params.n + p];
         var out = e;
         if (params.normalise == 1u) {
-            let q = e / l5l5;
-            let rem = e % l5l5;
-            out = select(0xffffffffu, (q << 8u) + (rem << 8u) / l5l5, q < (1u << 24u));
+            out = ratio256(e, energy[p]);
         }
         maps[k * params.n + p] = out;
     }

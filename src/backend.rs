@@ -40,4 +40,8 @@ pub trait Backend {
         read: &[BufId],
         trace: Option<&mut Trace>,
     ) -> Result<Vec<Vec<u32>>>;
+
+    /// Runs the plan once more step by step, waiting after each, and returns
+    /// each step's label and wall time in milliseconds (for profiling only).
+    fn profile(&mut self, plan: &Plan, rgb: &[u32], refdata: &[u32]) -> Result<Vec<(String, f64)>>;
 }

@@ -189,6 +189,20 @@ impl Engine {
         Ok(())
     }
 
+    /// Times each step of a method's plan on this frame (profiling only).
+    pub fn profile(
+        &mut self,
+        frame: &Frame,
+        reference: &Reference,
+        method: Method,
+    ) -> Result<Vec<(String, f64)>> {
+        let role = Role::Front(method);
+        let plan = self.plan(frame.width, frame.height, role)?.clone();
+        let area = self.params.window * self.params.window;
+        let refdata = reference.refdata(method, &self.params, &plan.layout, area)?;
+        self.backend.profile(&plan, &frame.pixels, &refdata)
+    }
+
     /// Segments a front frame with a method against the reference. With
     /// `inspect`, every feature plane comes back too; with a trace, the
     /// output of every step.

@@ -32,8 +32,8 @@ pub struct MaxOutliers {
 impl Default for MaxOutliers {
     fn default() -> Self {
         MaxOutliers {
-            hsv: 6,
-            rgb: 6,
+            hsv: 8,
+            rgb: 10,
             edges: 0,
             laws: 0,
         }
@@ -230,9 +230,15 @@ mod tests {
 
     #[test]
     fn bad_fields_are_named() {
-        let p = Params { window: 16, ..Params::default() };
+        let p = Params {
+            window: 16,
+            ..Params::default()
+        };
         assert!(p.validate().unwrap_err().to_string().contains("`window`"));
-        let p = Params { bins: 33, ..Params::default() };
+        let p = Params {
+            bins: 33,
+            ..Params::default()
+        };
         assert!(p.validate().unwrap_err().to_string().contains("`bins`"));
         let mut p = Params::default();
         p.distance.hsv[1] = 2.5;
@@ -241,7 +247,10 @@ mod tests {
             .unwrap_err()
             .to_string()
             .contains("distance.hsv[1]"));
-        let p = Params { laws_maps: vec![10], ..Params::default() };
+        let p = Params {
+            laws_maps: vec![10],
+            ..Params::default()
+        };
         assert!(p.validate().unwrap_err().to_string().contains("laws_maps"));
     }
 
@@ -251,7 +260,7 @@ mod tests {
             toml::from_str("window = 31\nbins = 32\n[max_outliers]\nhsv = 4\n").unwrap();
         assert_eq!(
             (p.window, p.bins, p.max_outliers.hsv, p.max_outliers.rgb),
-            (31, 32, 4, 6)
+            (31, 32, 4, 10)
         );
         assert!(toml::from_str::<Params>("windw = 3").is_err());
     }

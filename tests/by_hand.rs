@@ -203,6 +203,8 @@ fn laws_maps_combine_transposed_pairs() {
     assert_eq!(laws_combine::ratio256(300, 100), 768);
     assert_eq!(laws_combine::ratio256(5, 0), 5 * 256);
     assert_eq!(laws_combine::ratio256(u32::MAX, 1), u32::MAX);
+    // A divisor of 2^25 + 1 halves both twice: 3 * 2^25 / 2^25 -> 768.
+    assert_eq!(laws_combine::ratio256(3 << 25, (1 << 25) + 1), 768);
 }
 
 #[test]

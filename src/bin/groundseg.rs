@@ -101,6 +101,9 @@ enum Command {
         /// Frames to time per backend.
         #[arg(long, default_value_t = 10)]
         frames: u32,
+        /// Also time every step of the plan.
+        #[arg(long)]
+        steps: bool,
         #[command(flatten)]
         engine: EngineArgs,
     },
@@ -284,7 +287,13 @@ fn parse_size(s: &str) -> Result<(u32, u32), Error> {
     Ok((w.parse().map_err(|_| bad())?, h.parse().map_err(|_| bad())?))
 }
 
-fn bench(size: &str, method: &str, frames: u32, engine_args: &EngineArgs) -> Result<(), Error> {
+fn bench(
+    size: &str,
+    method: &str,
+    frames: u32,
+    steps: bool,
+    engine_args: &EngineArgs,
+) -> Result<(), Error> {
     let (w, h) = parse_size(size)?;
     let method = Method::parse(method)?;
     let frames = frames.max(1);
@@ -312,6 +321,11 @@ fn bench(size: &str, method: &str, frames: u32, engine_args: &EngineArgs) -> Res
             engine.segment(&s.front, &reference, method, false, None)?;
         }
         let secs = start.elapsed().as_secs_f64();
+        if steps {
+            for (label, ms) in engine.profile(&s.front, &reference, method)? {
+                println!("  {ms:>8.2} ms  {label}");
+            }
+        }
         println!(
             "{method} {w}x{h} on {}: {:.2} frames/s ({:.1} ms/frame, {frames} frames)",
             engine.backend_name(),
@@ -362,8 +376,9 @@ fn main() -> ExitCode {
             size,
             method,
             frames,
+            steps,
             engine,
-        } => bench(size, method, *frames, engine),
+        } => bench(size, method, *frames, *steps, engine),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

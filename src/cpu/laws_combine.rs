@@ -38,8 +38,15 @@ pub struct Params {
 }
 
 /// Energy e as a ratio to the L5L5 energy in 1/256, saturating at u32::MAX.
-pub fn ratio256(e: u32, l5l5: u32) -> u32 {
-    let l = l5l5.max(1);
+/// Both are halved (floored) until the divisor is below 2^24, so that the
+/// remainder times 256 fits in u32.
+pub fn ratio256(e0: u32, l5l5: u32) -> u32 {
+    let mut e = e0;
+    let mut l = l5l5.max(1);
+    while l >= (1 << 24) {
+        e >>= 1;
+        l >>= 1;
+    }
     let q = e / l;
     let rem = e % l;
     if q < (1 << 24) {

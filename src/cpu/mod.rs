@@ -98,4 +98,15 @@ impl Backend for CpuBackend {
         }
         Ok(read.iter().map(|&b| self.buffers[b].clone()).collect())
     }
+
+    fn profile(&mut self, plan: &Plan, rgb: &[u32], refdata: &[u32]) -> Result<Vec<(String, f64)>> {
+        self.execute(plan, rgb, refdata, &[], None)?;
+        let mut out = Vec::new();
+        for step in &plan.steps {
+            let start = std::time::Instant::now();
+            run_step(step, &mut self.buffers);
+            out.push((step.label.clone(), start.elapsed().as_secs_f64() * 1e3));
+        }
+        Ok(out)
+    }
 }

@@ -121,9 +121,7 @@ impl GpuBackend {
         let limits = device.limits();
         for b in &plan.buffers {
             let bytes = 4 * b.words as u64;
-            if bytes > limits.max_storage_buffer_binding_size
-                || bytes > limits.max_buffer_size
-            {
+            if bytes > limits.max_storage_buffer_binding_size || bytes > limits.max_buffer_size {
                 return Err(Error::FrameSize {
                     width: plan.width,
                     height: plan.height,
@@ -258,6 +256,42 @@ impl GpuBackend {
 }
 
 impl Backend for GpuBackend {
+    fn profile(&mut self, plan: &Plan, rgb: &[u32], refdata: &[u32]) -> Result<Vec<(String, f64)>> {
+        self.execute(plan, rgb, refdata, &[plan.rgb], None)?;
+        let index = self.prepare(plan)?;
+        let gp = &self.plans[index].1;
+        let mut out = Vec::new();
+        for (i, step) in plan.steps.iter().enumerate() {
+            let mut encoder =
+                self.ctx
+                    .device
+                    .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                        label: Some("profile"),
+                    });
+            {
+                let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some("profile"),
+                    timestamp_writes: None,
+                });
+                pass.set_pipeline(&self.pipelines[&step.kernel].pipeline);
+                pass.set_bind_group(0, &gp.bind_groups[i], &[]);
+                let (x, y) = grid(step.threads());
+                pass.dispatch_workgroups(x, y, 1);
+            }
+            let start = std::time::Instant::now();
+            self.ctx.queue.submit([encoder.finish()]);
+            self.ctx
+                .device
+                .poll(wgpu::PollType::Wait {
+                    submission_index: None,
+                    timeout: None,
+                })
+                .map_err(|e| Error::Gpu(format!("waiting for the queue: {e}")))?;
+            out.push((step.label.clone(), start.elapsed().as_secs_f64() * 1e3));
+        }
+        Ok(out)
+    }
+
     fn name(&self) -> String {
         format!("gpu: {}", self.ctx.describe())
     }
@@ -323,6 +357,9 @@ impl Backend for GpuBackend {
             let mut encoder = new_encoder();
             dispatch(&mut encoder, 0..plan.steps.len());
             self.ctx.queue.submit([encoder.finish()]);
+        }
+        if read.is_empty() {
+            return Ok(Vec::new());
         }
         let sources: Vec<&wgpu::Buffer> = read.iter().map(|&b| &gp.buffers[b]).collect();
         let out = self.read_back(new_encoder(), &sources)?;
