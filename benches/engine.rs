@@ -6,7 +6,6 @@
 //!     cargo bench --bench engine
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use groundseg::synth::{scene, Floor};
 use groundseg::{Engine, Method, Params, Reference};
 
 fn engines() -> Vec<Engine> {
@@ -20,7 +19,7 @@ fn engines() -> Vec<Engine> {
 }
 
 fn bench(c: &mut Criterion) {
-    let s = scene(Floor::Carpet, 1, (640, 360), (640, 360));
+    let s = groundseg::scene::render_default(2, (640, 360), (640, 360)).expect("built-in room");
     let mut group = c.benchmark_group("segment 640x360");
     group.sample_size(10);
     group.throughput(Throughput::Elements(640 * 360));

@@ -30,6 +30,14 @@ pub enum Error {
         /// Why it failed.
         reason: String,
     },
+    /// A dataset file or folder is missing, malformed or inconsistent.
+    #[error("{path}: {reason}")]
+    Dataset {
+        /// The file or folder.
+        path: PathBuf,
+        /// What is wrong.
+        reason: String,
+    },
     /// A frame's size is outside what the engine supports.
     #[error("frame size {width}x{height}: {reason}")]
     FrameSize {

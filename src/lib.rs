@@ -14,6 +14,7 @@
 
 pub mod backend;
 pub mod cpu;
+pub mod dataset;
 pub mod engine;
 pub mod error;
 pub mod fixed;
@@ -24,8 +25,8 @@ pub mod method;
 pub mod params;
 pub mod plan;
 pub mod reference;
+pub mod scene;
 pub mod score;
-pub mod synth;
 
 pub use engine::{BackendChoice, Engine, Segmentation};
 pub use error::{Error, Result};

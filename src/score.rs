@@ -39,6 +39,14 @@ impl Score {
         s
     }
 
+    /// Adds another score's counts.
+    pub fn add(&mut self, o: &Score) {
+        self.floor_hit += o.floor_hit;
+        self.floor_miss += o.floor_miss;
+        self.obstacle_hit += o.obstacle_hit;
+        self.obstacle_miss += o.obstacle_miss;
+    }
+
     /// Labelled pixels.
     pub fn total(&self) -> u64 {
         self.floor_hit + self.floor_miss + self.obstacle_hit + self.obstacle_miss

@@ -15,7 +15,7 @@ fn groundseg(args: &[&str]) -> Output {
 
 fn fixture(scene: &str, what: &str) -> String {
     Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("fixtures")
+        .join("fixtures/scenes")
         .join(scene)
         .join(what)
         .join("000001.png")
@@ -58,9 +58,9 @@ fn gpu_and_cpu_masks_are_identical_files() {
             let o = groundseg(&[
                 "segment",
                 "--front",
-                &fixture("carpet", "front"),
+                &fixture("dark-carpet", "front"),
                 "--bottom",
-                &fixture("carpet", "bottom"),
+                &fixture("dark-carpet", "bottom"),
                 "--method",
                 method,
                 "--backend",
@@ -89,7 +89,7 @@ fn missing_and_unreadable_files_are_named() {
         "--front",
         "/no/such/front.png",
         "--bottom",
-        &fixture("carpet", "bottom"),
+        &fixture("dark-carpet", "bottom"),
         "--backend",
         "cpu",
         "--out",
@@ -103,7 +103,7 @@ fn missing_and_unreadable_files_are_named() {
         "--front",
         junk.to_str().unwrap(),
         "--bottom",
-        &fixture("carpet", "bottom"),
+        &fixture("dark-carpet", "bottom"),
         "--backend",
         "cpu",
         "--out",
@@ -122,7 +122,7 @@ fn missing_and_unreadable_files_are_named() {
         "--front",
         empty.to_str().unwrap(),
         "--bottom",
-        &fixture("carpet", "bottom"),
+        &fixture("dark-carpet", "bottom"),
         "--backend",
         "cpu",
         "--out",
@@ -135,7 +135,7 @@ fn missing_and_unreadable_files_are_named() {
 #[test]
 fn grey_rgba_and_16_bit_images_are_converted() {
     let dir = temp_dir("convert");
-    let front = groundseg::Frame::load(Path::new(&fixture("carpet", "front")))
+    let front = groundseg::Frame::load(Path::new(&fixture("dark-carpet", "front")))
         .unwrap()
         .to_rgb();
     let grey = image::DynamicImage::ImageRgb8(front.clone()).to_luma8();
@@ -181,9 +181,9 @@ fn bad_parameters_are_named() {
         let o = groundseg(&[
             "segment",
             "--front",
-            &fixture("carpet", "front"),
+            &fixture("dark-carpet", "front"),
             "--bottom",
-            &fixture("carpet", "bottom"),
+            &fixture("dark-carpet", "bottom"),
             "--backend",
             "cpu",
             "--params",
@@ -206,9 +206,9 @@ fn unknown_method_and_no_bottom() {
     let o = groundseg(&[
         "segment",
         "--front",
-        &fixture("carpet", "front"),
+        &fixture("dark-carpet", "front"),
         "--bottom",
-        &fixture("carpet", "bottom"),
+        &fixture("dark-carpet", "bottom"),
         "--method",
         "magic",
         "--backend",
@@ -220,7 +220,7 @@ fn unknown_method_and_no_bottom() {
     let o = groundseg(&[
         "segment",
         "--front",
-        &fixture("carpet", "front"),
+        &fixture("dark-carpet", "front"),
         "--backend",
         "cpu",
         "--out",

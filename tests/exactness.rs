@@ -3,12 +3,12 @@
 //! sizes, the smallest and largest windows and bin counts, black, white and
 //! saturated frames.
 
-use crate::support::{assert_planes_equal, assert_traces_equal, gpu_engine};
+use crate::support::{assert_planes_equal, assert_traces_equal, gpu_engine, random_frame};
 use groundseg::backend::Trace;
 use groundseg::frame::pack;
 use groundseg::method::Family;
 use groundseg::plan::{self, Role};
-use groundseg::synth::{random_frame, scene, Floor};
+use groundseg::scene::render_default;
 use groundseg::{Engine, Frame, Method, Params, Reference};
 
 fn params(window: u32, bins: u32) -> Params {
@@ -97,7 +97,7 @@ fn seven_by_five() {
 
 #[test]
 fn odd_641_by_359() {
-    let s = scene(Floor::Multicolour, 7, (641, 359), (320, 240));
+    let s = render_default(3, (641, 359), (320, 240)).unwrap();
     check("641x359 scene w15 b10", &s.front, &s.bottom, params(15, 10));
     let r = random_frame(5, 641, 359, 23);
     check("641x359 random w3 b32", &r, &s.bottom, params(3, 32));
@@ -105,7 +105,7 @@ fn odd_641_by_359() {
 
 #[test]
 fn hd_1280_by_720() {
-    let s = scene(Floor::Tiles, 9, (1280, 720), (640, 360));
+    let s = render_default(5, (1280, 720), (640, 360)).unwrap();
     let p = Params {
         bottom_history: 1,
         ..params(31, 32)

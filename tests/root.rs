@@ -4,4 +4,5 @@ mod by_hand;
 mod cli;
 mod exactness;
 mod fixtures;
+mod scenes;
 mod support;

@@ -129,3 +129,22 @@ pub fn assert_planes_equal(what: &str, width: u32, a: &[u32], b: &[u32]) {
     }
     panic!("{msg}");
 }
+
+/// Seeded random frame: blocks of random colour with per-pixel noise, so
+/// that windows see both uniform and mixed content.
+pub fn random_frame(seed: u64, width: u32, height: u32, block: u32) -> groundseg::Frame {
+    use groundseg::scene::noise::hash3;
+    let pixels = (0..height)
+        .flat_map(|y| (0..width).map(move |x| (x, y)))
+        .map(|(x, y)| {
+            let base = hash3(seed, (x / block) as i64, (y / block) as i64, 0);
+            let c = |i: u32| -> u8 {
+                let b = ((base >> (8 * i)) & 255) as i64;
+                let n = (hash3(seed ^ 0x55, x as i64, y as i64, 1) >> (8 * i)) as i64 & 31;
+                (b + n - 16).clamp(0, 255) as u8
+            };
+            groundseg::frame::pack(c(0), c(1), c(2))
+        })
+        .collect();
+    groundseg::Frame::new(width, height, pixels)
+}

@@ -2,6 +2,7 @@
 //! work is a library call.
 
 use clap::{Parser, Subcommand, ValueEnum};
+use groundseg::dataset::Dataset;
 use groundseg::engine::BackendChoice;
 use groundseg::frame::{overlay, save_mask, save_rgb};
 use groundseg::{Engine, Error, Frame, Method, Params, Reference};
@@ -82,7 +83,36 @@ enum Command {
         #[command(flatten)]
         engine: EngineArgs,
     },
-    /// Regenerates the fixture scenes (deterministic).
+    /// Renders a room as the AR.Drone 2's front and bottom cameras see it,
+    /// along a path, into a dataset (front/, bottom/, label/, frames.csv).
+    Scene {
+        /// Room description (TOML).
+        #[arg(long, conflicts_with = "seed")]
+        room: Option<PathBuf>,
+        /// Generate the room from this seed (also seeds textures and noise).
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Frames to render.
+        #[arg(long, default_value_t = 20)]
+        frames: u32,
+        /// Flight height, metres.
+        #[arg(long, default_value_t = 0.5)]
+        height: f64,
+        /// Path: walk, circle or spin.
+        #[arg(long, default_value = "walk")]
+        path: String,
+        /// Front frame size.
+        #[arg(long, default_value = "640x360")]
+        front_size: String,
+        /// Bottom frame size (the 320x240 sensor is resized to it).
+        #[arg(long, default_value = "640x360")]
+        bottom_size: String,
+        /// Output dataset folder.
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Regenerates the fixtures (deterministic): the engine's scene pairs
+    /// and the rendered default sequences of fixtures/rooms/*.toml.
     Fixtures {
         /// Output folder.
         #[arg(long, default_value = "fixtures")]
@@ -202,54 +232,60 @@ fn segment(
 }
 
 fn demo(fixtures: &Path, out: &Path, engine_args: &EngineArgs) -> Result<(), Error> {
+    let dataset = Dataset::open(&fixtures.join("scenes"))?;
     let mut engine = open_engine(engine_args)?;
     println!("backend: {}", engine.backend_name());
-    let scenes = groundseg::synth::Floor::ALL.map(|f| f.name());
     println!(
-        "{:<13} {:<15} {:>8} {:>8} {:>8} {:>9}",
-        "scene", "method", "pixel", "balanced", "floorIoU", "ms/frame"
+        "dataset: {} ({} sequences, {} frames)",
+        dataset.root.display(),
+        dataset.sequences.len(),
+        dataset.frame_count()
     );
-    for scene in scenes {
-        let dir = fixtures.join(scene);
-        let front = Frame::load(&dir.join("front/000001.png"))?;
-        let bottom = Frame::load(&dir.join("bottom/000001.png"))?;
-        let label_path = dir.join("label/000001.png");
-        let label = image::open(&label_path)
-            .map_err(|e| Error::Image {
-                path: label_path.clone(),
-                reason: e.to_string(),
-            })?
-            .to_luma8();
-        let mut reference = Reference::new(engine.params().bottom_history as usize);
+    println!(
+        "{:<16} {:<15} {:>8} {:>8} {:>8} {:>9}",
+        "sequence", "method", "pixel", "balanced", "floorIoU", "ms/frame"
+    );
+    for seq in &dataset.sequences {
+        let frames = (0..seq.frames.len())
+            .map(|i| seq.load(i))
+            .collect::<Result<Vec<_>, _>>()?;
         for method in Method::all() {
-            engine.observe_bottom(&mut reference, &bottom, &[method.family])?;
-        }
-        let scene_out = out.join(scene);
-        make_dir(&scene_out)?;
-        for method in Method::all() {
-            let start = Instant::now();
-            let seg = engine.segment(&front, &reference, method, false, None)?;
-            let ms = start.elapsed().as_secs_f64() * 1e3;
-            let s = groundseg::score::Score::of(&seg.mask, label.as_raw());
+            let mut reference = Reference::new(engine.params().bottom_history as usize);
+            let mut score = groundseg::score::Score::default();
+            let mut ms = 0.0;
+            let dir = out.join(&seq.name).join(method.to_string());
+            make_dir(&dir)?;
+            for f in &frames {
+                if let Some(b) = &f.bottom {
+                    engine.observe_bottom(&mut reference, b, &[method.family])?;
+                }
+                let start = Instant::now();
+                let seg = engine.segment(&f.front, &reference, method, false, None)?;
+                ms += start.elapsed().as_secs_f64() * 1e3;
+                if let Some(label) = &f.label {
+                    score.add(&groundseg::score::Score::of(&seg.mask, label));
+                }
+                save_mask(
+                    &dir.join(format!("{}.png", f.name)),
+                    seg.width,
+                    seg.height,
+                    &seg.mask,
+                )?;
+                save_rgb(
+                    &dir.join(format!("{}-overlay.png", f.name)),
+                    &overlay(&f.front, &seg.mask),
+                )?;
+            }
+            let n = frames.len().max(1) as f64;
             println!(
-                "{:<13} {:<15} {:>8.3} {:>8.3} {:>8.3} {:>9.1}",
-                scene,
+                "{:<16} {:<15} {:>8.3} {:>8.3} {:>8.3} {:>9.1}",
+                seq.name,
                 method.to_string(),
-                s.pixel_accuracy(),
-                s.balanced_accuracy(),
-                s.floor_iou(),
-                ms
+                score.pixel_accuracy(),
+                score.balanced_accuracy(),
+                score.floor_iou(),
+                ms / n
             );
-            save_mask(
-                &scene_out.join(format!("{method}.png")),
-                seg.width,
-                seg.height,
-                &seg.mask,
-            )?;
-            save_rgb(
-                &scene_out.join(format!("{method}-overlay.png")),
-                &overlay(&front, &seg.mask),
-            )?;
         }
     }
     println!("masks and overlays in {}", out.display());
@@ -257,27 +293,53 @@ fn demo(fixtures: &Path, out: &Path, engine_args: &EngineArgs) -> Result<(), Err
 }
 
 fn write_fixtures(out: &Path) -> Result<(), Error> {
-    for floor in groundseg::synth::Floor::ALL {
-        let s = groundseg::synth::scene(
-            floor,
-            groundseg::synth::FIXTURE_SEED,
-            groundseg::synth::FIXTURE_FRONT,
-            groundseg::synth::FIXTURE_BOTTOM,
-        );
-        let dir = out.join(floor.name());
-        for sub in ["front", "bottom", "label"] {
-            make_dir(&dir.join(sub))?;
-        }
-        save_rgb(&dir.join("front/000001.png"), &s.front.to_rgb())?;
-        save_rgb(&dir.join("bottom/000001.png"), &s.bottom.to_rgb())?;
-        save_mask(
-            &dir.join("label/000001.png"),
-            s.front.width,
-            s.front.height,
-            &s.label,
-        )?;
+    use groundseg::scene::{write_sequence, SceneSpec, DEFAULT_SCENES};
+    for (name, height) in DEFAULT_SCENES {
+        let spec = SceneSpec::default_scene(&out.join("rooms"), name, height)?;
+        let dir = out.join("scenes").join(name);
+        write_sequence(&spec, &dir, |_| {})?;
         println!("wrote {}", dir.display());
     }
+    Ok(())
+}
+
+#[allow(clippy::too_many_arguments)]
+fn scene(
+    room: Option<&Path>,
+    seed: Option<u64>,
+    frames: u32,
+    height: f64,
+    path: &str,
+    front: &str,
+    bottom: &str,
+    out: &Path,
+) -> Result<(), Error> {
+    use groundseg::scene::{path::PathKind, room::Room, write_sequence, SceneSpec};
+    let room_spec = match (room, seed) {
+        (Some(r), _) => Room::load(r)?,
+        (None, Some(s)) => Room::from_seed(s),
+        (None, None) => return Err(Error::param("room", "give --room ROOM.toml or --seed N")),
+    };
+    let spec = SceneSpec {
+        room: room_spec,
+        seed: seed.unwrap_or(1),
+        frames,
+        height,
+        path: PathKind::parse(path)?,
+        front_size: parse_size(front)?,
+        bottom_size: parse_size(bottom)?,
+    };
+    for (w, h) in [spec.front_size, spec.bottom_size] {
+        groundseg::plan::check_size(w, h)?;
+    }
+    let start = Instant::now();
+    write_sequence(&spec, out, |k| eprint!("\rrendered {k}/{frames}"))?;
+    eprintln!();
+    let ms = start.elapsed().as_secs_f64() * 1e3 / frames.max(1) as f64;
+    println!(
+        "wrote {} ({frames} frames, {ms:.1} ms per frame pair including PNG encoding)",
+        out.display()
+    );
     Ok(())
 }
 
@@ -297,7 +359,7 @@ fn bench(
     let (w, h) = parse_size(size)?;
     let method = Method::parse(method)?;
     let frames = frames.max(1);
-    let s = groundseg::synth::scene(groundseg::synth::Floor::Carpet, 1, (w, h), (w, h));
+    let s = groundseg::scene::render_default(0, (w, h), (w, h))?;
     let mut backends = vec![];
     if engine_args.backend != BackendArg::Cpu {
         backends.push(open_engine(&EngineArgs {
@@ -362,6 +424,25 @@ fn main() -> ExitCode {
             engine,
         } => demo(fixtures, out, engine),
         Command::Fixtures { out } => write_fixtures(out),
+        Command::Scene {
+            room,
+            seed,
+            frames,
+            height,
+            path,
+            front_size,
+            bottom_size,
+            out,
+        } => scene(
+            room.as_deref(),
+            *seed,
+            *frames,
+            *height,
+            path,
+            front_size,
+            bottom_size,
+            out,
+        ),
         Command::Adapters => {
             let list = groundseg::gpu::list_adapters();
             if list.is_empty() {

@@ -1,0 +1,278 @@
+//! The dataset layout users put their recordings in, and its loader.
+//!
+//! ```text
+//!     DATASET/
+//!       README.md                 optional: provenance
+//!       <sequence>/               one or more; a DATASET whose root holds front/ is one sequence
+//!         front/<frame>.png       front camera, RGB8, any size
+//!         bottom/<frame>.png      bottom frame taken with that front frame (optional per frame)
+//!         label/<frame>.png       8-bit grey: 255 floor, 0 obstacle, other values ignored (optional)
+//!         frames.csv              optional: frame, time_s, ... one row per frame
+//! ```
+//!
+//! Frames are ordered by file name within a sequence; the bottom-frame
+//! history runs within a sequence and starts empty in each. Every problem is
+//! an error naming the file; nothing here panics on bad data.
+
+use crate::error::{Error, Result};
+use crate::frame::Frame;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// One frame's files.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct FrameFiles {
+    /// The frame's name (file stem).
+    pub name: String,
+    /// Front image.
+    pub front: PathBuf,
+    /// Bottom image, if any.
+    pub bottom: Option<PathBuf>,
+    /// Label image, if any.
+    pub label: Option<PathBuf>,
+}
+
+/// One sequence of frames.
+#[derive(Clone, Debug)]
+pub struct Sequence {
+    /// The sequence's name (its folder name, or the dataset's for a one-sequence root).
+    pub name: String,
+    /// Its folder.
+    pub dir: PathBuf,
+    /// Its frames, ordered by name.
+    pub frames: Vec<FrameFiles>,
+    /// frames.csv, when present.
+    pub table: Option<Table>,
+}
+
+/// The rows of a frames.csv.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Table {
+    /// Column names.
+    pub header: Vec<String>,
+    /// One row per frame, as many fields as the header.
+    pub rows: Vec<Vec<String>>,
+}
+
+/// One loaded frame.
+#[derive(Clone, Debug)]
+pub struct LoadedFrame {
+    /// The frame's name.
+    pub name: String,
+    /// Front camera frame.
+    pub front: Frame,
+    /// Bottom camera frame, if recorded.
+    pub bottom: Option<Frame>,
+    /// Label, one byte a front pixel, if labelled.
+    pub label: Option<Vec<u8>>,
+}
+
+/// A dataset on disk.
+#[derive(Clone, Debug)]
+pub struct Dataset {
+    /// Its root folder.
+    pub root: PathBuf,
+    /// Its sequences, ordered by name.
+    pub sequences: Vec<Sequence>,
+}
+
+fn io(path: &Path) -> impl FnOnce(std::io::Error) -> Error + '_ {
+    move |source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+const IMAGE_EXTENSIONS: [&str; 4] = ["png", "jpg", "jpeg", "ppm"];
+
+/// Image files of a folder by stem, or empty when the folder is absent.
+fn images(dir: &Path) -> Result<BTreeMap<String, PathBuf>> {
+    let mut out = BTreeMap::new();
+    if !dir.is_dir() {
+        return Ok(out);
+    }
+    for entry in std::fs::read_dir(dir).map_err(io(dir))? {
+        let path = entry.map_err(io(dir))?.path();
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase);
+        if !ext.is_some_and(|e| IMAGE_EXTENSIONS.contains(&e.as_str())) {
+            continue;
+        }
+        let stem = path
+            .file_stem()
+            .and_then(|s| s.to_str())
+            .unwrap_or_default()
+            .to_string();
+        if let Some(previous) = out.insert(stem.clone(), path.clone()) {
+            return Err(Error::Dataset {
+                path,
+                reason: format!(
+                    "two images for frame `{stem}` (also {})",
+                    previous.display()
+                ),
+            });
+        }
+    }
+    Ok(out)
+}
+
+fn read_table(path: &Path) -> Result<Option<Table>> {
+    if !path.exists() {
+        return Ok(None);
+    }
+    let text = std::fs::read_to_string(path).map_err(io(path))?;
+    let mut lines = text.lines().filter(|l| !l.trim().is_empty());
+    let Some(header) = lines.next() else {
+        return Ok(None);
+    };
+    let header: Vec<String> = header.split(',').map(|s| s.trim().to_string()).collect();
+    let mut rows = Vec::new();
+    for (i, line) in lines.enumerate() {
+        let row: Vec<String> = line.split(',').map(|s| s.trim().to_string()).collect();
+        if row.len() != header.len() {
+            return Err(Error::Dataset {
+                path: path.to_path_buf(),
+                reason: format!(
+                    "row {} has {} fields, the header {}",
+                    i + 2,
+                    row.len(),
+                    header.len()
+                ),
+            });
+        }
+        rows.push(row);
+    }
+    Ok(Some(Table { header, rows }))
+}
+
+impl Sequence {
+    fn open(name: String, dir: &Path) -> Result<Sequence> {
+        let fronts = images(&dir.join("front"))?;
+        let bottoms = images(&dir.join("bottom"))?;
+        let labels = images(&dir.join("label"))?;
+        for (kind, map) in [("bottom", &bottoms), ("label", &labels)] {
+            if let Some((stem, path)) = map.iter().find(|(stem, _)| !fronts.contains_key(*stem)) {
+                return Err(Error::Dataset {
+                    path: path.clone(),
+                    reason: format!("{kind} image of frame `{stem}` has no front/{stem} image"),
+                });
+            }
+        }
+        if fronts.is_empty() {
+            return Err(Error::Dataset {
+                path: dir.join("front"),
+                reason: "no front images".into(),
+            });
+        }
+        let frames = fronts
+            .into_iter()
+            .map(|(stem, front)| FrameFiles {
+                bottom: bottoms.get(&stem).cloned(),
+                label: labels.get(&stem).cloned(),
+                name: stem,
+                front,
+            })
+            .collect();
+        Ok(Sequence {
+            name,
+            dir: dir.to_path_buf(),
+            frames,
+            table: read_table(&dir.join("frames.csv"))?,
+        })
+    }
+
+    /// Loads frame `i`, checking the label against the front frame.
+    pub fn load(&self, i: usize) -> Result<LoadedFrame> {
+        let files = &self.frames[i];
+        let front = Frame::load(&files.front)?;
+        let bottom = files.bottom.as_deref().map(Frame::load).transpose()?;
+        let label = match &files.label {
+            None => None,
+            Some(path) => Some(load_label(path, front.width, front.height)?),
+        };
+        Ok(LoadedFrame {
+            name: files.name.clone(),
+            front,
+            bottom,
+            label,
+        })
+    }
+}
+
+/// Reads a label: 8-bit grey, the size of its front frame.
+pub fn load_label(path: &Path, width: u32, height: u32) -> Result<Vec<u8>> {
+    let err = |reason: String| Error::Dataset {
+        path: path.to_path_buf(),
+        reason,
+    };
+    let img = image::ImageReader::open(path)
+        .map_err(|e| err(e.to_string()))?
+        .with_guessed_format()
+        .map_err(|e| err(e.to_string()))?
+        .decode()
+        .map_err(|e| err(format!("cannot decode: {e}")))?;
+    let image::DynamicImage::ImageLuma8(grey) = img else {
+        return Err(err(format!(
+            "a label must be 8-bit grey, this one is {:?}",
+            img.color()
+        )));
+    };
+    if (grey.width(), grey.height()) != (width, height) {
+        return Err(err(format!(
+            "label is {}x{}, its front frame {width}x{height}",
+            grey.width(),
+            grey.height()
+        )));
+    }
+    Ok(grey.into_raw())
+}
+
+impl Dataset {
+    /// Opens a dataset: a root holding front/ is one sequence; otherwise
+    /// every sub-folder holding front/ is a sequence.
+    pub fn open(root: &Path) -> Result<Dataset> {
+        if !root.is_dir() {
+            return Err(Error::Dataset {
+                path: root.to_path_buf(),
+                reason: "no such dataset folder".into(),
+            });
+        }
+        let name_of = |p: &Path| {
+            p.file_name().map_or_else(
+                || p.display().to_string(),
+                |n| n.to_string_lossy().to_string(),
+            )
+        };
+        let mut sequences = Vec::new();
+        if root.join("front").is_dir() {
+            sequences.push(Sequence::open(name_of(root), root)?);
+        } else {
+            let mut dirs: Vec<PathBuf> = std::fs::read_dir(root)
+                .map_err(io(root))?
+                .filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|p| p.join("front").is_dir())
+                .collect();
+            dirs.sort();
+            for d in dirs {
+                sequences.push(Sequence::open(name_of(&d), &d)?);
+            }
+        }
+        if sequences.is_empty() {
+            return Err(Error::Dataset {
+                path: root.to_path_buf(),
+                reason: "no sequence: neither front/ nor sub-folders with front/".into(),
+            });
+        }
+        Ok(Dataset {
+            root: root.to_path_buf(),
+            sequences,
+        })
+    }
+
+    /// Frames in all sequences.
+    pub fn frame_count(&self) -> usize {
+        self.sequences.iter().map(|s| s.frames.len()).sum()
+    }
+}

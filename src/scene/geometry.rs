@@ -1,0 +1,289 @@
+//! Ray casting against a room: the box of floor, walls and ceiling, and
+//! obstacles built from boxes, vertical cylinders and spheres, each
+//! obstacle behind its own bounding box.
+
+use super::room::{ObstacleKind, Rgb, Room};
+
+/// A 3-D vector.
+pub type V3 = [f64; 3];
+
+fn sub(a: V3, b: V3) -> V3 {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+/// Dot product.
+pub fn dot(a: V3, b: V3) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+/// a + t b.
+pub fn along(a: V3, t: f64, b: V3) -> V3 {
+    [a[0] + t * b[0], a[1] + t * b[1], a[2] + t * b[2]]
+}
+/// Unit vector.
+pub fn unit(a: V3) -> V3 {
+    let n = dot(a, a).sqrt();
+    [a[0] / n, a[1] / n, a[2] / n]
+}
+
+/// What a ray hit.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Surface {
+    /// The floor.
+    Floor,
+    /// The ceiling.
+    Ceiling,
+    /// A wall: 0 north (y = depth), 1 east (x = width), 2 south (y = 0), 3 west (x = 0).
+    Wall(usize),
+    /// An obstacle part, with its colour.
+    Obstacle(Rgb),
+}
+
+/// A hit: distance, point, normal, surface.
+#[derive(Clone, Copy, Debug)]
+pub struct Hit {
+    /// Ray parameter.
+    pub t: f64,
+    /// Point.
+    pub point: V3,
+    /// Unit normal facing the ray.
+    pub normal: V3,
+    /// Surface.
+    pub surface: Surface,
+}
+
+#[derive(Clone, Copy, Debug)]
+enum Shape {
+    Aabb {
+        min: V3,
+        max: V3,
+    },
+    Cylinder {
+        c: [f64; 2],
+        r: f64,
+        z0: f64,
+        z1: f64,
+    },
+    Sphere {
+        c: V3,
+        r: f64,
+    },
+}
+
+#[derive(Clone, Debug)]
+struct Group {
+    min: V3,
+    max: V3,
+    parts: Vec<Shape>,
+    colour: Rgb,
+}
+
+/// A room made ready for ray casting.
+#[derive(Clone, Debug)]
+pub struct World {
+    /// Width, depth, height.
+    pub size: V3,
+    groups: Vec<Group>,
+}
+
+const EPS: f64 = 1e-9;
+
+fn slab(o: V3, d: V3, min: V3, max: V3) -> Option<(f64, usize)> {
+    let (mut near, mut far, mut axis) = (f64::NEG_INFINITY, f64::INFINITY, 0);
+    for i in 0..3 {
+        if d[i].abs() < EPS {
+            if o[i] < min[i] || o[i] > max[i] {
+                return None;
+            }
+            continue;
+        }
+        let (mut a, mut b) = ((min[i] - o[i]) / d[i], (max[i] - o[i]) / d[i]);
+        if a > b {
+            std::mem::swap(&mut a, &mut b);
+        }
+        if a > near {
+            near = a;
+            axis = i;
+        }
+        far = far.min(b);
+    }
+    (near <= far && near > EPS).then_some((near, axis))
+}
+
+fn shape_hit(shape: &Shape, o: V3, d: V3) -> Option<(f64, V3)> {
+    match *shape {
+        Shape::Aabb { min, max } => slab(o, d, min, max).map(|(t, axis)| {
+            let mut n = [0.0; 3];
+            n[axis] = -d[axis].signum();
+            (t, n)
+        }),
+        Shape::Cylinder { c, r, z0, z1 } => {
+            let mut best: Option<(f64, V3)> = None;
+            let (px, py) = (o[0] - c[0], o[1] - c[1]);
+            let a = d[0] * d[0] + d[1] * d[1];
+            if a > EPS {
+                let b = 2.0 * (px * d[0] + py * d[1]);
+                let cc = px * px + py * py - r * r;
+                let disc = b * b - 4.0 * a * cc;
+                if disc >= 0.0 {
+                    let t = (-b - disc.sqrt()) / (2.0 * a);
+                    let z = o[2] + t * d[2];
+                    if t > EPS && z >= z0 && z <= z1 {
+                        best = Some((t, [(px + t * d[0]) / r, (py + t * d[1]) / r, 0.0]));
+                    }
+                }
+            }
+            if d[2] < -EPS {
+                let t = (z1 - o[2]) / d[2];
+                let (x, y) = (px + t * d[0], py + t * d[1]);
+                if t > EPS && x * x + y * y <= r * r && best.is_none_or(|(bt, _)| t < bt) {
+                    best = Some((t, [0.0, 0.0, 1.0]));
+                }
+            }
+            best
+        }
+        Shape::Sphere { c, r } => {
+            let oc = sub(o, c);
+            let b = dot(oc, d);
+            let cc = dot(oc, oc) - r * r;
+            let disc = b * b - dot(d, d) * cc;
+            if disc < 0.0 {
+                return None;
+            }
+            let t = (-b - disc.sqrt()) / dot(d, d);
+            (t > EPS).then(|| (t, unit(sub(along(o, t, d), c))))
+        }
+    }
+}
+
+fn aabb(min: V3, max: V3) -> Shape {
+    Shape::Aabb { min, max }
+}
+
+impl World {
+    /// Builds the obstacles' parts and bounds.
+    pub fn new(room: &Room) -> World {
+        let groups = room
+            .obstacles
+            .iter()
+            .map(|o| {
+                let ([x, y], [w, d, h]) = (o.at, o.size);
+                let (x0, x1, y0, y1) = (x - w / 2.0, x + w / 2.0, y - d / 2.0, y + d / 2.0);
+                let legs = |t: f64, top: f64| -> Vec<Shape> {
+                    [(x0, y0), (x1 - t, y0), (x0, y1 - t), (x1 - t, y1 - t)]
+                        .iter()
+                        .map(|&(lx, ly)| aabb([lx, ly, 0.0], [lx + t, ly + t, top]))
+                        .collect()
+                };
+                let parts = match o.kind {
+                    ObstacleKind::Box => vec![aabb([x0, y0, 0.0], [x1, y1, h])],
+                    ObstacleKind::Cylinder => vec![Shape::Cylinder {
+                        c: [x, y],
+                        r: w / 2.0,
+                        z0: 0.0,
+                        z1: h,
+                    }],
+                    ObstacleKind::Chair => {
+                        let seat = 0.5 * h;
+                        let mut p = legs(0.04, seat);
+                        p.push(aabb([x0, y0, seat], [x1, y1, seat + 0.05]));
+                        p.push(aabb([x0, y1 - 0.05, seat + 0.05], [x1, y1, h]));
+                        p
+                    }
+                    ObstacleKind::Table => {
+                        let mut p = legs(0.05, h - 0.04);
+                        p.push(aabb([x0, y0, h - 0.04], [x1, y1, h]));
+                        p
+                    }
+                    ObstacleKind::Plant => {
+                        let pot = 0.35 * h;
+                        let crown = (w / 2.0).min(0.35 * h);
+                        vec![
+                            Shape::Cylinder {
+                                c: [x, y],
+                                r: w / 3.0,
+                                z0: 0.0,
+                                z1: pot,
+                            },
+                            Shape::Cylinder {
+                                c: [x, y],
+                                r: 0.02,
+                                z0: pot,
+                                z1: h - crown,
+                            },
+                            Shape::Sphere {
+                                c: [x, y, h - crown],
+                                r: crown,
+                            },
+                        ]
+                    }
+                };
+                Group {
+                    min: [x0, y0, 0.0],
+                    max: [x1, y1, h],
+                    parts,
+                    colour: o.colour,
+                }
+            })
+            .collect();
+        World {
+            size: room.size,
+            groups,
+        }
+    }
+
+    /// The nearest hit of a ray starting inside the room.
+    pub fn cast(&self, o: V3, d: V3) -> Hit {
+        // Exit of the room's box.
+        let (mut t_room, mut surface, mut normal) =
+            (f64::INFINITY, Surface::Floor, [0.0, 0.0, 1.0]);
+        let faces = [
+            (2, 0.0, Surface::Floor),
+            (2, self.size[2], Surface::Ceiling),
+            (1, self.size[1], Surface::Wall(0)),
+            (0, self.size[0], Surface::Wall(1)),
+            (1, 0.0, Surface::Wall(2)),
+            (0, 0.0, Surface::Wall(3)),
+        ];
+        for (axis, at, s) in faces {
+            if d[axis].abs() < EPS {
+                continue;
+            }
+            let t = (at - o[axis]) / d[axis];
+            if t > EPS && t < t_room {
+                t_room = t;
+                surface = s;
+                normal = [0.0; 3];
+                normal[axis] = -d[axis].signum();
+            }
+        }
+        let mut best = Hit {
+            t: t_room,
+            point: along(o, t_room, d),
+            normal,
+            surface,
+        };
+        for g in &self.groups {
+            let inside = (0..3).all(|i| o[i] >= g.min[i] && o[i] <= g.max[i]);
+            if !inside && slab(o, d, g.min, g.max).is_none_or(|(t, _)| t >= best.t) {
+                continue;
+            }
+            for p in &g.parts {
+                if let Some((t, n)) = shape_hit(p, o, d) {
+                    if t < best.t {
+                        let n = if dot(n, d) > 0.0 {
+                            [-n[0], -n[1], -n[2]]
+                        } else {
+                            n
+                        };
+                        best = Hit {
+                            t,
+                            point: along(o, t, d),
+                            normal: n,
+                            surface: Surface::Obstacle(g.colour),
+                        };
+                    }
+                }
+            }
+        }
+        best
+    }
+}

@@ -1,0 +1,160 @@
+//! The scene renderer: indoor rooms (from TOML or a seed) seen by the
+//! AR.Drone 2's front and bottom cameras along a path, with exact floor
+//! labels, written in the dataset layout. Deterministic: the same room,
+//! seed and path give the same bytes.
+
+pub mod geometry;
+pub mod noise;
+pub mod path;
+pub mod render;
+pub mod room;
+pub mod shade;
+
+use crate::error::{Error, Result};
+use crate::frame::{save_mask, save_rgb};
+use path::{poses, PathKind};
+use room::Room;
+use std::path::Path;
+
+/// The built-in default scenes: room file stem in fixtures/rooms/ and flight height.
+pub const DEFAULT_SCENES: [(&str, f64); 3] = [
+    ("dark-carpet", 0.5),
+    ("patchwork", 1.5),
+    ("tiled-corridor", 0.5),
+];
+/// Seed of the built-in default scenes.
+pub const DEFAULT_SEED: u64 = 2016;
+/// Frames per built-in default scene.
+pub const DEFAULT_FRAMES: u32 = 8;
+/// Frame size of the built-in default scenes (half the AR.Drone 2's 640x360 streams, to keep the repository small).
+pub const DEFAULT_SIZE: (u32, u32) = (320, 180);
+
+impl SceneSpec {
+    /// The spec of a built-in default scene, from its room file.
+    pub fn default_scene(rooms: &Path, name: &str, height: f64) -> Result<SceneSpec> {
+        Ok(SceneSpec {
+            room: Room::load(&rooms.join(format!("{name}.toml")))?,
+            seed: DEFAULT_SEED,
+            frames: DEFAULT_FRAMES,
+            height,
+            path: PathKind::Walk,
+            front_size: DEFAULT_SIZE,
+            bottom_size: DEFAULT_SIZE,
+        })
+    }
+}
+
+/// What to render.
+#[derive(Clone, Debug)]
+pub struct SceneSpec {
+    /// The room.
+    pub room: Room,
+    /// Seed of the textures and sensor noise.
+    pub seed: u64,
+    /// Frames.
+    pub frames: u32,
+    /// Flight height, metres.
+    pub height: f64,
+    /// Path.
+    pub path: PathKind,
+    /// Front frame size (AR.Drone 2 stream: 640x360).
+    pub front_size: (u32, u32),
+    /// Bottom frame size (AR.Drone 2 stream: 640x360, from a 320x240 sensor).
+    pub bottom_size: (u32, u32),
+}
+
+fn make_dir(dir: &Path) -> Result<()> {
+    std::fs::create_dir_all(dir).map_err(|source| Error::Io {
+        path: dir.to_path_buf(),
+        source,
+    })
+}
+
+fn write(path: &Path, text: &str) -> Result<()> {
+    std::fs::write(path, text).map_err(|source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    })
+}
+
+/// One rendered pair of the first built-in room (compiled in), at the
+/// given sizes, frame `k` of its walk: for benchmarks and tests that
+/// need a realistic frame without files.
+pub fn render_default(
+    k: u32,
+    front_size: (u32, u32),
+    bottom_size: (u32, u32),
+) -> Result<render::Rendered> {
+    let room: Room = toml::from_str(include_str!("../../fixtures/rooms/dark-carpet.toml"))
+        .map_err(|e| Error::param("room", e.to_string()))?;
+    let world = geometry::World::new(&room);
+    let pose =
+        poses(&room, PathKind::Walk, DEFAULT_FRAMES, 0.5)[k as usize % DEFAULT_FRAMES as usize];
+    Ok(render::render(
+        &room,
+        &world,
+        &pose,
+        front_size,
+        bottom_size,
+        DEFAULT_SEED,
+        DEFAULT_SEED ^ ((k as u64 + 1) << 20),
+    ))
+}
+
+/// Renders a sequence into `out` (front/, bottom/, label/, frames.csv,
+/// room.toml), calling `progress` after each frame.
+pub fn write_sequence(spec: &SceneSpec, out: &Path, mut progress: impl FnMut(u32)) -> Result<()> {
+    if !(0.1..=5.0).contains(&spec.height) || spec.height >= spec.room.size[2] - 0.1 {
+        return Err(Error::param(
+            "height",
+            format!("{} m: 0.1..5 m and under the ceiling", spec.height),
+        ));
+    }
+    for sub in ["front", "bottom", "label"] {
+        make_dir(&out.join(sub))?;
+    }
+    let world = geometry::World::new(&spec.room);
+    let mut csv = String::from("frame,time_s,x_m,y_m,height_m,yaw_deg\n");
+    for (k, pose) in poses(&spec.room, spec.path, spec.frames, spec.height)
+        .iter()
+        .enumerate()
+    {
+        let name = format!("{:06}", k + 1);
+        let r = render::render(
+            &spec.room,
+            &world,
+            pose,
+            spec.front_size,
+            spec.bottom_size,
+            spec.seed,
+            spec.seed ^ ((k as u64 + 1) << 20),
+        );
+        save_rgb(&out.join(format!("front/{name}.png")), &r.front.to_rgb())?;
+        save_rgb(&out.join(format!("bottom/{name}.png")), &r.bottom.to_rgb())?;
+        save_mask(
+            &out.join(format!("label/{name}.png")),
+            r.front.width,
+            r.front.height,
+            &r.label,
+        )?;
+        csv += &format!(
+            "{name},{:.4},{:.4},{:.4},{:.4},{:.3}\n",
+            k as f64 / path::FRAME_RATE,
+            pose.x,
+            pose.y,
+            pose.height,
+            pose.yaw_deg
+        );
+        progress(k as u32 + 1);
+    }
+    write(&out.join("frames.csv"), &csv)?;
+    let room = toml::to_string(&spec.room).map_err(|e| Error::param("room", e.to_string()))?;
+    write(
+        &out.join("room.toml"),
+        &format!(
+            "# The room this sequence was rendered from (seed {}).\n{room}",
+            spec.seed
+        ),
+    )?;
+    Ok(())
+}

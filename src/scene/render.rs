@@ -1,0 +1,235 @@
+//! The two cameras of the AR.Drone 2: ray casting through each pixel
+//! centre, then each camera's own processing (auto-exposure, white
+//! balance, a little blur, gamma, sensor noise). The front label comes
+//! from the geometry: 255 where the pixel's ray first meets the floor.
+
+use super::geometry::{along, dot, World, V3};
+use super::noise;
+use super::path::Pose;
+use super::room::{CameraSpec, Room};
+use super::shade::radiance;
+use crate::frame::{pack, Frame};
+use rayon::prelude::*;
+
+/// Horizontal field of view of the front camera (effective, as the thesis gives).
+pub const FRONT_FOV_DEG: f64 = 75.0;
+/// Horizontal field of view of the bottom camera.
+pub const BOTTOM_FOV_DEG: f64 = 45.0;
+/// The bottom camera's sensor size; the stream is resized from it.
+pub const BOTTOM_SENSOR: (u32, u32) = (320, 240);
+/// Radius of the drone's body for its shadow, metres.
+const DRONE_RADIUS: f64 = 0.2;
+
+/// A rendered front/bottom pair with the front label.
+pub struct Rendered {
+    /// Front frame.
+    pub front: Frame,
+    /// Bottom frame.
+    pub bottom: Frame,
+    /// 255 floor, 0 anything else, one byte a front pixel.
+    pub label: Vec<u8>,
+}
+
+fn basis(yaw_deg: f64) -> (V3, V3) {
+    let a = yaw_deg.to_radians();
+    ([a.sin(), a.cos(), 0.0], [a.cos(), -a.sin(), 0.0]) // forward, right
+}
+
+/// Linear radiance of every pixel and whether its ray met the floor first.
+fn cast(
+    room: &Room,
+    world: &World,
+    eye: V3,
+    dirs: impl Fn(f64, f64) -> V3 + Sync,
+    (w, h): (u32, u32),
+    seed: u64,
+    shadow: bool,
+) -> (Vec<[f64; 3]>, Vec<u8>) {
+    let drone = eye;
+    let shadow_fn = move |p: V3, light: V3| -> bool {
+        // Does the segment from the floor point to the light pass through the drone's disc?
+        let d = [light[0] - p[0], light[1] - p[1], light[2] - p[2]];
+        if d[2] <= 0.0 || drone[2] <= p[2] || drone[2] >= light[2] {
+            return false;
+        }
+        let t = (drone[2] - p[2]) / d[2];
+        let q = along(p, t, d);
+        let (dx, dy) = (q[0] - drone[0], q[1] - drone[1]);
+        dx * dx + dy * dy < DRONE_RADIUS * DRONE_RADIUS
+    };
+    let rows: Vec<(Vec<[f64; 3]>, Vec<u8>)> = (0..h)
+        .into_par_iter()
+        .map(|y| {
+            let mut colours = Vec::with_capacity(w as usize);
+            let mut labels = Vec::with_capacity(w as usize);
+            for x in 0..w {
+                let d = dirs(x as f64 + 0.5, y as f64 + 0.5);
+                let hit = world.cast(eye, d);
+                let floor = hit.surface == super::geometry::Surface::Floor;
+                let s: Option<&dyn Fn(V3, V3) -> bool> = if shadow && floor {
+                    Some(&shadow_fn)
+                } else {
+                    None
+                };
+                colours.push(radiance(room, &hit, eye, seed, s));
+                labels.push(if floor { 255 } else { 0 });
+            }
+            (colours, labels)
+        })
+        .collect();
+    let mut colours = Vec::with_capacity((w * h) as usize);
+    let mut labels = Vec::with_capacity((w * h) as usize);
+    for (c, l) in rows {
+        colours.extend(c);
+        labels.extend(l);
+    }
+    (colours, labels)
+}
+
+/// Exposure, white balance, blur, gamma and noise: linear radiance to RGB8.
+fn develop(spec: &CameraSpec, linear: &[[f64; 3]], (w, h): (u32, u32), seed: u64) -> Vec<u32> {
+    let row_means: Vec<f64> = linear
+        .chunks(w as usize)
+        .map(|row| {
+            row.iter()
+                .map(|c| 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2])
+                .sum::<f64>()
+        })
+        .collect();
+    let mean = row_means.iter().sum::<f64>() / (w * h) as f64;
+    let gain = (spec.exposure_target / mean.max(1e-6)).clamp(0.05, 20.0);
+    let at = |x: i64, y: i64| {
+        linear[(y.clamp(0, h as i64 - 1) * w as i64 + x.clamp(0, w as i64 - 1)) as usize]
+    };
+    (0..h)
+        .into_par_iter()
+        .flat_map_iter(|y| {
+            (0..w).map(move |x| {
+                let (x, y) = (x as i64, y as i64);
+                let c = if spec.blur == 0 {
+                    at(x, y)
+                } else {
+                    let mut acc = [0.0; 3];
+                    for (dy, wy) in [(-1, 1.0), (0, 2.0), (1, 1.0)] {
+                        for (dx, wx) in [(-1, 1.0), (0, 2.0), (1, 1.0)] {
+                            let v = at(x + dx, y + dy);
+                            for i in 0..3 {
+                                acc[i] += wx * wy * v[i] / 16.0;
+                            }
+                        }
+                    }
+                    acc
+                };
+                let ch = |i: usize| -> u8 {
+                    let v = (c[i] * gain * spec.white_balance[i])
+                        .clamp(0.0, 1.0)
+                        .powf(1.0 / 2.2)
+                        * 255.0;
+                    let n = spec.noise
+                        * 1.2247
+                        * (noise::signed(seed, x, y, i as i64)
+                            + noise::signed(seed ^ 0xabc, x, y, i as i64))
+                        / 2.0
+                        * 1.7320;
+                    (v + n).round().clamp(0.0, 255.0) as u8
+                };
+                pack(ch(0), ch(1), ch(2))
+            })
+        })
+        .collect()
+}
+
+/// Bilinear resize of an RGB8 frame (the bottom sensor to its stream size).
+fn resize(src: &Frame, w: u32, h: u32) -> Frame {
+    if (src.width, src.height) == (w, h) {
+        return src.clone();
+    }
+    let (sw, sh) = (src.width as f64, src.height as f64);
+    let px = |x: i64, y: i64| {
+        crate::frame::unpack(
+            src.pixels[(y.clamp(0, sh as i64 - 1) * src.width as i64 + x.clamp(0, sw as i64 - 1))
+                as usize],
+        )
+    };
+    let pixels = (0..h)
+        .flat_map(|y| (0..w).map(move |x| (x, y)))
+        .map(|(x, y)| {
+            let fx = (x as f64 + 0.5) * sw / w as f64 - 0.5;
+            let fy = (y as f64 + 0.5) * sh / h as f64 - 0.5;
+            let (x0, y0) = (fx.floor() as i64, fy.floor() as i64);
+            let (tx, ty) = (fx - x0 as f64, fy - y0 as f64);
+            let (a, b, c, d) = (
+                px(x0, y0),
+                px(x0 + 1, y0),
+                px(x0, y0 + 1),
+                px(x0 + 1, y0 + 1),
+            );
+            let ch = |i: usize| {
+                let top = a[i] as f64 * (1.0 - tx) + b[i] as f64 * tx;
+                let bottom = c[i] as f64 * (1.0 - tx) + d[i] as f64 * tx;
+                (top * (1.0 - ty) + bottom * ty).round() as u8
+            };
+            pack(ch(0), ch(1), ch(2))
+        })
+        .collect();
+    Frame::new(w, h, pixels)
+}
+
+/// Renders the front and bottom frames of one pose. `frame_seed` varies the
+/// sensor noise from frame to frame; the room's textures depend on `seed` only.
+pub fn render(
+    room: &Room,
+    world: &World,
+    pose: &Pose,
+    front_size: (u32, u32),
+    bottom_size: (u32, u32),
+    seed: u64,
+    frame_seed: u64,
+) -> Rendered {
+    let eye = [pose.x, pose.y, pose.height];
+    let (fwd, right) = basis(pose.yaw_deg);
+    let up = [0.0, 0.0, 1.0];
+    let (fw, fh) = front_size;
+    let focal = fw as f64 / 2.0 / (FRONT_FOV_DEG / 2.0).to_radians().tan();
+    let (cx, cy) = (fw as f64 / 2.0, fh as f64 / 2.0);
+    let front_dir = move |x: f64, y: f64| -> V3 {
+        let (a, b) = ((x - cx) / focal, (y - cy) / focal);
+        [
+            fwd[0] + a * right[0] - b * up[0],
+            fwd[1] + a * right[1] - b * up[1],
+            fwd[2] + a * right[2] - b * up[2],
+        ]
+    };
+    let (linear, label) = cast(room, world, eye, front_dir, front_size, seed, false);
+    let front = Frame::new(
+        fw,
+        fh,
+        develop(&room.front_camera, &linear, front_size, frame_seed ^ 0xF0),
+    );
+
+    let (bw, bh) = BOTTOM_SENSOR;
+    let bfocal = bw as f64 / 2.0 / (BOTTOM_FOV_DEG / 2.0).to_radians().tan();
+    let (bcx, bcy) = (bw as f64 / 2.0, bh as f64 / 2.0);
+    let bottom_dir = move |x: f64, y: f64| -> V3 {
+        let (a, b) = ((x - bcx) / bfocal, (y - bcy) / bfocal);
+        [a * right[0] - b * fwd[0], a * right[1] - b * fwd[1], -1.0]
+    };
+    let (blinear, _) = cast(room, world, eye, bottom_dir, BOTTOM_SENSOR, seed, true);
+    let sensor = Frame::new(
+        bw,
+        bh,
+        develop(
+            &room.bottom_camera,
+            &blinear,
+            BOTTOM_SENSOR,
+            frame_seed ^ 0xB0,
+        ),
+    );
+    let bottom = resize(&sensor, bottom_size.0, bottom_size.1);
+    debug_assert!(dot(fwd, right).abs() < 1e-12);
+    Rendered {
+        front,
+        bottom,
+        label,
+    }
+}

@@ -1,0 +1,211 @@
+//! The renderer and the dataset layout: labels that match the geometry,
+//! determinism, the loader reading back what `scene` writes, and the
+//! loader's errors on broken datasets.
+
+use groundseg::dataset::Dataset;
+use groundseg::scene::geometry::World;
+use groundseg::scene::path::{PathKind, Pose};
+use groundseg::scene::render::{render, FRONT_FOV_DEG};
+use groundseg::scene::room::{Rgb, Room};
+use groundseg::scene::{write_sequence, SceneSpec};
+use std::path::PathBuf;
+
+fn empty_room() -> Room {
+    toml::from_str(
+        r#"
+        size = [6.0, 30.0, 3.0]
+        [floor]
+        kind = "linoleum"
+        colour = [0.4, 0.3, 0.2]
+        [walls]
+        colours = [[0.9, 0.9, 0.9]]
+        [[lights]]
+        at = [3.0, 5.0, 2.9]
+        intensity = 2.0
+        "#,
+    )
+    .unwrap()
+}
+
+fn temp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("groundseg-scenes-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+#[test]
+fn labels_follow_the_geometry() {
+    let room = empty_room();
+    let world = World::new(&room);
+    let pose = Pose {
+        x: 3.0,
+        y: 1.0,
+        height: 0.5,
+        yaw_deg: 0.0,
+    };
+    let (w, h) = (640u32, 360u32);
+    let r = render(&room, &world, &pose, (w, h), (640, 360), 1, 1);
+    let focal = w as f64 / 2.0 / (FRONT_FOV_DEG / 2.0).to_radians().tan();
+    // A pixel centre k rows below the horizon meets the floor 0.5 * focal / k
+    // metres ahead: row h/2 + 10 (k = 10.5) is 19.9 m ahead, inside the 30 m room;
+    // the row above the horizon is not floor.
+    let label = |x: u32, y: u32| r.label[(y * w + x) as usize];
+    assert_eq!(label(w / 2, h / 2 + 10), 255);
+    assert_eq!(label(w / 2, h / 2 - 1), 0);
+    assert_eq!(label(w / 2, h - 1), 255);
+    assert!((0.5 * focal / 10.5) < 29.0 && (0.5 * focal / 10.5) > 19.0);
+    // An obstacle straight ahead: a box 3 m ahead, 1 m tall, hides the floor behind it.
+    let mut with_box = room.clone();
+    with_box.obstacles.push(groundseg::scene::room::Obstacle {
+        kind: groundseg::scene::room::ObstacleKind::Box,
+        at: [3.0, 4.0],
+        size: [0.6, 0.6, 1.0],
+        colour: [0.1, 0.2, 0.8] as Rgb,
+    });
+    let r2 = render(
+        &with_box,
+        &World::new(&with_box),
+        &pose,
+        (w, h),
+        (640, 360),
+        1,
+        1,
+    );
+    let label2 = |x: u32, y: u32| r2.label[(y * w + x) as usize];
+    // The box's foot is at 2.7 m: row h/2 + 0.5 * focal / 2.7 = 180 + 77 is its bottom edge;
+    // rows just above it (the box face) are obstacle, rows below are floor in front of it.
+    let foot = (h as f64 / 2.0 + 0.5 * focal / 2.7) as u32;
+    assert_eq!(label2(w / 2, foot - 3), 0);
+    assert_eq!(label2(w / 2, foot + 3), 255);
+    assert_eq!(
+        label2(w / 2, h / 2 + 10),
+        0,
+        "the floor 20 m ahead is now hidden"
+    );
+    // The bottom camera sees the floor only: its centre is floor-coloured (reddish brown).
+    let [rr, _, bb] = groundseg::frame::unpack(r.bottom.pixels[(180 * 640 + 320) as usize]);
+    assert!(rr > bb, "bottom centre {rr} vs {bb}");
+}
+
+#[test]
+fn same_room_seed_and_path_give_same_bytes() {
+    let room = Room::from_seed(7);
+    assert_eq!(room, Room::from_seed(7));
+    assert_ne!(room, Room::from_seed(8));
+    let world = World::new(&room);
+    let pose = Pose {
+        x: 2.0,
+        y: 2.0,
+        height: 1.5,
+        yaw_deg: 30.0,
+    };
+    let a = render(&room, &world, &pose, (320, 180), (320, 180), 7, 99);
+    let b = render(&room, &world, &pose, (320, 180), (320, 180), 7, 99);
+    assert!(a.front == b.front && a.bottom == b.bottom && a.label == b.label);
+    let c = render(&room, &world, &pose, (320, 180), (320, 180), 7, 100);
+    assert!(
+        a.front != c.front,
+        "the sensor noise changes from frame to frame"
+    );
+}
+
+#[test]
+fn scene_command_writes_a_dataset_the_loader_reads() {
+    let out = temp("cli");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_groundseg"))
+        .args([
+            "scene",
+            "--seed",
+            "1",
+            "--frames",
+            "3",
+            "--front-size",
+            "160x90",
+            "--bottom-size",
+            "160x90",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let d = Dataset::open(&out).unwrap();
+    assert_eq!(d.sequences.len(), 1);
+    let s = &d.sequences[0];
+    assert_eq!(s.frames.len(), 3);
+    let table = s.table.clone().unwrap();
+    assert_eq!(table.header[0], "frame");
+    assert_eq!(table.rows.len(), 3);
+    let f = s.load(2).unwrap();
+    assert_eq!((f.front.width, f.front.height), (160, 90));
+    let label = f.label.unwrap();
+    assert!(
+        label.iter().all(|&l| l == 0 || l == 255) && label.contains(&255) && label.contains(&0)
+    );
+    assert!(f.bottom.is_some());
+}
+
+#[test]
+fn loader_errors_name_the_file() {
+    let spec = SceneSpec {
+        room: Room::from_seed(3),
+        seed: 3,
+        frames: 2,
+        height: 0.5,
+        path: PathKind::Walk,
+        front_size: (64, 36),
+        bottom_size: (64, 36),
+    };
+    let base = temp("broken");
+    write_sequence(&spec, &base.join("good"), |_| {}).unwrap();
+    let d = Dataset::open(&base).unwrap();
+    assert_eq!(d.sequences[0].name, "good");
+
+    // A label with no front frame.
+    let orphan = base.join("good/label/000009.png");
+    std::fs::copy(base.join("good/label/000001.png"), &orphan).unwrap();
+    let e = Dataset::open(&base).unwrap_err().to_string();
+    assert!(e.contains("000009.png") && e.contains("no front"), "{e}");
+    std::fs::remove_file(&orphan).unwrap();
+
+    // A label of the wrong size, and one that is not 8-bit grey.
+    let label = base.join("good/label/000002.png");
+    image::GrayImage::new(10, 10).save(&label).unwrap();
+    let e = Dataset::open(&base).unwrap().sequences[0]
+        .load(1)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("000002.png") && e.contains("10x10"), "{e}");
+    image::RgbImage::new(64, 36).save(&label).unwrap();
+    let e = Dataset::open(&base).unwrap().sequences[0]
+        .load(1)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("000002.png") && e.contains("8-bit grey"), "{e}");
+
+    // An unreadable front image.
+    std::fs::write(base.join("good/front/000001.png"), b"junk").unwrap();
+    let e = Dataset::open(&base).unwrap().sequences[0]
+        .load(0)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("front/000001.png"), "{e}");
+
+    // No sequences at all; a missing folder.
+    let empty = temp("empty");
+    std::fs::create_dir_all(&empty).unwrap();
+    assert!(Dataset::open(&empty)
+        .unwrap_err()
+        .to_string()
+        .contains("no sequence"));
+    assert!(Dataset::open(&empty.join("nope"))
+        .unwrap_err()
+        .to_string()
+        .contains("no such dataset"));
+
+    // A room file with a bad field.
+    let room = empty.join("room.toml");
+    std::fs::write(&room, "size = [0.5, 3.0, 3.0]\n[floor]\nkind = \"carpet\"\ncolour = [0.1, 0.1, 0.1]\n[walls]\ncolours = [[1.0, 1.0, 1.0]]\n[[lights]]\nat = [1.0, 1.0, 2.0]\nintensity = 1.0\n").unwrap();
+    let e = Room::load(&room).unwrap_err().to_string();
+    assert!(e.contains("room.toml") && e.contains("size"), "{e}");
+}
