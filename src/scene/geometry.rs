@@ -235,18 +235,18 @@ impl World {
         // Exit of the room's box.
         let (mut t_room, mut surface, mut normal) =
             (f64::INFINITY, Surface::Floor, [0.0, 0.0, 1.0]);
-        let faces = [
-            (2, 0.0, Surface::Floor),
-            (2, self.size[2], Surface::Ceiling),
-            (1, self.size[1], Surface::Wall(0)),
-            (0, self.size[0], Surface::Wall(1)),
-            (1, 0.0, Surface::Wall(2)),
-            (0, 0.0, Surface::Wall(3)),
-        ];
-        for (axis, at, s) in faces {
+        // Per axis only the face the ray moves towards can be its exit.
+        let walls_pos = [Surface::Wall(1), Surface::Wall(0), Surface::Ceiling];
+        let walls_neg = [Surface::Wall(3), Surface::Wall(2), Surface::Floor];
+        for axis in 0..3 {
             if d[axis].abs() < EPS {
                 continue;
             }
+            let (at, s) = if d[axis] > 0.0 {
+                (self.size[axis], walls_pos[axis])
+            } else {
+                (0.0, walls_neg[axis])
+            };
             let t = (at - o[axis]) / d[axis];
             if t > EPS && t < t_room {
                 t_room = t;

@@ -16,12 +16,21 @@ pub fn signed(seed: u64, x: i64, y: i64, z: i64) -> f64 {
     (hash3(seed, x, y, z) >> 11) as f64 / (1u64 << 52) as f64 - 1.0
 }
 
+/// floor(x) as an integer, without a libm call (x well inside i64).
+pub fn floor_i(x: f64) -> i64 {
+    let i = x as i64;
+    if (i as f64) > x {
+        i - 1
+    } else {
+        i
+    }
+}
+
 /// Smooth value noise in [-1, 1] at (u, v), cells of `cell` units.
 pub fn value(seed: u64, u: f64, v: f64, cell: f64) -> f64 {
     let (fu, fv) = (u / cell, v / cell);
-    let (iu, iv) = (fu.floor(), fv.floor());
-    let (tu, tv) = (fu - iu, fv - iv);
-    let (iu, iv) = (iu as i64, iv as i64);
+    let (iu, iv) = (floor_i(fu), floor_i(fv));
+    let (tu, tv) = (fu - iu as f64, fv - iv as f64);
     let s = |t: f64| t * t * (3.0 - 2.0 * t);
     let n = |a: i64, b: i64| signed(seed, a, b, 0);
     let a = n(iu, iv) + (n(iu + 1, iv) - n(iu, iv)) * s(tu);

@@ -57,12 +57,14 @@ fn cast(
         let (dx, dy) = (q[0] - drone[0], q[1] - drone[1]);
         dx * dx + dy * dy < DRONE_RADIUS * DRONE_RADIUS
     };
-    let rows: Vec<(Vec<[f64; 3]>, Vec<u8>)> = (0..h)
-        .into_par_iter()
-        .map(|y| {
-            let mut colours = Vec::with_capacity(w as usize);
-            let mut labels = Vec::with_capacity(w as usize);
-            for x in 0..w {
+    let n = (w * h) as usize;
+    let (mut colours, mut labels) = (vec![[0.0; 3]; n], vec![0u8; n]);
+    colours
+        .par_chunks_mut(w as usize)
+        .zip(labels.par_chunks_mut(w as usize))
+        .enumerate()
+        .for_each(|(y, (colour_row, label_row))| {
+            for x in 0..w as usize {
                 let d = dirs(x as f64 + 0.5, y as f64 + 0.5);
                 let hit = world.cast(eye, d);
                 let floor = hit.surface == super::geometry::Surface::Floor;
@@ -71,19 +73,24 @@ fn cast(
                 } else {
                     None
                 };
-                colours.push(radiance(room, &hit, eye, seed, s));
-                labels.push(if floor { 255 } else { 0 });
+                colour_row[x] = radiance(room, &hit, eye, seed, s);
+                label_row[x] = if floor { 255 } else { 0 };
             }
-            (colours, labels)
-        })
-        .collect();
-    let mut colours = Vec::with_capacity((w * h) as usize);
-    let mut labels = Vec::with_capacity((w * h) as usize);
-    for (c, l) in rows {
-        colours.extend(c);
-        labels.extend(l);
-    }
+        });
     (colours, labels)
+}
+
+/// Steps of the gamma table over linear 0..1.
+const GAMMA_STEPS: usize = 4096;
+
+/// 255 * v^(1/2.2) at GAMMA_STEPS + 1 points of 0..1.
+fn gamma_table() -> &'static [f64] {
+    static TABLE: std::sync::OnceLock<Vec<f64>> = std::sync::OnceLock::new();
+    TABLE.get_or_init(|| {
+        (0..=GAMMA_STEPS)
+            .map(|i| (i as f64 / GAMMA_STEPS as f64).powf(1.0 / 2.2) * 255.0)
+            .collect()
+    })
 }
 
 /// Exposure, white balance, blur, gamma and noise: linear radiance to RGB8.
@@ -98,45 +105,45 @@ fn develop(spec: &CameraSpec, linear: &[[f64; 3]], (w, h): (u32, u32), seed: u64
         .collect();
     let mean = row_means.iter().sum::<f64>() / (w * h) as f64;
     let gain = (spec.exposure_target / mean.max(1e-6)).clamp(0.05, 20.0);
-    let at = |x: i64, y: i64| {
-        linear[(y.clamp(0, h as i64 - 1) * w as i64 + x.clamp(0, w as i64 - 1)) as usize]
-    };
-    (0..h)
-        .into_par_iter()
-        .flat_map_iter(|y| {
-            (0..w).map(move |x| {
-                let (x, y) = (x as i64, y as i64);
+    let gamma = gamma_table();
+    let (wi, hi) = (w as i64, h as i64);
+    let scale = [0, 1, 2].map(|i| gain * spec.white_balance[i] * GAMMA_STEPS as f64);
+    let mut out = vec![0u32; (w * h) as usize];
+    out.par_chunks_mut(w as usize)
+        .enumerate()
+        .for_each(|(y, row)| {
+            let y = y as i64;
+            let line = |yy: i64| &linear[(yy.clamp(0, hi - 1) * wi) as usize..][..w as usize];
+            let rows = [line(y - 1), line(y), line(y + 1)];
+            for (x, px) in row.iter_mut().enumerate() {
+                let x = x as i64;
+                // 3x3 binomial blur (1 2 1) x (1 2 1) / 16, replicate border.
                 let c = if spec.blur == 0 {
-                    at(x, y)
+                    rows[1][x as usize]
                 } else {
+                    let (xl, xr) = ((x - 1).max(0) as usize, (x + 1).min(wi - 1) as usize);
                     let mut acc = [0.0; 3];
-                    for (dy, wy) in [(-1, 1.0), (0, 2.0), (1, 1.0)] {
-                        for (dx, wx) in [(-1, 1.0), (0, 2.0), (1, 1.0)] {
-                            let v = at(x + dx, y + dy);
-                            for i in 0..3 {
-                                acc[i] += wx * wy * v[i] / 16.0;
-                            }
+                    for (r, wy) in rows.iter().zip([1.0, 2.0, 1.0]) {
+                        for i in 0..3 {
+                            acc[i] += wy * (r[xl][i] + 2.0 * r[x as usize][i] + r[xr][i]);
                         }
                     }
-                    acc
+                    acc.map(|v| v / 16.0)
                 };
+                // Triangular sensor noise of standard deviation `noise`: two
+                // 10-bit uniforms per channel from one hash of the pixel.
+                let bits = noise::hash3(seed, x, y, 0);
                 let ch = |i: usize| -> u8 {
-                    let v = (c[i] * gain * spec.white_balance[i])
-                        .clamp(0.0, 1.0)
-                        .powf(1.0 / 2.2)
-                        * 255.0;
-                    let n = spec.noise
-                        * 1.2247
-                        * (noise::signed(seed, x, y, i as i64)
-                            + noise::signed(seed ^ 0xabc, x, y, i as i64))
-                        / 2.0
-                        * 1.7320;
-                    (v + n).round().clamp(0.0, 255.0) as u8
+                    let v = gamma[(c[i] * scale[i]).clamp(0.0, GAMMA_STEPS as f64) as usize];
+                    let u1 = ((bits >> (20 * i)) & 1023) as f64 / 1023.0;
+                    let u2 = ((bits >> (20 * i + 10)) & 1023) as f64 / 1023.0;
+                    let n = spec.noise * 6f64.sqrt() * (u1 + u2 - 1.0);
+                    (v + n + 0.5).clamp(0.0, 255.0) as u8
                 };
-                pack(ch(0), ch(1), ch(2))
-            })
-        })
-        .collect()
+                *px = pack(ch(0), ch(1), ch(2));
+            }
+        });
+    out
 }
 
 /// Bilinear resize of an RGB8 frame (the bottom sensor to its stream size).
@@ -151,27 +158,30 @@ fn resize(src: &Frame, w: u32, h: u32) -> Frame {
                 as usize],
         )
     };
-    let pixels = (0..h)
-        .flat_map(|y| (0..w).map(move |x| (x, y)))
-        .map(|(x, y)| {
-            let fx = (x as f64 + 0.5) * sw / w as f64 - 0.5;
-            let fy = (y as f64 + 0.5) * sh / h as f64 - 0.5;
-            let (x0, y0) = (fx.floor() as i64, fy.floor() as i64);
-            let (tx, ty) = (fx - x0 as f64, fy - y0 as f64);
-            let (a, b, c, d) = (
-                px(x0, y0),
-                px(x0 + 1, y0),
-                px(x0, y0 + 1),
-                px(x0 + 1, y0 + 1),
-            );
-            let ch = |i: usize| {
-                let top = a[i] as f64 * (1.0 - tx) + b[i] as f64 * tx;
-                let bottom = c[i] as f64 * (1.0 - tx) + d[i] as f64 * tx;
-                (top * (1.0 - ty) + bottom * ty).round() as u8
-            };
-            pack(ch(0), ch(1), ch(2))
-        })
-        .collect();
+    let mut pixels = vec![0u32; (w * h) as usize];
+    pixels
+        .par_chunks_mut(w as usize)
+        .enumerate()
+        .for_each(|(y, row)| {
+            for (x, out) in row.iter_mut().enumerate() {
+                let fx = (x as f64 + 0.5) * sw / w as f64 - 0.5;
+                let fy = (y as f64 + 0.5) * sh / h as f64 - 0.5;
+                let (x0, y0) = (super::noise::floor_i(fx), super::noise::floor_i(fy));
+                let (tx, ty) = (fx - x0 as f64, fy - y0 as f64);
+                let (a, b, c, d) = (
+                    px(x0, y0),
+                    px(x0 + 1, y0),
+                    px(x0, y0 + 1),
+                    px(x0 + 1, y0 + 1),
+                );
+                let ch = |i: usize| {
+                    let top = a[i] as f64 * (1.0 - tx) + b[i] as f64 * tx;
+                    let bottom = c[i] as f64 * (1.0 - tx) + d[i] as f64 * tx;
+                    (top * (1.0 - ty) + bottom * ty + 0.5) as u8
+                };
+                *out = pack(ch(0), ch(1), ch(2));
+            }
+        });
     Frame::new(w, h, pixels)
 }
 

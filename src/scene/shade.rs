@@ -9,7 +9,7 @@ use super::room::{FloorKind, Rgb, Room};
 
 const AMBIENT: f64 = 0.35;
 
-/// Albedo and glossiness (specular weight, exponent) of a hit.
+/// Albedo and glossiness (specular weight, integer exponent) of a hit.
 fn material(room: &Room, hit: &Hit, seed: u64) -> (Rgb, f64, f64) {
     let [x, y, z] = hit.point;
     match hit.surface {
@@ -49,8 +49,8 @@ fn floor(room: &Room, seed: u64, u: f64, v: f64) -> (Rgb, f64, f64) {
     let f = &room.floor;
     let fine = noise::signed(
         seed ^ 0xf1,
-        (u * 250.0).floor() as i64,
-        (v * 250.0).floor() as i64,
+        noise::floor_i(u * 250.0),
+        noise::floor_i(v * 250.0),
         0,
     );
     let blotch = noise::value(seed ^ 0xb1, u, v, 0.4);
@@ -65,15 +65,15 @@ fn floor(room: &Room, seed: u64, u: f64, v: f64) -> (Rgb, f64, f64) {
             } else {
                 let cell = noise::signed(
                     seed ^ 0x7e,
-                    (u / f.scale).floor() as i64,
-                    (v / f.scale).floor() as i64,
+                    noise::floor_i(u / f.scale),
+                    noise::floor_i(v / f.scale),
                     1,
                 );
                 (tint(f.colour, 1.0 + 0.04 * cell + 0.03 * fine), 0.5, 60.0)
             }
         }
         FloorKind::Wood => {
-            let plank = (u / f.scale).floor() as i64;
+            let plank = noise::floor_i(u / f.scale);
             let offset = noise::signed(seed ^ 0x9d, plank, 0, 2) * 3.0;
             let grain =
                 (40.0 * (v + offset) + 3.0 * noise::value(seed ^ 0x9e, u * 4.0, v, 0.3)).sin();
@@ -118,11 +118,16 @@ pub fn radiance(
     }
     let (albedo, spec, shininess) = material(room, hit, seed);
     let n = hit.normal;
-    let view = unit([
-        eye[0] - hit.point[0],
-        eye[1] - hit.point[1],
-        eye[2] - hit.point[2],
-    ]);
+    let glossy = spec > 0.0;
+    let view = if glossy {
+        unit([
+            eye[0] - hit.point[0],
+            eye[1] - hit.point[1],
+            eye[2] - hit.point[2],
+        ])
+    } else {
+        [0.0; 3]
+    };
     let (mut diffuse, mut specular) = (AMBIENT, 0.0);
     for l in &room.lights {
         let to = [
@@ -143,8 +148,10 @@ pub fn radiance(
         };
         let e = shade * l.intensity / (1.0 + dist2 / 4.0);
         diffuse += e * cos;
-        let half = unit([dir[0] + view[0], dir[1] + view[1], dir[2] + view[2]]);
-        specular += e * dot(n, half).max(0.0).powf(shininess);
+        if glossy {
+            let half = unit([dir[0] + view[0], dir[1] + view[1], dir[2] + view[2]]);
+            specular += e * dot(n, half).max(0.0).powi(shininess as i32);
+        }
     }
     albedo.map(|a| a * diffuse + spec * specular)
 }
