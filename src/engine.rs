@@ -175,6 +175,23 @@ impl Engine {
         })
     }
 
+    /// Adds a front frame's trapezoid to the reference of Ulrich's methods
+    /// (the trapezoid of the previous `ulrich.history` front frames is the
+    /// reference of the next).
+    pub fn observe_front(&mut self, reference: &mut Reference, frame: &Frame) -> Result<()> {
+        let (plan, out) = self.run(
+            frame,
+            Role::Bottom(Family::Ulrich),
+            None,
+            ReadSet::Channels,
+            None,
+        )?;
+        let hist =
+            crate::reference::trapezoid_hist(&out[0], plan.width, plan.height, &self.params.ulrich);
+        reference.push_front(hist, self.params.ulrich.history as usize);
+        Ok(())
+    }
+
     /// Adds a bottom frame to the reference, for each family given.
     pub fn observe_bottom(
         &mut self,
@@ -256,6 +273,7 @@ impl Engine {
 /// Which buffers a run reads back.
 #[derive(Clone, Copy)]
 enum ReadSet {
+    Channels,
     Gradient,
     Features,
     Mask,
@@ -266,6 +284,7 @@ impl ReadSet {
     fn ids(self, plan: &Plan) -> Vec<usize> {
         let features = plan.features.iter().map(|f| f.buf);
         match self {
+            ReadSet::Channels => vec![plan.channels],
             ReadSet::Gradient => vec![plan.gradient.expect("edges plans have a gradient")],
             ReadSet::Features => features.collect(),
             ReadSet::Mask => vec![

@@ -34,11 +34,15 @@ pub enum Kernel {
     OutlierCount,
     /// Outlier count to the 255/0 mask.
     Mask,
+    /// Ulrich & Nourbakhsh: 5x5 Gaussian blur of RGB.
+    UlrichBlur,
+    /// Ulrich & Nourbakhsh: per-pixel test against the trapezoid histograms.
+    UlrichClassify,
 }
 
 impl Kernel {
     /// Every kernel, in table order.
-    pub const ALL: [Kernel; 12] = [
+    pub const ALL: [Kernel; 14] = [
         Kernel::Colour,
         Kernel::HistColumns,
         Kernel::HistRows,
@@ -51,6 +55,8 @@ impl Kernel {
         Kernel::HistDistance,
         Kernel::OutlierCount,
         Kernel::Mask,
+        Kernel::UlrichBlur,
+        Kernel::UlrichClassify,
     ];
 
     /// The file stem shared by the shader and its CPU twin.
@@ -68,6 +74,8 @@ impl Kernel {
             Kernel::HistDistance => "hist_distance",
             Kernel::OutlierCount => "outlier_count",
             Kernel::Mask => "mask",
+            Kernel::UlrichBlur => "ulrich_blur",
+            Kernel::UlrichClassify => "ulrich_classify",
         }
     }
 
@@ -86,6 +94,8 @@ impl Kernel {
             Kernel::HistDistance => include_str!("../shaders/hist_distance.wgsl"),
             Kernel::OutlierCount => include_str!("../shaders/outlier_count.wgsl"),
             Kernel::Mask => include_str!("../shaders/mask.wgsl"),
+            Kernel::UlrichBlur => include_str!("../shaders/ulrich_blur.wgsl"),
+            Kernel::UlrichClassify => include_str!("../shaders/ulrich_classify.wgsl"),
         }
     }
 
@@ -99,11 +109,12 @@ impl Kernel {
     pub fn inputs(self) -> usize {
         match self {
             Kernel::Colour | Kernel::HistColumns | Kernel::HistRows | Kernel::BoxRows => 1,
-            Kernel::Sobel | Kernel::LawsCombine | Kernel::Mask => 1,
+            Kernel::Sobel | Kernel::LawsCombine | Kernel::Mask | Kernel::UlrichBlur => 1,
             Kernel::BoxColumns
             | Kernel::LawsFilter
             | Kernel::HistDistance
             | Kernel::OutlierCount => 2,
+            Kernel::UlrichClassify => 2,
             Kernel::WindowStats => 3,
         }
     }

@@ -22,6 +22,7 @@ pub mod frame;
 pub mod gpu;
 pub mod kernels;
 pub mod method;
+pub mod nav;
 pub mod params;
 pub mod plan;
 pub mod reference;

@@ -14,11 +14,23 @@ pub enum Family {
     Edges,
     /// The 9 rotation-invariant Laws energy maps.
     Laws,
+    /// Ulrich & Nourbakhsh (2000): hue and intensity against a trapezoid
+    /// reference area at the bottom of the previous front frames.
+    Ulrich,
 }
 
 impl Family {
     /// Every family.
-    pub const ALL: [Family; 4] = [Family::Hsv, Family::Rgb, Family::Edges, Family::Laws];
+    pub const ALL: [Family; 5] = [
+        Family::Hsv,
+        Family::Rgb,
+        Family::Edges,
+        Family::Laws,
+        Family::Ulrich,
+    ];
+
+    /// The families whose reference is the bottom camera.
+    pub const BOTTOM: [Family; 4] = [Family::Hsv, Family::Rgb, Family::Edges, Family::Laws];
 
     /// Lower-case name.
     pub fn name(self) -> &'static str {
@@ -27,6 +39,7 @@ impl Family {
             Family::Rgb => "rgb",
             Family::Edges => "edges",
             Family::Laws => "laws",
+            Family::Ulrich => "ulrich",
         }
     }
 
@@ -36,7 +49,7 @@ impl Family {
         match self {
             Family::Hsv => &[(0, 180, "H"), (1, 256, "S"), (2, 256, "V")],
             Family::Rgb => &[(4, 256, "R"), (5, 256, "G"), (6, 256, "B")],
-            Family::Edges | Family::Laws => &[],
+            Family::Edges | Family::Laws | Family::Ulrich => &[],
         }
     }
 }
@@ -64,10 +77,18 @@ impl Method {
     pub fn all() -> Vec<Method> {
         let mut v = Vec::new();
         for test in [Test::Outlier, Test::Distance] {
-            for family in Family::ALL {
+            for family in Family::BOTTOM {
                 v.push(Method { family, test });
             }
         }
+        v.push(Method {
+            family: Family::Ulrich,
+            test: Test::Outlier,
+        });
+        v.push(Method {
+            family: Family::Ulrich,
+            test: Test::Distance,
+        });
         v
     }
 
@@ -85,6 +106,14 @@ impl Method {
 
 impl fmt::Display for Method {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.family == Family::Ulrich {
+            // Ulrich's own test (bin counts) and the thesis's window variant.
+            return f.write_str(if self.test == Test::Outlier {
+                "ulrich"
+            } else {
+                "ulrich-window"
+            });
+        }
         let test = match self.test {
             Test::Outlier => "outlier",
             Test::Distance => "distance",

@@ -67,6 +67,51 @@ impl Default for Distance {
     }
 }
 
+/// Ulrich & Nourbakhsh's baseline (2000), and the thesis's window variant.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct UlrichParams {
+    /// Hue and intensity bins (2..=32).
+    pub bins: u32,
+    /// Trapezoid width at the bottom row, fraction of the image width.
+    pub bottom_width: f64,
+    /// Trapezoid width at its top, fraction of the image width.
+    pub top_width: f64,
+    /// Trapezoid height, fraction of the image height.
+    pub height: f64,
+    /// Previous front frames whose trapezoids form the reference (1..=64).
+    pub history: u32,
+    /// Obstacle when the pixel's hue bin holds less than this fraction of the
+    /// (smoothed) reference hue counts.
+    pub hue_threshold: f64,
+    /// Likewise for the intensity bin.
+    pub intensity_threshold: f64,
+    /// Hue is tested only where the HSI saturation is at least this (0..1).
+    pub min_saturation: f64,
+    /// ... and the intensity at least this (0..1).
+    pub min_intensity: f64,
+    /// ulrich-window: L1 distance thresholds of the H and I window histograms (0..2);
+    /// a pixel is an obstacle when both are exceeded (the thesis's setting).
+    pub window_threshold: [f64; 2],
+}
+
+impl Default for UlrichParams {
+    fn default() -> Self {
+        UlrichParams {
+            bins: 32,
+            bottom_width: 0.6,
+            top_width: 0.3,
+            height: 0.25,
+            history: 3,
+            hue_threshold: 0.01,
+            intensity_threshold: 0.01,
+            min_saturation: 0.1,
+            min_intensity: 0.1,
+            window_threshold: [0.19, 0.19],
+        }
+    }
+}
+
 /// All parameters of the engine.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -93,6 +138,10 @@ pub struct Params {
     pub max_outliers: MaxOutliers,
     /// Thresholds of the distance methods.
     pub distance: Distance,
+    /// The Ulrich & Nourbakhsh baseline.
+    pub ulrich: UlrichParams,
+    /// Navigation from the mask.
+    pub navigation: crate::nav::NavParams,
 }
 
 impl Default for Params {
@@ -109,6 +158,8 @@ impl Default for Params {
             laws_maps: vec![2],
             max_outliers: MaxOutliers::default(),
             distance: Distance::default(),
+            ulrich: UlrichParams::default(),
+            navigation: crate::nav::NavParams::default(),
         }
     }
 }
@@ -185,6 +236,50 @@ impl Params {
         }
         unit_range("distance.edges", self.distance.edges, 1.0)?;
         unit_range("distance.laws", self.distance.laws, 16.0)?;
+        let u = &self.ulrich;
+        if u.bins < BINS_RANGE.0 || u.bins > BINS_RANGE.1 {
+            return Err(Error::param(
+                "ulrich.bins",
+                format!("{} is outside 2..=32", u.bins),
+            ));
+        }
+        if u.history == 0 || u.history > MAX_HISTORY {
+            return Err(Error::param(
+                "ulrich.history",
+                format!("{} is outside 1..=64", u.history),
+            ));
+        }
+        for (field, v) in [
+            ("ulrich.bottom_width", u.bottom_width),
+            ("ulrich.top_width", u.top_width),
+            ("ulrich.height", u.height),
+            ("ulrich.hue_threshold", u.hue_threshold),
+            ("ulrich.intensity_threshold", u.intensity_threshold),
+            ("ulrich.min_saturation", u.min_saturation),
+            ("ulrich.min_intensity", u.min_intensity),
+            ("navigation.min_region", self.navigation.min_region),
+            (
+                "navigation.blocked_fraction",
+                self.navigation.blocked_fraction,
+            ),
+        ] {
+            unit_range(field, v, 1.0)?;
+        }
+        if u.height <= 0.0 || u.bottom_width <= 0.0 {
+            return Err(Error::param(
+                "ulrich.height",
+                "the trapezoid needs a height and a bottom width above 0",
+            ));
+        }
+        for (i, &t) in u.window_threshold.iter().enumerate() {
+            unit_range(&format!("ulrich.window_threshold[{i}]"), t, 2.0)?;
+        }
+        if !(1..=9).contains(&self.navigation.columns) {
+            return Err(Error::param(
+                "navigation.columns",
+                format!("{} is outside 1..=9", self.navigation.columns),
+            ));
+        }
         let features = 3 * (self.bins + 3);
         for (field, v, most) in [
             ("max_outliers.hsv", self.max_outliers.hsv, features),

@@ -11,7 +11,7 @@
 
 use crate::cpu::{
     box_columns, box_rows, colour, hist_columns, hist_distance, hist_rows, laws_combine,
-    laws_filter, mask, outlier_count, sobel, window_stats,
+    laws_filter, mask, outlier_count, sobel, ulrich_blur, ulrich_classify, window_stats,
 };
 use crate::error::{Error, Result};
 use crate::fixed::nlogn_table;
@@ -204,6 +204,60 @@ impl Builder {
         });
     }
 
+    /// The two sliding passes of the windowed histograms of one channel.
+    #[allow(clippy::too_many_arguments)]
+    fn window_hist(
+        &mut self,
+        cname: &str,
+        channels: BufId,
+        (channel, range): (u32, u32),
+        bins: u32,
+        window: u32,
+        columns: BufId,
+        hist: BufId,
+    ) {
+        let (width, height) = (self.width, self.height);
+        let pairs = width.div_ceil(2);
+        let radius = (window - 1) / 2;
+        let segments = height.div_ceil(SEGMENT);
+        let pc = hist_columns::Params {
+            n: pairs * segments * bins,
+            width,
+            height,
+            pairs,
+            radius,
+            bins,
+            seg_rows: SEGMENT,
+            segments,
+            channel,
+            range,
+            pad: [0; 2],
+        };
+        self.step(
+            Kernel::HistColumns,
+            &pc,
+            &[channels, columns],
+            format!("{cname}: hist columns"),
+        );
+        let segments = width.div_ceil(SEGMENT);
+        let pr = hist_rows::Params {
+            n: segments * height * bins,
+            width,
+            height,
+            pairs,
+            radius,
+            bins,
+            seg_cols: SEGMENT,
+            segments,
+        };
+        self.step(
+            Kernel::HistRows,
+            &pr,
+            &[columns, hist],
+            format!("{cname}: hist rows"),
+        );
+    }
+
     /// Box sum of `planes` u32 source planes, source fields given by base/stride/shift/mask.
     #[allow(clippy::too_many_arguments)]
     fn box_sum(
@@ -279,6 +333,8 @@ pub fn ref_layout(role: Role, params: &Params) -> RefLayout {
             (Family::Hsv | Family::Rgb, Test::Distance) => (3, 3 * bins),
             (Family::Edges, _) => (1, 0),
             (Family::Laws, _) => (9, 0),
+            (Family::Ulrich, Test::Outlier) => (0, 2 * params.ulrich.bins + 4),
+            (Family::Ulrich, Test::Distance) => (2, 2 * params.ulrich.bins),
         },
     };
     let q_base = 2 * fences;
@@ -310,17 +366,34 @@ pub fn build(width: u32, height: u32, role: Role, params: &Params) -> Result<Pla
     let refdata = b.buffer("refdata", layout.len as usize);
     let channels = b.buffer("channels", 2 * n as usize);
     let mut statics = Vec::new();
-    b.step(
-        Kernel::Colour,
-        &colour::Params { n, pad: [0; 3] },
-        &[rgb, channels],
-        "colour",
-    );
-
     let family = match role {
         Role::Front(m) => m.family,
         Role::Bottom(f) => f,
     };
+    // Ulrich & Nourbakhsh start from the 5x5 Gaussian of the frame.
+    let colour_src = if family == Family::Ulrich {
+        let blurred = b.buffer("blurred", n as usize);
+        b.step(
+            Kernel::UlrichBlur,
+            &ulrich_blur::Params {
+                n,
+                width,
+                height,
+                pad: 0,
+            },
+            &[rgb, blurred],
+            "ulrich blur",
+        );
+        blurred
+    } else {
+        rgb
+    };
+    b.step(
+        Kernel::Colour,
+        &colour::Params { n, pad: [0; 3] },
+        &[colour_src, channels],
+        "colour",
+    );
     let distance = matches!(
         role,
         Role::Front(Method {
@@ -335,9 +408,61 @@ pub fn build(width: u32, height: u32, role: Role, params: &Params) -> Result<Pla
     let mut hist_bufs = Vec::new();
 
     match family {
+        Family::Ulrich => {
+            // ulrich-window: window histograms of H and I against the
+            // trapezoid's; ulrich itself tests bin counts per pixel below.
+            if distance {
+                let ub = params.ulrich.bins;
+                let area = params.window * params.window;
+                let hist_words = (ub * height * pairs) as usize;
+                let columns = b.buffer("hist columns", hist_words);
+                for (k, (channel, range, cname)) in
+                    [(0u32, 180u32, "H"), (3, 256, "I")].into_iter().enumerate()
+                {
+                    let hist = b.buffer(format!("{cname} hist"), hist_words);
+                    b.window_hist(
+                        cname,
+                        channels,
+                        (channel, range),
+                        ub,
+                        params.window,
+                        columns,
+                        hist,
+                    );
+                    features.push(FeatureBuf {
+                        buf: hist,
+                        planes: ub,
+                        packed: true,
+                        names: (0..ub).map(|i| format!("{cname} bin {i}")).collect(),
+                    });
+                    let dist = b.buffer(format!("{cname} distance"), n as usize);
+                    let pd = hist_distance::Params {
+                        n,
+                        width,
+                        height,
+                        pairs,
+                        bins: ub,
+                        area,
+                        ref_base: layout.q_base + k as u32 * ub,
+                        pad: 0,
+                    };
+                    b.step(
+                        Kernel::HistDistance,
+                        &pd,
+                        &[hist, refdata, dist],
+                        format!("{cname}: hist distance"),
+                    );
+                    tested.push(FeatureBuf {
+                        buf: dist,
+                        planes: 1,
+                        packed: false,
+                        names: vec![format!("{cname} distance")],
+                    });
+                }
+            }
+        }
         Family::Hsv | Family::Rgb => {
             let area = params.window * params.window;
-            let radius = (params.window - 1) / 2;
             let nlogn = b.buffer("nlogn", (WINDOW_RANGE.1 * WINDOW_RANGE.1 + 1) as usize);
             statics.push((nlogn, nlogn_table(WINDOW_RANGE.1 * WINDOW_RANGE.1)));
             let hist_words = (bins * height * pairs) as usize;
@@ -347,42 +472,14 @@ pub fn build(width: u32, height: u32, role: Role, params: &Params) -> Result<Pla
             for &(channel, range, cname) in family.channels() {
                 let hist = b.buffer(format!("{cname} hist"), hist_words);
                 let stats = b.buffer(format!("{cname} stats"), 3 * n as usize);
-                let segments = height.div_ceil(SEGMENT);
-                let pc = hist_columns::Params {
-                    n: pairs * segments * bins,
-                    width,
-                    height,
-                    pairs,
-                    radius,
+                b.window_hist(
+                    cname,
+                    channels,
+                    (channel, range),
                     bins,
-                    seg_rows: SEGMENT,
-                    segments,
-                    channel,
-                    range,
-                    pad: [0; 2],
-                };
-                b.step(
-                    Kernel::HistColumns,
-                    &pc,
-                    &[channels, columns],
-                    format!("{cname}: hist columns"),
-                );
-                let segments = width.div_ceil(SEGMENT);
-                let pr = hist_rows::Params {
-                    n: segments * height * bins,
-                    width,
-                    height,
-                    pairs,
-                    radius,
-                    bins,
-                    seg_cols: SEGMENT,
-                    segments,
-                };
-                b.step(
-                    Kernel::HistRows,
-                    &pr,
-                    &[columns, hist],
-                    format!("{cname}: hist rows"),
+                    params.window,
+                    columns,
+                    hist,
                 );
                 let field = (channel / 4, 2, 8 * (channel % 4), 255);
                 // Sums of v into plane 0 and of v*v into plane 1 of `sums`.
@@ -583,6 +680,25 @@ pub fn build(width: u32, height: u32, role: Role, params: &Params) -> Result<Pla
     let (mut count, mut mask_buf) = (None, None);
     if let Role::Front(method) = role {
         let c = b.buffer("outlier count", n as usize);
+        if method
+            == (Method {
+                family: Family::Ulrich,
+                test: Test::Outlier,
+            })
+        {
+            let pu = ulrich_classify::Params {
+                n,
+                bins: params.ulrich.bins,
+                ref_base: layout.q_base,
+                pad: 0,
+            };
+            b.step(
+                Kernel::UlrichClassify,
+                &pu,
+                &[channels, refdata, c],
+                "ulrich classify",
+            );
+        }
         let mut fence_base = 0;
         for (i, f) in tested.iter().enumerate() {
             let po = outlier_count::Params {
@@ -600,12 +716,15 @@ pub fn build(width: u32, height: u32, role: Role, params: &Params) -> Result<Pla
             fence_base += 2 * f.planes;
         }
         let max_outliers = match method.test {
+            // ulrich-window: an obstacle when both H and I are too far.
+            Test::Distance if family == Family::Ulrich => 1,
             Test::Distance => 0,
             Test::Outlier => match family {
                 Family::Hsv => params.max_outliers.hsv,
                 Family::Rgb => params.max_outliers.rgb,
                 Family::Edges => params.max_outliers.edges,
                 Family::Laws => params.max_outliers.laws,
+                Family::Ulrich => 0,
             },
         };
         let m = b.buffer("mask", n.div_ceil(4) as usize);

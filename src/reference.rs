@@ -73,6 +73,87 @@ fn clamp_u32(v: i128) -> u32 {
     v.clamp(0, u32::MAX as i128) as u32
 }
 
+/// Hue and intensity counts of the trapezoid of one front frame (Ulrich & Nourbakhsh).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct TrapezoidHist {
+    /// Hue bin counts of the pixels saturated and bright enough.
+    pub hue: Vec<u64>,
+    /// Intensity bin counts of all trapezoid pixels.
+    pub intensity: Vec<u64>,
+}
+
+/// Whether pixel (x, y) of a w x h frame lies in the reference trapezoid:
+/// rows from the bottom up to `height * h` (at least one), its width
+/// shrinking linearly from `bottom_width * w` at the bottom row to
+/// `top_width * w` at its top, centred.
+pub fn in_trapezoid(x: u32, y: u32, w: u32, h: u32, u: &crate::params::UlrichParams) -> bool {
+    let rows = ((u.height * h as f64).round() as u32).clamp(1, h);
+    let top = h - rows;
+    if y < top {
+        return false;
+    }
+    let t = if rows > 1 {
+        (h - 1 - y) as f64 / (rows - 1) as f64
+    } else {
+        0.0
+    };
+    let half = w as f64 / 2.0 * (u.bottom_width * (1.0 - t) + u.top_width * t);
+    (x as f64 + 0.5 - w as f64 / 2.0).abs() <= half
+}
+
+/// The trapezoid histograms of a frame from its (blurred) channel plane.
+pub fn trapezoid_hist(
+    channels: &[u32],
+    w: u32,
+    h: u32,
+    u: &crate::params::UlrichParams,
+) -> TrapezoidHist {
+    let bins = u.bins;
+    let (s_min, i_min) = ulrich_minima(u);
+    let mut hist = TrapezoidHist {
+        hue: vec![0; bins as usize],
+        intensity: vec![0; bins as usize],
+    };
+    for y in 0..h {
+        for x in 0..w {
+            if !in_trapezoid(x, y, w, h, u) {
+                continue;
+            }
+            let p = (y * w + x) as usize;
+            let (w0, w1) = (channels[2 * p], channels[2 * p + 1]);
+            let (hue, intensity) = (w0 & 255, w0 >> 24);
+            hist.intensity[(intensity * bins / 256) as usize] += 1;
+            if crate::cpu::ulrich_classify::hsi_saturation(w1) >= s_min && intensity >= i_min {
+                hist.hue[(hue * bins / 180) as usize] += 1;
+            }
+        }
+    }
+    hist
+}
+
+/// The saturation and intensity minima in 0..255: round(255 * fraction).
+pub fn ulrich_minima(u: &crate::params::UlrichParams) -> (u32, u32) {
+    (
+        (255.0 * u.min_saturation).round() as u32,
+        (255.0 * u.min_intensity).round() as u32,
+    )
+}
+
+/// Low-pass filter over bins, (1 2 1): circular for hue, replicate for intensity.
+pub fn smooth_bins(c: &[u64], circular: bool) -> Vec<u64> {
+    let n = c.len();
+    (0..n)
+        .map(|b| {
+            let (l, r) = if circular {
+                ((b + n - 1) % n, (b + 1) % n)
+            } else {
+                (b.saturating_sub(1), (b + 1).min(n - 1))
+            };
+            c[l] + 2 * c[b] + c[r]
+        })
+        .collect()
+}
+
 /// Never an outlier.
 const OPEN: [u32; 2] = [0, u32::MAX];
 
@@ -81,6 +162,7 @@ const OPEN: [u32; 2] = [0, u32::MAX];
 pub struct Reference {
     history: usize,
     frames: HashMap<Family, VecDeque<BottomFrame>>,
+    front: VecDeque<TrapezoidHist>,
 }
 
 impl Reference {
@@ -89,6 +171,7 @@ impl Reference {
         Reference {
             history: history.max(1),
             frames: HashMap::new(),
+            front: VecDeque::new(),
         }
     }
 
@@ -101,9 +184,23 @@ impl Reference {
         }
     }
 
+    /// Adds the trapezoid histograms of a front frame, keeping the last `keep`.
+    pub fn push_front(&mut self, hist: TrapezoidHist, keep: usize) {
+        self.front.push_back(hist);
+        while self.front.len() > keep.max(1) {
+            self.front.pop_front();
+        }
+    }
+
+    /// Front frames whose trapezoids are held (Ulrich's reference).
+    pub fn front_len(&self) -> usize {
+        self.front.len()
+    }
+
     /// Forgets every frame (a new sequence starts).
     pub fn clear(&mut self) {
         self.frames.clear();
+        self.front.clear();
     }
 
     /// Frames held for a family.
@@ -157,10 +254,14 @@ impl Reference {
         window_area: u32,
     ) -> Result<Vec<u32>> {
         let family = method.family;
+        let mut data = vec![0u32; layout.len as usize];
+        if family == Family::Ulrich {
+            self.ulrich_refdata(method, params, layout, window_area, &mut data)?;
+            return Ok(data);
+        }
         let q = self
             .of(family)
             .ok_or_else(|| Error::NoBottom(method.to_string()))?;
-        let mut data = vec![0u32; layout.len as usize];
         let mut fences: Vec<[u32; 2]> = Vec::new();
         let pixels: u128 = q.iter().map(|f| f.pixels as u128).sum();
         match (family, method.test) {
@@ -199,6 +300,7 @@ impl Reference {
                 let hi = (area * (e * 65536 + t * n)).div_euclid(65536 * n);
                 fences.push([clamp_u32(lo), clamp_u32(hi)]);
             }
+            (Family::Ulrich, _) => unreachable!("handled above"),
             (Family::Laws, Test::Distance) => {
                 let (n, t) = (pixels as i128, to_q16(params.distance.laws) as i128);
                 for k in 0..9 {
@@ -220,6 +322,63 @@ impl Reference {
         }
         data[layout.thr_index as usize] = self.edge_threshold();
         Ok(data)
+    }
+}
+
+impl Reference {
+    /// Ulrich's reference data: the smoothed trapezoid histograms summed
+    /// over the held front frames, with integer thresholds.
+    fn ulrich_refdata(
+        &self,
+        method: Method,
+        params: &Params,
+        layout: &RefLayout,
+        window_area: u32,
+        data: &mut [u32],
+    ) -> Result<()> {
+        if self.front.is_empty() {
+            return Err(Error::NoBottom(format!(
+                "{method} (no front frame observed for the trapezoid yet)"
+            )));
+        }
+        let u = &params.ulrich;
+        let bins = u.bins as usize;
+        let sum = |pick: fn(&TrapezoidHist) -> &Vec<u64>| -> Vec<u64> {
+            (0..bins)
+                .map(|b| self.front.iter().map(|h| pick(h)[b]).sum())
+                .collect()
+        };
+        let hue = smooth_bins(&sum(|h| &h.hue), true);
+        let intensity = smooth_bins(&sum(|h| &h.intensity), false);
+        let base = layout.q_base as usize;
+        match method.test {
+            Test::Outlier => {
+                let thr = |f: f64, c: &[u64]| {
+                    ((f * c.iter().sum::<u64>() as f64).ceil() as u64).min(u32::MAX as u64) as u32
+                };
+                for b in 0..bins {
+                    data[base + b] = hue[b].min(u32::MAX as u64) as u32;
+                    data[base + bins + b] = intensity[b].min(u32::MAX as u64) as u32;
+                }
+                let (s_min, i_min) = ulrich_minima(u);
+                data[base + 2 * bins] = thr(u.hue_threshold, &hue);
+                data[base + 2 * bins + 1] = thr(u.intensity_threshold, &intensity);
+                data[base + 2 * bins + 2] = s_min;
+                data[base + 2 * bins + 3] = i_min;
+            }
+            Test::Distance => {
+                for (k, counts) in [&hue, &intensity].into_iter().enumerate() {
+                    let total: u128 = counts.iter().map(|&c| c as u128).sum::<u128>().max(1);
+                    for b in 0..bins {
+                        data[base + k * bins + b] =
+                            ((counts[b] as u128 * 65536 + total / 2) / total) as u32;
+                    }
+                    data[2 * k] = 0;
+                    data[2 * k + 1] = (to_q16(u.window_threshold[k]) * window_area as u64) as u32;
+                }
+            }
+        }
+        Ok(())
     }
 }
 

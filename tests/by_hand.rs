@@ -311,3 +311,52 @@ fn histogram_distance_extremes() {
     };
     assert_eq!(inspect(&a, &b, "hsv-distance", strict).mask, vec![0]);
 }
+
+#[test]
+fn ulrich_pieces_by_hand() {
+    use groundseg::cpu::{ulrich_blur, ulrich_classify};
+    use groundseg::params::UlrichParams;
+    use groundseg::reference::{in_trapezoid, smooth_bins};
+    // A 5x5 blur of one 255 pixel: the centre keeps 36/256 of it, rounded.
+    let mut px = vec![0u32; 49];
+    px[24] = 255 | (255 << 8) | (255 << 16);
+    let mut out = vec![0; 49];
+    ulrich_blur::run(
+        &ulrich_blur::Params {
+            n: 49,
+            width: 7,
+            height: 7,
+            pad: 0,
+        },
+        &px,
+        &mut out,
+    );
+    assert_eq!(out[24] & 255, (36 * 255 + 128) >> 8);
+    assert_eq!(out[24 + 1] & 255, (24 * 255 + 128) >> 8);
+    assert_eq!(out[24 + 2 * 7 + 2] & 255, (255 + 128) >> 8);
+    assert_eq!(out[0], 0);
+    // HSI saturation: 255 * (1 - 3 min / sum).
+    assert_eq!(
+        ulrich_classify::hsi_saturation(100 | (50 << 8) | (30 << 16)),
+        255 * (180 - 90) / 180
+    );
+    assert_eq!(ulrich_classify::hsi_saturation(0), 0);
+    // Bin smoothing (1 2 1): circular for hue, replicate for intensity.
+    assert_eq!(smooth_bins(&[4, 0, 0, 1], true), vec![9, 4, 1, 6]);
+    assert_eq!(smooth_bins(&[4, 0, 0, 1], false), vec![12, 4, 1, 3]);
+    // The trapezoid of a 10x8 frame, height 0.5 (4 rows), 0.6 -> 0.2 of the width.
+    let u = UlrichParams {
+        bottom_width: 0.6,
+        top_width: 0.2,
+        height: 0.5,
+        ..UlrichParams::default()
+    };
+    let row = |y: u32| {
+        (0..10)
+            .filter(|&x| in_trapezoid(x, y, 10, 8, &u))
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(row(7), vec![2, 3, 4, 5, 6, 7]); // half width 3: |x + 0.5 - 5| <= 3
+    assert_eq!(row(4), vec![4, 5]); // half width 1
+    assert!(row(3).is_empty());
+}

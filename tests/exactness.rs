@@ -27,7 +27,7 @@ fn check(case: &str, front: &Frame, bottom: &Frame, params: Params) {
     };
     let mut cpu = Engine::cpu(params.clone()).unwrap();
     let mut reference = Reference::new(params.bottom_history as usize);
-    for family in Family::ALL {
+    for family in Family::BOTTOM {
         let c = cpu.bottom_features(bottom, family).unwrap();
         let g = gpu.bottom_features(bottom, family).unwrap();
         assert_eq!(c.features.len(), g.features.len());
@@ -57,6 +57,32 @@ fn check(case: &str, front: &Frame, bottom: &Frame, params: Params) {
         );
         reference.push(c);
     }
+    // Ulrich's reference: the trapezoid of the front frame itself.
+    let mut gpu_reference = reference.clone();
+    cpu.observe_front(&mut reference, front).unwrap();
+    gpu.observe_front(&mut gpu_reference, front).unwrap();
+    let u = &params.ulrich;
+    let cpu_ref = reference
+        .refdata(
+            Method::parse("ulrich").unwrap(),
+            &params,
+            &plan::ref_layout(Role::Front(Method::parse("ulrich").unwrap()), &params),
+            9,
+        )
+        .unwrap();
+    let gpu_ref = gpu_reference
+        .refdata(
+            Method::parse("ulrich").unwrap(),
+            &params,
+            &plan::ref_layout(Role::Front(Method::parse("ulrich").unwrap()), &params),
+            9,
+        )
+        .unwrap();
+    assert_eq!(
+        cpu_ref, gpu_ref,
+        "{case}: trapezoid histograms (bins {})",
+        u.bins
+    );
     for method in Method::all() {
         let (mut tc, mut tg) = (Trace::default(), Trace::default());
         let sc = cpu

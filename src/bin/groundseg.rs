@@ -196,8 +196,13 @@ fn segment(
     let mut engine = open_engine(engine_args)?;
     eprintln!("backend: {}", engine.backend_name());
     let mut reference = Reference::new(engine.params().bottom_history as usize);
-    for b in &bottom_frames {
-        engine.observe_bottom(&mut reference, b, &[method.family])?;
+    if method.family == groundseg::Family::Ulrich {
+        // One image: its own trapezoid is the reference.
+        engine.observe_front(&mut reference, &front_frame)?;
+    } else {
+        for b in &bottom_frames {
+            engine.observe_bottom(&mut reference, b, &[method.family])?;
+        }
     }
     let seg = engine.segment(&front_frame, &reference, method, features.is_some(), None)?;
     parent_dir(out)?;
@@ -256,12 +261,19 @@ fn demo(fixtures: &Path, out: &Path, engine_args: &EngineArgs) -> Result<(), Err
             let dir = out.join(&seq.name).join(method.to_string());
             make_dir(&dir)?;
             for f in &frames {
-                if let Some(b) = &f.bottom {
+                let ulrich = method.family == groundseg::Family::Ulrich;
+                if let (Some(b), false) = (&f.bottom, ulrich) {
                     engine.observe_bottom(&mut reference, b, &[method.family])?;
+                }
+                if ulrich && reference.front_len() == 0 {
+                    engine.observe_front(&mut reference, &f.front)?;
                 }
                 let start = Instant::now();
                 let seg = engine.segment(&f.front, &reference, method, false, None)?;
                 ms += start.elapsed().as_secs_f64() * 1e3;
+                if ulrich {
+                    engine.observe_front(&mut reference, &f.front)?;
+                }
                 if let Some(label) = &f.label {
                     score.add(&groundseg::score::Score::of(&seg.mask, label));
                 }

@@ -14,6 +14,8 @@ pub mod laws_filter;
 pub mod mask;
 pub mod outlier_count;
 pub mod sobel;
+pub mod ulrich_blur;
+pub mod ulrich_classify;
 pub mod window_stats;
 
 use crate::backend::{Backend, Trace, TraceEntry};
@@ -57,6 +59,8 @@ pub fn run_step(step: &Step, buffers: &mut [Vec<u32>]) {
         Kernel::HistDistance => hist_distance::run(&step.typed(), i[0], i[1], &mut out),
         Kernel::OutlierCount => outlier_count::run(&step.typed(), i[0], i[1], &mut out),
         Kernel::Mask => mask::run(&step.typed(), i[0], &mut out),
+        Kernel::UlrichBlur => ulrich_blur::run(&step.typed(), i[0], &mut out),
+        Kernel::UlrichClassify => ulrich_classify::run(&step.typed(), i[0], i[1], &mut out),
     }
     buffers[out_id] = out;
 }
