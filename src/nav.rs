@@ -205,7 +205,7 @@ mod tests {
         let w = rows[0].len() as u32;
         let m = rows
             .iter()
-            .flat_map(|r| r.bytes().map(|c| if c == '#' as u8 { 255 } else { 0 }))
+            .flat_map(|r| r.bytes().map(|c| if c == b'#' { 255 } else { 0 }))
             .collect();
         (m, w, rows.len() as u32)
     }
