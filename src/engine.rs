@@ -77,6 +77,11 @@ impl Engine {
         }
     }
 
+    /// The same backend with other parameters (plans are rebuilt).
+    pub fn new_like(engine: Engine, params: Params) -> Result<Engine> {
+        Engine::new(engine.backend, params)
+    }
+
     /// What runs the engine.
     pub fn backend_name(&self) -> String {
         self.backend.name()

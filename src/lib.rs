@@ -17,6 +17,7 @@ pub mod cpu;
 pub mod dataset;
 pub mod engine;
 pub mod error;
+pub mod eval;
 pub mod fixed;
 pub mod frame;
 pub mod gpu;

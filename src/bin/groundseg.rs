@@ -118,6 +118,24 @@ enum Command {
         #[arg(long, default_value = "fixtures")]
         out: PathBuf,
     },
+    /// Evaluates methods on a labelled dataset: metrics.json, frames.csv,
+    /// plots, overlays and index.html in the report folder.
+    Eval {
+        /// Dataset folder (the dataset layout).
+        #[arg(long)]
+        dataset: PathBuf,
+        /// Methods, comma-separated, or `all`.
+        #[arg(long, default_value = "hsv-outlier,ulrich")]
+        method: String,
+        #[command(flatten)]
+        engine: EngineArgs,
+        /// Bottom frames in the reference (overrides the parameter file).
+        #[arg(long)]
+        bottom_history: Option<u32>,
+        /// Report folder.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Lists the GPU adapters wgpu can run compute on, best first.
     Adapters,
     /// Measures frames per second of a method on the GPU and on the CPU.
@@ -304,6 +322,90 @@ fn demo(fixtures: &Path, out: &Path, engine_args: &EngineArgs) -> Result<(), Err
     Ok(())
 }
 
+fn parse_methods(list: &str) -> Result<Vec<Method>, Error> {
+    if list == "all" {
+        return Ok(Method::all());
+    }
+    list.split(',').map(|m| Method::parse(m.trim())).collect()
+}
+
+fn eval(
+    dataset: &Path,
+    methods: &str,
+    engine_args: &EngineArgs,
+    history: Option<u32>,
+    out: &Path,
+) -> Result<(), Error> {
+    let methods = parse_methods(methods)?;
+    let data = Dataset::open(dataset)?;
+    let mut params = load_params(&engine_args.params)?;
+    if let Some(k) = history {
+        params.bottom_history = k;
+        params.validate()?;
+    }
+    let tmp = engine_args.params.clone();
+    let engine = open_engine(&EngineArgs {
+        backend: engine_args.backend,
+        adapter: engine_args.adapter.clone(),
+        params: tmp,
+    })?;
+    let mut engine = if history.is_some() {
+        Engine::new_like(engine, params)?
+    } else {
+        engine
+    };
+    eprintln!("backend: {}", engine.backend_name());
+    let bar = indicatif::ProgressBar::new(data.frame_count() as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{bar:40} {pos}/{len} frames  {elapsed} ({eta} left)",
+        )
+        .expect("template"),
+    );
+    let ev = groundseg::eval::evaluate(&mut engine, &data, &methods, |done, _| {
+        bar.set_position(done as u64)
+    })?;
+    bar.finish_and_clear();
+    make_dir(out)?;
+    groundseg::eval::report::write_report(&ev, out, engine.params().navigation.columns)?;
+    println!(
+        "{:<15} {:>8} {:>8} {:>8} {:>7} {:>7} {:>7} {:>8}",
+        "method", "pixel", "balanced", "floorIoU", "ideal", "wrong", "error", "ms/frame"
+    );
+    for m in &ev.methods {
+        let [ideal, _, wrong] = m.navigation();
+        println!(
+            "{:<15} {:>8.3} {:>8.3} {:>8.3} {:>7.2} {:>7.2} {:>7.3} {:>8.1}",
+            m.method.to_string(),
+            m.score.pixel_accuracy(),
+            m.score.balanced_accuracy(),
+            m.score.floor_iou(),
+            ideal,
+            wrong,
+            m.error_mean(),
+            m.ms_per_frame()
+        );
+    }
+    if ev.labelled_pixels == 0 {
+        println!(
+            "no labels in {}: accuracy needs labels (timing and decisions only)",
+            dataset.display()
+        );
+    }
+    println!("report: {}", out.join("index.html").display());
+    let failed: Vec<_> = ev.skipped.iter().filter(|s| s.failed).collect();
+    for s in &ev.skipped {
+        eprintln!("skipped {}: {}", s.what, s.reason);
+    }
+    if !failed.is_empty() {
+        return Err(Error::Dataset {
+            path: dataset.to_path_buf(),
+            reason: format!("{} frame(s) failed to load and were skipped", failed.len()),
+        });
+    }
+    Ok(())
+}
+
 fn write_fixtures(out: &Path) -> Result<(), Error> {
     use groundseg::scene::{write_sequence, SceneSpec, DEFAULT_SCENES};
     for (name, height) in DEFAULT_SCENES {
@@ -436,6 +538,13 @@ fn main() -> ExitCode {
             engine,
         } => demo(fixtures, out, engine),
         Command::Fixtures { out } => write_fixtures(out),
+        Command::Eval {
+            dataset,
+            method,
+            engine,
+            bottom_history,
+            out,
+        } => eval(dataset, method, engine, *bottom_history, out),
         Command::Scene {
             room,
             seed,

@@ -1,0 +1,221 @@
+//! Evaluation: every chosen method over a dataset, as the thesis measured
+//! it and further. Per frame: the mask from the engine, its score against
+//! the label (labelled pixels only), the navigation decision against the
+//! label's, the time. Per method: pixel accuracy, TP and FP rates per
+//! class, balanced accuracy, floor IoU, the mean and variance of the
+//! per-frame normalised error, navigation ideal / neutral / wrong, ms per
+//! frame. `report` writes it out; `calibrate` searches thresholds.
+
+pub mod calibrate;
+pub mod metrics;
+pub mod report;
+pub mod svg;
+
+use crate::dataset::Dataset;
+use crate::engine::Engine;
+use crate::error::Result;
+use crate::frame::Frame;
+use crate::method::{Family, Method};
+use crate::nav::{navigate, outcome, Decision, Outcome};
+use crate::reference::Reference;
+use crate::score::Score;
+use metrics::MethodMetrics;
+use std::time::Instant;
+
+/// One frame's result for one method.
+#[derive(Clone, Debug)]
+pub struct FrameRecord {
+    /// Sequence name.
+    pub sequence: String,
+    /// Frame name.
+    pub frame: String,
+    /// The method.
+    pub method: Method,
+    /// Pixel counts against the label (None without a label).
+    pub score: Option<Score>,
+    /// The way the mask says.
+    pub decision: Decision,
+    /// The way the label says.
+    pub truth: Option<Decision>,
+    /// How the two compare.
+    pub outcome: Option<Outcome>,
+    /// Milliseconds of the segmentation.
+    pub ms: f64,
+}
+
+impl FrameRecord {
+    /// The thesis's normalised error: wrongly classified labelled pixels over labelled pixels.
+    pub fn error(&self) -> Option<f64> {
+        self.score
+            .filter(|s| s.total() > 0)
+            .map(|s| 1.0 - s.pixel_accuracy())
+    }
+}
+
+/// A frame kept for the overlay pictures.
+#[derive(Clone, Debug)]
+pub struct Sample {
+    /// Sequence name.
+    pub sequence: String,
+    /// Frame name.
+    pub frame: String,
+    /// The front frame.
+    pub front: Frame,
+    /// Its label.
+    pub label: Option<Vec<u8>>,
+    /// The label's way.
+    pub truth: Option<Decision>,
+    /// Per method: mask and decision.
+    pub masks: Vec<(Method, Vec<u8>, Decision)>,
+}
+
+/// A frame that could not be evaluated.
+#[derive(Clone, Debug)]
+pub struct Skipped {
+    /// Sequence and frame.
+    pub what: String,
+    /// Why.
+    pub reason: String,
+    /// True when the frame failed to load (the run then exits non-zero).
+    pub failed: bool,
+}
+
+/// A whole evaluation.
+#[derive(Clone, Debug)]
+pub struct Evaluation {
+    /// The dataset's root.
+    pub dataset: String,
+    /// Frames evaluated.
+    pub frames: usize,
+    /// Labelled pixels over those frames.
+    pub labelled_pixels: u64,
+    /// The backend's description.
+    pub backend: String,
+    /// Per method, in the order asked.
+    pub methods: Vec<MethodMetrics>,
+    /// Every frame and method.
+    pub records: Vec<FrameRecord>,
+    /// Frames kept for pictures.
+    pub samples: Vec<Sample>,
+    /// Frames not evaluated.
+    pub skipped: Vec<Skipped>,
+}
+
+/// How many frames the report pictures.
+pub const SAMPLES: usize = 6;
+
+/// Evaluates `methods` over every frame of `dataset`. The bottom history
+/// (and Ulrich's trapezoid history) runs within each sequence. `progress`
+/// is called after each frame with (done, total).
+pub fn evaluate(
+    engine: &mut Engine,
+    dataset: &Dataset,
+    methods: &[Method],
+    mut progress: impl FnMut(usize, usize),
+) -> Result<Evaluation> {
+    let total = dataset.frame_count();
+    let every = (total / SAMPLES).max(1);
+    let families: Vec<Family> = {
+        let mut f: Vec<Family> = methods
+            .iter()
+            .map(|m| m.family)
+            .filter(|f| *f != Family::Ulrich)
+            .collect();
+        f.sort();
+        f.dedup();
+        f
+    };
+    let ulrich = methods.iter().any(|m| m.family == Family::Ulrich);
+    let nav = engine.params().navigation.clone();
+    let mut ev = Evaluation {
+        dataset: dataset.root.display().to_string(),
+        frames: 0,
+        labelled_pixels: 0,
+        backend: engine.backend_name(),
+        methods: methods.iter().map(|&m| MethodMetrics::new(m)).collect(),
+        records: Vec::new(),
+        samples: Vec::new(),
+        skipped: Vec::new(),
+    };
+    let mut done = 0;
+    for seq in &dataset.sequences {
+        let mut reference = Reference::new(engine.params().bottom_history as usize);
+        for i in 0..seq.frames.len() {
+            done += 1;
+            let what = format!("{}/{}", seq.name, seq.frames[i].name);
+            let f = match seq.load(i) {
+                Ok(f) => f,
+                Err(e) => {
+                    ev.skipped.push(Skipped {
+                        what,
+                        reason: e.to_string(),
+                        failed: true,
+                    });
+                    progress(done, total);
+                    continue;
+                }
+            };
+            if let Some(b) = &f.bottom {
+                engine.observe_bottom(&mut reference, b, &families)?;
+            }
+            if ulrich && reference.front_len() == 0 {
+                // The first frame of a sequence is its own trapezoid reference.
+                engine.observe_front(&mut reference, &f.front)?;
+            }
+            if families.iter().any(|&fam| reference.len(fam) == 0) {
+                ev.skipped.push(Skipped {
+                    what,
+                    reason: "no bottom frame yet in this sequence".into(),
+                    failed: false,
+                });
+                progress(done, total);
+                continue;
+            }
+            let (w, h) = (f.front.width, f.front.height);
+            let truth = f.label.as_ref().map(|l| navigate(l, w, h, &nav));
+            let keep = (done - 1) % every == 0 && ev.samples.len() < SAMPLES;
+            let mut sample_masks = Vec::new();
+            for (k, &method) in methods.iter().enumerate() {
+                let start = Instant::now();
+                let seg = engine.segment(&f.front, &reference, method, false, None)?;
+                let ms = start.elapsed().as_secs_f64() * 1e3;
+                let n = navigate(&seg.mask, w, h, &nav);
+                let score = f.label.as_ref().map(|l| Score::of(&seg.mask, l));
+                let record = FrameRecord {
+                    sequence: seq.name.clone(),
+                    frame: f.name.clone(),
+                    method,
+                    score,
+                    decision: n.decision,
+                    truth: truth.as_ref().map(|t| t.decision),
+                    outcome: truth.as_ref().map(|t| outcome(n.decision, t, &nav)),
+                    ms,
+                };
+                ev.methods[k].add(&record);
+                ev.records.push(record);
+                if keep {
+                    sample_masks.push((method, seg.mask, n.decision));
+                }
+            }
+            if ulrich {
+                engine.observe_front(&mut reference, &f.front)?;
+            }
+            if let Some(l) = &f.label {
+                ev.labelled_pixels += l.iter().filter(|&&v| v == 0 || v == 255).count() as u64;
+            }
+            if keep {
+                ev.samples.push(Sample {
+                    sequence: seq.name.clone(),
+                    frame: f.name.clone(),
+                    front: f.front.clone(),
+                    label: f.label.clone(),
+                    truth: truth.map(|t| t.decision),
+                    masks: sample_masks,
+                });
+            }
+            ev.frames += 1;
+            progress(done, total);
+        }
+    }
+    Ok(ev)
+}
