@@ -2,6 +2,7 @@
 
 mod by_hand;
 mod cli;
+mod evaluation;
 mod exactness;
 mod fixtures;
 mod scenes;

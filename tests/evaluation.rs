@@ -1,0 +1,278 @@
+//! Evaluation: metrics and navigation outcomes on tiny datasets whose right
+//! answers are worked out by hand; identical metrics from GPU and CPU on the
+//! built-in scenes; bad input.
+
+use crate::support::gpu_engine;
+use groundseg::dataset::Dataset;
+use groundseg::eval::{evaluate, report};
+use groundseg::frame::{pack, save_mask, save_rgb, Frame};
+use groundseg::params::MaxOutliers;
+use groundseg::{Engine, Method, Params};
+use std::path::{Path, PathBuf};
+
+fn temp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("groundseg-eval-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn flat(w: u32, h: u32, f: impl Fn(u32, u32) -> u32) -> Frame {
+    Frame::new(
+        w,
+        h,
+        (0..h)
+            .flat_map(|y| (0..w).map(move |x| (x, y)))
+            .map(|(x, y)| f(x, y))
+            .collect(),
+    )
+}
+
+/// Writes one frame of a dataset sequence.
+fn put(dir: &Path, name: &str, front: &Frame, bottom: &Frame, label: Option<&[u8]>) {
+    for sub in ["front", "bottom", "label"] {
+        std::fs::create_dir_all(dir.join(sub)).unwrap();
+    }
+    save_rgb(&dir.join(format!("front/{name}.png")), &front.to_rgb()).unwrap();
+    save_rgb(&dir.join(format!("bottom/{name}.png")), &bottom.to_rgb()).unwrap();
+    if let Some(l) = label {
+        save_mask(
+            &dir.join(format!("label/{name}.png")),
+            front.width,
+            front.height,
+            l,
+        )
+        .unwrap();
+    }
+}
+
+const GREY: u32 = 128 | (128 << 8) | (128 << 16);
+const BLUE: u32 = 255 << 16;
+
+fn params() -> Params {
+    Params {
+        max_outliers: MaxOutliers {
+            hsv: 0,
+            ..MaxOutliers::default()
+        },
+        ..Params::default()
+    }
+}
+
+#[test]
+fn metrics_worked_out_by_hand() {
+    // 15x8 frames (three columns of 5 pixels); label: bottom half floor.
+    // Frame 1: the front is the bottom's grey everywhere: every pixel floor.
+    // Frame 2: the front is blue: every pixel an obstacle.
+    let (w, h) = (15, 8);
+    let dir = temp("by-hand");
+    let label: Vec<u8> = (0..w * h)
+        .map(|p| if p / w >= h / 2 { 255 } else { 0 })
+        .collect();
+    let bottom = flat(w, h, |_, _| GREY);
+    put(
+        &dir,
+        "000001",
+        &flat(w, h, |_, _| GREY),
+        &bottom,
+        Some(&label),
+    );
+    put(
+        &dir,
+        "000002",
+        &flat(w, h, |_, _| BLUE),
+        &bottom,
+        Some(&label),
+    );
+    let mut engine = Engine::cpu(params()).unwrap();
+    let ev = evaluate(
+        &mut engine,
+        &Dataset::open(&dir).unwrap(),
+        &[Method::parse("hsv-outlier").unwrap()],
+        |_, _| {},
+    )
+    .unwrap();
+    let j = &report::metrics_json(&ev, false)["methods"]["hsv-outlier"];
+    // Of 240 labelled pixels: frame 1 gets the 60 floor right and the 60
+    // obstacles wrong, frame 2 the reverse.
+    assert_eq!(ev.frames, 2);
+    assert_eq!(ev.labelled_pixels, 240);
+    assert_eq!(j["pixel_accuracy"], 0.5);
+    assert_eq!(j["floor"]["tp_rate"], 0.5);
+    assert_eq!(j["floor"]["fp_rate"], 0.5);
+    assert_eq!(j["obstacle"]["tp_rate"], 0.5);
+    assert_eq!(j["obstacle"]["fp_rate"], 0.5);
+    assert_eq!(j["balanced_accuracy"], 0.5);
+    // IoU: 60 / (60 + 60 missed + 60 false floor).
+    assert!((j["floor_iou"].as_f64().unwrap() - 1.0 / 3.0).abs() < 1e-12);
+    assert_eq!(j["error_mean"], 0.5);
+    assert_eq!(j["error_variance"], 0.0);
+    // Navigation: frame 1 all floor, 5 region pixels a column per row: a tie,
+    // ahead, as the label's: ideal. Frame 2 no floor: stop while the label
+    // shows a way: neutral.
+    assert_eq!(j["navigation"]["ideal"], 0.5);
+    assert_eq!(j["navigation"]["neutral"], 0.5);
+    assert_eq!(j["navigation"]["wrong"], 0.0);
+    let csv = std::fs::read_to_string({
+        let out = dir.join("report");
+        std::fs::create_dir_all(&out).unwrap();
+        report::write_report(&ev, &out, 3).unwrap();
+        out.join("frames.csv")
+    })
+    .unwrap();
+    assert!(
+        csv.contains("000001,hsv-outlier,0.500000,ahead,ahead,ideal"),
+        "{csv}"
+    );
+    assert!(
+        csv.contains("000002,hsv-outlier,0.500000,stop,ahead,neutral"),
+        "{csv}"
+    );
+}
+
+#[test]
+fn a_way_into_a_blocked_column_is_wrong() {
+    // Floor colour only in the left third of the front; the label's floor
+    // only in the right third: the method goes left, the label says right.
+    let (w, h) = (15, 8);
+    let dir = temp("wrong");
+    let label: Vec<u8> = (0..w * h)
+        .map(|p| if p % w >= 10 { 255 } else { 0 })
+        .collect();
+    let front = flat(w, h, |x, _| if x < 5 { GREY } else { BLUE });
+    put(
+        &dir,
+        "000001",
+        &front,
+        &flat(w, h, |_, _| GREY),
+        Some(&label),
+    );
+    let p = Params {
+        window: 3,
+        ..params()
+    };
+    let mut engine = Engine::cpu(p).unwrap();
+    let ev = evaluate(
+        &mut engine,
+        &Dataset::open(&dir).unwrap(),
+        &[Method::parse("hsv-outlier").unwrap()],
+        |_, _| {},
+    )
+    .unwrap();
+    let r = &ev.records[0];
+    assert_eq!(r.decision.name(3), "left");
+    assert_eq!(r.truth.unwrap().name(3), "right");
+    assert_eq!(r.outcome.unwrap().to_string(), "wrong");
+}
+
+#[test]
+fn gpu_and_cpu_give_identical_metrics_on_the_built_in_scenes() {
+    let Some(mut gpu) = gpu_engine(Params::default()) else {
+        return;
+    };
+    let mut cpu = Engine::cpu(Params::default()).unwrap();
+    let data =
+        Dataset::open(&Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/scenes")).unwrap();
+    let methods = Method::all();
+    let a = evaluate(&mut cpu, &data, &methods, |_, _| {}).unwrap();
+    let b = evaluate(&mut gpu, &data, &methods, |_, _| {}).unwrap();
+    assert_eq!(
+        report::metrics_json(&a, false),
+        report::metrics_json(&b, false)
+    );
+    for (x, y) in a.records.iter().zip(&b.records) {
+        assert_eq!(
+            (x.score, x.decision, x.outcome),
+            (y.score, y.decision, y.outcome),
+            "{}/{} {}",
+            x.sequence,
+            x.frame,
+            x.method
+        );
+    }
+    assert_eq!(a.frames, 24);
+}
+
+#[test]
+fn unlabelled_and_broken_datasets() {
+    let (w, h) = (15, 8);
+    let dir = temp("unlabelled");
+    put(
+        &dir,
+        "000001",
+        &flat(w, h, |_, _| GREY),
+        &flat(w, h, |_, _| GREY),
+        None,
+    );
+    put(
+        &dir,
+        "000002",
+        &flat(w, h, |_, _| GREY),
+        &flat(w, h, |_, _| GREY),
+        None,
+    );
+    let out = dir.join("report");
+    let run = |args: &[&str]| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_groundseg"))
+            .args(args)
+            .output()
+            .unwrap()
+    };
+    let o = run(&[
+        "eval",
+        "--dataset",
+        dir.to_str().unwrap(),
+        "--method",
+        "hsv-outlier",
+        "--backend",
+        "cpu",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("accuracy needs labels"));
+    let metrics: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("metrics.json")).unwrap()).unwrap();
+    assert!(metrics["methods"]["hsv-outlier"]["balanced_accuracy"].is_null());
+    assert!(
+        metrics["methods"]["hsv-outlier"]["ms_per_frame"]
+            .as_f64()
+            .unwrap()
+            > 0.0
+    );
+    // A front frame that does not decode: reported, skipped, non-zero exit.
+    std::fs::write(dir.join("front/000002.png"), b"junk").unwrap();
+    let o = run(&[
+        "eval",
+        "--dataset",
+        dir.to_str().unwrap(),
+        "--method",
+        "hsv-outlier",
+        "--backend",
+        "cpu",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("000002.png") && err.contains("1 frame(s) failed"),
+        "{err}"
+    );
+    assert!(!err.contains("panicked"));
+    // An unknown method lists the known ones.
+    let o = run(&[
+        "eval",
+        "--dataset",
+        dir.to_str().unwrap(),
+        "--method",
+        "hsv-outlier,magic",
+        "--backend",
+        "cpu",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("magic") && err.contains("ulrich-window"),
+        "{err}"
+    );
+}
