@@ -5,7 +5,7 @@
 use crate::support::gpu_engine;
 use groundseg::dataset::Dataset;
 use groundseg::eval::{evaluate, report};
-use groundseg::frame::{pack, save_mask, save_rgb, Frame};
+use groundseg::frame::{save_mask, save_rgb, Frame};
 use groundseg::params::MaxOutliers;
 use groundseg::{Engine, Method, Params};
 use std::path::{Path, PathBuf};
