@@ -136,6 +136,28 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Searches a method's thresholds to maximise a metric on a labelled
+    /// dataset and writes them as a parameter file; with --test, shows how
+    /// they do on another dataset.
+    Calibrate {
+        /// Labelled dataset to calibrate on.
+        #[arg(long)]
+        dataset: PathBuf,
+        /// The method.
+        #[arg(long)]
+        method: String,
+        /// balanced (default), iou or pixel.
+        #[arg(long, default_value = "balanced")]
+        metric: String,
+        /// A second labelled dataset to test the thresholds on.
+        #[arg(long)]
+        test: Option<PathBuf>,
+        #[command(flatten)]
+        engine: EngineArgs,
+        /// Parameter file to write.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Lists the GPU adapters wgpu can run compute on, best first.
     Adapters,
     /// Measures frames per second of a method on the GPU and on the CPU.
@@ -406,6 +428,76 @@ fn eval(
     Ok(())
 }
 
+fn calibrate(
+    dataset: &Path,
+    method: &str,
+    metric: &str,
+    test: Option<&Path>,
+    engine_args: &EngineArgs,
+    out: &Path,
+) -> Result<(), Error> {
+    use groundseg::eval::calibrate::{calibrate, Metric};
+    let method = Method::parse(method)?;
+    let metric = Metric::parse(metric)?;
+    let data = Dataset::open(dataset)?;
+    let test_data = test.map(Dataset::open).transpose()?;
+    let base = load_params(&engine_args.params)?;
+    let engine = open_engine(engine_args)?;
+    eprintln!(
+        "backend: {}; calibrating {method} on {}",
+        engine.backend_name(),
+        dataset.display()
+    );
+    let (engine, best) = calibrate(engine, &base, &data, method, metric)?;
+    parent_dir(out)?;
+    let text = toml::to_string(&best.params).map_err(|e| Error::param("params", e.to_string()))?;
+    std::fs::write(
+        out,
+        format!(
+            "# groundseg calibrate --dataset {} --method {method}: {}\n{text}",
+            dataset.display(),
+            best.summary
+        ),
+    )
+    .map_err(|source| Error::Io {
+        path: out.to_path_buf(),
+        source,
+    })?;
+    println!("{method}: {}", best.summary);
+    println!("wrote {}", out.display());
+    let row = |name: &str, s: &groundseg::score::Score| {
+        println!(
+            "  {name:<36} pixel {:.3}  balanced {:.3}  floor IoU {:.3}",
+            s.pixel_accuracy(),
+            s.balanced_accuracy(),
+            s.floor_iou()
+        )
+    };
+    let run = |engine: Engine,
+               params: &Params,
+               d: &Dataset|
+     -> Result<(Engine, groundseg::score::Score), Error> {
+        let mut e = Engine::new_like(engine, params.clone())?;
+        let ev = groundseg::eval::evaluate(&mut e, d, &[method], |_, _| {})?;
+        Ok((e, ev.methods[0].score))
+    };
+    let (engine, s) = run(engine, &base, &data)?;
+    println!("on {} (calibration set):", dataset.display());
+    row("given parameters", &s);
+    row("calibrated", &best.score);
+    if let (Some(t), Some(td)) = (test, &test_data) {
+        let (e, s0) = run(engine, &base, td)?;
+        let (_, s1) = run(e, &best.params, td)?;
+        println!(
+            "on {} (test set, not seen by the calibration):",
+            t.display()
+        );
+        row("given parameters", &s0);
+        row("calibrated on the other set", &s1);
+    }
+    Ok(())
+}
+
 fn write_fixtures(out: &Path) -> Result<(), Error> {
     use groundseg::scene::{write_sequence, SceneSpec, DEFAULT_SCENES};
     for (name, height) in DEFAULT_SCENES {
@@ -545,6 +637,14 @@ fn main() -> ExitCode {
             bottom_history,
             out,
         } => eval(dataset, method, engine, *bottom_history, out),
+        Command::Calibrate {
+            dataset,
+            method,
+            metric,
+            test,
+            engine,
+            out,
+        } => calibrate(dataset, method, metric, test.as_deref(), engine, out),
         Command::Scene {
             room,
             seed,
