@@ -91,7 +91,7 @@ pub struct Navigation {
 
 /// Labels 4-connected components of `floor` pixels and returns the largest
 /// one that touches the bottom row (ties: the leftmost seed wins).
-fn bottom_region(
+pub fn bottom_region(
     mask: &[u8],
     width: usize,
     height: usize,

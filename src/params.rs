@@ -112,6 +112,18 @@ impl Default for UlrichParams {
     }
 }
 
+/// Which floor pixels of the mask are kept.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum FloorRegion {
+    /// Every pixel the method calls floor (the thesis's masks).
+    All,
+    /// Only the largest floor region connected to the bottom row: the floor
+    /// the drone stands over reaches the image's bottom edge, so floor-like
+    /// walls and ceilings that do not connect to it are obstacles.
+    BottomConnected,
+}
+
 /// All parameters of the engine.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -142,6 +154,8 @@ pub struct Params {
     pub ulrich: UlrichParams,
     /// Navigation from the mask.
     pub navigation: crate::nav::NavParams,
+    /// Post-processing of the mask: `all` or `bottom-connected`.
+    pub floor_region: FloorRegion,
 }
 
 impl Default for Params {
@@ -160,6 +174,7 @@ impl Default for Params {
             distance: Distance::default(),
             ulrich: UlrichParams::default(),
             navigation: crate::nav::NavParams::default(),
+            floor_region: FloorRegion::All,
         }
     }
 }

@@ -11,7 +11,7 @@ use crate::dataset::Dataset;
 use crate::engine::Engine;
 use crate::error::{Error, Result};
 use crate::method::{Family, Method, Test};
-use crate::params::{to_q16, Params};
+use crate::params::{to_q16, FloorRegion, Params};
 use crate::score::Score;
 
 /// What calibration maximises.
@@ -64,6 +64,8 @@ pub struct Calibrated {
 struct FrameData {
     label: Vec<u8>,
     planes: Vec<Vec<u32>>,
+    width: usize,
+    height: usize,
 }
 
 /// Runs the method over the dataset and keeps, per labelled frame, the
@@ -113,7 +115,12 @@ fn collect(
                     })
                     .collect()
             };
-            out.push(FrameData { label, planes });
+            out.push(FrameData {
+                label,
+                planes,
+                width: f.front.width as usize,
+                height: f.front.height as usize,
+            });
         }
     }
     if out.is_empty() {
@@ -125,14 +132,21 @@ fn collect(
     Ok(out)
 }
 
-fn score_of(frames: &[FrameData], floor: impl Fn(&FrameData, usize) -> bool + Sync) -> Score {
+fn score_of(
+    frames: &[FrameData],
+    region: FloorRegion,
+    floor: impl Fn(&FrameData, usize) -> bool + Sync,
+) -> Score {
     use rayon::prelude::*;
     let scores: Vec<Score> = frames
         .par_iter()
         .map(|f| {
-            let mask: Vec<u8> = (0..f.label.len())
+            let mut mask: Vec<u8> = (0..f.label.len())
                 .map(|p| if floor(f, p) { 255 } else { 0 })
                 .collect();
+            if region == FloorRegion::BottomConnected {
+                mask = crate::nav::bottom_region(&mask, f.width, f.height, |v| v == 255);
+            }
             Score::of(&mask, &f.label)
         })
         .collect();
@@ -208,7 +222,7 @@ pub fn calibrate(
                 engine = Engine::new_like(engine, p.clone())?;
                 let frames = collect(&mut engine, data, method, &[])?;
                 for m in 0..=most {
-                    let s = score_of(&frames, |f, q| f.planes[0][q] <= m);
+                    let s = score_of(&frames, base.floor_region, |f, q| f.planes[0][q] <= m);
                     let mut pm = p.clone();
                     match family {
                         Family::Hsv => pm.max_outliers.hsv = m,
@@ -252,11 +266,15 @@ pub fn calibrate(
             for _round in 0..2 {
                 for c in 0..t.len() {
                     let mut best_t = t[c];
-                    let mut best_s = metric.of(&score_of(&frames, |f, q| floor_at(&t, f, q)));
+                    let mut best_s = metric.of(&score_of(&frames, base.floor_region, |f, q| {
+                        floor_at(&t, f, q)
+                    }));
                     for &g in &grid {
                         let mut tt = t.clone();
                         tt[c] = g;
-                        let s = metric.of(&score_of(&frames, |f, q| floor_at(&tt, f, q)));
+                        let s = metric.of(&score_of(&frames, base.floor_region, |f, q| {
+                            floor_at(&tt, f, q)
+                        }));
                         if s > best_s {
                             (best_s, best_t) = (s, g);
                         }
@@ -264,7 +282,7 @@ pub fn calibrate(
                     t[c] = best_t;
                 }
             }
-            let s = score_of(&frames, |f, q| floor_at(&t, f, q));
+            let s = score_of(&frames, base.floor_region, |f, q| floor_at(&t, f, q));
             let mut p = base.clone();
             match method.family {
                 Family::Hsv => p.distance.hsv = [t[0], t[1], t[2]],
