@@ -276,3 +276,39 @@ fn unlabelled_and_broken_datasets() {
         "{err}"
     );
 }
+
+#[test]
+fn bottom_connected_keeps_only_the_floor_that_reaches_the_bottom_row() {
+    // Grey floor at the bottom, a blue band across, grey again above it
+    // (a floor-coloured wall): `all` calls the top floor, `bottom-connected` does not.
+    let (w, h) = (15, 12);
+    let front = flat(w, h, |_, y| if (4..7).contains(&y) { BLUE } else { GREY });
+    let bottom = flat(w, h, |_, _| GREY);
+    let method = Method::parse("hsv-outlier").unwrap();
+    let run = |region| {
+        let p = Params {
+            window: 3,
+            floor_region: region,
+            ..params()
+        };
+        let mut engine = Engine::cpu(p.clone()).unwrap();
+        let mut reference = groundseg::Reference::new(3);
+        engine
+            .observe_bottom(&mut reference, &bottom, &[method.family])
+            .unwrap();
+        engine
+            .segment(&front, &reference, method, false, None)
+            .unwrap()
+            .mask
+    };
+    let all = run(groundseg::params::FloorRegion::All);
+    let connected = run(groundseg::params::FloorRegion::BottomConnected);
+    assert_eq!(all[0], 255, "the top grey rows match the floor");
+    assert_eq!(connected[0], 0, "but do not reach the bottom row");
+    assert_eq!(all[((h - 1) * w) as usize], 255);
+    assert_eq!(
+        &all[(9 * w) as usize..],
+        &connected[(9 * w) as usize..],
+        "the bottom rows are kept"
+    );
+}
