@@ -247,15 +247,13 @@ impl Engine {
         };
         let (plan, out) = self.run(frame, role, Some(refdata), read, trace)?;
         let n = frame.pixels.len();
-        let mut mask: Vec<u8> = bytemuck::cast_slice::<u32, u8>(&out[0])[..n].to_vec();
-        if self.params.floor_region == crate::params::FloorRegion::BottomConnected {
-            mask = crate::nav::bottom_region(
-                &mask,
-                frame.width as usize,
-                frame.height as usize,
-                |v| v == 255,
-            );
-        }
+        let raw: Vec<u8> = bytemuck::cast_slice::<u32, u8>(&out[0])[..n].to_vec();
+        let mask = crate::nav::floor_region(
+            raw,
+            frame.width as usize,
+            frame.height as usize,
+            self.params.floor_region,
+        );
         let outliers = out[1].clone();
         let mut features = Vec::new();
         if inspect {

@@ -141,6 +141,47 @@ pub fn bottom_region(
     region
 }
 
+/// Column free space: in each column, from the bottom row up, the mask is
+/// kept until the first run of at least `run` obstacle pixels; every pixel
+/// above it becomes obstacle.
+pub fn column_free_space(mask: &[u8], width: usize, height: usize, run: usize) -> Vec<u8> {
+    let mut out = vec![0u8; mask.len()];
+    for x in 0..width {
+        let mut obstacles = 0;
+        for y in (0..height).rev() {
+            let v = mask[y * width + x];
+            if v == 255 {
+                obstacles = 0;
+            } else {
+                obstacles += 1;
+                if obstacles >= run {
+                    break;
+                }
+            }
+            out[y * width + x] = v;
+        }
+    }
+    out
+}
+
+/// Applies a floor-region rule to a mask.
+pub fn floor_region(
+    mask: Vec<u8>,
+    width: usize,
+    height: usize,
+    rule: crate::params::FloorRegion,
+) -> Vec<u8> {
+    use crate::params::FloorRegion;
+    match rule {
+        FloorRegion::All => mask,
+        FloorRegion::BottomConnected => bottom_region(&mask, width, height, |v| v == 255),
+        FloorRegion::BottomColumns => {
+            let columns = column_free_space(&mask, width, height, (height / 40).max(2));
+            bottom_region(&columns, width, height, |v| v == 255)
+        }
+    }
+}
+
 /// The way to go from a mask (255 floor; a label's ignored values count as not floor).
 pub fn navigate(mask: &[u8], width: u32, height: u32, params: &NavParams) -> Navigation {
     let (w, h) = (width as usize, height as usize);
@@ -255,6 +296,18 @@ mod tests {
         };
         assert_eq!(outcome(Decision::Column(1), &blocked, &p), Outcome::Wrong);
         assert_eq!(outcome(Decision::Stop, &blocked, &p), Outcome::Ideal);
+    }
+
+    #[test]
+    fn column_free_space_stops_at_the_first_obstacle_run() {
+        // Column 0: floor, one obstacle pixel (a run of 1 < 2 is kept), floor,
+        // then two obstacles: the floor above them is cut.
+        let (m, w, h) = grid(&["#.", "..", "#.", "##", ".#", "##"]);
+        let out = column_free_space(&m, w as usize, h as usize, 2);
+        let col0: Vec<u8> = (0..h as usize).map(|y| out[y * 2]).collect();
+        assert_eq!(col0, vec![0, 0, 0, 255, 0, 255]);
+        let col1: Vec<u8> = (0..h as usize).map(|y| out[y * 2 + 1]).collect();
+        assert_eq!(col1, vec![0, 0, 0, 255, 255, 255]);
     }
 
     #[test]

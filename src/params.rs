@@ -122,6 +122,12 @@ pub enum FloorRegion {
     /// the drone stands over reaches the image's bottom edge, so floor-like
     /// walls and ceilings that do not connect to it are obstacles.
     BottomConnected,
+    /// Free space per column, then the bottom-connected region: in each
+    /// column, scanning up from the bottom row, everything above the first
+    /// run of obstacle pixels at least 1/40 of the image high is obstacle
+    /// (obstacles stand on the floor, so a column's floor ends at the first
+    /// obstacle).
+    BottomColumns,
 }
 
 /// All parameters of the engine.

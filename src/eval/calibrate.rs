@@ -141,12 +141,10 @@ fn score_of(
     let scores: Vec<Score> = frames
         .par_iter()
         .map(|f| {
-            let mut mask: Vec<u8> = (0..f.label.len())
+            let raw: Vec<u8> = (0..f.label.len())
                 .map(|p| if floor(f, p) { 255 } else { 0 })
                 .collect();
-            if region == FloorRegion::BottomConnected {
-                mask = crate::nav::bottom_region(&mask, f.width, f.height, |v| v == 255);
-            }
+            let mask = crate::nav::floor_region(raw, f.width, f.height, region);
             Score::of(&mask, &f.label)
         })
         .collect();
