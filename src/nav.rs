@@ -300,9 +300,9 @@ mod tests {
 
     #[test]
     fn column_free_space_stops_at_the_first_obstacle_run() {
-        // Column 0: floor, one obstacle pixel (a run of 1 < 2 is kept), floor,
-        // then two obstacles: the floor above them is cut.
-        let (m, w, h) = grid(&["#.", "..", "#.", "##", ".#", "##"]);
+        // Column 0, bottom up: floor, one obstacle pixel (a run of 1 < 2 is
+        // kept), floor, then two obstacles: the floor above them is cut.
+        let (m, w, h) = grid(&["#.", "..", "..", "##", ".#", "##"]);
         let out = column_free_space(&m, w as usize, h as usize, 2);
         let col0: Vec<u8> = (0..h as usize).map(|y| out[y * 2]).collect();
         assert_eq!(col0, vec![0, 0, 0, 255, 0, 255]);
