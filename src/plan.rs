@@ -258,6 +258,43 @@ impl Builder {
         );
     }
 
+    /// The exact L1 distance of a channel's window histograms to the bottom
+    /// (or trapezoid) histogram at `ref_base` of the reference data.
+    fn hist_distance(
+        &mut self,
+        cname: &str,
+        hist: BufId,
+        refdata: BufId,
+        bins: u32,
+        area: u32,
+        ref_base: u32,
+    ) -> FeatureBuf {
+        let (n, width, height) = (self.n, self.width, self.height);
+        let dist = self.buffer(format!("{cname} distance"), n as usize);
+        let pd = hist_distance::Params {
+            n,
+            width,
+            height,
+            pairs: width.div_ceil(2),
+            bins,
+            area,
+            ref_base,
+            pad: 0,
+        };
+        self.step(
+            Kernel::HistDistance,
+            &pd,
+            &[hist, refdata, dist],
+            format!("{cname}: hist distance"),
+        );
+        FeatureBuf {
+            buf: dist,
+            planes: 1,
+            packed: false,
+            names: vec![format!("{cname} distance")],
+        }
+    }
+
     /// Box sum of `planes` u32 source planes, source fields given by base/stride/shift/mask.
     #[allow(clippy::too_many_arguments)]
     fn box_sum(
@@ -435,29 +472,14 @@ pub fn build(width: u32, height: u32, role: Role, params: &Params) -> Result<Pla
                         packed: true,
                         names: (0..ub).map(|i| format!("{cname} bin {i}")).collect(),
                     });
-                    let dist = b.buffer(format!("{cname} distance"), n as usize);
-                    let pd = hist_distance::Params {
-                        n,
-                        width,
-                        height,
-                        pairs,
-                        bins: ub,
+                    tested.push(b.hist_distance(
+                        cname,
+                        hist,
+                        refdata,
+                        ub,
                         area,
-                        ref_base: layout.q_base + k as u32 * ub,
-                        pad: 0,
-                    };
-                    b.step(
-                        Kernel::HistDistance,
-                        &pd,
-                        &[hist, refdata, dist],
-                        format!("{cname}: hist distance"),
-                    );
-                    tested.push(FeatureBuf {
-                        buf: dist,
-                        planes: 1,
-                        packed: false,
-                        names: vec![format!("{cname} distance")],
-                    });
+                        layout.q_base + k as u32 * ub,
+                    ));
                 }
             }
         }
@@ -545,29 +567,14 @@ pub fn build(width: u32, height: u32, role: Role, params: &Params) -> Result<Pla
             if distance {
                 for (k, &hist) in hist_bufs.iter().enumerate() {
                     let cname = family.channels()[k].2;
-                    let dist = b.buffer(format!("{cname} distance"), n as usize);
-                    let pd = hist_distance::Params {
-                        n,
-                        width,
-                        height,
-                        pairs,
+                    tested.push(b.hist_distance(
+                        cname,
+                        hist,
+                        refdata,
                         bins,
                         area,
-                        ref_base: layout.q_base + k as u32 * bins,
-                        pad: 0,
-                    };
-                    b.step(
-                        Kernel::HistDistance,
-                        &pd,
-                        &[hist, refdata, dist],
-                        format!("{cname}: hist distance"),
-                    );
-                    tested.push(FeatureBuf {
-                        buf: dist,
-                        planes: 1,
-                        packed: false,
-                        names: vec![format!("{cname} distance")],
-                    });
+                        layout.q_base + k as u32 * bins,
+                    ));
                 }
             } else {
                 tested = features.clone();
