@@ -287,7 +287,8 @@ pub fn calibrate(
                 Family::Rgb => p.distance.rgb = [t[0], t[1], t[2]],
                 _ => p.ulrich.window_threshold = [t[0], t[1]],
             }
-            consider(p, s, format!("thresholds {t:?}"));
+            let shown: Vec<String> = t.iter().map(|v| format!("{v:.2}")).collect();
+            consider(p, s, format!("thresholds [{}]", shown.join(", ")));
         }
         (Family::Edges | Family::Laws, Test::Distance) => {
             let grid: Vec<f64> = if method.family == Family::Edges {
@@ -304,7 +305,7 @@ pub fn calibrate(
                 }
                 let (e, s) = engine_score(engine, p.clone(), data, method)?;
                 engine = e;
-                consider(p, s, format!("threshold {g}"));
+                consider(p, s, format!("threshold {g:.2}"));
             }
         }
     }
