@@ -276,72 +276,9 @@ fn segment(
     Ok(())
 }
 
+/// The main job: every method on the built-in scenes, as an evaluation report.
 fn demo(fixtures: &Path, out: &Path, engine_args: &EngineArgs) -> Result<(), Error> {
-    let dataset = Dataset::open(&fixtures.join("scenes"))?;
-    let mut engine = open_engine(engine_args)?;
-    println!("backend: {}", engine.backend_name());
-    println!(
-        "dataset: {} ({} sequences, {} frames)",
-        dataset.root.display(),
-        dataset.sequences.len(),
-        dataset.frame_count()
-    );
-    println!(
-        "{:<16} {:<15} {:>8} {:>8} {:>8} {:>9}",
-        "sequence", "method", "pixel", "balanced", "floorIoU", "ms/frame"
-    );
-    for seq in &dataset.sequences {
-        let frames = (0..seq.frames.len())
-            .map(|i| seq.load(i))
-            .collect::<Result<Vec<_>, _>>()?;
-        for method in Method::all() {
-            let mut reference = Reference::new(engine.params().bottom_history as usize);
-            let mut score = groundseg::score::Score::default();
-            let mut ms = 0.0;
-            let dir = out.join(&seq.name).join(method.to_string());
-            make_dir(&dir)?;
-            for f in &frames {
-                let ulrich = method.family == groundseg::Family::Ulrich;
-                if let (Some(b), false) = (&f.bottom, ulrich) {
-                    engine.observe_bottom(&mut reference, b, &[method.family])?;
-                }
-                if ulrich && reference.front_len() == 0 {
-                    engine.observe_front(&mut reference, &f.front)?;
-                }
-                let start = Instant::now();
-                let seg = engine.segment(&f.front, &reference, method, false, None)?;
-                ms += start.elapsed().as_secs_f64() * 1e3;
-                if ulrich {
-                    engine.observe_front(&mut reference, &f.front)?;
-                }
-                if let Some(label) = &f.label {
-                    score.add(&groundseg::score::Score::of(&seg.mask, label));
-                }
-                save_mask(
-                    &dir.join(format!("{}.png", f.name)),
-                    seg.width,
-                    seg.height,
-                    &seg.mask,
-                )?;
-                save_rgb(
-                    &dir.join(format!("{}-overlay.png", f.name)),
-                    &overlay(&f.front, &seg.mask),
-                )?;
-            }
-            let n = frames.len().max(1) as f64;
-            println!(
-                "{:<16} {:<15} {:>8.3} {:>8.3} {:>8.3} {:>9.1}",
-                seq.name,
-                method.to_string(),
-                score.pixel_accuracy(),
-                score.balanced_accuracy(),
-                score.floor_iou(),
-                ms / n
-            );
-        }
-    }
-    println!("masks and overlays in {}", out.display());
-    Ok(())
+    eval(&fixtures.join("scenes"), "all", engine_args, None, out)
 }
 
 fn parse_methods(list: &str) -> Result<Vec<Method>, Error> {
@@ -360,22 +297,12 @@ fn eval(
 ) -> Result<(), Error> {
     let methods = parse_methods(methods)?;
     let data = Dataset::open(dataset)?;
-    let mut params = load_params(&engine_args.params)?;
+    let mut engine = open_engine(engine_args)?;
     if let Some(k) = history {
+        let mut params = engine.params().clone();
         params.bottom_history = k;
-        params.validate()?;
+        engine = Engine::new_like(engine, params)?;
     }
-    let tmp = engine_args.params.clone();
-    let engine = open_engine(&EngineArgs {
-        backend: engine_args.backend,
-        adapter: engine_args.adapter.clone(),
-        params: tmp,
-    })?;
-    let mut engine = if history.is_some() {
-        Engine::new_like(engine, params)?
-    } else {
-        engine
-    };
     eprintln!("backend: {}", engine.backend_name());
     let bar = indicatif::ProgressBar::new(data.frame_count() as u64);
     bar.set_style(
