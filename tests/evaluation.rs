@@ -312,3 +312,48 @@ fn bottom_connected_keeps_only_the_floor_that_reaches_the_bottom_row() {
         "the bottom rows are kept"
     );
 }
+
+#[test]
+fn calibration_finds_the_count_threshold_that_separates_floor_from_obstacle() {
+    // Left half the bottom's grey (floor), right half blue (obstacle),
+    // window 3. Every blue pixel has 9 or more outlier features, every grey
+    // pixel but the boundary column none: a count threshold below 9 is right.
+    let (w, h) = (16, 8);
+    let dir = temp("calibrate");
+    let label: Vec<u8> = (0..w * h)
+        .map(|p| if p % w < 8 { 255 } else { 0 })
+        .collect();
+    let front = flat(w, h, |x, _| if x < 8 { GREY } else { BLUE });
+    put(
+        &dir,
+        "000001",
+        &front,
+        &flat(w, h, |_, _| GREY),
+        Some(&label),
+    );
+    let base = Params {
+        window: 3,
+        max_outliers: MaxOutliers {
+            hsv: 39,
+            ..MaxOutliers::default()
+        },
+        ..Params::default()
+    };
+    let engine = Engine::cpu(base.clone()).unwrap();
+    let data = Dataset::open(&dir).unwrap();
+    let method = Method::parse("hsv-outlier").unwrap();
+    let (_, best) = groundseg::eval::calibrate::calibrate(
+        engine,
+        &base,
+        &data,
+        method,
+        groundseg::eval::calibrate::Metric::Balanced,
+    )
+    .unwrap();
+    assert!(best.params.max_outliers.hsv < 9, "{}", best.summary);
+    assert!(best.score.balanced_accuracy() > 0.9, "{:?}", best.score);
+    // The written thresholds give the same score through the engine.
+    let mut e = Engine::cpu(best.params.clone()).unwrap();
+    let ev = evaluate(&mut e, &data, &[method], |_, _| {}).unwrap();
+    assert_eq!(ev.methods[0].score, best.score);
+}

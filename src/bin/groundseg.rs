@@ -392,13 +392,23 @@ fn calibrate(
     })?;
     println!("{method}: {}", best.summary);
     println!("wrote {}", out.display());
-    let row = |name: &str, s: &groundseg::score::Score| {
+    // The report: given and calibrated thresholds on the calibration set and,
+    // with --test, on a set the calibration did not see; printed and
+    // written beside the parameter file as Markdown.
+    let mut report = format!("# Calibration of {method}\n\nChosen on `{}` for {}: {}.\n\n| dataset | thresholds | pixel | balanced | floor IoU |\n|---|---|---|---|---|\n", dataset.display(), metric.name(), best.summary);
+    let mut row = |set: &str, which: &str, s: &groundseg::score::Score| {
         println!(
-            "  {name:<36} pixel {:.3}  balanced {:.3}  floor IoU {:.3}",
+            "  {set:<40} {which:<28} pixel {:.3}  balanced {:.3}  floor IoU {:.3}",
             s.pixel_accuracy(),
             s.balanced_accuracy(),
             s.floor_iou()
-        )
+        );
+        report += &format!(
+            "| {set} | {which} | {:.3} | {:.3} | {:.3} |\n",
+            s.pixel_accuracy(),
+            s.balanced_accuracy(),
+            s.floor_iou()
+        );
     };
     let run = |engine: Engine,
                params: &Params,
@@ -409,19 +419,22 @@ fn calibrate(
         Ok((e, ev.methods[0].score))
     };
     let (engine, s) = run(engine, &base, &data)?;
-    println!("on {} (calibration set):", dataset.display());
-    row("given parameters", &s);
-    row("calibrated", &best.score);
+    let cal_name = format!("{} (calibration set)", dataset.display());
+    row(&cal_name, "given", &s);
+    row(&cal_name, "calibrated", &best.score);
     if let (Some(t), Some(td)) = (test, &test_data) {
         let (e, s0) = run(engine, &base, td)?;
         let (_, s1) = run(e, &best.params, td)?;
-        println!(
-            "on {} (test set, not seen by the calibration):",
-            t.display()
-        );
-        row("given parameters", &s0);
-        row("calibrated on the other set", &s1);
+        let test_name = format!("{} (test set, unseen)", t.display());
+        row(&test_name, "given", &s0);
+        row(&test_name, "calibrated on the other set", &s1);
     }
+    let md = out.with_extension("md");
+    std::fs::write(&md, report).map_err(|source| Error::Io {
+        path: md.clone(),
+        source,
+    })?;
+    println!("report: {}", md.display());
     Ok(())
 }
 

@@ -39,6 +39,15 @@ impl Metric {
         }
     }
 
+    /// The metric's name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Metric::Balanced => "balanced accuracy",
+            Metric::Iou => "floor IoU",
+            Metric::Pixel => "pixel accuracy",
+        }
+    }
+
     /// The metric of a score.
     pub fn of(self, s: &Score) -> f64 {
         match self {
