@@ -18,6 +18,14 @@ fn esc(s: &str) -> String {
         .replace('>', "&gt;")
 }
 
+/// The opening of a chart: the svg element, a white background, the title centred at `title_x`.
+fn open_svg(w: f64, h: f64, title_x: f64, title: &str) -> String {
+    format!(
+        r##"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" font-family="DejaVu Sans, Arial, sans-serif" font-size="12"><rect width="100%" height="100%" fill="#ffffff"/><text x="{title_x}" y="24" font-size="16" text-anchor="middle">{}</text>"##,
+        esc(title)
+    )
+}
+
 /// A line chart of series over a shared x axis (0..n-1), y in 0..1.
 pub fn line_chart(
     title: &str,
@@ -28,17 +36,7 @@ pub fn line_chart(
     let (w, h, left, right, top, bottom) = (900.0, 420.0, 60.0, 190.0, 40.0, 50.0);
     let (pw, ph) = (w - left - right, h - top - bottom);
     let n = series.iter().map(|s| s.1.len()).max().unwrap_or(0).max(2);
-    let mut s = String::new();
-    let _ = write!(
-        s,
-        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" font-family="DejaVu Sans, Arial, sans-serif" font-size="12">"#
-    );
-    let _ = write!(
-        s,
-        r##"<rect width="100%" height="100%" fill="#ffffff"/><text x="{}" y="24" font-size="16" text-anchor="middle">{}</text>"##,
-        left + pw / 2.0,
-        esc(title)
-    );
+    let mut s = open_svg(w, h, left + pw / 2.0, title);
     for k in 0..=5 {
         let v = k as f64 / 5.0;
         let y = top + ph * (1.0 - v);
@@ -119,17 +117,7 @@ pub fn stacked_bars(title: &str, parts: &[&str], rows: &[(String, Vec<f64>)]) ->
     let pw = 600.0;
     let h = 70.0 + rows.len() as f64 * (bar + gap) + 30.0;
     let w = left + pw + 40.0;
-    let mut s = String::new();
-    let _ = write!(
-        s,
-        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" font-family="DejaVu Sans, Arial, sans-serif" font-size="12">"#
-    );
-    let _ = write!(
-        s,
-        r##"<rect width="100%" height="100%" fill="#ffffff"/><text x="{}" y="24" font-size="16" text-anchor="middle">{}</text>"##,
-        left + pw / 2.0,
-        esc(title)
-    );
+    let mut s = open_svg(w, h, left + pw / 2.0, title);
     for (k, p) in parts.iter().enumerate() {
         let x = left + 150.0 * k as f64;
         let _ = write!(
