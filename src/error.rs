@@ -51,6 +51,9 @@ pub enum Error {
     /// A method needs a bottom reference and none was given.
     #[error("no bottom frame: the {0} method needs at least one bottom image")]
     NoBottom(String),
+    /// Ulrich's methods need a front frame's trapezoid first.
+    #[error("no reference for {0}: observe a front frame first (its trapezoid is the reference)")]
+    NoTrapezoid(String),
     /// An unknown method name.
     #[error("unknown method `{0}`; known methods: {1}")]
     UnknownMethod(String, String),

@@ -337,9 +337,7 @@ impl Reference {
         data: &mut [u32],
     ) -> Result<()> {
         if self.front.is_empty() {
-            return Err(Error::NoBottom(format!(
-                "{method} (no front frame observed for the trapezoid yet)"
-            )));
+            return Err(Error::NoTrapezoid(method.to_string()));
         }
         let u = &params.ulrich;
         let bins = u.bins as usize;

@@ -522,7 +522,11 @@ fn bench(
     }
     for mut engine in backends {
         let mut reference = Reference::new(engine.params().bottom_history as usize);
-        engine.observe_bottom(&mut reference, &s.bottom, &[method.family])?;
+        if method.family == groundseg::Family::Ulrich {
+            engine.observe_front(&mut reference, &s.front)?;
+        } else {
+            engine.observe_bottom(&mut reference, &s.bottom, &[method.family])?;
+        }
         engine.segment(&s.front, &reference, method, false, None)?; // warm-up: plans, buffers
         let start = Instant::now();
         for _ in 0..frames {
