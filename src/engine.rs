@@ -3,7 +3,6 @@
 //! built once per frame size, role and parameters, and reused.
 
 use crate::backend::{Backend, Trace};
-use crate::cpu::colour::channel_words;
 use crate::cpu::common::channel_value;
 use crate::cpu::hist_columns::bin_of;
 use crate::cpu::CpuBackend;
@@ -124,43 +123,39 @@ impl Engine {
         let role = Role::Bottom(family);
         let pixels = frame.pixels.len() as u64;
         let mut refdata = None;
-        let mut gradient_sum = 0;
-        let mut threshold = 0;
+        let (mut gradient_sum, mut edge_pixels) = (0, 0);
         if family == Family::Edges {
             // The frame's own mean magnitude is the threshold of its edgeness.
             let (plan, out) = self.run(frame, role, None, ReadSet::Gradient, None)?;
             gradient_sum = out[0].iter().map(|&g| g as u64).sum::<u64>();
-            threshold = gradient_sum.div_ceil(pixels) as u32;
+            let threshold = gradient_sum.div_ceil(pixels) as u32;
+            edge_pixels = out[0].iter().filter(|&&g| g >= threshold).count() as u64;
             let mut r = vec![0; plan.layout.len as usize];
             r[plan.layout.thr_index as usize] = threshold;
             refdata = Some(r);
         }
-        let (plan, out) = self.run(frame, role, refdata, ReadSet::Features, None)?;
+        let (plan, mut out) = self.run(frame, role, refdata, ReadSet::FeaturesAndChannels, None)?;
+        let channels = out.pop().expect("the channel plane is read last");
         let mut features = Vec::new();
         for (f, data) in plan.features.iter().zip(&out) {
             for k in 0..f.planes {
                 features.push(unpack_plane(f, data, k, frame.width, frame.height));
             }
         }
+        // Whole-image bin counts per channel, from the engine's channel plane.
         let bins = self.params.bins;
         let whole_hist = family
             .channels()
             .iter()
             .map(|&(channel, range, _)| {
                 let mut h = vec![0u64; bins as usize];
-                for &px in &frame.pixels {
-                    let word = channel_words(px)[(channel / 4) as usize];
+                for p in 0..frame.pixels.len() {
+                    let word = channels[2 * p + (channel / 4) as usize];
                     h[bin_of(channel_value(word, channel), bins, range) as usize] += 1;
                 }
                 h
             })
             .collect();
-        let edge_pixels = if family == Family::Edges {
-            let (_, g) = self.run(frame, role, None, ReadSet::Gradient, None)?;
-            g[0].iter().filter(|&&v| v >= threshold).count() as u64
-        } else {
-            0
-        };
         let map_sums = if family == Family::Laws {
             features
                 .iter()
@@ -286,7 +281,7 @@ impl Engine {
 enum ReadSet {
     Channels,
     Gradient,
-    Features,
+    FeaturesAndChannels,
     Mask,
     MaskAndFeatures,
 }
@@ -297,7 +292,7 @@ impl ReadSet {
         match self {
             ReadSet::Channels => vec![plan.channels],
             ReadSet::Gradient => vec![plan.gradient.expect("edges plans have a gradient")],
-            ReadSet::Features => features.collect(),
+            ReadSet::FeaturesAndChannels => features.chain([plan.channels]).collect(),
             ReadSet::Mask => vec![
                 plan.mask.expect("front plan"),
                 plan.count.expect("front plan"),
