@@ -25,6 +25,8 @@ struct Pipeline {
 
 struct GpuPlan {
     buffers: Vec<wgpu::Buffer>,
+    /// Mappable copies of the buffers read back, made on first read and reused.
+    staging: std::cell::RefCell<HashMap<BufId, wgpu::Buffer>>,
     bind_groups: Vec<wgpu::BindGroup>,
     _uniforms: wgpu::Buffer,
 }
@@ -197,6 +199,7 @@ impl GpuBackend {
             plan.key.clone(),
             GpuPlan {
                 buffers,
+                staging: Default::default(),
                 bind_groups,
                 _uniforms: uniforms,
             },
@@ -207,23 +210,25 @@ impl GpuBackend {
     /// Copies buffers into mappable staging buffers, submits, waits and returns their words.
     fn read_back(
         &self,
+        gp: &GpuPlan,
         mut encoder: wgpu::CommandEncoder,
-        sources: &[&wgpu::Buffer],
+        ids: &[BufId],
     ) -> Result<Vec<Vec<u32>>> {
         let device = &self.ctx.device;
-        let staging: Vec<wgpu::Buffer> = sources
-            .iter()
-            .map(|src| {
-                let s = device.create_buffer(&wgpu::BufferDescriptor {
+        let mut cache = gp.staging.borrow_mut();
+        for &id in ids {
+            let src = &gp.buffers[id];
+            let s = cache.entry(id).or_insert_with(|| {
+                device.create_buffer(&wgpu::BufferDescriptor {
                     label: Some("read back"),
                     size: src.size(),
                     usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
                     mapped_at_creation: false,
-                });
-                encoder.copy_buffer_to_buffer(src, 0, &s, 0, src.size());
-                s
-            })
-            .collect();
+                })
+            });
+            encoder.copy_buffer_to_buffer(src, 0, s, 0, src.size());
+        }
+        let staging: Vec<&wgpu::Buffer> = ids.iter().map(|id| &cache[id]).collect();
         self.ctx.queue.submit([encoder.finish()]);
         let (tx, rx) = std::sync::mpsc::channel();
         for (i, s) in staging.iter().enumerate() {
@@ -342,9 +347,7 @@ impl Backend for GpuBackend {
             for (i, step) in plan.steps.iter().enumerate() {
                 let mut encoder = new_encoder();
                 dispatch(&mut encoder, i..i + 1);
-                let data = self
-                    .read_back(encoder, &[&gp.buffers[step.output()]])?
-                    .remove(0);
+                let data = self.read_back(gp, encoder, &[step.output()])?.remove(0);
                 let out = step.output();
                 t.entries.push(TraceEntry {
                     step: i,
@@ -361,8 +364,7 @@ impl Backend for GpuBackend {
         if read.is_empty() {
             return Ok(Vec::new());
         }
-        let sources: Vec<&wgpu::Buffer> = read.iter().map(|&b| &gp.buffers[b]).collect();
-        let out = self.read_back(new_encoder(), &sources)?;
+        let out = self.read_back(gp, new_encoder(), read)?;
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(Error::Gpu(format!("running plan {}: {e}", plan.key)));
         }
