@@ -14,7 +14,8 @@ pub struct Score {
     pub obstacle_miss: u64,
 }
 
-fn ratio(a: u64, b: u64) -> f64 {
+/// a / b, or 0 when b is 0 (an empty class).
+pub fn ratio(a: u64, b: u64) -> f64 {
     if b == 0 {
         0.0
     } else {

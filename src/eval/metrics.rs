@@ -3,7 +3,7 @@
 use super::FrameRecord;
 use crate::method::Method;
 use crate::nav::Outcome;
-use crate::score::Score;
+use crate::score::{ratio, Score};
 use serde_json::{json, Value};
 
 /// The running totals of one method.
@@ -21,14 +21,6 @@ pub struct MethodMetrics {
     pub frames: u64,
     /// Total milliseconds.
     pub ms: f64,
-}
-
-fn ratio(a: u64, b: u64) -> f64 {
-    if b == 0 {
-        0.0
-    } else {
-        a as f64 / b as f64
-    }
 }
 
 impl MethodMetrics {
