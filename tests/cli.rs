@@ -13,6 +13,23 @@ fn groundseg(args: &[&str]) -> Output {
         .expect("run groundseg")
 }
 
+/// `segment` on the CPU backend: front, bottom, mask path, then extra arguments.
+fn segment_cpu(front: &str, bottom: &str, out: &Path, extra: &[&str]) -> Output {
+    let mut args = vec![
+        "segment",
+        "--front",
+        front,
+        "--bottom",
+        bottom,
+        "--backend",
+        "cpu",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    groundseg(&args)
+}
+
 fn fixture(scene: &str, what: &str) -> String {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("fixtures/scenes")
@@ -84,31 +101,21 @@ fn gpu_and_cpu_masks_are_identical_files() {
 fn missing_and_unreadable_files_are_named() {
     let dir = temp_dir("bad-files");
     let out = dir.join("m.png");
-    let o = groundseg(&[
-        "segment",
-        "--front",
+    let o = segment_cpu(
         "/no/such/front.png",
-        "--bottom",
         &fixture("dark-carpet", "bottom"),
-        "--backend",
-        "cpu",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+        &out,
+        &[],
+    );
     assert_clean_failure(&o, "/no/such/front.png");
     let junk = dir.join("junk.png");
     std::fs::write(&junk, b"not a png at all").unwrap();
-    let o = groundseg(&[
-        "segment",
-        "--front",
+    let o = segment_cpu(
         junk.to_str().unwrap(),
-        "--bottom",
         &fixture("dark-carpet", "bottom"),
-        "--backend",
-        "cpu",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+        &out,
+        &[],
+    );
     assert_clean_failure(&o, "junk.png");
     // A PNG header claiming 0 x 0 pixels.
     let empty = dir.join("empty.png");
@@ -117,17 +124,12 @@ fn missing_and_unreadable_files_are_named() {
     ];
     png.extend_from_slice(&[0, 0, 0, 0, 0, 0, 0, 0, 8, 2, 0, 0, 0, 0, 0, 0, 0]);
     std::fs::write(&empty, &png).unwrap();
-    let o = groundseg(&[
-        "segment",
-        "--front",
+    let o = segment_cpu(
         empty.to_str().unwrap(),
-        "--bottom",
         &fixture("dark-carpet", "bottom"),
-        "--backend",
-        "cpu",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+        &out,
+        &[],
+    );
     assert_clean_failure(&o, "empty.png");
     assert!(!out.exists(), "nothing is written on failure");
 }
@@ -146,17 +148,12 @@ fn grey_rgba_and_16_bit_images_are_converted() {
     deep.save(dir.join("deep.png")).unwrap();
     for name in ["grey.png", "rgba.png", "deep.png"] {
         let out = dir.join(format!("mask-{name}"));
-        let o = groundseg(&[
-            "segment",
-            "--front",
+        let o = segment_cpu(
             dir.join(name).to_str().unwrap(),
-            "--bottom",
             dir.join("rgba.png").to_str().unwrap(),
-            "--backend",
-            "cpu",
-            "--out",
-            out.to_str().unwrap(),
-        ]);
+            &out,
+            &[],
+        );
         assert!(o.status.success(), "{name}: {}", stderr(&o));
         let mask = image::open(&out).unwrap();
         assert_eq!((mask.width(), mask.height()), (320, 180));
@@ -178,19 +175,12 @@ fn bad_parameters_are_named() {
     ] {
         let p = dir.join("p.toml");
         std::fs::write(&p, text).unwrap();
-        let o = groundseg(&[
-            "segment",
-            "--front",
+        let o = segment_cpu(
             &fixture("dark-carpet", "front"),
-            "--bottom",
             &fixture("dark-carpet", "bottom"),
-            "--backend",
-            "cpu",
-            "--params",
-            p.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ]);
+            &out,
+            &["--params", p.to_str().unwrap()],
+        );
         assert_clean_failure(&o, needle);
         assert_eq!(
             stderr(&o).trim().lines().count(),
@@ -203,19 +193,12 @@ fn bad_parameters_are_named() {
 
 #[test]
 fn unknown_method_and_no_bottom() {
-    let o = groundseg(&[
-        "segment",
-        "--front",
+    let o = segment_cpu(
         &fixture("dark-carpet", "front"),
-        "--bottom",
         &fixture("dark-carpet", "bottom"),
-        "--method",
-        "magic",
-        "--backend",
-        "cpu",
-        "--out",
-        "/tmp/x.png",
-    ]);
+        Path::new("/tmp/x.png"),
+        &["--method", "magic"],
+    );
     assert_clean_failure(&o, "hsv-outlier");
     let o = groundseg(&[
         "segment",

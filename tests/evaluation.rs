@@ -211,23 +211,24 @@ fn unlabelled_and_broken_datasets() {
         None,
     );
     let out = dir.join("report");
-    let run = |args: &[&str]| {
+    // `eval` on the CPU backend of this dataset into `out`.
+    let eval = |methods: &str| {
         std::process::Command::new(env!("CARGO_BIN_EXE_groundseg"))
-            .args(args)
+            .args([
+                "eval",
+                "--dataset",
+                dir.to_str().unwrap(),
+                "--method",
+                methods,
+                "--backend",
+                "cpu",
+                "--out",
+                out.to_str().unwrap(),
+            ])
             .output()
             .unwrap()
     };
-    let o = run(&[
-        "eval",
-        "--dataset",
-        dir.to_str().unwrap(),
-        "--method",
-        "hsv-outlier",
-        "--backend",
-        "cpu",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let o = eval("hsv-outlier");
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(String::from_utf8_lossy(&o.stdout).contains("accuracy needs labels"));
     let metrics: serde_json::Value =
@@ -241,17 +242,7 @@ fn unlabelled_and_broken_datasets() {
     );
     // A front frame that does not decode: reported, skipped, non-zero exit.
     std::fs::write(dir.join("front/000002.png"), b"junk").unwrap();
-    let o = run(&[
-        "eval",
-        "--dataset",
-        dir.to_str().unwrap(),
-        "--method",
-        "hsv-outlier",
-        "--backend",
-        "cpu",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let o = eval("hsv-outlier");
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
         !o.status.success() && err.contains("000002.png") && err.contains("1 frame(s) failed"),
@@ -259,17 +250,7 @@ fn unlabelled_and_broken_datasets() {
     );
     assert!(!err.contains("panicked"));
     // An unknown method lists the known ones.
-    let o = run(&[
-        "eval",
-        "--dataset",
-        dir.to_str().unwrap(),
-        "--method",
-        "hsv-outlier,magic",
-        "--backend",
-        "cpu",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let o = eval("hsv-outlier,magic");
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
         !o.status.success() && err.contains("magic") && err.contains("ulrich-window"),
