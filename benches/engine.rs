@@ -6,7 +6,7 @@
 //!     cargo bench --bench engine
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use groundseg::{Engine, Method, Params, Reference};
+use groundseg::{Engine, Method, Output, Params, Reference};
 
 fn engines() -> Vec<Engine> {
     let mut v = Vec::new();
@@ -39,15 +39,15 @@ fn bench(c: &mut Criterion) {
             let method = Method::parse(method).unwrap();
             let mut reference = Reference::new(3);
             engine
-                .observe_bottom(&mut reference, &s.bottom, &[method.family])
+                .observe_bottom(&mut reference, &s.bottom, method.families())
                 .unwrap();
             engine
-                .segment(&s.front, &reference, method, false, None)
+                .segment(&s.front, &reference, method, Output::MASK)
                 .unwrap();
             group.bench_function(format!("{method} / {short}"), |b| {
                 b.iter(|| {
                     engine
-                        .segment(&s.front, &reference, method, false, None)
+                        .segment(&s.front, &reference, method, Output::MASK)
                         .unwrap()
                 })
             });

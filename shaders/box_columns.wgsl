@@ -18,7 +18,7 @@ struct Params {
     src_stride: u32,
     src_shift: u32,
     src_mask: u32,
-    op: u32,          // 0 value, 1 value * value, 2 value >= refdata[thr_index]
+    op: u32,          // OP_VALUE v, OP_SQUARE v * v, OP_AT_LEAST v >= refdata[thr_index]
     thr_index: u32,
     dst_base: u32,
     _p15: u32,
@@ -32,16 +32,16 @@ struct Params {
 fn source(plane: u32, x: u32, y: i32) -> u32 {
     let p = plane * params.plane_size + clamp_coord(y, params.height) * params.width + x;
     let v = (src[params.src_base + p * params.src_stride] >> params.src_shift) & params.src_mask;
-    if (params.op == 1u) {
+    if (params.op == OP_SQUARE) {
         return v * v;
     }
-    if (params.op == 2u) {
+    if (params.op == OP_AT_LEAST) {
         return select(0u, 1u, v >= refdata[params.thr_index]);
     }
     return v;
 }
 
-@compute @workgroup_size(64)
+@compute @workgroup_size(WG)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     let t = flat_index(gid, nwg);
     if (t >= params.n) {

@@ -40,7 +40,7 @@ fn hsv(r: u32, g: u32, b: u32) -> vec3<u32> {
     return vec3<u32>(h, s, v);
 }
 
-@compute @workgroup_size(64)
+@compute @workgroup_size(WG)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     let p = flat_index(gid, nwg);
     if (p >= params.n) {

@@ -1,10 +1,12 @@
 // common.wgsl: helpers shared by every kernel. src/kernels.rs prepends this
-// file to each kernel's source before naga or wgpu sees it, so every kernel
+// file (after the generated constants) to each kernel's source before naga or wgpu sees it, so every kernel
 // is validated together with exactly these definitions. Twin: src/cpu/common.rs.
 
-// Threads per workgroup, for every kernel. Dispatches are two-dimensional
-// (x up to 32768 workgroups) so that one dispatch can cover any supported size.
-const WG: u32 = 64u;
+// WG (threads per workgroup, every kernel), the box-sum operations OP_*,
+// the Laws vectors LAWS and pairs LAWS_PAIRS and the blur taps BLUR_TAPS
+// come before this file, generated from their Rust definitions by
+// src/kernels.rs (`shared_constants`). Dispatches are two-dimensional (x up
+// to 32768 workgroups) so that one dispatch can cover any supported size.
 
 // The flat invocation index of a thread in a 2-D dispatch of 1-D workgroups.
 fn flat_index(gid: vec3<u32>, nwg: vec3<u32>) -> u32 {

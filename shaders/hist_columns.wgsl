@@ -34,7 +34,7 @@ fn hit(x: u32, y: i32, bin: u32) -> u32 {
     return select(0u, 1u, bin_of(channel_value(word, params.channel)) == bin);
 }
 
-@compute @workgroup_size(64)
+@compute @workgroup_size(WG)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     let t = flat_index(gid, nwg);
     if (t >= params.n) {

@@ -23,7 +23,7 @@ fn column(row: u32, x: i32) -> u32 {
     return unpack_pair(columns[row * params.pairs + xc / 2u], xc);
 }
 
-@compute @workgroup_size(64)
+@compute @workgroup_size(WG)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     let t = flat_index(gid, nwg);
     if (t >= params.n) {

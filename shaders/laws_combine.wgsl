@@ -15,13 +15,8 @@ struct Params {
 @group(0) @binding(1) var<storage, read> energy: array<u32>;
 @group(0) @binding(2) var<storage, read_write> maps: array<u32>;
 
-// Index pairs (4v + h) combined into each map, in the thesis's order:
+// LAWS_PAIRS (generated): the energies (4v + h) summed into each map, in the thesis's order:
 // L5E5/E5L5, L5R5/R5L5, E5S5/S5E5, S5S5, R5R5, L5S5/S5L5, E5E5, E5R5/R5E5, S5R5/R5S5.
-const PAIRS = array<vec2<u32>, 9>(
-    vec2<u32>(1u, 4u), vec2<u32>(3u, 12u), vec2<u32>(6u, 9u),
-    vec2<u32>(10u, 10u), vec2<u32>(15u, 15u), vec2<u32>(2u, 8u),
-    vec2<u32>(5u, 5u), vec2<u32>(7u, 13u), vec2<u32>(11u, 14u),
-);
 
 // e / l in 1/256, exactly as src/cpu/laws_combine.rs::ratio256.
 fn ratio256(e0: u32, l0: u32) -> u32 {
@@ -36,14 +31,14 @@ fn ratio256(e0: u32, l0: u32) -> u32 {
     return select(0xffffffffu, (q << 8u) + (rem << 8u) / l, q < (1u << 24u));
 }
 
-@compute @workgroup_size(64)
+@compute @workgroup_size(WG)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     let p = flat_index(gid, nwg);
     if (p >= params.n) {
         return;
     }
     for (var k = 0u; k < 9u; k++) {
-        let pair = PAIRS[k];
+        let pair = LAWS_PAIRS[k];
         let e = energy[pair.x * params.n + p] + energy[pair.y * params.n + p];
         var out = e;
         if (params.normalise == 1u) {

@@ -18,12 +18,7 @@ struct Params {
 @group(0) @binding(2) var<storage, read> local_sum: array<u32>;
 @group(0) @binding(3) var<storage, read_write> responses: array<u32>;
 
-const LAWS = array<array<i32, 5>, 4>(
-    array<i32, 5>(1, 4, 6, 4, 1),      // L5 level
-    array<i32, 5>(-1, -2, 0, 2, 1),    // E5 edge
-    array<i32, 5>(-1, 0, 2, 0, -1),    // S5 spot
-    array<i32, 5>(1, -4, 6, -4, 1),    // R5 ripple
-);
+// LAWS (generated): L5 level, E5 edge, S5 spot, R5 ripple.
 
 fn level(x: i32, y: i32) -> i32 {
     let p = clamp_coord(y, params.height) * params.width + clamp_coord(x, params.width);
@@ -34,7 +29,7 @@ fn level(x: i32, y: i32) -> i32 {
     return g;
 }
 
-@compute @workgroup_size(64)
+@compute @workgroup_size(WG)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     let p = flat_index(gid, nwg);
     if (p >= params.n) {

@@ -18,7 +18,7 @@ fn grey(x: i32, y: i32) -> i32 {
     return i32(channels[2u * p + 1u] >> 24u);
 }
 
-@compute @workgroup_size(64)
+@compute @workgroup_size(WG)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     let p = flat_index(gid, nwg);
     if (p >= params.n) {

@@ -13,9 +13,9 @@ struct Params {
 @group(0) @binding(1) var<storage, read> rgb: array<u32>;
 @group(0) @binding(2) var<storage, read_write> blurred: array<u32>;
 
-const TAPS = array<u32, 5>(1u, 4u, 6u, 4u, 1u);
+// BLUR_TAPS (generated): the binomial taps 1 4 6 4 1.
 
-@compute @workgroup_size(64)
+@compute @workgroup_size(WG)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     let p = flat_index(gid, nwg);
     if (p >= params.n) {
@@ -28,7 +28,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
         let row = clamp_coord(y + j - 2, params.height) * params.width;
         for (var i = 0; i < 5; i++) {
             let px = rgb[row + clamp_coord(x + i - 2, params.width)];
-            let k = TAPS[j] * TAPS[i];
+            let k = BLUR_TAPS[j] * BLUR_TAPS[i];
             acc += k * vec3<u32>(px & 255u, (px >> 8u) & 255u, (px >> 16u) & 255u);
         }
     }

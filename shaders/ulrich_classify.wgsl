@@ -31,7 +31,7 @@ fn hsi_saturation(word1: u32) -> u32 {
     return (255u * (sum - 3u * min(r, min(g, b)))) / sum;
 }
 
-@compute @workgroup_size(64)
+@compute @workgroup_size(WG)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     let p = flat_index(gid, nwg);
     if (p >= params.n) {

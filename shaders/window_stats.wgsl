@@ -20,7 +20,7 @@ struct Params {
 @group(0) @binding(3) var<storage, read> nlogn: array<u32>;
 @group(0) @binding(4) var<storage, read_write> stats: array<u32>;
 
-@compute @workgroup_size(64)
+@compute @workgroup_size(WG)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     let p = flat_index(gid, nwg);
     if (p >= params.n) {

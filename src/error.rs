@@ -63,6 +63,9 @@ pub enum Error {
     /// The GPU reported an error while running the engine.
     #[error("GPU: {0}")]
     Gpu(String),
+    /// A backend was driven out of order (collect before submit, two submits).
+    #[error("backend: {0}")]
+    Backend(String),
     /// An I/O error on a named path.
     #[error("{path}: {source}")]
     Io {

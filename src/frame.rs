@@ -4,6 +4,7 @@
 
 use crate::error::{Error, Result};
 use std::path::Path;
+use std::time::Instant;
 
 /// An RGB8 frame, one word a pixel: R | G<<8 | B<<16.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -14,6 +15,10 @@ pub struct Frame {
     pub height: u32,
     /// Packed pixels, row-major.
     pub pixels: Vec<u32>,
+    /// When the frame was captured, on this host's monotonic clock (a live
+    /// link sets it when the frame arrives; files have none). Results
+    /// carry it on, so a command can tell the age of the image it came from.
+    pub captured: Option<Instant>,
 }
 
 impl Frame {
@@ -24,17 +29,20 @@ impl Frame {
             width,
             height,
             pixels,
+            captured: None,
         }
+    }
+
+    /// The same frame stamped with its capture time.
+    pub fn captured_at(mut self, t: Instant) -> Frame {
+        self.captured = Some(t);
+        self
     }
 
     /// A frame from an RGB8 image.
     pub fn from_rgb(img: &image::RgbImage) -> Frame {
         let pixels = img.pixels().map(|p| pack(p.0[0], p.0[1], p.0[2])).collect();
-        Frame {
-            width: img.width(),
-            height: img.height(),
-            pixels,
-        }
+        Frame::new(img.width(), img.height(), pixels)
     }
 
     /// The frame as an RGB8 image.

@@ -1,122 +1,193 @@
-//! The kernel table: every compute kernel's name, WGSL source and bindings,
-//! declared once. The GPU backend builds its bind-group layouts and
-//! pipelines from this table; the CPU backend dispatches to the twin of the
-//! same name in `cpu/`. Binding 0 of every kernel is its uniform; then come
-//! the read-only storage buffers, then exactly one read-write output.
+//! The kernel table, the single place a kernel is declared: its name (the
+//! stem shared by `shaders/<name>.wgsl` and its twin `src/cpu/<name>.rs`),
+//! its bindings by name, its uniform type and its CPU twin. The GPU backend
+//! builds bind-group layouts and pipelines from it, the scalar backend
+//! dispatches through it, and the tests below check every shader against
+//! it through naga's reflection: binding names and order, and the uniform
+//! struct's field names, offsets and size against the Rust struct.
+//!
+//! Binding 0 of every kernel is its uniform; then come the read-only
+//! storage inputs, then exactly one read-write output. The constants both
+//! languages need (workgroup size, box-sum operations, Laws vectors and
+//! pairs, blur taps) are defined in Rust and generated into the WGSL
+//! prelude (`shared_constants`), so they are spelled once.
 
-/// Source shared by every kernel, prepended to each.
+use crate::cpu;
+use crate::uniform::Uniform;
+use std::fmt::Write;
+
+/// Source shared by every kernel, prepended to each after the generated constants.
 pub const COMMON_WGSL: &str = include_str!("../shaders/common.wgsl");
 
-/// Every compute kernel of the engine.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub enum Kernel {
+/// Threads per workgroup of every kernel (`WG` in the WGSL).
+pub const WORKGROUP: u32 = 64;
+
+/// Words of every step's uniform slot (64 bytes).
+pub const UNIFORM_WORDS: usize = 16;
+
+/// Declares the kernels: `Variant = module(inputs..) -> output;`. The module
+/// names the shader, the twin and its `Params`; the twin's `run` takes the
+/// uniform, the inputs in binding order and the output.
+macro_rules! kernel_table {
+    ($( $(#[$doc:meta])* $variant:ident = $module:ident ( $($input:ident),+ ) -> $output:ident; )+) => {
+        /// Every compute kernel of the engine.
+        #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+        pub enum Kernel {
+            $( $(#[$doc])* $variant, )+
+        }
+
+        impl Kernel {
+            /// Every kernel, in table order.
+            pub const ALL: &'static [Kernel] = &[$(Kernel::$variant),+];
+
+            /// The file stem shared by the shader and its CPU twin.
+            pub fn name(self) -> &'static str {
+                match self { $(Kernel::$variant => stringify!($module),)+ }
+            }
+
+            /// The kernel's own WGSL (without the prelude).
+            pub fn own_source(self) -> &'static str {
+                match self {
+                    $(Kernel::$variant => include_str!(concat!("../shaders/", stringify!($module), ".wgsl")),)+
+                }
+            }
+
+            /// Names of the read-only storage inputs, in binding order (bindings 1..).
+            pub fn inputs(self) -> &'static [&'static str] {
+                match self { $(Kernel::$variant => &[$(stringify!($input)),+],)+ }
+            }
+
+            /// Name of the read-write output (the last binding).
+            pub fn output(self) -> &'static str {
+                match self { $(Kernel::$variant => stringify!($output),)+ }
+            }
+
+            /// The uniform's field names, in order.
+            pub fn uniform_fields(self) -> &'static [&'static str] {
+                match self { $(Kernel::$variant => <cpu::$module::Params as Uniform>::FIELDS,)+ }
+            }
+
+            /// The uniform's size in bytes.
+            pub fn uniform_bytes(self) -> usize {
+                match self { $(Kernel::$variant => std::mem::size_of::<cpu::$module::Params>(),)+ }
+            }
+
+            /// Runs the CPU twin over every thread of one dispatch: `uniform`
+            /// holds the step's words, `inputs` the input buffers in binding order.
+            pub fn run_twin(self, uniform: &[u32; UNIFORM_WORDS], inputs: &[&[u32]], output: &mut [u32]) {
+                assert_eq!(inputs.len(), self.inputs().len(), "{} inputs", self.name());
+                match self {
+                    $(Kernel::$variant => {
+                        let mut next = inputs.iter().copied();
+                        cpu::$module::run(
+                            &typed::<cpu::$module::Params>(uniform),
+                            $( { let $input = next.next().expect("counted above"); $input }, )+
+                            output,
+                        )
+                    })+
+                }
+            }
+        }
+    };
+}
+
+kernel_table! {
     /// RGB8 to the packed channel plane.
-    Colour,
+    Colour = colour(rgb) -> channels;
     /// Windowed histograms, vertical pass.
-    HistColumns,
+    HistColumns = hist_columns(channels) -> columns;
     /// Windowed histograms, horizontal pass.
-    HistRows,
+    HistRows = hist_rows(columns) -> hist;
     /// Box sums, vertical pass.
-    BoxColumns,
+    BoxColumns = box_columns(src, refdata) -> dst;
     /// Box sums, horizontal pass.
-    BoxRows,
+    BoxRows = box_rows(columns) -> dst;
     /// Window mean, deviation and entropy.
-    WindowStats,
+    WindowStats = window_stats(hist, sums, nlogn) -> stats;
     /// Sobel gradient magnitude.
-    Sobel,
+    Sobel = sobel(channels) -> gradient;
     /// The 16 Laws responses.
-    LawsFilter,
+    LawsFilter = laws_filter(channels, local_sum) -> responses;
     /// The 9 Laws energy maps.
-    LawsCombine,
+    LawsCombine = laws_combine(energy) -> maps;
     /// Window histogram distance to the bottom histogram.
-    HistDistance,
+    HistDistance = hist_distance(hist, refdata) -> distance;
     /// Per-pixel count of features outside their interval.
-    OutlierCount,
+    OutlierCount = outlier_count(features, refdata) -> count;
     /// Outlier count to the 255/0 mask.
-    Mask,
-    /// Ulrich & Nourbakhsh: 5x5 Gaussian blur of RGB.
-    UlrichBlur,
+    Mask = mask(count) -> mask;
+    /// Ulrich & Nourbakhsh: 5x5 binomial blur of RGB.
+    UlrichBlur = ulrich_blur(rgb) -> blurred;
     /// Ulrich & Nourbakhsh: per-pixel test against the trapezoid histograms.
-    UlrichClassify,
+    UlrichClassify = ulrich_classify(channels, refdata) -> count;
+}
+
+/// A step's uniform words as the kernel's typed struct.
+pub fn typed<P: Uniform>(words: &[u32; UNIFORM_WORDS]) -> P {
+    bytemuck::pod_read_unaligned(&bytemuck::cast_slice(words)[..std::mem::size_of::<P>()])
+}
+
+/// A typed uniform as a step's words (unused words zero).
+pub fn words<P: Uniform>(p: &P) -> [u32; UNIFORM_WORDS] {
+    let mut out = [0u32; UNIFORM_WORDS];
+    let src: &[u32] = bytemuck::cast_slice(bytemuck::bytes_of(p));
+    out[..src.len()].copy_from_slice(src);
+    out
+}
+
+fn wgsl_array<T: std::fmt::Display>(ty: &str, values: &[T], suffix: &str) -> String {
+    let items: Vec<String> = values.iter().map(|v| format!("{v}{suffix}")).collect();
+    format!("array<{ty}, {}>({})", values.len(), items.join(", "))
+}
+
+/// The WGSL constants generated from their Rust definitions; every kernel's
+/// module starts with them.
+pub fn shared_constants() -> String {
+    let mut s = String::from("// Generated by src/kernels.rs from the Rust constants.\n");
+    let _ = writeln!(s, "const WG: u32 = {WORKGROUP}u;");
+    for (name, value) in [
+        ("OP_VALUE", cpu::box_columns::OP_VALUE),
+        ("OP_SQUARE", cpu::box_columns::OP_SQUARE),
+        ("OP_AT_LEAST", cpu::box_columns::OP_AT_LEAST),
+    ] {
+        let _ = writeln!(s, "const {name}: u32 = {value}u;");
+    }
+    let vectors: Vec<String> = cpu::laws_filter::LAWS
+        .iter()
+        .map(|v| wgsl_array("i32", v, ""))
+        .collect();
+    let _ = writeln!(
+        s,
+        "const LAWS = array<array<i32, 5>, {}>({});",
+        vectors.len(),
+        vectors.join(", ")
+    );
+    let pairs: Vec<String> = cpu::laws_combine::PAIRS
+        .iter()
+        .map(|[a, b]| format!("vec2<u32>({a}u, {b}u)"))
+        .collect();
+    let _ = writeln!(
+        s,
+        "const LAWS_PAIRS = array<vec2<u32>, {}>({});",
+        pairs.len(),
+        pairs.join(", ")
+    );
+    let _ = writeln!(
+        s,
+        "const BLUR_TAPS = {};",
+        wgsl_array("u32", &cpu::ulrich_blur::TAPS, "u")
+    );
+    s
 }
 
 impl Kernel {
-    /// Every kernel, in table order.
-    pub const ALL: [Kernel; 14] = [
-        Kernel::Colour,
-        Kernel::HistColumns,
-        Kernel::HistRows,
-        Kernel::BoxColumns,
-        Kernel::BoxRows,
-        Kernel::WindowStats,
-        Kernel::Sobel,
-        Kernel::LawsFilter,
-        Kernel::LawsCombine,
-        Kernel::HistDistance,
-        Kernel::OutlierCount,
-        Kernel::Mask,
-        Kernel::UlrichBlur,
-        Kernel::UlrichClassify,
-    ];
-
-    /// The file stem shared by the shader and its CPU twin.
-    pub fn name(self) -> &'static str {
-        match self {
-            Kernel::Colour => "colour",
-            Kernel::HistColumns => "hist_columns",
-            Kernel::HistRows => "hist_rows",
-            Kernel::BoxColumns => "box_columns",
-            Kernel::BoxRows => "box_rows",
-            Kernel::WindowStats => "window_stats",
-            Kernel::Sobel => "sobel",
-            Kernel::LawsFilter => "laws_filter",
-            Kernel::LawsCombine => "laws_combine",
-            Kernel::HistDistance => "hist_distance",
-            Kernel::OutlierCount => "outlier_count",
-            Kernel::Mask => "mask",
-            Kernel::UlrichBlur => "ulrich_blur",
-            Kernel::UlrichClassify => "ulrich_classify",
-        }
-    }
-
-    /// The kernel's own WGSL (without the common prelude).
-    pub fn own_source(self) -> &'static str {
-        match self {
-            Kernel::Colour => include_str!("../shaders/colour.wgsl"),
-            Kernel::HistColumns => include_str!("../shaders/hist_columns.wgsl"),
-            Kernel::HistRows => include_str!("../shaders/hist_rows.wgsl"),
-            Kernel::BoxColumns => include_str!("../shaders/box_columns.wgsl"),
-            Kernel::BoxRows => include_str!("../shaders/box_rows.wgsl"),
-            Kernel::WindowStats => include_str!("../shaders/window_stats.wgsl"),
-            Kernel::Sobel => include_str!("../shaders/sobel.wgsl"),
-            Kernel::LawsFilter => include_str!("../shaders/laws_filter.wgsl"),
-            Kernel::LawsCombine => include_str!("../shaders/laws_combine.wgsl"),
-            Kernel::HistDistance => include_str!("../shaders/hist_distance.wgsl"),
-            Kernel::OutlierCount => include_str!("../shaders/outlier_count.wgsl"),
-            Kernel::Mask => include_str!("../shaders/mask.wgsl"),
-            Kernel::UlrichBlur => include_str!("../shaders/ulrich_blur.wgsl"),
-            Kernel::UlrichClassify => include_str!("../shaders/ulrich_classify.wgsl"),
-        }
-    }
-
-    /// The complete WGSL module: the common prelude, then the kernel.
+    /// The complete WGSL module: generated constants, the common prelude, the kernel.
     pub fn source(self) -> String {
-        format!("{COMMON_WGSL}\n{}", self.own_source())
-    }
-
-    /// Number of read-only storage buffers (bindings 1..=inputs); the
-    /// read-write output is binding inputs + 1.
-    pub fn inputs(self) -> usize {
-        match self {
-            Kernel::Colour | Kernel::HistColumns | Kernel::HistRows | Kernel::BoxRows => 1,
-            Kernel::Sobel | Kernel::LawsCombine | Kernel::Mask | Kernel::UlrichBlur => 1,
-            Kernel::BoxColumns
-            | Kernel::LawsFilter
-            | Kernel::HistDistance
-            | Kernel::OutlierCount => 2,
-            Kernel::UlrichClassify => 2,
-            Kernel::WindowStats => 3,
-        }
+        format!(
+            "{}\n{COMMON_WGSL}\n{}",
+            shared_constants(),
+            self.own_source()
+        )
     }
 }
 
@@ -124,25 +195,15 @@ impl Kernel {
 /// would, and returns a readable error naming the kernel.
 pub fn validate(kernel: Kernel) -> Result<naga::Module, String> {
     let source = kernel.source();
-    let module = naga::front::wgsl::parse_str(&source).map_err(|e| {
-        format!(
-            "shaders/{}.wgsl: {}",
-            kernel.name(),
-            e.emit_to_string(&source)
-        )
-    })?;
+    let named = |e: String| format!("shaders/{}.wgsl: {e}", kernel.name());
+    let module =
+        naga::front::wgsl::parse_str(&source).map_err(|e| named(e.emit_to_string(&source)))?;
     naga::valid::Validator::new(
         naga::valid::ValidationFlags::all(),
         naga::valid::Capabilities::empty(),
     )
     .validate(&module)
-    .map_err(|e| {
-        format!(
-            "shaders/{}.wgsl: {}",
-            kernel.name(),
-            e.emit_to_string(&source)
-        )
-    })?;
+    .map_err(|e| named(e.emit_to_string(&source)))?;
     Ok(module)
 }
 
@@ -152,27 +213,103 @@ mod tests {
 
     #[test]
     fn every_shader_parses_and_validates() {
-        for k in Kernel::ALL {
+        for &k in Kernel::ALL {
             if let Err(e) = validate(k) {
                 panic!("{e}");
             }
         }
     }
 
+    /// The shader's bindings, by (binding, name), sorted.
+    fn bindings(module: &naga::Module) -> Vec<(u32, String)> {
+        let mut b: Vec<(u32, String)> = module
+            .global_variables
+            .iter()
+            .filter_map(|(_, v)| {
+                let r = v.binding.as_ref()?;
+                assert_eq!(r.group, 0);
+                Some((r.binding, v.name.clone().unwrap_or_default()))
+            })
+            .collect();
+        b.sort();
+        b
+    }
+
     #[test]
     fn bindings_match_the_table() {
-        // The shader declares exactly 1 uniform + inputs + 1 output bindings.
-        for k in Kernel::ALL {
+        for &k in Kernel::ALL {
             let module = validate(k).unwrap();
-            let bindings = module
+            let mut want = vec!["params"];
+            want.extend(k.inputs());
+            want.push(k.output());
+            let want: Vec<(u32, String)> = want
+                .iter()
+                .enumerate()
+                .map(|(i, n)| (i as u32, n.to_string()))
+                .collect();
+            assert_eq!(
+                bindings(&module),
+                want,
+                "shaders/{}.wgsl bindings",
+                k.name()
+            );
+        }
+    }
+
+    #[test]
+    fn uniform_structs_match_their_rust_twins() {
+        for &k in Kernel::ALL {
+            let module = validate(k).unwrap();
+            let (_, params) = module
                 .global_variables
                 .iter()
-                .filter(|(_, v)| v.binding.is_some())
-                .count();
+                .find(|(_, v)| v.binding.as_ref().is_some_and(|b| b.binding == 0))
+                .expect("binding 0");
+            assert_eq!(params.space, naga::AddressSpace::Uniform, "{}", k.name());
+            let naga::TypeInner::Struct { members, span } = &module.types[params.ty].inner else {
+                panic!("shaders/{}.wgsl: binding 0 is not a struct", k.name());
+            };
+            let names: Vec<&str> = members.iter().map(|m| m.name.as_deref().unwrap()).collect();
             assert_eq!(
-                bindings,
-                k.inputs() + 2,
-                "shaders/{}.wgsl binding count",
+                names,
+                k.uniform_fields(),
+                "shaders/{}.wgsl Params fields",
+                k.name()
+            );
+            for (i, m) in members.iter().enumerate() {
+                assert_eq!(m.offset, 4 * i as u32, "{}: field {:?}", k.name(), m.name);
+                assert_eq!(
+                    module.types[m.ty].inner,
+                    naga::TypeInner::Scalar(naga::Scalar::U32),
+                    "{}: field {:?} is not u32",
+                    k.name(),
+                    m.name
+                );
+            }
+            assert_eq!(
+                *span as usize,
+                k.uniform_bytes(),
+                "{}: uniform size",
+                k.name()
+            );
+            assert!(k.uniform_bytes() <= 4 * UNIFORM_WORDS, "{}", k.name());
+        }
+    }
+
+    #[test]
+    fn every_kernel_uses_the_shared_workgroup_size() {
+        for &k in Kernel::ALL {
+            let module = validate(k).unwrap();
+            assert_eq!(module.entry_points.len(), 1, "{}", k.name());
+            assert_eq!(
+                module.entry_points[0].workgroup_size,
+                [WORKGROUP, 1, 1],
+                "{}",
+                k.name()
+            );
+            assert!(
+                k.own_source().contains("@workgroup_size(WG)"),
+                "shaders/{}.wgsl spells its workgroup size by hand",
                 k.name()
             );
         }

@@ -7,10 +7,18 @@
 //! The engine runs the same plan of integer kernels on the GPU (WGSL through
 //! wgpu) or on the scalar CPU reference, with identical output.
 //!
-//! Arrows point one way: `frame`, `params` and `method` are leaves; `cpu`
-//! and `kernels` know only them; `plan` composes kernels; `gpu` executes
-//! plans; `reference` and `engine` sit on top; the binary only parses
-//! arguments and prints.
+//! Layers, each using only those above it (docs/ARCHITECTURE.md):
+//!
+//! 1. leaves: `error`, `fixed`, `frame`, `params`, `family`, `score`, `uniform`;
+//! 2. `cpu`: the scalar twins of the kernels;
+//! 3. `kernels`: the kernel table (twins, shaders, bindings, uniforms);
+//! 4. `plan`: plans and the builder's blocks;
+//! 5. `backend` (trait, `scalar`) and `gpu`: executing plans;
+//! 6. `reference`: bottom frames and trapezoids, quartiles, fences;
+//! 7. `methods`: the recipes (plan steps, reference data) and the registry;
+//! 8. `engine`: the plan cache and the runs; `nav`: decisions from masks;
+//! 9. `session`: the per-sequence policy over an engine;
+//! 10. `dataset`, `scene`, `eval`; the binary parses arguments and prints.
 
 pub mod backend;
 pub mod cpu;
@@ -18,21 +26,26 @@ pub mod dataset;
 pub mod engine;
 pub mod error;
 pub mod eval;
+pub mod family;
 pub mod fixed;
 pub mod frame;
 pub mod gpu;
 pub mod kernels;
-pub mod method;
+pub mod methods;
 pub mod nav;
 pub mod params;
 pub mod plan;
 pub mod reference;
 pub mod scene;
 pub mod score;
+pub mod session;
+pub mod uniform;
 
-pub use engine::{BackendChoice, Engine, Segmentation};
+pub use engine::{BackendChoice, Engine, Output, Segmentation};
 pub use error::{Error, Result};
+pub use family::Family;
 pub use frame::Frame;
-pub use method::{Family, Method, Test};
+pub use methods::Method;
 pub use params::Params;
 pub use reference::Reference;
+pub use session::{FrontOutcome, Session};

@@ -5,31 +5,9 @@
 //! way to go, or `stop` when the region is too small. The same rule on a
 //! label gives the way the drone should go, and the two are compared.
 
+use crate::params::{FloorRegion, NavParams};
 use serde::{Deserialize, Serialize};
 use std::fmt;
-
-/// Navigation parameters.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct NavParams {
-    /// Columns the image is split into (odd keeps one straight ahead), 1..=9.
-    pub columns: u32,
-    /// Stop when the free region is smaller than this fraction of the image.
-    pub min_region: f64,
-    /// A column is blocked when its share of the label's region is under
-    /// this fraction of the best column's share.
-    pub blocked_fraction: f64,
-}
-
-impl Default for NavParams {
-    fn default() -> Self {
-        NavParams {
-            columns: 3,
-            min_region: 0.02,
-            blocked_fraction: 0.25,
-        }
-    }
-}
 
 /// A way to go.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -165,13 +143,7 @@ pub fn column_free_space(mask: &[u8], width: usize, height: usize, run: usize) -
 }
 
 /// Applies a floor-region rule to a mask.
-pub fn floor_region(
-    mask: Vec<u8>,
-    width: usize,
-    height: usize,
-    rule: crate::params::FloorRegion,
-) -> Vec<u8> {
-    use crate::params::FloorRegion;
+pub fn floor_region(mask: Vec<u8>, width: usize, height: usize, rule: FloorRegion) -> Vec<u8> {
     match rule {
         FloorRegion::All => mask,
         FloorRegion::BottomConnected => bottom_region(&mask, width, height, |v| v == 255),

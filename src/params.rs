@@ -1,5 +1,6 @@
 //! Every tunable of the engine in one struct, with the documented defaults,
-//! loadable from TOML (`--params FILE`) and checked field by field.
+//! loadable from TOML (`--params FILE`) and checked field by field. A leaf:
+//! the modules that use a tunable (`methods`, `nav`, `eval`) read it here.
 //! Real-valued thresholds are turned into integers here, once, by the rules
 //! in docs/SPEC.md ("Thresholds").
 
@@ -27,6 +28,32 @@ pub struct MaxOutliers {
     pub edges: u32,
     /// Laws family (the selected maps).
     pub laws: u32,
+}
+
+impl MaxOutliers {
+    /// The threshold of a bottom-camera family (0 for any other).
+    pub fn of(&self, family: crate::family::Family) -> u32 {
+        use crate::family::Family;
+        match family {
+            Family::Hsv => self.hsv,
+            Family::Rgb => self.rgb,
+            Family::Edges => self.edges,
+            Family::Laws => self.laws,
+            Family::Ulrich => 0,
+        }
+    }
+
+    /// Sets the threshold of a bottom-camera family.
+    pub fn set(&mut self, family: crate::family::Family, value: u32) {
+        use crate::family::Family;
+        match family {
+            Family::Hsv => self.hsv = value,
+            Family::Rgb => self.rgb = value,
+            Family::Edges => self.edges = value,
+            Family::Laws => self.laws = value,
+            Family::Ulrich => {}
+        }
+    }
 }
 
 impl Default for MaxOutliers {
@@ -130,6 +157,29 @@ pub enum FloorRegion {
     BottomColumns,
 }
 
+/// Navigation parameters.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct NavParams {
+    /// Columns the image is split into (odd keeps one straight ahead), 1..=9.
+    pub columns: u32,
+    /// Stop when the free region is smaller than this fraction of the image.
+    pub min_region: f64,
+    /// A column is blocked when its share of the label's region is under
+    /// this fraction of the best column's share.
+    pub blocked_fraction: f64,
+}
+
+impl Default for NavParams {
+    fn default() -> Self {
+        NavParams {
+            columns: 3,
+            min_region: 0.02,
+            blocked_fraction: 0.25,
+        }
+    }
+}
+
 /// All parameters of the engine.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -159,8 +209,8 @@ pub struct Params {
     /// The Ulrich & Nourbakhsh baseline.
     pub ulrich: UlrichParams,
     /// Navigation from the mask.
-    pub navigation: crate::nav::NavParams,
-    /// Post-processing of the mask: `all` or `bottom-connected`.
+    pub navigation: NavParams,
+    /// Post-processing of the mask: `all`, `bottom-connected` or `bottom-columns`.
     pub floor_region: FloorRegion,
 }
 
@@ -179,7 +229,7 @@ impl Default for Params {
             max_outliers: MaxOutliers::default(),
             distance: Distance::default(),
             ulrich: UlrichParams::default(),
-            navigation: crate::nav::NavParams::default(),
+            navigation: NavParams::default(),
             floor_region: FloorRegion::All,
         }
     }

@@ -1,14 +1,14 @@
-//! The bottom reference: what the floor looks like to the bottom camera,
-//! from the features of the last k bottom frames. It turns them into the
-//! per-frame reference data of a front plan: quartile fences for the
-//! outlier methods; bottom histograms, edge fraction, Laws means and integer
-//! thresholds for the distance methods; the edge threshold. All integer
-//! (u64/i128 on the host), by the rules of docs/SPEC.md ("Stage 5").
+//! The reference: what the floor looks like, kept as the features of the
+//! last k bottom frames per family (and, for Ulrich's baseline, the
+//! trapezoid histograms of the previous front frames), with the reductions
+//! every method shares: exact quartiles and fences, the edge threshold.
+//! Each method's recipe (`methods`) turns it into its plan's reference
+//! data. All integer (u64/i128 on the host), by the rules of docs/SPEC.md
+//! ("Stage 5"). Knows families, not methods.
 
 use crate::error::{Error, Result};
-use crate::method::{Family, Method, Test};
-use crate::params::{to_q16, Params};
-use crate::plan::RefLayout;
+use crate::family::Family;
+use crate::params::Params;
 use std::collections::{HashMap, VecDeque};
 
 /// The features of one bottom frame, as the reference keeps them.
@@ -65,11 +65,13 @@ pub fn fence(q1x4: i64, q3x4: i64, quarters: i64) -> [u32; 2] {
     ]
 }
 
-fn ceil_div(a: i128, b: i128) -> i128 {
+/// ⌈a / b⌉ for b > 0.
+pub fn ceil_div(a: i128, b: i128) -> i128 {
     a.div_euclid(b) + i128::from(a.rem_euclid(b) != 0)
 }
 
-fn clamp_u32(v: i128) -> u32 {
+/// v clamped into 0..=u32::MAX.
+pub fn clamp_u32(v: i128) -> u32 {
     v.clamp(0, u32::MAX as i128) as u32
 }
 
@@ -81,81 +83,6 @@ pub struct TrapezoidHist {
     /// Intensity bin counts of all trapezoid pixels.
     pub intensity: Vec<u64>,
 }
-
-/// Whether pixel (x, y) of a w x h frame lies in the reference trapezoid:
-/// rows from the bottom up to `height * h` (at least one), its width
-/// shrinking linearly from `bottom_width * w` at the bottom row to
-/// `top_width * w` at its top, centred.
-pub fn in_trapezoid(x: u32, y: u32, w: u32, h: u32, u: &crate::params::UlrichParams) -> bool {
-    let rows = ((u.height * h as f64).round() as u32).clamp(1, h);
-    let top = h - rows;
-    if y < top {
-        return false;
-    }
-    let t = if rows > 1 {
-        (h - 1 - y) as f64 / (rows - 1) as f64
-    } else {
-        0.0
-    };
-    let half = w as f64 / 2.0 * (u.bottom_width * (1.0 - t) + u.top_width * t);
-    (x as f64 + 0.5 - w as f64 / 2.0).abs() <= half
-}
-
-/// The trapezoid histograms of a frame from its (blurred) channel plane.
-pub fn trapezoid_hist(
-    channels: &[u32],
-    w: u32,
-    h: u32,
-    u: &crate::params::UlrichParams,
-) -> TrapezoidHist {
-    let bins = u.bins;
-    let (s_min, i_min) = ulrich_minima(u);
-    let mut hist = TrapezoidHist {
-        hue: vec![0; bins as usize],
-        intensity: vec![0; bins as usize],
-    };
-    for y in 0..h {
-        for x in 0..w {
-            if !in_trapezoid(x, y, w, h, u) {
-                continue;
-            }
-            let p = (y * w + x) as usize;
-            let (w0, w1) = (channels[2 * p], channels[2 * p + 1]);
-            let (hue, intensity) = (w0 & 255, w0 >> 24);
-            hist.intensity[(intensity * bins / 256) as usize] += 1;
-            if crate::cpu::ulrich_classify::hsi_saturation(w1) >= s_min && intensity >= i_min {
-                hist.hue[(hue * bins / 180) as usize] += 1;
-            }
-        }
-    }
-    hist
-}
-
-/// The saturation and intensity minima in 0..255: round(255 * fraction).
-pub fn ulrich_minima(u: &crate::params::UlrichParams) -> (u32, u32) {
-    (
-        (255.0 * u.min_saturation).round() as u32,
-        (255.0 * u.min_intensity).round() as u32,
-    )
-}
-
-/// Low-pass filter over bins, (1 2 1): circular for hue, replicate for intensity.
-pub fn smooth_bins(c: &[u64], circular: bool) -> Vec<u64> {
-    let n = c.len();
-    (0..n)
-        .map(|b| {
-            let (l, r) = if circular {
-                ((b + n - 1) % n, (b + 1) % n)
-            } else {
-                (b.saturating_sub(1), (b + 1).min(n - 1))
-            };
-            c[l] + 2 * c[b] + c[r]
-        })
-        .collect()
-}
-
-/// Never an outlier.
-const OPEN: [u32; 2] = [0, u32::MAX];
 
 /// The bottom frames seen lately, per family.
 #[derive(Clone, Debug)]
@@ -217,6 +144,18 @@ impl Reference {
         self.frames.get(&family).filter(|q| !q.is_empty())
     }
 
+    /// The held frames of a family, oldest first; an error naming `method`
+    /// when there are none.
+    pub fn frames(&self, family: Family, method: &str) -> Result<&VecDeque<BottomFrame>> {
+        self.of(family)
+            .ok_or_else(|| Error::NoBottom(method.to_string()))
+    }
+
+    /// The trapezoid histograms of the held front frames, oldest first.
+    pub fn trapezoids(&self) -> &VecDeque<TrapezoidHist> {
+        &self.front
+    }
+
     /// The front edge threshold: ceil(mean Sobel magnitude) over the held frames.
     pub fn edge_threshold(&self) -> u32 {
         let Some(q) = self.of(Family::Edges) else {
@@ -227,13 +166,12 @@ impl Reference {
         sum.div_ceil(pixels) as u32
     }
 
-    /// Quartile fences of every feature of a family, over all pixels of the held frames.
-    pub fn fences(&self, family: Family, params: &Params) -> Vec<[u32; 2]> {
-        let Some(q) = self.of(family) else {
-            return Vec::new();
-        };
+    /// Quartile fences of every feature of a family, over all pixels of the
+    /// held frames; an error naming `method` when there are none.
+    pub fn fences(&self, family: Family, params: &Params, method: &str) -> Result<Vec<[u32; 2]>> {
+        let q = self.frames(family, method)?;
         let planes = q[0].features.len();
-        (0..planes)
+        Ok((0..planes)
             .map(|f| {
                 let mut values: Vec<u32> = q
                     .iter()
@@ -242,141 +180,7 @@ impl Reference {
                 let (a, c) = quartiles_x4(&mut values);
                 fence(a, c, params.iqr_quarters())
             })
-            .collect()
-    }
-
-    /// The reference data of a front plan for `method`, laid out as `layout`.
-    pub fn refdata(
-        &self,
-        method: Method,
-        params: &Params,
-        layout: &RefLayout,
-        window_area: u32,
-    ) -> Result<Vec<u32>> {
-        let family = method.family;
-        let mut data = vec![0u32; layout.len as usize];
-        if family == Family::Ulrich {
-            self.ulrich_refdata(method, params, layout, window_area, &mut data)?;
-            return Ok(data);
-        }
-        let q = self
-            .of(family)
-            .ok_or_else(|| Error::NoBottom(method.to_string()))?;
-        let mut fences: Vec<[u32; 2]> = Vec::new();
-        let pixels: u128 = q.iter().map(|f| f.pixels as u128).sum();
-        match (family, method.test) {
-            (Family::Laws, Test::Outlier) => {
-                fences = self.fences(family, params);
-                for (k, f) in fences.iter_mut().enumerate() {
-                    if !params.laws_selected(k) {
-                        *f = OPEN;
-                    }
-                }
-            }
-            (_, Test::Outlier) => fences = self.fences(family, params),
-            (Family::Hsv | Family::Rgb, Test::Distance) => {
-                let t = if family == Family::Hsv {
-                    params.distance.hsv
-                } else {
-                    params.distance.rgb
-                };
-                for (c, &tc) in t.iter().enumerate() {
-                    fences.push([0, (to_q16(tc) * window_area as u64) as u32]);
-                    for b in 0..params.bins as usize {
-                        let y: u128 = q.iter().map(|f| f.whole_hist[c][b] as u128).sum();
-                        data[(layout.q_base as usize) + c * params.bins as usize + b] =
-                            ((y * 65536 + pixels / 2) / pixels) as u32;
-                    }
-                }
-            }
-            (Family::Edges, Test::Distance) => {
-                let e: i128 = q.iter().map(|f| f.edge_pixels as i128).sum();
-                let (n, t, area) = (
-                    pixels as i128,
-                    to_q16(params.distance.edges) as i128,
-                    window_area as i128,
-                );
-                let lo = ceil_div(area * (e * 65536 - t * n), 65536 * n);
-                let hi = (area * (e * 65536 + t * n)).div_euclid(65536 * n);
-                fences.push([clamp_u32(lo), clamp_u32(hi)]);
-            }
-            (Family::Ulrich, _) => unreachable!("handled above"),
-            (Family::Laws, Test::Distance) => {
-                let (n, t) = (pixels as i128, to_q16(params.distance.laws) as i128);
-                for k in 0..9 {
-                    if !params.laws_selected(k) {
-                        fences.push(OPEN);
-                        continue;
-                    }
-                    let s: i128 = q.iter().map(|f| f.map_sums[k] as i128).sum();
-                    let lo = ceil_div(s * (65536 - t), 65536 * n);
-                    let hi = (s * (65536 + t)).div_euclid(65536 * n);
-                    fences.push([clamp_u32(lo), clamp_u32(hi)]);
-                }
-            }
-        }
-        assert_eq!(fences.len() as u32, layout.fences, "fences for {method}");
-        for (f, [lo, hi]) in fences.iter().enumerate() {
-            data[2 * f] = *lo;
-            data[2 * f + 1] = *hi;
-        }
-        data[layout.thr_index as usize] = self.edge_threshold();
-        Ok(data)
-    }
-}
-
-impl Reference {
-    /// Ulrich's reference data: the smoothed trapezoid histograms summed
-    /// over the held front frames, with integer thresholds.
-    fn ulrich_refdata(
-        &self,
-        method: Method,
-        params: &Params,
-        layout: &RefLayout,
-        window_area: u32,
-        data: &mut [u32],
-    ) -> Result<()> {
-        if self.front.is_empty() {
-            return Err(Error::NoTrapezoid(method.to_string()));
-        }
-        let u = &params.ulrich;
-        let bins = u.bins as usize;
-        let sum = |pick: fn(&TrapezoidHist) -> &Vec<u64>| -> Vec<u64> {
-            (0..bins)
-                .map(|b| self.front.iter().map(|h| pick(h)[b]).sum())
-                .collect()
-        };
-        let hue = smooth_bins(&sum(|h| &h.hue), true);
-        let intensity = smooth_bins(&sum(|h| &h.intensity), false);
-        let base = layout.q_base as usize;
-        match method.test {
-            Test::Outlier => {
-                let thr = |f: f64, c: &[u64]| {
-                    ((f * c.iter().sum::<u64>() as f64).ceil() as u64).min(u32::MAX as u64) as u32
-                };
-                for b in 0..bins {
-                    data[base + b] = hue[b].min(u32::MAX as u64) as u32;
-                    data[base + bins + b] = intensity[b].min(u32::MAX as u64) as u32;
-                }
-                let (s_min, i_min) = ulrich_minima(u);
-                data[base + 2 * bins] = thr(u.hue_threshold, &hue);
-                data[base + 2 * bins + 1] = thr(u.intensity_threshold, &intensity);
-                data[base + 2 * bins + 2] = s_min;
-                data[base + 2 * bins + 3] = i_min;
-            }
-            Test::Distance => {
-                for (k, counts) in [&hue, &intensity].into_iter().enumerate() {
-                    let total: u128 = counts.iter().map(|&c| c as u128).sum::<u128>().max(1);
-                    for b in 0..bins {
-                        data[base + k * bins + b] =
-                            ((counts[b] as u128 * 65536 + total / 2) / total) as u32;
-                    }
-                    data[2 * k] = 0;
-                    data[2 * k + 1] = (to_q16(u.window_threshold[k]) * window_area as u64) as u32;
-                }
-            }
-        }
-        Ok(())
+            .collect())
     }
 }
 

@@ -1,10 +1,12 @@
-//! The CPU reference against values worked out by hand on tiny images.
-//! Together with the exactness tests (GPU == CPU), a change of any constant
-//! in a kernel, on either side, fails a test.
+//! Values worked out by hand on tiny images, checked on every backend of
+//! the harness (the scalar reference and each candidate). Together with the
+//! exactness tests, a change of any constant in a kernel, on either side,
+//! fails a test.
 
+use crate::support::every_backend;
 use groundseg::cpu::{colour, laws_combine, laws_filter, sobel};
 use groundseg::frame::pack;
-use groundseg::{Engine, Frame, Method, Params, Reference};
+use groundseg::{Frame, FrontOutcome, Method, Output, Params, Session};
 
 fn grey_frame(width: u32, values: &[u8]) -> Frame {
     Frame::new(
@@ -22,16 +24,27 @@ fn feature<'a>(seg: &'a groundseg::Segmentation, name: &str) -> &'a [u32] {
         .1
 }
 
+/// The segmentation with every feature, on every backend; the backends
+/// must agree exactly, and the scalar reference's result is returned for
+/// the hand-worked checks.
 fn inspect(front: &Frame, bottom: &Frame, method: &str, params: Params) -> groundseg::Segmentation {
-    let mut engine = Engine::cpu(params).unwrap();
     let method = Method::parse(method).unwrap();
-    let mut reference = Reference::new(3);
-    engine
-        .observe_bottom(&mut reference, bottom, &[method.family])
-        .unwrap();
-    engine
-        .segment(front, &reference, method, true, None)
-        .unwrap()
+    let mut results = Vec::new();
+    for engine in every_backend(&params) {
+        let name = engine.backend_name();
+        let mut session = Session::new(engine, &[method]);
+        session.observe_bottom(bottom).unwrap();
+        let FrontOutcome::Segmented(mut r) = session.front(front, Output::ALL).unwrap() else {
+            panic!("{method} on {name}: not segmented");
+        };
+        results.push((name, r.remove(0).segmentation));
+    }
+    let (_, first) = &results[0];
+    for (name, seg) in &results[1..] {
+        assert_eq!(first.features, seg.features, "{method}: features on {name}");
+        assert_eq!(first.mask, seg.mask, "{method}: mask on {name}");
+    }
+    results.swap_remove(0).1
 }
 
 /// The 3x3 image of the worked example in docs/SPEC.md.
@@ -136,7 +149,10 @@ fn laws_impulse_response() {
     let f = grey_frame(9, &values);
     let mut channels = vec![0; 162];
     colour::run(
-        &colour::Params { n: 81, pad: [0; 3] },
+        &colour::Params {
+            n: 81,
+            ..Default::default()
+        },
         &f.pixels,
         &mut channels,
     );
@@ -147,7 +163,7 @@ fn laws_impulse_response() {
         height: 9,
         remove_mean: 0,
         mean_area: 1,
-        pad: [0; 3],
+        ..Default::default()
     };
     laws_filter::run(&p, &channels, &[0; 81], &mut out);
     for v in 0..4 {
@@ -180,7 +196,7 @@ fn laws_maps_combine_transposed_pairs() {
         &laws_combine::Params {
             n: 1,
             normalise: 0,
-            pad: [0; 2],
+            ..Default::default()
         },
         &energy,
         &mut maps,
@@ -214,7 +230,10 @@ fn sobel_step_edge() {
     let f = grey_frame(5, &values);
     let mut channels = vec![0; 50];
     colour::run(
-        &colour::Params { n: 25, pad: [0; 3] },
+        &colour::Params {
+            n: 25,
+            ..Default::default()
+        },
         &f.pixels,
         &mut channels,
     );
@@ -224,7 +243,7 @@ fn sobel_step_edge() {
             n: 25,
             width: 5,
             height: 5,
-            pad: 0,
+            ..Default::default()
         },
         &channels,
         &mut g,
@@ -236,7 +255,10 @@ fn sobel_step_edge() {
     let f = grey_frame(3, &values);
     let mut channels = vec![0; 18];
     colour::run(
-        &colour::Params { n: 9, pad: [0; 3] },
+        &colour::Params {
+            n: 9,
+            ..Default::default()
+        },
         &f.pixels,
         &mut channels,
     );
@@ -246,7 +268,7 @@ fn sobel_step_edge() {
             n: 9,
             width: 3,
             height: 3,
-            pad: 0,
+            ..Default::default()
         },
         &channels,
         &mut g,
@@ -315,8 +337,8 @@ fn histogram_distance_extremes() {
 #[test]
 fn ulrich_pieces_by_hand() {
     use groundseg::cpu::{ulrich_blur, ulrich_classify};
+    use groundseg::methods::ulrich::{in_trapezoid, smooth_bins};
     use groundseg::params::UlrichParams;
-    use groundseg::reference::{in_trapezoid, smooth_bins};
     // A 5x5 blur of one 255 pixel: the centre keeps 36/256 of it, rounded.
     let mut px = vec![0u32; 49];
     px[24] = 255 | (255 << 8) | (255 << 16);
@@ -326,7 +348,7 @@ fn ulrich_pieces_by_hand() {
             n: 49,
             width: 7,
             height: 7,
-            pad: 0,
+            ..Default::default()
         },
         &px,
         &mut out,

@@ -2,7 +2,7 @@
 //! answers are worked out by hand; identical metrics from GPU and CPU on the
 //! built-in scenes; bad input.
 
-use crate::support::gpu_engine;
+use crate::support::{candidates, oracle};
 use groundseg::dataset::Dataset;
 use groundseg::eval::{evaluate, report};
 use groundseg::frame::{save_mask, save_rgb, Frame};
@@ -48,6 +48,12 @@ fn put(dir: &Path, name: &str, front: &Frame, bottom: &Frame, label: Option<&[u8
 const GREY: u32 = 128 | (128 << 8) | (128 << 16);
 const BLUE: u32 = 255 << 16;
 
+/// Evaluates `methods` on `data` with a session over `engine`.
+fn run_eval(engine: Engine, data: &Dataset, methods: &[Method]) -> groundseg::eval::Evaluation {
+    let mut session = groundseg::Session::new(engine, methods);
+    evaluate(&mut session, data, |_, _| {}).unwrap()
+}
+
 fn params() -> Params {
     Params {
         max_outliers: MaxOutliers {
@@ -83,14 +89,11 @@ fn metrics_worked_out_by_hand() {
         &bottom,
         Some(&label),
     );
-    let mut engine = Engine::cpu(params()).unwrap();
-    let ev = evaluate(
-        &mut engine,
+    let ev = run_eval(
+        Engine::cpu(params()).unwrap(),
         &Dataset::open(&dir).unwrap(),
         &[Method::parse("hsv-outlier").unwrap()],
-        |_, _| {},
-    )
-    .unwrap();
+    );
     let j = &report::metrics_json(&ev, false)["methods"]["hsv-outlier"];
     // Of 240 labelled pixels: frame 1 gets the 60 floor right and the 60
     // obstacles wrong, frame 2 the reverse.
@@ -150,14 +153,11 @@ fn a_way_into_a_blocked_column_is_wrong() {
         window: 3,
         ..params()
     };
-    let mut engine = Engine::cpu(p).unwrap();
-    let ev = evaluate(
-        &mut engine,
+    let ev = run_eval(
+        Engine::cpu(p).unwrap(),
         &Dataset::open(&dir).unwrap(),
         &[Method::parse("hsv-outlier").unwrap()],
-        |_, _| {},
-    )
-    .unwrap();
+    );
     let r = &ev.records[0];
     assert_eq!(r.decision.name(3), "left");
     assert_eq!(r.truth.unwrap().name(3), "right");
@@ -165,31 +165,31 @@ fn a_way_into_a_blocked_column_is_wrong() {
 }
 
 #[test]
-fn gpu_and_cpu_give_identical_metrics_on_the_built_in_scenes() {
-    let Some(mut gpu) = gpu_engine(Params::default()) else {
-        return;
-    };
-    let mut cpu = Engine::cpu(Params::default()).unwrap();
+fn every_backend_gives_the_oracles_metrics_on_the_built_in_scenes() {
     let data =
         Dataset::open(&Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/scenes")).unwrap();
     let methods = Method::all();
-    let a = evaluate(&mut cpu, &data, &methods, |_, _| {}).unwrap();
-    let b = evaluate(&mut gpu, &data, &methods, |_, _| {}).unwrap();
-    assert_eq!(
-        report::metrics_json(&a, false),
-        report::metrics_json(&b, false)
-    );
-    for (x, y) in a.records.iter().zip(&b.records) {
-        assert_eq!(
-            (x.score, x.decision, x.outcome),
-            (y.score, y.decision, y.outcome),
-            "{}/{} {}",
-            x.sequence,
-            x.frame,
-            x.method
-        );
-    }
+    let a = run_eval(oracle(&Params::default()), &data, &methods);
     assert_eq!(a.frames, 24);
+    for other in candidates(&Params::default()) {
+        let name = other.backend_name();
+        let b = run_eval(other, &data, &methods);
+        assert_eq!(
+            report::metrics_json(&a, false),
+            report::metrics_json(&b, false),
+            "{name}"
+        );
+        for (x, y) in a.records.iter().zip(&b.records) {
+            assert_eq!(
+                (x.score, x.decision, x.outcome),
+                (y.score, y.decision, y.outcome),
+                "{name}: {}/{} {}",
+                x.sequence,
+                x.frame,
+                x.method
+            );
+        }
+    }
 }
 
 #[test]
@@ -275,10 +275,10 @@ fn bottom_connected_keeps_only_the_floor_that_reaches_the_bottom_row() {
         let mut engine = Engine::cpu(p.clone()).unwrap();
         let mut reference = groundseg::Reference::new(3);
         engine
-            .observe_bottom(&mut reference, &bottom, &[method.family])
+            .observe_bottom(&mut reference, &bottom, method.families())
             .unwrap();
         engine
-            .segment(&front, &reference, method, false, None)
+            .segment(&front, &reference, method, groundseg::Output::MASK)
             .unwrap()
             .mask
     };
@@ -334,7 +334,6 @@ fn calibration_finds_the_count_threshold_that_separates_floor_from_obstacle() {
     assert!(best.params.max_outliers.hsv < 9, "{}", best.summary);
     assert!(best.score.balanced_accuracy() > 0.9, "{:?}", best.score);
     // The written thresholds give the same score through the engine.
-    let mut e = Engine::cpu(best.params.clone()).unwrap();
-    let ev = evaluate(&mut e, &data, &[method], |_, _| {}).unwrap();
+    let ev = run_eval(Engine::cpu(best.params.clone()).unwrap(), &data, &[method]);
     assert_eq!(ev.methods[0].score, best.score);
 }

@@ -1,15 +1,19 @@
-//! The GPU equals the CPU reference, word for word, at every step of every
-//! method's plan and in every bottom feature: seeded random frames, odd
-//! sizes, the smallest and largest windows and bin counts, black, white and
-//! saturated frames.
+//! Every backend equals the scalar reference, word for word: at every step
+//! of every method's plan (traced, one submission a step), in the final
+//! contents of every buffer after the real single-submission run, in every
+//! bottom feature and in Ulrich's trapezoid reference. Seeded random
+//! frames, odd sizes, the smallest and largest windows and bin counts,
+//! black, white and saturated frames, and a 1920x1080 frame at the bound.
+//! The backends come from the one harness (`support::candidates`).
 
-use crate::support::{assert_planes_equal, assert_traces_equal, gpu_engine, random_frame};
-use groundseg::backend::Trace;
+use crate::support::{
+    assert_buffers_equal, assert_planes_equal, assert_traces_equal, candidates, oracle,
+    random_frame,
+};
 use groundseg::frame::pack;
-use groundseg::method::Family;
-use groundseg::plan::{self, Role};
+use groundseg::methods::{PlanKey, Role};
 use groundseg::scene::render_default;
-use groundseg::{Engine, Frame, Method, Params, Reference};
+use groundseg::{Engine, Family, Frame, Method, Params, Reference};
 
 fn params(window: u32, bins: u32) -> Params {
     Params {
@@ -19,17 +23,20 @@ fn params(window: u32, bins: u32) -> Params {
     }
 }
 
-/// Runs every family's bottom features and every method's front plan on
-/// both backends and compares everything.
-fn check(case: &str, front: &Frame, bottom: &Frame, params: Params) {
-    let Some(mut gpu) = gpu_engine(params.clone()) else {
-        return;
-    };
-    let mut cpu = Engine::cpu(params.clone()).unwrap();
+/// The oracle's reference from `bottom` (every bottom family) and the
+/// trapezoid of `front`, checked against the candidate's on the way.
+fn references(
+    case: &str,
+    cpu: &mut Engine,
+    other: &mut Engine,
+    front: &Frame,
+    bottom: &Frame,
+    params: &Params,
+) -> Reference {
     let mut reference = Reference::new(params.bottom_history as usize);
     for family in Family::BOTTOM {
         let c = cpu.bottom_features(bottom, family).unwrap();
-        let g = gpu.bottom_features(bottom, family).unwrap();
+        let g = other.bottom_features(bottom, family).unwrap();
         assert_eq!(c.features.len(), g.features.len());
         for (k, (a, b)) in c.features.iter().zip(&g.features).enumerate() {
             assert_planes_equal(
@@ -40,63 +47,62 @@ fn check(case: &str, front: &Frame, bottom: &Frame, params: Params) {
             );
         }
         assert_eq!(
-            (
-                c.whole_hist.clone(),
-                c.gradient_sum,
-                c.edge_pixels,
-                c.map_sums.clone()
-            ),
-            (
-                g.whole_hist.clone(),
-                g.gradient_sum,
-                g.edge_pixels,
-                g.map_sums.clone()
-            ),
+            (&c.whole_hist, c.gradient_sum, c.edge_pixels, &c.map_sums),
+            (&g.whole_hist, g.gradient_sum, g.edge_pixels, &g.map_sums),
             "{case}: bottom {} summaries",
             family.name()
         );
         reference.push(c);
     }
     // Ulrich's reference: the trapezoid of the front frame itself.
-    let mut gpu_reference = reference.clone();
+    let mut other_reference = reference.clone();
     cpu.observe_front(&mut reference, front).unwrap();
-    gpu.observe_front(&mut gpu_reference, front).unwrap();
-    let u = &params.ulrich;
-    let cpu_ref = reference
-        .refdata(
-            Method::parse("ulrich").unwrap(),
-            &params,
-            &plan::ref_layout(Role::Front(Method::parse("ulrich").unwrap()), &params),
-            9,
-        )
-        .unwrap();
-    let gpu_ref = gpu_reference
-        .refdata(
-            Method::parse("ulrich").unwrap(),
-            &params,
-            &plan::ref_layout(Role::Front(Method::parse("ulrich").unwrap()), &params),
-            9,
-        )
-        .unwrap();
+    other.observe_front(&mut other_reference, front).unwrap();
     assert_eq!(
-        cpu_ref, gpu_ref,
+        reference.trapezoids(),
+        other_reference.trapezoids(),
         "{case}: trapezoid histograms (bins {})",
-        u.bins
+        params.ulrich.bins
     );
-    for method in Method::all() {
-        let (mut tc, mut tg) = (Trace::default(), Trace::default());
-        let sc = cpu
-            .segment(front, &reference, method, false, Some(&mut tc))
-            .unwrap();
-        let sg = gpu
-            .segment(front, &reference, method, false, Some(&mut tg))
-            .unwrap();
-        let plan = plan::build(front.width, front.height, Role::Front(method), &params).unwrap();
-        assert_traces_equal(&format!("{case} {method}"), &plan, &tc, &tg);
-        assert_eq!(sc.mask, sg.mask, "{case} {method}: masks");
-        // Every kernel of the plan ran and the trace saw each step.
-        assert_eq!(tc.entries.len(), plan.steps.len());
+    reference
+}
+
+/// Runs every family's bottom features and every method's front plan on
+/// the oracle and on every candidate and compares everything.
+fn check_methods(case: &str, front: &Frame, bottom: &Frame, params: Params, methods: &[Method]) {
+    for mut other in candidates(&params) {
+        let mut cpu = oracle(&params);
+        let case = format!("{case} [{}]", other.backend_name());
+        let reference = references(&case, &mut cpu, &mut other, front, bottom, &params);
+        for &method in methods {
+            let case = format!("{case} {method}");
+            let tc = cpu.trace(front, &reference, method).unwrap();
+            let tg = other.trace(front, &reference, method).unwrap();
+            let plan = cpu
+                .plan(front.width, front.height, Role::Front(method))
+                .unwrap()
+                .clone();
+            assert_traces_equal(&case, &plan, &tc, &tg);
+            // Every kernel of the plan ran and the trace saw each step.
+            assert_eq!(tc.entries.len(), plan.steps.len());
+            let bc = cpu.all_buffers(front, &reference, method).unwrap();
+            let bg = other.all_buffers(front, &reference, method).unwrap();
+            assert_buffers_equal(&case, &plan, &bc, &bg);
+            let sc = cpu
+                .segment(front, &reference, method, groundseg::Output::ALL)
+                .unwrap();
+            let sg = other
+                .segment(front, &reference, method, groundseg::Output::ALL)
+                .unwrap();
+            assert_eq!(sc.mask, sg.mask, "{case}: masks");
+            assert_eq!(sc.outliers, sg.outliers, "{case}: counts");
+            assert_eq!(sc.features, sg.features, "{case}: features");
+        }
     }
+}
+
+fn check(case: &str, front: &Frame, bottom: &Frame, params: Params) {
+    check_methods(case, front, bottom, params, &Method::all());
 }
 
 #[test]
@@ -127,6 +133,29 @@ fn odd_641_by_359() {
     check("641x359 scene w15 b10", &s.front, &s.bottom, params(15, 10));
     let r = random_frame(5, 641, 359, 23);
     check("641x359 random w3 b32", &r, &s.bottom, params(3, 32));
+}
+
+#[test]
+fn full_hd_at_the_size_bound() {
+    // 1920x1080 is the largest common size under the 2^21-pixel bound that
+    // docs/SPEC.md proves the overflow rules at: the largest window and bin
+    // count, on the methods whose sums grow with them.
+    let key = PlanKey {
+        width: 1920,
+        height: 1080,
+        role: Role::Front(Method::parse("hsv-outlier").unwrap()),
+    };
+    assert!(groundseg::methods::build_plan(key, &Params::default()).is_ok());
+    let s = render_default(7, (1920, 1080), (320, 240)).unwrap();
+    let p = Params {
+        bottom_history: 1,
+        ..params(31, 32)
+    };
+    let methods: Vec<Method> = ["hsv-outlier", "laws-outlier", "rgb-distance", "ulrich"]
+        .iter()
+        .map(|m| Method::parse(m).unwrap())
+        .collect();
+    check_methods("1920x1080 scene w31 b32", &s.front, &s.bottom, p, &methods);
 }
 
 #[test]

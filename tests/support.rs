@@ -34,6 +34,29 @@ pub fn gpu_engine(params: Params) -> Option<Engine> {
     }
 }
 
+/// The scalar CPU reference: the oracle every other backend must equal.
+pub fn oracle(params: &Params) -> Engine {
+    Engine::cpu(params.clone()).expect("valid params")
+}
+
+/// The one harness: every backend the tests hold to the oracle, each
+/// opened on `params`. Today the GPU (skipped only when ALLOW_NO_GPU=1);
+/// a new backend (the fast CPU path) is one more entry here, and every
+/// exactness, by-hand and evaluation test then runs on it.
+pub fn candidates(params: &Params) -> Vec<Engine> {
+    let mut v = Vec::new();
+    v.extend(gpu_engine(params.clone()));
+    v
+}
+
+/// The oracle first, then every candidate: for tests whose expected
+/// values are worked out by hand.
+pub fn every_backend(params: &Params) -> Vec<Engine> {
+    let mut v = vec![oracle(params)];
+    v.extend(candidates(params));
+    v
+}
+
 /// Where word `i` of a buffer sits, in words a reader can check.
 fn locate(plan: &Plan, buffer: &str, i: usize) -> String {
     let (w, h) = (plan.width as usize, plan.height as usize);
@@ -66,6 +89,7 @@ fn locate(plan: &Plan, buffer: &str, i: usize) -> String {
 /// Asserts two traces are equal step by step; a mismatch names the step,
 /// the buffer and the first differing words with their positions and both values.
 pub fn assert_traces_equal(case: &str, plan: &Plan, cpu: &Trace, gpu: &Trace) {
+    assert!(!cpu.entries.is_empty(), "{case}: empty trace");
     assert_eq!(
         cpu.entries.len(),
         gpu.entries.len(),
@@ -100,6 +124,36 @@ pub fn assert_traces_equal(case: &str, plan: &Plan, cpu: &Trace, gpu: &Trace) {
                 locate(plan, &c.buffer, i),
                 c.data[i],
                 g.data[i]
+            );
+        }
+        panic!("{msg}");
+    }
+}
+
+/// Asserts the final contents of every buffer of a plan are equal; a
+/// mismatch names the buffer and the first differing words.
+pub fn assert_buffers_equal(case: &str, plan: &Plan, oracle: &[Vec<u32>], other: &[Vec<u32>]) {
+    assert_eq!(oracle.len(), plan.buffers.len(), "{case}: buffer count");
+    assert_eq!(oracle.len(), other.len(), "{case}: buffer counts differ");
+    for (k, (a, b)) in oracle.iter().zip(other).enumerate() {
+        let name = &plan.buffers[k].name;
+        if a == b {
+            continue;
+        }
+        let diffs: Vec<usize> = (0..a.len().min(b.len()))
+            .filter(|&i| a[i] != b[i])
+            .collect();
+        let mut msg = format!(
+            "{case}: buffer `{name}` after the single-submission run: {} of {} words differ; first:\n",
+            diffs.len(),
+            a.len()
+        );
+        for &i in diffs.iter().take(8) {
+            msg += &format!(
+                "  word {i} ({}): oracle {:#010x} other {:#010x}\n",
+                locate(plan, name, i),
+                a[i],
+                b[i]
             );
         }
         panic!("{msg}");

@@ -5,7 +5,7 @@ use clap::{Parser, Subcommand, ValueEnum};
 use groundseg::dataset::Dataset;
 use groundseg::engine::BackendChoice;
 use groundseg::frame::{overlay, save_mask, save_rgb};
-use groundseg::{Engine, Error, Frame, Method, Params, Reference};
+use groundseg::{Engine, Error, Frame, FrontOutcome, Method, Output, Params, Session};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
@@ -56,7 +56,9 @@ enum Command {
         #[arg(long, required = true)]
         bottom: Vec<PathBuf>,
         /// Method: hsv-outlier, rgb-outlier, edges-outlier, laws-outlier,
-        /// hsv-distance, rgb-distance, edges-distance, laws-distance.
+        /// hsv-distance, rgb-distance, edges-distance, laws-distance, ulrich,
+        /// ulrich-window (the Ulrich methods take their reference from the
+        /// front image's own trapezoid; --bottom is then ignored).
         #[arg(long, default_value = "hsv-outlier")]
         method: String,
         #[command(flatten)]
@@ -233,18 +235,26 @@ fn segment(
         .iter()
         .map(|b| Frame::load(b))
         .collect::<Result<Vec<_>, _>>()?;
-    let mut engine = open_engine(engine_args)?;
+    let engine = open_engine(engine_args)?;
     eprintln!("backend: {}", engine.backend_name());
-    let mut reference = Reference::new(engine.params().bottom_history as usize);
-    if method.family == groundseg::Family::Ulrich {
-        // One image: its own trapezoid is the reference.
-        engine.observe_front(&mut reference, &front_frame)?;
-    } else {
-        for b in &bottom_frames {
-            engine.observe_bottom(&mut reference, b, &[method.family])?;
-        }
+    let mut session = Session::new(engine, &[method]);
+    for b in &bottom_frames {
+        session.observe_bottom(b)?;
     }
-    let seg = engine.segment(&front_frame, &reference, method, features.is_some(), None)?;
+    let output = if features.is_some() {
+        Output::ALL
+    } else {
+        Output::MASK
+    };
+    let seg = match session.front(&front_frame, output)? {
+        FrontOutcome::Segmented(mut r) => r.remove(0).segmentation,
+        FrontOutcome::Skipped(why) => {
+            return Err(Error::param(
+                "bottom",
+                format!("{method} cannot run: {why}"),
+            ))
+        }
+    };
     parent_dir(out)?;
     save_mask(out, seg.width, seg.height, &seg.mask)?;
     if let Some(o) = overlay_path {
@@ -301,9 +311,10 @@ fn eval(
     if let Some(k) = history {
         let mut params = engine.params().clone();
         params.bottom_history = k;
-        engine = Engine::new_like(engine, params)?;
+        engine = engine.with_params(params)?;
     }
     eprintln!("backend: {}", engine.backend_name());
+    let mut session = Session::new(engine, &methods);
     let bar = indicatif::ProgressBar::new(data.frame_count() as u64);
     bar.set_style(
         indicatif::ProgressStyle::with_template(
@@ -311,12 +322,11 @@ fn eval(
         )
         .expect("template"),
     );
-    let ev = groundseg::eval::evaluate(&mut engine, &data, &methods, |done, _| {
-        bar.set_position(done as u64)
-    })?;
+    let ev =
+        groundseg::eval::evaluate(&mut session, &data, |done, _| bar.set_position(done as u64))?;
     bar.finish_and_clear();
     make_dir(out)?;
-    groundseg::eval::report::write_report(&ev, out, engine.params().navigation.columns)?;
+    groundseg::eval::report::write_report(&ev, out, session.engine().params().navigation.columns)?;
     println!(
         "{:<15} {:>8} {:>8} {:>8} {:>7} {:>7} {:>7} {:>8}",
         "method", "pixel", "balanced", "floorIoU", "ideal", "wrong", "error", "ms/frame"
@@ -410,13 +420,8 @@ fn calibrate(
             s.floor_iou()
         );
     };
-    let run = |engine: Engine,
-               params: &Params,
-               d: &Dataset|
-     -> Result<(Engine, groundseg::score::Score), Error> {
-        let mut e = Engine::new_like(engine, params.clone())?;
-        let ev = groundseg::eval::evaluate(&mut e, d, &[method], |_, _| {})?;
-        Ok((e, ev.methods[0].score))
+    let run = |engine: Engine, params: &Params, d: &Dataset| {
+        groundseg::eval::calibrate::engine_score(engine, params.clone(), d, method)
     };
     let (engine, s) = run(engine, &base, &data)?;
     let cal_name = format!("{} (calibration set)", dataset.display());
@@ -520,17 +525,15 @@ fn bench(
             load_params(&engine_args.params)?,
         )?);
     }
-    for mut engine in backends {
-        let mut reference = Reference::new(engine.params().bottom_history as usize);
-        if method.family == groundseg::Family::Ulrich {
-            engine.observe_front(&mut reference, &s.front)?;
-        } else {
-            engine.observe_bottom(&mut reference, &s.bottom, &[method.family])?;
-        }
-        engine.segment(&s.front, &reference, method, false, None)?; // warm-up: plans, buffers
+    for engine in backends {
+        let mut session = Session::new(engine, &[method]);
+        session.observe_bottom(&s.bottom)?;
+        session.front(&s.front, Output::MASK)?; // the reference; warm-up: plans, buffers
+        let reference = session.reference().clone();
+        let engine = session.engine_mut();
         let start = Instant::now();
         for _ in 0..frames {
-            engine.segment(&s.front, &reference, method, false, None)?;
+            engine.segment(&s.front, &reference, method, Output::MASK)?;
         }
         let secs = start.elapsed().as_secs_f64();
         if steps {

@@ -3,7 +3,6 @@
 //! threshold operations of the shader.
 
 use super::common::clamp_coord;
-use bytemuck::{Pod, Zeroable};
 
 /// Source operation: the value itself.
 pub const OP_VALUE: u32 = 0;
@@ -12,26 +11,26 @@ pub const OP_SQUARE: u32 = 1;
 /// Source operation: 1 where the value is at least refdata[thr_index].
 pub const OP_AT_LEAST: u32 = 2;
 
-/// Uniform of the kernel; fields as in the shader.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Pod, Zeroable)]
-pub struct Params {
-    pub n: u32,
-    pub width: u32,
-    pub height: u32,
-    pub radius: u32,
-    pub seg_rows: u32,
-    pub segments: u32,
-    pub planes: u32,
-    pub plane_size: u32,
-    pub src_base: u32,
-    pub src_stride: u32,
-    pub src_shift: u32,
-    pub src_mask: u32,
-    pub op: u32,
-    pub thr_index: u32,
-    pub dst_base: u32,
-    pub pad: u32,
+crate::uniform::uniform! {
+    /// Uniform of the kernel; fields as in the shader.
+    pub struct Params {
+        n,
+        width,
+        height,
+        radius,
+        seg_rows,
+        segments,
+        planes,
+        plane_size,
+        src_base,
+        src_stride,
+        src_shift,
+        src_mask,
+        op,
+        thr_index,
+        dst_base,
+        _p15,
+    }
 }
 
 fn source(p: &Params, src: &[u32], refdata: &[u32], plane: u32, x: u32, y: i32) -> u32 {

@@ -1,22 +1,23 @@
 //! Twin of `shaders/box_rows.wgsl`: horizontal pass of a box sum.
 
 use super::common::clamp_coord;
-use bytemuck::{Pod, Zeroable};
 
-/// Uniform of the kernel; fields as in the shader.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Pod, Zeroable)]
-pub struct Params {
-    pub n: u32,
-    pub width: u32,
-    pub height: u32,
-    pub radius: u32,
-    pub seg_cols: u32,
-    pub segments: u32,
-    pub planes: u32,
-    pub plane_size: u32,
-    pub dst_base: u32,
-    pub pad: [u32; 3],
+crate::uniform::uniform! {
+    /// Uniform of the kernel; fields as in the shader.
+    pub struct Params {
+        n,
+        width,
+        height,
+        radius,
+        seg_cols,
+        segments,
+        planes,
+        plane_size,
+        dst_base,
+        _p9,
+        _p10,
+        _p11,
+    }
 }
 
 /// Runs every thread of the kernel.

@@ -1,16 +1,15 @@
 //! Twin of `shaders/colour.wgsl`: RGB8 to the packed channel plane.
 //! Word 0 of a pixel: H | S<<8 | V<<16 | I<<24; word 1: R | G<<8 | B<<16 | Y<<24.
 
-use bytemuck::{Pod, Zeroable};
-
-/// Uniform of the colour kernel.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Pod, Zeroable)]
-pub struct Params {
-    /// Pixels.
-    pub n: u32,
-    /// Padding to 16 bytes.
-    pub pad: [u32; 3],
+crate::uniform::uniform! {
+    /// Uniform of the colour kernel.
+    pub struct Params {
+        /// Pixels.
+        n,
+        _p1,
+        _p2,
+        _p3,
+    }
 }
 
 /// H (0..179, half degrees, rounded half up), S and V (0..255) of one RGB8

@@ -2,23 +2,23 @@
 //! histograms (column counts of 2r+1 rows, two columns to a thread).
 
 use super::common::{channel_value, clamp_coord};
-use bytemuck::{Pod, Zeroable};
 
-/// Uniform of the kernel; fields as in the shader.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Pod, Zeroable)]
-pub struct Params {
-    pub n: u32,
-    pub width: u32,
-    pub height: u32,
-    pub pairs: u32,
-    pub radius: u32,
-    pub bins: u32,
-    pub seg_rows: u32,
-    pub segments: u32,
-    pub channel: u32,
-    pub range: u32,
-    pub pad: [u32; 2],
+crate::uniform::uniform! {
+    /// Uniform of the kernel; fields as in the shader.
+    pub struct Params {
+        n,
+        width,
+        height,
+        pairs,
+        radius,
+        bins,
+        seg_rows,
+        segments,
+        channel,
+        range,
+        _p10,
+        _p11,
+    }
 }
 
 /// The histogram bin of a channel value: floor(v * bins / range).

@@ -2,20 +2,19 @@
 //! histogram to the bottom histogram, D = sum_b |c_b * 65536 - q_b * area|.
 
 use super::common::unpack_pair;
-use bytemuck::{Pod, Zeroable};
 
-/// Uniform of the kernel; fields as in the shader.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Pod, Zeroable)]
-pub struct Params {
-    pub n: u32,
-    pub width: u32,
-    pub height: u32,
-    pub pairs: u32,
-    pub bins: u32,
-    pub area: u32,
-    pub ref_base: u32,
-    pub pad: u32,
+crate::uniform::uniform! {
+    /// Uniform of the kernel; fields as in the shader.
+    pub struct Params {
+        n,
+        width,
+        height,
+        pairs,
+        bins,
+        area,
+        ref_base,
+        _p7,
+    }
 }
 
 /// Runs every thread of the kernel.

@@ -2,20 +2,19 @@
 //! histograms, packed u16 pairs out.
 
 use super::common::{clamp_coord, unpack_pair};
-use bytemuck::{Pod, Zeroable};
 
-/// Uniform of the kernel; fields as in the shader.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Pod, Zeroable)]
-pub struct Params {
-    pub n: u32,
-    pub width: u32,
-    pub height: u32,
-    pub pairs: u32,
-    pub radius: u32,
-    pub bins: u32,
-    pub seg_cols: u32,
-    pub segments: u32,
+crate::uniform::uniform! {
+    /// Uniform of the kernel; fields as in the shader.
+    pub struct Params {
+        n,
+        width,
+        height,
+        pairs,
+        radius,
+        bins,
+        seg_cols,
+        segments,
+    }
 }
 
 fn column(p: &Params, columns: &[u32], row: u32, x: i32) -> u32 {

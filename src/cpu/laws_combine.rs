@@ -1,7 +1,5 @@
 //! Twin of `shaders/laws_combine.wgsl`: the 9 rotation-invariant energy maps.
 
-use bytemuck::{Pod, Zeroable};
-
 /// Energies (4v + h) summed into each map, in the thesis's order.
 pub const PAIRS: [[u32; 2]; 9] = [
     [1, 4],
@@ -28,13 +26,14 @@ pub const MAP_NAMES: [&str; 9] = [
     "S5R5+R5S5",
 ];
 
-/// Uniform of the kernel; fields as in the shader.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Pod, Zeroable)]
-pub struct Params {
-    pub n: u32,
-    pub normalise: u32,
-    pub pad: [u32; 2],
+crate::uniform::uniform! {
+    /// Uniform of the kernel; fields as in the shader.
+    pub struct Params {
+        n,
+        normalise,
+        _p2,
+        _p3,
+    }
 }
 
 /// Energy e as a ratio to the L5L5 energy in 1/256, saturating at u32::MAX.

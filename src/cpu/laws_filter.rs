@@ -1,7 +1,6 @@
 //! Twin of `shaders/laws_filter.wgsl`: the 16 Laws 5x5 responses |F_vh|.
 
 use super::common::clamp_coord;
-use bytemuck::{Pod, Zeroable};
 
 /// The four 1-D Laws vectors: L5 level, E5 edge, S5 spot, R5 ripple.
 pub const LAWS: [[i32; 5]; 4] = [
@@ -11,16 +10,18 @@ pub const LAWS: [[i32; 5]; 4] = [
     [1, -4, 6, -4, 1],
 ];
 
-/// Uniform of the kernel; fields as in the shader.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Pod, Zeroable)]
-pub struct Params {
-    pub n: u32,
-    pub width: u32,
-    pub height: u32,
-    pub remove_mean: u32,
-    pub mean_area: u32,
-    pub pad: [u32; 3],
+crate::uniform::uniform! {
+    /// Uniform of the kernel; fields as in the shader.
+    pub struct Params {
+        n,
+        width,
+        height,
+        remove_mean,
+        mean_area,
+        _p5,
+        _p6,
+        _p7,
+    }
 }
 
 /// Runs every thread of the kernel.

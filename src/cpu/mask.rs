@@ -1,15 +1,13 @@
 //! Twin of `shaders/mask.wgsl`: 255 floor / 0 obstacle, four bytes a word.
 
-use bytemuck::{Pod, Zeroable};
-
-/// Uniform of the kernel; fields as in the shader.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Pod, Zeroable)]
-pub struct Params {
-    pub n: u32,
-    pub pixels: u32,
-    pub max_outliers: u32,
-    pub pad: u32,
+crate::uniform::uniform! {
+    /// Uniform of the kernel; fields as in the shader.
+    pub struct Params {
+        n,
+        pixels,
+        max_outliers,
+        _p3,
+    }
 }
 
 /// Runs every thread of the kernel.

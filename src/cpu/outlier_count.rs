@@ -2,20 +2,19 @@
 //! outside their [lo, hi] interval.
 
 use super::common::unpack_pair;
-use bytemuck::{Pod, Zeroable};
 
-/// Uniform of the kernel; fields as in the shader.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Pod, Zeroable)]
-pub struct Params {
-    pub n: u32,
-    pub width: u32,
-    pub height: u32,
-    pub pairs: u32,
-    pub planes: u32,
-    pub packed: u32,
-    pub fence_base: u32,
-    pub accumulate: u32,
+crate::uniform::uniform! {
+    /// Uniform of the kernel; fields as in the shader.
+    pub struct Params {
+        n,
+        width,
+        height,
+        pairs,
+        planes,
+        packed,
+        fence_base,
+        accumulate,
+    }
 }
 
 /// Runs every thread of the kernel.

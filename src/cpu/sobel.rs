@@ -1,16 +1,15 @@
 //! Twin of `shaders/sobel.wgsl`: integer Sobel gradient magnitude.
 
 use super::common::{clamp_coord, isqrt};
-use bytemuck::{Pod, Zeroable};
 
-/// Uniform of the kernel; fields as in the shader.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Pod, Zeroable)]
-pub struct Params {
-    pub n: u32,
-    pub width: u32,
-    pub height: u32,
-    pub pad: u32,
+crate::uniform::uniform! {
+    /// Uniform of the kernel; fields as in the shader.
+    pub struct Params {
+        n,
+        width,
+        height,
+        _p3,
+    }
 }
 
 /// Runs every thread of the kernel.

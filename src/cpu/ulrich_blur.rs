@@ -1,16 +1,15 @@
 //! Twin of `shaders/ulrich_blur.wgsl`: 5x5 binomial blur of RGB8.
 
 use super::common::clamp_coord;
-use bytemuck::{Pod, Zeroable};
 
-/// Uniform of the kernel; fields as in the shader.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Pod, Zeroable)]
-pub struct Params {
-    pub n: u32,
-    pub width: u32,
-    pub height: u32,
-    pub pad: u32,
+crate::uniform::uniform! {
+    /// Uniform of the kernel; fields as in the shader.
+    pub struct Params {
+        n,
+        width,
+        height,
+        _p3,
+    }
 }
 
 /// The binomial taps; their outer product sums to 256.

@@ -1,16 +1,21 @@
 //! Twin of `shaders/ulrich_classify.wgsl`: Ulrich & Nourbakhsh's per-pixel
 //! test against the trapezoid's reference histograms.
 
-use bytemuck::{Pod, Zeroable};
+crate::uniform::uniform! {
+    /// Uniform of the kernel; fields as in the shader.
+    pub struct Params {
+        n,
+        bins,
+        ref_base,
+        _p3,
+    }
+}
 
-/// Uniform of the kernel; fields as in the shader.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Pod, Zeroable)]
-pub struct Params {
-    pub n: u32,
-    pub bins: u32,
-    pub ref_base: u32,
-    pub pad: u32,
+/// Words the kernel reads at `ref_base`: the smoothed hue counts [bins],
+/// the intensity counts [bins], then the hue threshold, the intensity
+/// threshold, the minimum saturation and the minimum intensity.
+pub fn ref_words(bins: u32) -> u32 {
+    2 * bins + 4
 }
 
 /// HSI saturation in 0..255 from a channel word 1 (R | G<<8 | B<<16 | Y<<24).

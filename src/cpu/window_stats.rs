@@ -3,20 +3,19 @@
 //! (1/65536 bit) per pixel of one channel.
 
 use super::common::{isqrt, unpack_pair};
-use bytemuck::{Pod, Zeroable};
 
-/// Uniform of the kernel; fields as in the shader.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Pod, Zeroable)]
-pub struct Params {
-    pub n: u32,
-    pub width: u32,
-    pub pairs: u32,
-    pub bins: u32,
-    pub area: u32,
-    pub sum_base: u32,
-    pub sq_base: u32,
-    pub height: u32,
+crate::uniform::uniform! {
+    /// Uniform of the kernel; fields as in the shader.
+    pub struct Params {
+        n,
+        width,
+        pairs,
+        bins,
+        area,
+        sum_base,
+        sq_base,
+        height,
+    }
 }
 
 /// Mean, deviation and entropy from the window sums and the bin counts.

@@ -8,11 +8,12 @@
 //! Ulrich thresholds are swept by running the engine once per candidate.
 
 use crate::dataset::Dataset;
-use crate::engine::Engine;
+use crate::engine::{Engine, Output};
 use crate::error::{Error, Result};
-use crate::method::{Family, Method, Test};
+use crate::methods::{Method, Tunables};
 use crate::params::{to_q16, FloorRegion, Params};
 use crate::score::Score;
+use crate::session::{FrontOutcome, Session};
 
 /// What calibration maximises.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -78,38 +79,26 @@ struct FrameData {
 }
 
 /// Runs the method over the dataset and keeps, per labelled frame, the
-/// outlier counts (`planes` = [counts]) or the named feature planes.
-fn collect(
-    engine: &mut Engine,
-    data: &Dataset,
-    method: Method,
-    planes: &[&str],
-) -> Result<Vec<FrameData>> {
-    let families: Vec<Family> = if method.family == Family::Ulrich {
-        vec![]
+/// outlier counts (`planes` empty: [counts]) or the named feature planes.
+fn collect(session: &mut Session, data: &Dataset, planes: &[String]) -> Result<Vec<FrameData>> {
+    let output = if planes.is_empty() {
+        Output::COUNTS
     } else {
-        vec![method.family]
+        Output::ALL
     };
     let mut out = Vec::new();
     for seq in &data.sequences {
-        let mut reference =
-            crate::reference::Reference::new(engine.params().bottom_history as usize);
+        session.start_sequence();
         for i in 0..seq.frames.len() {
             let f = seq.load(i)?;
             if let Some(b) = &f.bottom {
-                engine.observe_bottom(&mut reference, b, &families)?;
+                session.observe_bottom(b)?;
             }
-            if method.family == Family::Ulrich && reference.front_len() == 0 {
-                engine.observe_front(&mut reference, &f.front)?;
-            }
-            if families.iter().any(|&fam| reference.len(fam) == 0) {
+            let FrontOutcome::Segmented(mut results) = session.front(&f.front, output)? else {
                 continue;
-            }
-            let seg = engine.segment(&f.front, &reference, method, !planes.is_empty(), None)?;
-            if method.family == Family::Ulrich {
-                engine.observe_front(&mut reference, &f.front)?;
-            }
+            };
             let Some(label) = f.label else { continue };
+            let seg = results.remove(0).segmentation;
             let planes = if planes.is_empty() {
                 vec![seg.outliers]
             } else {
@@ -164,17 +153,32 @@ fn score_of(
     s
 }
 
-/// Scores the whole dataset with the engine under `params`.
-fn engine_score(
+/// Scores the whole dataset with the method under `params` (the engine's
+/// backend, new plans).
+pub fn engine_score(
     engine: Engine,
     params: Params,
     data: &Dataset,
     method: Method,
 ) -> Result<(Engine, Score)> {
-    let mut e = Engine::new_like(engine, params)?;
-    let ev = super::evaluate(&mut e, data, &[method], |_, _| {})?;
-    let s = ev.methods[0].score;
-    Ok((e, s))
+    let mut session = Session::new(engine.with_params(params)?, &[method]);
+    let ev = super::evaluate(&mut session, data, |_, _| {})?;
+    Ok((session.into_engine(), ev.methods[0].score))
+}
+
+/// Every combination of the axes' values, the first axis outermost.
+fn combinations(axes: &[Vec<f64>]) -> Vec<Vec<f64>> {
+    axes.iter().fold(vec![Vec::new()], |acc, axis| {
+        acc.iter()
+            .flat_map(|prefix| {
+                axis.iter().map(move |&v| {
+                    let mut c = prefix.clone();
+                    c.push(v);
+                    c
+                })
+            })
+            .collect()
+    })
 }
 
 /// Calibrates `method` on `data`, starting from `base`.
@@ -185,7 +189,7 @@ pub fn calibrate(
     method: Method,
     metric: Metric,
 ) -> Result<(Engine, Calibrated)> {
-    let mut engine = Engine::new_like(engine, base.clone())?;
+    let mut engine = engine.with_params(base.clone())?;
     let mut best: Option<Calibrated> = None;
     let mut consider = |params: Params, score: Score, summary: String| {
         if best
@@ -199,73 +203,55 @@ pub fn calibrate(
             });
         }
     };
-    match (method.family, method.test) {
-        (Family::Ulrich, Test::Outlier) => {
-            let grid = [0.002, 0.005, 0.01, 0.02, 0.04, 0.08];
-            for &hue in &grid {
-                for &int in &grid {
-                    let mut p = base.clone();
-                    p.ulrich.hue_threshold = hue;
-                    p.ulrich.intensity_threshold = int;
-                    let (e, s) = engine_score(engine, p.clone(), data, method)?;
-                    engine = e;
-                    consider(
-                        p,
-                        s,
-                        format!("ulrich.hue_threshold = {hue}, ulrich.intensity_threshold = {int}"),
-                    );
-                }
+    match method.recipe().tunables(base) {
+        Tunables::Grid {
+            axes,
+            set,
+            describe,
+        } => {
+            for values in combinations(&axes) {
+                let mut p = base.clone();
+                set(&mut p, &values);
+                let (e, s) = engine_score(engine, p.clone(), data, method)?;
+                engine = e;
+                consider(p, s, describe(&values));
             }
         }
-        (family, Test::Outlier) => {
-            let most = match family {
-                Family::Hsv | Family::Rgb => 3 * (base.bins + 3),
-                Family::Edges => 1,
-                _ => 9,
-            };
+        Tunables::Counts { family, most } => {
             for iqr in [1.0, 1.5, 2.0, 3.0] {
                 let mut p = base.clone();
                 p.iqr_factor = iqr;
-                engine = Engine::new_like(engine, p.clone())?;
-                let frames = collect(&mut engine, data, method, &[])?;
+                let mut session = Session::new(engine.with_params(p.clone())?, &[method]);
+                let frames = collect(&mut session, data, &[]);
+                engine = session.into_engine();
+                let frames = frames?;
                 for m in 0..=most {
                     let s = score_of(&frames, base.floor_region, |f, q| f.planes[0][q] <= m);
                     let mut pm = p.clone();
-                    match family {
-                        Family::Hsv => pm.max_outliers.hsv = m,
-                        Family::Rgb => pm.max_outliers.rgb = m,
-                        Family::Edges => pm.max_outliers.edges = m,
-                        _ => pm.max_outliers.laws = m,
-                    }
+                    pm.max_outliers.set(family, m);
                     consider(pm, s, format!("iqr_factor = {iqr}, max_outliers = {m}"));
                 }
             }
         }
-        (Family::Hsv | Family::Rgb | Family::Ulrich, Test::Distance) => {
-            // Coordinate ascent over the per-channel thresholds, exact on the
-            // integer distances: floor iff D_c <= round(65536 t_c) * A for every c.
-            let names: Vec<String> = match method.family {
-                Family::Ulrich => vec!["H distance".into(), "I distance".into()],
-                f => f
-                    .channels()
-                    .iter()
-                    .map(|c| format!("{} distance", c.2))
-                    .collect(),
-            };
-            let refs: Vec<&str> = names.iter().map(String::as_str).collect();
-            let frames = collect(&mut engine, data, method, &refs)?;
+        Tunables::Distances {
+            planes,
+            start,
+            any,
+            set,
+        } => {
+            // Coordinate ascent over the per-plane thresholds, exact on the
+            // integer distances: a test passes iff D <= round(65536 t) * A.
+            let mut session = Session::new(engine, &[method]);
+            let frames = collect(&mut session, data, &planes);
+            engine = session.into_engine();
+            let frames = frames?;
             let area = (base.window * base.window) as u64;
             let grid: Vec<f64> = (1..=40).map(|k| k as f64 * 0.05).collect();
-            let mut t: Vec<f64> = match method.family {
-                Family::Hsv => base.distance.hsv.to_vec(),
-                Family::Rgb => base.distance.rgb.to_vec(),
-                _ => base.ulrich.window_threshold.to_vec(),
-            };
-            let both = method.family == Family::Ulrich; // ulrich-window: obstacle only when both fail
+            let mut t = start;
             let floor_at = |t: &[f64], f: &FrameData, q: usize| -> bool {
                 let pass = |c: usize| (f.planes[c][q] as u64) <= to_q16(t[c]) * area;
-                if both {
-                    pass(0) || pass(1)
+                if any {
+                    (0..t.len()).any(pass)
                 } else {
                     (0..t.len()).all(pass)
                 }
@@ -291,31 +277,9 @@ pub fn calibrate(
             }
             let s = score_of(&frames, base.floor_region, |f, q| floor_at(&t, f, q));
             let mut p = base.clone();
-            match method.family {
-                Family::Hsv => p.distance.hsv = [t[0], t[1], t[2]],
-                Family::Rgb => p.distance.rgb = [t[0], t[1], t[2]],
-                _ => p.ulrich.window_threshold = [t[0], t[1]],
-            }
+            set(&mut p, &t);
             let shown: Vec<String> = t.iter().map(|v| format!("{v:.2}")).collect();
             consider(p, s, format!("thresholds [{}]", shown.join(", ")));
-        }
-        (Family::Edges | Family::Laws, Test::Distance) => {
-            let grid: Vec<f64> = if method.family == Family::Edges {
-                (1..=12).map(|k| k as f64 * 0.05).collect()
-            } else {
-                vec![0.1, 0.2, 0.3, 0.4, 0.6, 0.8, 1.0, 1.5, 2.0, 3.0]
-            };
-            for &g in &grid {
-                let mut p = base.clone();
-                if method.family == Family::Edges {
-                    p.distance.edges = g;
-                } else {
-                    p.distance.laws = g;
-                }
-                let (e, s) = engine_score(engine, p.clone(), data, method)?;
-                engine = e;
-                consider(p, s, format!("threshold {g:.2}"));
-            }
         }
     }
     let best = best.expect("at least one candidate");

@@ -1,7 +1,7 @@
 //! Per-method figures, accumulated frame by frame.
 
 use super::FrameRecord;
-use crate::method::Method;
+use crate::methods::Method;
 use crate::nav::Outcome;
 use crate::score::{ratio, Score};
 use serde_json::{json, Value};

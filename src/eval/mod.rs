@@ -12,15 +12,14 @@ pub mod report;
 pub mod svg;
 
 use crate::dataset::Dataset;
-use crate::engine::Engine;
+use crate::engine::Output;
 use crate::error::Result;
 use crate::frame::Frame;
-use crate::method::{Family, Method};
+use crate::methods::Method;
 use crate::nav::{navigate, outcome, Decision, Outcome};
-use crate::reference::Reference;
 use crate::score::Score;
+use crate::session::{FrontOutcome, Session};
 use metrics::MethodMetrics;
-use std::time::Instant;
 
 /// One frame's result for one method.
 #[derive(Clone, Debug)]
@@ -104,34 +103,24 @@ pub struct Evaluation {
 /// How many frames the report pictures.
 pub const SAMPLES: usize = 6;
 
-/// Evaluates `methods` over every frame of `dataset`. The bottom history
-/// (and Ulrich's trapezoid history) runs within each sequence. `progress`
-/// is called after each frame with (done, total).
+/// Evaluates the session's methods over every frame of `dataset`, by the
+/// session's per-sequence policy (the bottom and trapezoid histories run
+/// within each sequence). `progress` is called after each frame with
+/// (done, total).
 pub fn evaluate(
-    engine: &mut Engine,
+    session: &mut Session,
     dataset: &Dataset,
-    methods: &[Method],
     mut progress: impl FnMut(usize, usize),
 ) -> Result<Evaluation> {
     let total = dataset.frame_count();
     let every = (total / SAMPLES).max(1);
-    let families: Vec<Family> = {
-        let mut f: Vec<Family> = methods
-            .iter()
-            .map(|m| m.family)
-            .filter(|f| *f != Family::Ulrich)
-            .collect();
-        f.sort();
-        f.dedup();
-        f
-    };
-    let ulrich = methods.iter().any(|m| m.family == Family::Ulrich);
-    let nav = engine.params().navigation.clone();
+    let nav = session.engine().params().navigation.clone();
+    let methods = session.methods().to_vec();
     let mut ev = Evaluation {
         dataset: dataset.root.display().to_string(),
         frames: 0,
         labelled_pixels: 0,
-        backend: engine.backend_name(),
+        backend: session.engine().backend_name(),
         methods: methods.iter().map(|&m| MethodMetrics::new(m)).collect(),
         records: Vec::new(),
         samples: Vec::new(),
@@ -139,7 +128,7 @@ pub fn evaluate(
     };
     let mut done = 0;
     for seq in &dataset.sequences {
-        let mut reference = Reference::new(engine.params().bottom_history as usize);
+        session.start_sequence();
         for i in 0..seq.frames.len() {
             done += 1;
             let what = format!("{}/{}", seq.name, seq.frames[i].name);
@@ -156,49 +145,42 @@ pub fn evaluate(
                 }
             };
             if let Some(b) = &f.bottom {
-                engine.observe_bottom(&mut reference, b, &families)?;
+                session.observe_bottom(b)?;
             }
-            if ulrich && reference.front_len() == 0 {
-                // The first frame of a sequence is its own trapezoid reference.
-                engine.observe_front(&mut reference, &f.front)?;
-            }
-            if families.iter().any(|&fam| reference.len(fam) == 0) {
-                ev.skipped.push(Skipped {
-                    what,
-                    reason: "no bottom frame yet in this sequence".into(),
-                    failed: false,
-                });
-                progress(done, total);
-                continue;
-            }
+            let results = match session.front(&f.front, Output::MASK)? {
+                FrontOutcome::Skipped(reason) => {
+                    ev.skipped.push(Skipped {
+                        what,
+                        reason,
+                        failed: false,
+                    });
+                    progress(done, total);
+                    continue;
+                }
+                FrontOutcome::Segmented(results) => results,
+            };
             let (w, h) = (f.front.width, f.front.height);
             let truth = f.label.as_ref().map(|l| navigate(l, w, h, &nav));
             let keep = (done - 1) % every == 0 && ev.samples.len() < SAMPLES;
             let mut sample_masks = Vec::new();
-            for (k, &method) in methods.iter().enumerate() {
-                let start = Instant::now();
-                let seg = engine.segment(&f.front, &reference, method, false, None)?;
-                let ms = start.elapsed().as_secs_f64() * 1e3;
-                let n = navigate(&seg.mask, w, h, &nav);
-                let score = f.label.as_ref().map(|l| Score::of(&seg.mask, l));
+            for (k, r) in results.into_iter().enumerate() {
+                let mask = r.segmentation.mask;
+                let n = navigate(&mask, w, h, &nav);
                 let record = FrameRecord {
                     sequence: seq.name.clone(),
                     frame: f.name.clone(),
-                    method,
-                    score,
+                    method: r.method,
+                    score: f.label.as_ref().map(|l| Score::of(&mask, l)),
                     decision: n.decision,
                     truth: truth.as_ref().map(|t| t.decision),
                     outcome: truth.as_ref().map(|t| outcome(n.decision, t, &nav)),
-                    ms,
+                    ms: r.ms,
                 };
                 ev.methods[k].add(&record);
                 ev.records.push(record);
                 if keep {
-                    sample_masks.push((method, seg.mask, n.decision));
+                    sample_masks.push((r.method, mask, n.decision));
                 }
-            }
-            if ulrich {
-                engine.observe_front(&mut reference, &f.front)?;
             }
             if let Some(l) = &f.label {
                 ev.labelled_pixels += l.iter().filter(|&&v| v == 0 || v == 255).count() as u64;

@@ -1,22 +1,22 @@
 //! Runs plans on the GPU. Pipelines are created once per kernel from the
-//! kernel table; buffers, uniforms and bind groups once per plan (that is,
-//! per frame size, role and parameters). Per frame, the executor only writes
-//! the frame and the reference data, records the dispatches in one command
-//! buffer, and reads back what was asked for.
+//! kernel table; buffers, uniforms, bind groups and read-back buffers once
+//! per plan, kept under the plan's id until the engine releases it. Per
+//! frame, `submit` only writes the frame and the reference data, records
+//! the dispatches and the copies to the read-back buffers in one command
+//! buffer, submits it and asks for the mappings; `collect` waits for them.
 
 use super::context::GpuContext;
-use crate::backend::{Backend, Trace, TraceEntry};
+use crate::backend::{Backend, PlanId, Trace, TraceEntry};
 use crate::error::{Error, Result};
-use crate::kernels::Kernel;
+use crate::kernels::{Kernel, WORKGROUP};
 use crate::plan::{BufId, Plan};
 use std::collections::HashMap;
+use std::sync::mpsc;
 
 /// Largest workgroup count used in x; larger dispatches wrap into y.
 const MAX_GROUPS_X: u32 = 32768;
 /// Bytes of one step's uniform.
-const UNIFORM_BYTES: u64 = 64;
-/// Plans kept with their buffers; more and the oldest are dropped.
-const PLAN_CACHE: usize = 8;
+const UNIFORM_BYTES: u64 = 4 * crate::kernels::UNIFORM_WORDS as u64;
 
 struct Pipeline {
     layout: wgpu::BindGroupLayout,
@@ -26,16 +26,24 @@ struct Pipeline {
 struct GpuPlan {
     buffers: Vec<wgpu::Buffer>,
     /// Mappable copies of the buffers read back, made on first read and reused.
-    staging: std::cell::RefCell<HashMap<BufId, wgpu::Buffer>>,
+    staging: HashMap<BufId, wgpu::Buffer>,
     bind_groups: Vec<wgpu::BindGroup>,
     _uniforms: wgpu::Buffer,
+}
+
+/// A submitted run: the plan and the read-back buffers being mapped.
+struct Pending {
+    plan: PlanId,
+    read: Vec<BufId>,
+    mapped: mpsc::Receiver<(usize, std::result::Result<(), wgpu::BufferAsyncError>)>,
 }
 
 /// The GPU backend.
 pub struct GpuBackend {
     ctx: GpuContext,
     pipelines: HashMap<Kernel, Pipeline>,
-    plans: Vec<(String, GpuPlan)>,
+    plans: HashMap<PlanId, GpuPlan>,
+    pending: Option<Pending>,
 }
 
 fn layout_entry(binding: u32, ty: wgpu::BufferBindingType) -> wgpu::BindGroupLayoutEntry {
@@ -53,7 +61,7 @@ fn layout_entry(binding: u32, ty: wgpu::BufferBindingType) -> wgpu::BindGroupLay
 
 /// Workgroups in x and y for a thread count.
 pub fn grid(threads: u32) -> (u32, u32) {
-    let groups = threads.div_ceil(64).max(1);
+    let groups = threads.div_ceil(WORKGROUP).max(1);
     let x = groups.min(MAX_GROUPS_X);
     (x, groups.div_ceil(x))
 }
@@ -64,21 +72,21 @@ impl GpuBackend {
         let device = &ctx.device;
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let mut pipelines = HashMap::new();
-        for kernel in Kernel::ALL {
+        for &kernel in Kernel::ALL {
             let source = kernel.source();
             let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
                 label: Some(kernel.name()),
                 source: wgpu::ShaderSource::Wgsl(source.into()),
             });
             let mut entries = vec![layout_entry(0, wgpu::BufferBindingType::Uniform)];
-            for i in 0..kernel.inputs() {
+            for i in 0..kernel.inputs().len() {
                 entries.push(layout_entry(
                     1 + i as u32,
                     wgpu::BufferBindingType::Storage { read_only: true },
                 ));
             }
             entries.push(layout_entry(
-                1 + kernel.inputs() as u32,
+                1 + kernel.inputs().len() as u32,
                 wgpu::BufferBindingType::Storage { read_only: false },
             ));
             let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
@@ -106,7 +114,8 @@ impl GpuBackend {
         Ok(GpuBackend {
             ctx,
             pipelines,
-            plans: Vec::new(),
+            plans: HashMap::new(),
+            pending: None,
         })
     }
 
@@ -115,9 +124,10 @@ impl GpuBackend {
         &self.ctx
     }
 
-    fn prepare(&mut self, plan: &Plan) -> Result<usize> {
-        if let Some(i) = self.plans.iter().position(|(k, _)| *k == plan.key) {
-            return Ok(i);
+    /// Creates the plan's buffers, uniforms and bind groups on first use.
+    fn prepare(&mut self, id: PlanId, plan: &Plan) -> Result<()> {
+        if self.plans.contains_key(&id) {
+            return Ok(());
         }
         let device = &self.ctx.device;
         let limits = device.limits();
@@ -190,35 +200,74 @@ impl GpuBackend {
             }));
         }
         if let Some(e) = pollster::block_on(scope.pop()) {
-            return Err(Error::Gpu(format!("preparing plan {}: {e}", plan.key)));
+            return Err(Error::Gpu(format!(
+                "preparing a {}x{} plan: {e}",
+                plan.width, plan.height
+            )));
         }
-        if self.plans.len() >= PLAN_CACHE {
-            self.plans.remove(0);
-        }
-        self.plans.push((
-            plan.key.clone(),
+        self.plans.insert(
+            id,
             GpuPlan {
                 buffers,
-                staging: Default::default(),
+                staging: HashMap::new(),
                 bind_groups,
                 _uniforms: uniforms,
             },
-        ));
-        Ok(self.plans.len() - 1)
+        );
+        Ok(())
     }
 
-    /// Copies buffers into mappable staging buffers, submits, waits and returns their words.
-    fn read_back(
+    fn new_encoder(&self) -> wgpu::CommandEncoder {
+        self.ctx
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("groundseg frame"),
+            })
+    }
+
+    /// Records the dispatches of steps `range` of a prepared plan.
+    fn dispatch(
         &self,
-        gp: &GpuPlan,
+        id: PlanId,
+        plan: &Plan,
+        encoder: &mut wgpu::CommandEncoder,
+        range: std::ops::Range<usize>,
+    ) {
+        let gp = &self.plans[&id];
+        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some("groundseg"),
+            timestamp_writes: None,
+        });
+        for i in range {
+            let step = &plan.steps[i];
+            pass.set_pipeline(&self.pipelines[&step.kernel].pipeline);
+            pass.set_bind_group(0, &gp.bind_groups[i], &[]);
+            let (x, y) = grid(step.threads());
+            pass.dispatch_workgroups(x, y, 1);
+        }
+    }
+
+    /// Writes the frame's inputs into a prepared plan's buffers.
+    fn write_inputs(&self, id: PlanId, plan: &Plan, rgb: &[u32], refdata: &[u32]) {
+        let gp = &self.plans[&id];
+        let queue = &self.ctx.queue;
+        queue.write_buffer(&gp.buffers[plan.rgb], 0, bytemuck::cast_slice(rgb));
+        queue.write_buffer(&gp.buffers[plan.refdata], 0, bytemuck::cast_slice(refdata));
+    }
+
+    /// Adds copies of `read` into the plan's staging buffers to the
+    /// encoder, submits it and asks for the mappings.
+    fn submit_with_reads(
+        &mut self,
+        id: PlanId,
         mut encoder: wgpu::CommandEncoder,
-        ids: &[BufId],
-    ) -> Result<Vec<Vec<u32>>> {
+        read: &[BufId],
+    ) -> Pending {
         let device = &self.ctx.device;
-        let mut cache = gp.staging.borrow_mut();
-        for &id in ids {
-            let src = &gp.buffers[id];
-            let s = cache.entry(id).or_insert_with(|| {
+        let gp = self.plans.get_mut(&id).expect("prepared");
+        for &b in read {
+            let src = &gp.buffers[b];
+            let s = gp.staging.entry(b).or_insert_with(|| {
                 device.create_buffer(&wgpu::BufferDescriptor {
                     label: Some("read back"),
                     size: src.size(),
@@ -228,27 +277,41 @@ impl GpuBackend {
             });
             encoder.copy_buffer_to_buffer(src, 0, s, 0, src.size());
         }
-        let staging: Vec<&wgpu::Buffer> = ids.iter().map(|id| &cache[id]).collect();
         self.ctx.queue.submit([encoder.finish()]);
-        let (tx, rx) = std::sync::mpsc::channel();
-        for (i, s) in staging.iter().enumerate() {
+        let (tx, rx) = mpsc::channel();
+        for (i, b) in read.iter().enumerate() {
             let tx = tx.clone();
-            s.map_async(wgpu::MapMode::Read, .., move |r| {
+            gp.staging[b].map_async(wgpu::MapMode::Read, .., move |r| {
                 let _ = tx.send((i, r));
             });
         }
-        device
+        Pending {
+            plan: id,
+            read: read.to_vec(),
+            mapped: rx,
+        }
+    }
+
+    /// Waits for a submitted run and copies out its read-back buffers.
+    fn wait(&mut self, pending: Pending) -> Result<Vec<Vec<u32>>> {
+        self.ctx
+            .device
             .poll(wgpu::PollType::Wait {
                 submission_index: None,
                 timeout: None,
             })
             .map_err(|e| Error::Gpu(format!("waiting for the queue: {e}")))?;
-        drop(tx);
-        for (i, r) in rx.iter() {
+        for _ in 0..pending.read.len() {
+            let (i, r) = pending
+                .mapped
+                .recv()
+                .map_err(|_| Error::Gpu("a read-back mapping never completed".into()))?;
             r.map_err(|e| Error::Gpu(format!("mapping read-back buffer {i}: {e}")))?;
         }
-        let mut out = Vec::with_capacity(staging.len());
-        for s in &staging {
+        let gp = &self.plans[&pending.plan];
+        let mut out = Vec::with_capacity(pending.read.len());
+        for b in &pending.read {
+            let s = &gp.staging[b];
             let view = s
                 .get_mapped_range(..)
                 .map_err(|e| Error::Gpu(format!("reading back: {e:?}")))?;
@@ -261,28 +324,85 @@ impl GpuBackend {
 }
 
 impl Backend for GpuBackend {
-    fn profile(&mut self, plan: &Plan, rgb: &[u32], refdata: &[u32]) -> Result<Vec<(String, f64)>> {
-        self.execute(plan, rgb, refdata, &[plan.rgb], None)?;
-        let index = self.prepare(plan)?;
-        let gp = &self.plans[index].1;
+    fn name(&self) -> String {
+        format!("gpu: {}", self.ctx.describe())
+    }
+
+    fn submit(
+        &mut self,
+        id: PlanId,
+        plan: &Plan,
+        rgb: &[u32],
+        refdata: &[u32],
+        read: &[BufId],
+    ) -> Result<()> {
+        if self.pending.is_some() {
+            return Err(Error::Backend(
+                "submit: a run is already in flight; collect it first".into(),
+            ));
+        }
+        self.prepare(id, plan)?;
+        let scope = self
+            .ctx
+            .device
+            .push_error_scope(wgpu::ErrorFilter::Validation);
+        self.write_inputs(id, plan, rgb, refdata);
+        let mut encoder = self.new_encoder();
+        self.dispatch(id, plan, &mut encoder, 0..plan.steps.len());
+        let pending = self.submit_with_reads(id, encoder, read);
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(Error::Gpu(format!(
+                "running a {}x{} plan: {e}",
+                plan.width, plan.height
+            )));
+        }
+        self.pending = Some(pending);
+        Ok(())
+    }
+
+    fn collect(&mut self) -> Result<Vec<Vec<u32>>> {
+        let pending = self
+            .pending
+            .take()
+            .ok_or_else(|| Error::Backend("collect: nothing was submitted".into()))?;
+        self.wait(pending)
+    }
+
+    fn trace(&mut self, id: PlanId, plan: &Plan, rgb: &[u32], refdata: &[u32]) -> Result<Trace> {
+        self.prepare(id, plan)?;
+        self.write_inputs(id, plan, rgb, refdata);
+        let mut trace = Trace::default();
+        // One submission per step, so that every step's output is seen
+        // before a later step overwrites its buffer.
+        for (i, step) in plan.steps.iter().enumerate() {
+            let mut encoder = self.new_encoder();
+            self.dispatch(id, plan, &mut encoder, i..i + 1);
+            let out = step.output();
+            let pending = self.submit_with_reads(id, encoder, &[out]);
+            let data = self.wait(pending)?.remove(0);
+            trace.entries.push(TraceEntry {
+                step: i,
+                label: step.label.clone(),
+                buffer: plan.buffers[out].name.clone(),
+                data,
+            });
+        }
+        Ok(trace)
+    }
+
+    fn profile(
+        &mut self,
+        id: PlanId,
+        plan: &Plan,
+        rgb: &[u32],
+        refdata: &[u32],
+    ) -> Result<Vec<(String, f64)>> {
+        self.prepare(id, plan)?;
+        self.write_inputs(id, plan, rgb, refdata);
         let mut out = Vec::new();
         for (i, step) in plan.steps.iter().enumerate() {
-            let mut encoder =
-                self.ctx
-                    .device
-                    .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                        label: Some("profile"),
-                    });
-            {
-                let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                    label: Some("profile"),
-                    timestamp_writes: None,
-                });
-                pass.set_pipeline(&self.pipelines[&step.kernel].pipeline);
-                pass.set_bind_group(0, &gp.bind_groups[i], &[]);
-                let (x, y) = grid(step.threads());
-                pass.dispatch_workgroups(x, y, 1);
-            }
+            let mut encoder = self.new_encoder();
+            self.dispatch(id, plan, &mut encoder, i..i + 1);
             let start = std::time::Instant::now();
             self.ctx.queue.submit([encoder.finish()]);
             self.ctx
@@ -297,77 +417,10 @@ impl Backend for GpuBackend {
         Ok(out)
     }
 
-    fn name(&self) -> String {
-        format!("gpu: {}", self.ctx.describe())
-    }
-
-    fn execute(
-        &mut self,
-        plan: &Plan,
-        rgb: &[u32],
-        refdata: &[u32],
-        read: &[BufId],
-        trace: Option<&mut Trace>,
-    ) -> Result<Vec<Vec<u32>>> {
-        let index = self.prepare(plan)?;
-        let gp = &self.plans[index].1;
-        let scope = self
-            .ctx
-            .device
-            .push_error_scope(wgpu::ErrorFilter::Validation);
-        self.ctx
-            .queue
-            .write_buffer(&gp.buffers[plan.rgb], 0, bytemuck::cast_slice(rgb));
-        self.ctx
-            .queue
-            .write_buffer(&gp.buffers[plan.refdata], 0, bytemuck::cast_slice(refdata));
-        let new_encoder = || {
-            self.ctx
-                .device
-                .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                    label: Some("groundseg frame"),
-                })
-        };
-        let dispatch = |encoder: &mut wgpu::CommandEncoder, range: std::ops::Range<usize>| {
-            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some("groundseg"),
-                timestamp_writes: None,
-            });
-            for i in range {
-                let step = &plan.steps[i];
-                pass.set_pipeline(&self.pipelines[&step.kernel].pipeline);
-                pass.set_bind_group(0, &gp.bind_groups[i], &[]);
-                let (x, y) = grid(step.threads());
-                pass.dispatch_workgroups(x, y, 1);
-            }
-        };
-        if let Some(t) = trace {
-            // One submission per step, so that every step's output is seen
-            // before a later step overwrites its buffer.
-            for (i, step) in plan.steps.iter().enumerate() {
-                let mut encoder = new_encoder();
-                dispatch(&mut encoder, i..i + 1);
-                let data = self.read_back(gp, encoder, &[step.output()])?.remove(0);
-                let out = step.output();
-                t.entries.push(TraceEntry {
-                    step: i,
-                    label: step.label.clone(),
-                    buffer: plan.buffers[out].name.clone(),
-                    data,
-                });
-            }
-        } else {
-            let mut encoder = new_encoder();
-            dispatch(&mut encoder, 0..plan.steps.len());
-            self.ctx.queue.submit([encoder.finish()]);
+    fn release(&mut self, id: PlanId) {
+        if self.pending.as_ref().is_some_and(|p| p.plan == id) {
+            return; // still in flight; the engine never releases the plan it runs
         }
-        if read.is_empty() {
-            return Ok(Vec::new());
-        }
-        let out = self.read_back(gp, new_encoder(), read)?;
-        if let Some(e) = pollster::block_on(scope.pop()) {
-            return Err(Error::Gpu(format!("running plan {}: {e}", plan.key)));
-        }
-        Ok(out)
+        self.plans.remove(&id);
     }
 }

@@ -1,0 +1,78 @@
+//! The backend trait: something that executes plans. The scalar CPU
+//! reference (`scalar`) and the GPU (`crate::gpu`) implement it; the
+//! engine chooses one and drives it. A backend keeps per-plan resources
+//! (buffers, bind groups) under the plan's id until the engine, which owns
+//! the one plan cache, releases them.
+//!
+//! A run is two steps, so that a live loop can work while a GPU does:
+//! `submit` writes the inputs and starts every step (on a GPU it returns
+//! without waiting), `collect` waits and returns the buffers asked for.
+//! One run is in flight at a time.
+
+pub mod scalar;
+
+use crate::error::Result;
+use crate::plan::{BufId, Plan};
+
+/// One buffer's contents after one step, recorded when tracing.
+#[derive(Clone, Debug)]
+pub struct TraceEntry {
+    /// Index of the step in the plan.
+    pub step: usize,
+    /// The step's label.
+    pub label: String,
+    /// The name of the buffer the step wrote.
+    pub buffer: String,
+    /// The buffer's words after the step.
+    pub data: Vec<u32>,
+}
+
+/// The output buffer of every step, in order.
+#[derive(Clone, Debug, Default)]
+pub struct Trace {
+    /// One entry per step.
+    pub entries: Vec<TraceEntry>,
+}
+
+/// Identifies a plan to a backend: the engine gives each plan it builds a
+/// new id, so resources kept under an id always match their plan.
+pub type PlanId = u64;
+
+/// Executes plans.
+pub trait Backend: Send {
+    /// What runs the plans, e.g. `cpu (scalar reference)` or the adapter's name and driver.
+    fn name(&self) -> String;
+
+    /// Writes this frame's `rgb` and `refdata` and starts every step of
+    /// `plan`; `collect` then returns the `read` buffers, in that order.
+    /// An error if a run is already in flight.
+    fn submit(
+        &mut self,
+        id: PlanId,
+        plan: &Plan,
+        rgb: &[u32],
+        refdata: &[u32],
+        read: &[BufId],
+    ) -> Result<()>;
+
+    /// Waits for the submitted run and returns the buffers it was asked for.
+    /// An error if nothing was submitted.
+    fn collect(&mut self) -> Result<Vec<Vec<u32>>>;
+
+    /// Runs the plan and records the output buffer of every step as that
+    /// step leaves it (on a GPU, one submission per step).
+    fn trace(&mut self, id: PlanId, plan: &Plan, rgb: &[u32], refdata: &[u32]) -> Result<Trace>;
+
+    /// Runs the plan once more step by step, waiting after each, and returns
+    /// each step's label and wall time in milliseconds (for profiling only).
+    fn profile(
+        &mut self,
+        id: PlanId,
+        plan: &Plan,
+        rgb: &[u32],
+        refdata: &[u32],
+    ) -> Result<Vec<(String, f64)>>;
+
+    /// Frees what the backend keeps for a plan.
+    fn release(&mut self, id: PlanId);
+}

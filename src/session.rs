@@ -1,0 +1,145 @@
+//! A session: an engine, the methods it runs and the reference they share,
+//! with the per-sequence policy every caller needs (eval, calibrate,
+//! `segment`, `bench`, and the live station):
+//!
+//! - a sequence starts with an empty reference (`start_sequence`);
+//! - bottom frames feed the bottom families the methods need, keeping the
+//!   last `bottom_history` (`observe_bottom`);
+//! - a front frame (`front`) first seeds Ulrich's trapezoid history with
+//!   itself when it is empty, is skipped while a needed bottom family has
+//!   no frame yet, is segmented by every method, and then joins the
+//!   trapezoid history (the previous front frames are the next reference).
+
+use crate::engine::{Engine, Output, Segmentation};
+use crate::error::Result;
+use crate::family::Family;
+use crate::frame::Frame;
+use crate::methods::Method;
+use crate::reference::Reference;
+use std::time::Instant;
+
+/// One method's result on one front frame.
+#[derive(Clone, Debug)]
+pub struct MethodResult {
+    /// The method.
+    pub method: Method,
+    /// Its segmentation.
+    pub segmentation: Segmentation,
+    /// Milliseconds from submit to collect.
+    pub ms: f64,
+}
+
+/// What became of a front frame.
+#[derive(Clone, Debug)]
+pub enum FrontOutcome {
+    /// Not segmented yet: why (the reference is not ready).
+    Skipped(String),
+    /// Every method's result, in the session's order.
+    Segmented(Vec<MethodResult>),
+}
+
+/// An engine, its methods and their reference.
+pub struct Session {
+    engine: Engine,
+    methods: Vec<Method>,
+    families: Vec<Family>,
+    trapezoid: bool,
+    reference: Reference,
+}
+
+impl Session {
+    /// A session running `methods` on `engine`, with an empty reference.
+    pub fn new(engine: Engine, methods: &[Method]) -> Session {
+        let mut families: Vec<Family> = methods
+            .iter()
+            .flat_map(|m| m.families().iter().copied())
+            .collect();
+        families.sort();
+        families.dedup();
+        let reference = Reference::new(engine.params().bottom_history as usize);
+        Session {
+            trapezoid: methods.iter().any(|m| m.needs_trapezoid()),
+            methods: methods.to_vec(),
+            families,
+            reference,
+            engine,
+        }
+    }
+
+    /// The engine.
+    pub fn engine(&self) -> &Engine {
+        &self.engine
+    }
+
+    /// The engine, to run something the session does not (profiling).
+    pub fn engine_mut(&mut self) -> &mut Engine {
+        &mut self.engine
+    }
+
+    /// Gives the engine back (to reuse its backend with other parameters).
+    pub fn into_engine(self) -> Engine {
+        self.engine
+    }
+
+    /// The methods, in order.
+    pub fn methods(&self) -> &[Method] {
+        &self.methods
+    }
+
+    /// The bottom families the methods need.
+    pub fn families(&self) -> &[Family] {
+        &self.families
+    }
+
+    /// The reference as it stands.
+    pub fn reference(&self) -> &Reference {
+        &self.reference
+    }
+
+    /// Forgets the reference: a new sequence (or flight) starts.
+    pub fn start_sequence(&mut self) {
+        self.reference.clear();
+    }
+
+    /// Adds a bottom frame to the reference of every family the methods need.
+    pub fn observe_bottom(&mut self, frame: &Frame) -> Result<()> {
+        let families = self.families.clone();
+        self.engine
+            .observe_bottom(&mut self.reference, frame, &families)
+    }
+
+    /// Why the methods cannot run yet, if they cannot.
+    pub fn not_ready(&self) -> Option<String> {
+        self.families
+            .iter()
+            .any(|&f| self.reference.len(f) == 0)
+            .then(|| "no bottom frame yet in this sequence".to_string())
+    }
+
+    /// Runs every method on a front frame, by the policy above.
+    pub fn front(&mut self, frame: &Frame, output: Output) -> Result<FrontOutcome> {
+        if self.trapezoid && self.reference.front_len() == 0 {
+            // The first frame of a sequence is its own trapezoid reference.
+            self.engine.observe_front(&mut self.reference, frame)?;
+        }
+        if let Some(why) = self.not_ready() {
+            return Ok(FrontOutcome::Skipped(why));
+        }
+        let mut results = Vec::with_capacity(self.methods.len());
+        for &method in &self.methods {
+            let start = Instant::now();
+            let segmentation = self
+                .engine
+                .segment(frame, &self.reference, method, output)?;
+            results.push(MethodResult {
+                method,
+                segmentation,
+                ms: start.elapsed().as_secs_f64() * 1e3,
+            });
+        }
+        if self.trapezoid {
+            self.engine.observe_front(&mut self.reference, frame)?;
+        }
+        Ok(FrontOutcome::Segmented(results))
+    }
+}
