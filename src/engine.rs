@@ -144,6 +144,8 @@ pub struct Engine {
     backend: Box<dyn Backend>,
     params: Params,
     cache: PlanCache,
+    /// Per method: the reference version and the reference data made from it.
+    refdata: HashMap<Method, (u64, Vec<u32>)>,
 }
 
 impl Engine {
@@ -154,6 +156,7 @@ impl Engine {
             backend,
             params,
             cache: PlanCache::default(),
+            refdata: HashMap::new(),
         })
     }
 
@@ -330,18 +333,34 @@ impl Engine {
         Ok(())
     }
 
-    /// The front plan of a method for this frame and its reference data.
-    fn front(
-        &mut self,
-        frame: &Frame,
-        reference: &Reference,
-        method: Method,
-    ) -> Result<(PlanKey, Vec<u32>)> {
+    /// The front plan of a method for this frame, and its reference data
+    /// made again only when the reference has changed.
+    fn front(&mut self, frame: &Frame, reference: &Reference, method: Method) -> Result<PlanKey> {
         let key = Engine::key(frame, Role::Front(method));
         self.cache.get(key, &self.params, self.backend.as_mut())?;
-        let layout = self.cache.plans[&key].plan.layout;
-        let refdata = method.refdata(reference, &self.params, &layout)?;
-        Ok((key, refdata))
+        let fresh = self
+            .refdata
+            .get(&method)
+            .is_some_and(|(v, _)| *v == reference.version());
+        if !fresh {
+            let layout = self.cache.plans[&key].plan.layout;
+            let data = method.refdata(reference, &self.params, &layout)?;
+            self.refdata.insert(method, (reference.version(), data));
+        }
+        Ok(key)
+    }
+
+    /// The backend, the cached plan and the reference data of a front run.
+    fn front_inputs(
+        &mut self,
+        key: PlanKey,
+        method: Method,
+    ) -> (&mut dyn Backend, &Cached, &[u32]) {
+        (
+            self.backend.as_mut(),
+            &self.cache.plans[&key],
+            &self.refdata[&method].1,
+        )
     }
 
     /// Starts segmenting a front frame with a method against the reference;
@@ -353,11 +372,10 @@ impl Engine {
         method: Method,
         output: Output,
     ) -> Result<Submitted> {
-        let (key, refdata) = self.front(frame, reference, method)?;
-        let c = &self.cache.plans[&key];
+        let key = self.front(frame, reference, method)?;
+        let (backend, c, refdata) = self.front_inputs(key, method);
         let read = read_set(&c.plan, output);
-        self.backend
-            .submit(c.id, &c.plan, &frame.pixels, &refdata, &read)?;
+        backend.submit(c.id, &c.plan, &frame.pixels, refdata, &read)?;
         Ok(Submitted {
             key,
             output,
@@ -422,9 +440,9 @@ impl Engine {
     /// Runs a method's front plan step by step and returns every step's
     /// output buffer (the exactness tests compare these across backends).
     pub fn trace(&mut self, frame: &Frame, reference: &Reference, method: Method) -> Result<Trace> {
-        let (key, refdata) = self.front(frame, reference, method)?;
-        let c = &self.cache.plans[&key];
-        self.backend.trace(c.id, &c.plan, &frame.pixels, &refdata)
+        let key = self.front(frame, reference, method)?;
+        let (backend, c, refdata) = self.front_inputs(key, method);
+        backend.trace(c.id, &c.plan, &frame.pixels, refdata)
     }
 
     /// Runs a method's front plan and returns the final contents of every
@@ -435,11 +453,10 @@ impl Engine {
         reference: &Reference,
         method: Method,
     ) -> Result<Vec<Vec<u32>>> {
-        let (key, refdata) = self.front(frame, reference, method)?;
-        let c = &self.cache.plans[&key];
+        let key = self.front(frame, reference, method)?;
+        let (backend, c, refdata) = self.front_inputs(key, method);
         let all: Vec<BufId> = (0..c.plan.buffers.len()).collect();
-        self.backend
-            .submit(c.id, &c.plan, &frame.pixels, &refdata, &all)?;
+        backend.submit(c.id, &c.plan, &frame.pixels, refdata, &all)?;
         self.backend.collect()
     }
 
@@ -450,9 +467,9 @@ impl Engine {
         reference: &Reference,
         method: Method,
     ) -> Result<Vec<(String, f64)>> {
-        let (key, refdata) = self.front(frame, reference, method)?;
-        let c = &self.cache.plans[&key];
-        self.backend.profile(c.id, &c.plan, &frame.pixels, &refdata)
+        let key = self.front(frame, reference, method)?;
+        let (backend, c, refdata) = self.front_inputs(key, method);
+        backend.profile(c.id, &c.plan, &frame.pixels, refdata)
     }
 }
 

@@ -10,6 +10,7 @@ use crate::error::{Error, Result};
 use crate::family::Family;
 use crate::params::Params;
 use std::collections::{HashMap, VecDeque};
+use std::sync::atomic::{AtomicU64, Ordering};
 
 /// The features of one bottom frame, as the reference keeps them.
 #[derive(Clone, Debug)]
@@ -84,12 +85,19 @@ pub struct TrapezoidHist {
     pub intensity: Vec<u64>,
 }
 
+/// A new stamp, never given before in this process.
+fn fresh_version() -> u64 {
+    static NEXT: AtomicU64 = AtomicU64::new(1);
+    NEXT.fetch_add(1, Ordering::Relaxed)
+}
+
 /// The bottom frames seen lately, per family.
 #[derive(Clone, Debug)]
 pub struct Reference {
     history: usize,
     frames: HashMap<Family, VecDeque<BottomFrame>>,
     front: VecDeque<TrapezoidHist>,
+    version: u64,
 }
 
 impl Reference {
@@ -99,11 +107,21 @@ impl Reference {
             history: history.max(1),
             frames: HashMap::new(),
             front: VecDeque::new(),
+            version: fresh_version(),
         }
+    }
+
+    /// A stamp of the contents: it changes with every change, and no two
+    /// references with different contents ever share one (a clone shares
+    /// its original's until either changes). The engine keeps each method's
+    /// reference data until the stamp changes.
+    pub fn version(&self) -> u64 {
+        self.version
     }
 
     /// Adds a frame, dropping the oldest of its family beyond the history.
     pub fn push(&mut self, frame: BottomFrame) {
+        self.version = fresh_version();
         let q = self.frames.entry(frame.family).or_default();
         q.push_back(frame);
         while q.len() > self.history {
@@ -113,6 +131,7 @@ impl Reference {
 
     /// Adds the trapezoid histograms of a front frame, keeping the last `keep`.
     pub fn push_front(&mut self, hist: TrapezoidHist, keep: usize) {
+        self.version = fresh_version();
         self.front.push_back(hist);
         while self.front.len() > keep.max(1) {
             self.front.pop_front();
@@ -126,6 +145,7 @@ impl Reference {
 
     /// Forgets every frame (a new sequence starts).
     pub fn clear(&mut self) {
+        self.version = fresh_version();
         self.frames.clear();
         self.front.clear();
     }

@@ -6,4 +6,5 @@ mod evaluation;
 mod exactness;
 mod fixtures;
 mod scenes;
+mod session;
 mod support;
