@@ -222,3 +222,13 @@ fn oversized_frames_are_refused() {
     assert!(groundseg::plan::check_size(1920, 1080).is_ok());
     assert!(groundseg::plan::check_size(0, 5).is_err());
 }
+
+#[test]
+fn segment_help_names_every_method() {
+    let o = groundseg(&["segment", "--help"]);
+    assert!(o.status.success());
+    let help = String::from_utf8_lossy(&o.stdout).replace(['\n', ' '], "");
+    for m in groundseg::Method::all() {
+        assert!(help.contains(m.name()), "`segment --help` omits {m}");
+    }
+}

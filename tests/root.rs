@@ -1,5 +1,6 @@
 //! One integration-test crate, a module per area (one link, one binary).
 
+mod architecture;
 mod by_hand;
 mod cli;
 mod evaluation;
