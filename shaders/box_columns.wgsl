@@ -3,7 +3,7 @@
 // base + (plane * plane_size + p) * stride), then optionally squared or
 // compared with a threshold read from the reference data. Each thread slides
 // down a run of rows of one column of one plane.
-// Twin: src/cpu/box_columns.rs. docs/SPEC.md, "Box sums".
+// Twin: src/cpu/box_columns.rs. docs/SPEC.md, "Stage 2: window statistics".
 
 struct Params {
     n: u32,           // threads: width * segments * planes

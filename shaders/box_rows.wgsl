@@ -1,6 +1,6 @@
 // box_rows.wgsl: second (horizontal) pass of a w x w box sum over u32 planes:
 // sums 2r+1 column sums (clamped x), sliding along a run of columns.
-// Twin: src/cpu/box_rows.rs. docs/SPEC.md, "Box sums".
+// Twin: src/cpu/box_rows.rs. docs/SPEC.md, "Stage 2: window statistics".
 
 struct Params {
     n: u32,           // threads: segments * height * planes

@@ -1,7 +1,7 @@
 // hist_distance.wgsl: L1 distance between each pixel's normalised window
 // histogram and the bottom reference histogram of one channel, exactly, by
 // cross-multiplication: D = sum_b |c_b * 65536 - q_b * area|, where q_b is the
-// bottom histogram in 1/65536 (see docs/SPEC.md, "Stage 6: distance").
+// bottom histogram in 1/65536 (see docs/SPEC.md, "Stage 6").
 // D / (65536 * area) is the distance on the 0..2 scale.
 // Twin: src/cpu/hist_distance.rs.
 

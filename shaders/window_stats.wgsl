@@ -1,7 +1,7 @@
 // window_stats.wgsl: per pixel and channel, the window's mean, standard
 // deviation and entropy, from the window histogram and the box sums of the
 // value and its square. Integer only: entropy through the n*log2(n) table.
-// Twin: src/cpu/window_stats.rs. docs/SPEC.md, "Stage 2: statistics".
+// Twin: src/cpu/window_stats.rs. docs/SPEC.md, "Stage 2: window statistics".
 
 struct Params {
     n: u32,           // pixels

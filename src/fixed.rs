@@ -6,7 +6,7 @@ pub const NLOGN_BITS: u32 = 16;
 
 /// T[n] = round(n * log2(n) * 2^16) for n in 0..=max (T[0] = T[1] = 0).
 /// Entropy of a window histogram with counts c over N pixels, in 2^-16 bit,
-/// is (T[N] - sum T[c]) / N (docs/SPEC.md, "Entropy").
+/// is (T[N] - sum T[c]) / N (docs/SPEC.md, "Stage 2: window statistics").
 pub fn nlogn_table(max: u32) -> Vec<u32> {
     (0..=max)
         .map(|n| {

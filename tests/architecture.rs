@@ -57,17 +57,23 @@ fn every_module_uses_only_lower_layers() {
     rust_files(&src, &mut files);
     let mut checked = 0;
     for f in files {
-        let rel = f.strip_prefix(&src).unwrap().to_string_lossy().replace('\\', "/");
+        let rel = f
+            .strip_prefix(&src)
+            .unwrap()
+            .to_string_lossy()
+            .replace('\\', "/");
         if rel == "lib.rs" || rel.starts_with("bin/") {
             continue;
         }
         let module = rel.split('/').next().unwrap().trim_end_matches(".rs");
-        let own = layer(module).unwrap_or_else(|| panic!("src/{rel}: module `{module}` has no layer"));
+        let own =
+            layer(module).unwrap_or_else(|| panic!("src/{rel}: module `{module}` has no layer"));
         for used in crate_refs(&std::fs::read_to_string(&f).unwrap()) {
             if used == module {
                 continue;
             }
-            let theirs = layer(&used).unwrap_or_else(|| panic!("src/{rel}: `crate::{used}` has no layer"));
+            let theirs =
+                layer(&used).unwrap_or_else(|| panic!("src/{rel}: `crate::{used}` has no layer"));
             assert!(
                 theirs < own,
                 "src/{rel}: `{module}` (layer {own}) uses `crate::{used}` (layer {theirs}); arrows must point down"
@@ -76,4 +82,38 @@ fn every_module_uses_only_lower_layers() {
         checked += 1;
     }
     assert!(checked > 30, "only {checked} files checked");
+}
+
+/// Every `docs/SPEC.md, "Section"` citation in the shaders and the source
+/// names a heading that exists.
+#[test]
+fn spec_citations_name_existing_sections() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let spec = std::fs::read_to_string(root.join("docs/SPEC.md")).unwrap();
+    let headings: Vec<&str> = spec.lines().filter_map(|l| l.strip_prefix("## ")).collect();
+    let mut files = Vec::new();
+    rust_files(&root.join("src"), &mut files);
+    for e in std::fs::read_dir(root.join("shaders")).unwrap() {
+        files.push(e.unwrap().path());
+    }
+    let mut cited = 0;
+    for f in files {
+        let text = std::fs::read_to_string(&f).unwrap();
+        let mut rest = text.as_str();
+        while let Some(i) = rest.find("SPEC.md") {
+            rest = &rest[i + 7..];
+            let after = rest.trim_start_matches([',', ' ', '(']);
+            let Some(quoted) = after.strip_prefix('"') else {
+                continue;
+            };
+            let section = &quoted[..quoted.find('"').unwrap()];
+            assert!(
+                headings.iter().any(|h| h.starts_with(section)),
+                "{}: cites docs/SPEC.md \"{section}\", which has no such section",
+                f.display()
+            );
+            cited += 1;
+        }
+    }
+    assert!(cited > 10, "only {cited} citations found");
 }

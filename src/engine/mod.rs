@@ -8,23 +8,24 @@
 //! of its own, and a run is two steps (`submit`, `collect`).
 
 use crate::backend::scalar::ScalarBackend;
-use crate::backend::{Backend, PlanId, Trace};
-use crate::cpu::common::channel_value;
-use crate::cpu::hist_columns::bin_of;
+use crate::backend::{Backend, Trace};
 use crate::error::Result;
-use crate::family::Family;
 use crate::frame::Frame;
 use crate::gpu::{GpuBackend, GpuContext};
-use crate::methods::{build_plan, Method, PlanKey, Role};
+use crate::methods::{Method, PlanKey, Role};
 use crate::params::Params;
 use crate::plan::{unpack_plane, BufId, Plan};
-use crate::reference::{BottomFrame, Reference};
+use crate::reference::Reference;
 use std::collections::HashMap;
 use std::time::Instant;
 
-/// The plan cache's budget: plans are dropped, least recently used first,
-/// while their buffers together exceed this (the plan in use always stays).
-pub const PLAN_BUDGET_BYTES: u64 = 1 << 30;
+mod bottom;
+mod cache;
+mod output;
+
+pub use cache::PLAN_BUDGET_BYTES;
+use cache::{Cached, PlanCache};
+pub use output::{Output, Segmentation, Submitted};
 
 /// Which backend to run.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -33,110 +34,6 @@ pub enum BackendChoice {
     Cpu,
     /// A GPU adapter: the best one, or the one named (see `GpuContext::open`).
     Gpu(Option<String>),
-}
-
-/// What a segmentation reads back besides the mask.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct Output {
-    /// The per-pixel count of failed tests.
-    pub counts: bool,
-    /// Every feature plane, named.
-    pub features: bool,
-}
-
-impl Output {
-    /// The mask only (what a live loop needs).
-    pub const MASK: Output = Output {
-        counts: false,
-        features: false,
-    };
-    /// The mask and the counts (threshold sweeps).
-    pub const COUNTS: Output = Output {
-        counts: true,
-        features: false,
-    };
-    /// Everything (inspection, `segment --features`).
-    pub const ALL: Output = Output {
-        counts: true,
-        features: true,
-    };
-}
-
-/// The result of segmenting one front frame.
-#[derive(Clone, Debug)]
-pub struct Segmentation {
-    /// Width of the frame.
-    pub width: u32,
-    /// Height of the frame.
-    pub height: u32,
-    /// 255 floor, 0 obstacle, one byte a pixel (after the floor-region rule).
-    pub mask: Vec<u8>,
-    /// With `Output::counts`: failed tests per pixel (else empty).
-    pub outliers: Vec<u32>,
-    /// With `Output::features`: every feature plane, named, one value a pixel.
-    pub features: Vec<(String, Vec<u32>)>,
-    /// The capture time of the frame it came from.
-    pub captured: Option<Instant>,
-}
-
-/// A front frame submitted and not yet collected (`Engine::collect`).
-#[must_use = "a submitted run must be collected"]
-pub struct Submitted {
-    key: PlanKey,
-    output: Output,
-    captured: Option<Instant>,
-}
-
-struct Cached {
-    id: PlanId,
-    plan: Plan,
-    last_used: u64,
-}
-
-/// Plans by key, with the eviction policy above.
-#[derive(Default)]
-struct PlanCache {
-    plans: HashMap<PlanKey, Cached>,
-    next_id: PlanId,
-    clock: u64,
-}
-
-impl PlanCache {
-    /// Builds the plan on first use and drops old ones over the budget,
-    /// telling the backend to free them.
-    fn get(&mut self, key: PlanKey, params: &Params, backend: &mut dyn Backend) -> Result<()> {
-        self.clock += 1;
-        if let Some(c) = self.plans.get_mut(&key) {
-            c.last_used = self.clock;
-            return Ok(());
-        }
-        let plan = build_plan(key, params)?;
-        self.next_id += 1;
-        self.plans.insert(
-            key,
-            Cached {
-                id: self.next_id,
-                plan,
-                last_used: self.clock,
-            },
-        );
-        loop {
-            let total: u64 = self.plans.values().map(|c| c.plan.bytes()).sum();
-            if total <= PLAN_BUDGET_BYTES || self.plans.len() <= 1 {
-                break;
-            }
-            let oldest = *self
-                .plans
-                .iter()
-                .filter(|(k, _)| **k != key)
-                .min_by_key(|(_, c)| c.last_used)
-                .map(|(k, _)| k)
-                .expect("more than one plan");
-            let dropped = self.plans.remove(&oldest).expect("present");
-            backend.release(dropped.id);
-        }
-        Ok(())
-    }
 }
 
 /// The segmentation engine.
@@ -155,7 +52,7 @@ impl Engine {
         Ok(Engine {
             backend,
             params,
-            cache: PlanCache::default(),
+            cache: PlanCache::new(PLAN_BUDGET_BYTES),
             refdata: HashMap::new(),
         })
     }
@@ -238,99 +135,6 @@ impl Engine {
             height: frame.height,
             role,
         }
-    }
-
-    /// Computes a bottom frame's features of one family for the reference.
-    pub fn bottom_features(&mut self, frame: &Frame, family: Family) -> Result<BottomFrame> {
-        let key = Engine::key(frame, Role::Bottom(family));
-        let pixels = frame.pixels.len() as u64;
-        let mut refdata = None;
-        let (mut gradient_sum, mut edge_pixels) = (0, 0);
-        if family == Family::Edges {
-            // The frame's own mean magnitude is the threshold of its edgeness.
-            let grad = self.run(frame, key, None, |p| {
-                vec![p.gradient.expect("edges plans have a gradient")]
-            })?;
-            gradient_sum = grad[0].iter().map(|&g| g as u64).sum::<u64>();
-            let threshold = gradient_sum.div_ceil(pixels) as u32;
-            edge_pixels = grad[0].iter().filter(|&&g| g >= threshold).count() as u64;
-            let layout = self.cache.plans[&key].plan.layout;
-            let mut r = vec![0; layout.len as usize];
-            r[layout.thr_index as usize] = threshold;
-            refdata = Some(r);
-        }
-        let mut out = self.run(frame, key, refdata.as_deref(), |p| {
-            p.features
-                .iter()
-                .map(|f| f.buf)
-                .chain([p.channels])
-                .collect()
-        })?;
-        let channels = out.pop().expect("the channel plane is read last");
-        let plan = &self.cache.plans[&key].plan;
-        let mut features = Vec::new();
-        for (f, data) in plan.features.iter().zip(&out) {
-            for k in 0..f.planes {
-                features.push(unpack_plane(f, data, k, frame.width, frame.height));
-            }
-        }
-        // Whole-image bin counts per channel, from the engine's channel plane.
-        let bins = self.params.bins;
-        let whole_hist = family
-            .channels()
-            .iter()
-            .map(|&(channel, range, _)| {
-                let mut h = vec![0u64; bins as usize];
-                for p in 0..frame.pixels.len() {
-                    let word = channels[2 * p + (channel / 4) as usize];
-                    h[bin_of(channel_value(word, channel), bins, range) as usize] += 1;
-                }
-                h
-            })
-            .collect();
-        let map_sums = if family == Family::Laws {
-            features
-                .iter()
-                .map(|p| p.iter().map(|&v| v as u64).sum())
-                .collect()
-        } else {
-            Vec::new()
-        };
-        Ok(BottomFrame {
-            family,
-            pixels,
-            features,
-            whole_hist,
-            gradient_sum,
-            edge_pixels,
-            map_sums,
-        })
-    }
-
-    /// Adds a front frame's trapezoid to the reference of Ulrich's methods
-    /// (the trapezoid of the previous `ulrich.history` front frames is the
-    /// reference of the next).
-    pub fn observe_front(&mut self, reference: &mut Reference, frame: &Frame) -> Result<()> {
-        let key = Engine::key(frame, Role::Bottom(Family::Ulrich));
-        let out = self.run(frame, key, None, |p| vec![p.channels])?;
-        let u = &self.params.ulrich;
-        let hist = crate::methods::ulrich::trapezoid_hist(&out[0], frame.width, frame.height, u);
-        reference.push_front(hist, u.history as usize);
-        Ok(())
-    }
-
-    /// Adds a bottom frame to the reference, for each family given.
-    pub fn observe_bottom(
-        &mut self,
-        reference: &mut Reference,
-        frame: &Frame,
-        families: &[Family],
-    ) -> Result<()> {
-        for &f in families {
-            let b = self.bottom_features(frame, f)?;
-            reference.push(b);
-        }
-        Ok(())
     }
 
     /// The front plan of a method for this frame, and its reference data

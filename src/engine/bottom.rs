@@ -1,0 +1,109 @@
+//! The reference side of the engine: a bottom frame's features of one
+//! family (with the whole-frame summaries the recipes need: bin counts,
+//! the gradient sum and edge count, the Laws map sums), and the trapezoid
+//! of a front frame for Ulrich's methods.
+
+use super::Engine;
+use crate::cpu::common::channel_value;
+use crate::cpu::hist_columns::bin_of;
+use crate::error::Result;
+use crate::family::Family;
+use crate::frame::Frame;
+use crate::methods::Role;
+use crate::plan::unpack_plane;
+use crate::reference::{BottomFrame, Reference};
+
+impl Engine {
+    /// Computes a bottom frame's features of one family for the reference.
+    pub fn bottom_features(&mut self, frame: &Frame, family: Family) -> Result<BottomFrame> {
+        let key = Engine::key(frame, Role::Bottom(family));
+        let pixels = frame.pixels.len() as u64;
+        let mut refdata = None;
+        let (mut gradient_sum, mut edge_pixels) = (0, 0);
+        if family == Family::Edges {
+            // The frame's own mean magnitude is the threshold of its edgeness.
+            let grad = self.run(frame, key, None, |p| {
+                vec![p.gradient.expect("edges plans have a gradient")]
+            })?;
+            gradient_sum = grad[0].iter().map(|&g| g as u64).sum::<u64>();
+            let threshold = gradient_sum.div_ceil(pixels) as u32;
+            edge_pixels = grad[0].iter().filter(|&&g| g >= threshold).count() as u64;
+            let layout = self.cache.plans[&key].plan.layout;
+            let mut r = vec![0; layout.len as usize];
+            r[layout.thr_index as usize] = threshold;
+            refdata = Some(r);
+        }
+        let mut out = self.run(frame, key, refdata.as_deref(), |p| {
+            p.features
+                .iter()
+                .map(|f| f.buf)
+                .chain([p.channels])
+                .collect()
+        })?;
+        let channels = out.pop().expect("the channel plane is read last");
+        let plan = &self.cache.plans[&key].plan;
+        let mut features = Vec::new();
+        for (f, data) in plan.features.iter().zip(&out) {
+            for k in 0..f.planes {
+                features.push(unpack_plane(f, data, k, frame.width, frame.height));
+            }
+        }
+        // Whole-image bin counts per channel, from the engine's channel plane.
+        let bins = self.params.bins;
+        let whole_hist = family
+            .channels()
+            .iter()
+            .map(|&(channel, range, _)| {
+                let mut h = vec![0u64; bins as usize];
+                for p in 0..frame.pixels.len() {
+                    let word = channels[2 * p + (channel / 4) as usize];
+                    h[bin_of(channel_value(word, channel), bins, range) as usize] += 1;
+                }
+                h
+            })
+            .collect();
+        let map_sums = if family == Family::Laws {
+            features
+                .iter()
+                .map(|p| p.iter().map(|&v| v as u64).sum())
+                .collect()
+        } else {
+            Vec::new()
+        };
+        Ok(BottomFrame {
+            family,
+            pixels,
+            features,
+            whole_hist,
+            gradient_sum,
+            edge_pixels,
+            map_sums,
+        })
+    }
+
+    /// Adds a front frame's trapezoid to the reference of Ulrich's methods
+    /// (the trapezoid of the previous `ulrich.history` front frames is the
+    /// reference of the next).
+    pub fn observe_front(&mut self, reference: &mut Reference, frame: &Frame) -> Result<()> {
+        let key = Engine::key(frame, Role::Bottom(Family::Ulrich));
+        let out = self.run(frame, key, None, |p| vec![p.channels])?;
+        let u = &self.params.ulrich;
+        let hist = crate::methods::ulrich::trapezoid_hist(&out[0], frame.width, frame.height, u);
+        reference.push_front(hist, u.history as usize);
+        Ok(())
+    }
+
+    /// Adds a bottom frame to the reference, for each family given.
+    pub fn observe_bottom(
+        &mut self,
+        reference: &mut Reference,
+        frame: &Frame,
+        families: &[Family],
+    ) -> Result<()> {
+        for &f in families {
+            let b = self.bottom_features(frame, f)?;
+            reference.push(b);
+        }
+        Ok(())
+    }
+}
