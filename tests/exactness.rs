@@ -1,6 +1,8 @@
 //! Every backend equals the scalar reference, word for word: at every step
 //! of every method's plan (traced, one submission a step), in the final
-//! contents of every buffer after the real single-submission run, in every
+//! contents of every buffer after the real single-submission run (mask,
+//! counts and features among them; by_hand.rs compares the unpacked
+//! `Segmentation` of every backend), in every
 //! bottom feature and in Ulrich's trapezoid reference. Seeded random
 //! frames, odd sizes, the smallest and largest windows and bin counts,
 //! black, white and saturated frames, and a 1920x1080 frame at the bound.
@@ -76,27 +78,20 @@ fn check_methods(case: &str, front: &Frame, bottom: &Frame, params: Params, meth
         let reference = references(&case, &mut cpu, &mut other, front, bottom, &params);
         for &method in methods {
             let case = format!("{case} {method}");
+            // The real path first, on the plan's fresh buffers, so that no
+            // traced run has left its results in them.
+            let bc = cpu.all_buffers(front, &reference, method).unwrap();
+            let bg = other.all_buffers(front, &reference, method).unwrap();
             let tc = cpu.trace(front, &reference, method).unwrap();
             let tg = other.trace(front, &reference, method).unwrap();
             let plan = cpu
                 .plan(front.width, front.height, Role::Front(method))
                 .unwrap()
                 .clone();
+            assert_buffers_equal(&case, &plan, &bc, &bg);
             assert_traces_equal(&case, &plan, &tc, &tg);
             // Every kernel of the plan ran and the trace saw each step.
             assert_eq!(tc.entries.len(), plan.steps.len());
-            let bc = cpu.all_buffers(front, &reference, method).unwrap();
-            let bg = other.all_buffers(front, &reference, method).unwrap();
-            assert_buffers_equal(&case, &plan, &bc, &bg);
-            let sc = cpu
-                .segment(front, &reference, method, groundseg::Output::ALL)
-                .unwrap();
-            let sg = other
-                .segment(front, &reference, method, groundseg::Output::ALL)
-                .unwrap();
-            assert_eq!(sc.mask, sg.mask, "{case}: masks");
-            assert_eq!(sc.outliers, sg.outliers, "{case}: counts");
-            assert_eq!(sc.features, sg.features, "{case}: features");
         }
     }
 }
