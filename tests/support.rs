@@ -86,47 +86,48 @@ fn locate(plan: &Plan, buffer: &str, i: usize) -> String {
     format!("plane {}, x {}, y {}", i / n, (i % n) % w, (i % n) / w)
 }
 
+/// Panics when two words of buffer `buffer` differ, naming `what`, the
+/// count and the first eight differing words with their places and both values.
+fn assert_words_equal(what: &str, plan: &Plan, buffer: &str, oracle: &[u32], other: &[u32]) {
+    assert_eq!(oracle.len(), other.len(), "{what}: sizes differ");
+    if oracle == other {
+        return;
+    }
+    let diffs: Vec<usize> = (0..oracle.len())
+        .filter(|&i| oracle[i] != other[i])
+        .collect();
+    let mut msg = format!(
+        "{what}: {} of {} words differ; first:\n",
+        diffs.len(),
+        oracle.len()
+    );
+    for &i in diffs.iter().take(8) {
+        msg += &format!(
+            "  word {i} ({}): oracle {:#010x} other {:#010x}\n",
+            locate(plan, buffer, i),
+            oracle[i],
+            other[i]
+        );
+    }
+    panic!("{msg}");
+}
+
 /// Asserts two traces are equal step by step; a mismatch names the step,
 /// the buffer and the first differing words with their positions and both values.
-pub fn assert_traces_equal(case: &str, plan: &Plan, cpu: &Trace, gpu: &Trace) {
-    assert!(!cpu.entries.is_empty(), "{case}: empty trace");
+pub fn assert_traces_equal(case: &str, plan: &Plan, oracle: &Trace, other: &Trace) {
+    assert!(!oracle.entries.is_empty(), "{case}: empty trace");
     assert_eq!(
-        cpu.entries.len(),
-        gpu.entries.len(),
+        oracle.entries.len(),
+        other.entries.len(),
         "{case}: step counts differ"
     );
-    for (c, g) in cpu.entries.iter().zip(&gpu.entries) {
+    for (c, g) in oracle.entries.iter().zip(&other.entries) {
         assert_eq!(c.label, g.label);
-        assert_eq!(
-            c.data.len(),
-            g.data.len(),
-            "{case}: step {} `{}` sizes differ",
-            c.step,
-            c.label
+        let what = format!(
+            "{case}: step {} `{}` (buffer `{}`)",
+            c.step, c.label, c.buffer
         );
-        if c.data == g.data {
-            continue;
-        }
-        let diffs: Vec<usize> = (0..c.data.len())
-            .filter(|&i| c.data[i] != g.data[i])
-            .collect();
-        let mut msg = format!(
-            "{case}: step {} `{}` (buffer `{}`): {} of {} words differ; first:\n",
-            c.step,
-            c.label,
-            c.buffer,
-            diffs.len(),
-            c.data.len()
-        );
-        for &i in diffs.iter().take(8) {
-            msg += &format!(
-                "  word {i} ({}): cpu {:#010x} gpu {:#010x}\n",
-                locate(plan, &c.buffer, i),
-                c.data[i],
-                g.data[i]
-            );
-        }
-        panic!("{msg}");
+        assert_words_equal(&what, plan, &c.buffer, &c.data, &g.data);
     }
 }
 
@@ -137,26 +138,8 @@ pub fn assert_buffers_equal(case: &str, plan: &Plan, oracle: &[Vec<u32>], other:
     assert_eq!(oracle.len(), other.len(), "{case}: buffer counts differ");
     for (k, (a, b)) in oracle.iter().zip(other).enumerate() {
         let name = &plan.buffers[k].name;
-        if a == b {
-            continue;
-        }
-        let diffs: Vec<usize> = (0..a.len().min(b.len()))
-            .filter(|&i| a[i] != b[i])
-            .collect();
-        let mut msg = format!(
-            "{case}: buffer `{name}` after the single-submission run: {} of {} words differ; first:\n",
-            diffs.len(),
-            a.len()
-        );
-        for &i in diffs.iter().take(8) {
-            msg += &format!(
-                "  word {i} ({}): oracle {:#010x} other {:#010x}\n",
-                locate(plan, name, i),
-                a[i],
-                b[i]
-            );
-        }
-        panic!("{msg}");
+        let what = format!("{case}: buffer `{name}` after the single-submission run");
+        assert_words_equal(&what, plan, name, a, b);
     }
 }
 
@@ -174,7 +157,7 @@ pub fn assert_planes_equal(what: &str, width: u32, a: &[u32], b: &[u32]) {
     );
     for &i in diffs.iter().take(8) {
         msg += &format!(
-            "  x {}, y {}: cpu {} gpu {}\n",
+            "  x {}, y {}: oracle {} other {}\n",
             i as u32 % width,
             i as u32 / width,
             a[i],
