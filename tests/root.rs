@@ -6,6 +6,7 @@ mod cli;
 mod evaluation;
 mod exactness;
 mod fixtures;
+mod recipes;
 mod scenes;
 mod session;
 mod support;

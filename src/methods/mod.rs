@@ -127,6 +127,13 @@ impl Method {
             })
     }
 
+    /// A method from a recipe outside the registry (an experiment, a
+    /// classifier loaded at run time). Its name must differ from every
+    /// registered method's: methods are compared by name.
+    pub fn from_recipe(recipe: &'static dyn Recipe) -> Method {
+        Method(recipe)
+    }
+
     /// Its name.
     pub fn name(self) -> &'static str {
         self.0.name()
