@@ -10,7 +10,7 @@
 //! Layers, each using only those above it (docs/ARCHITECTURE.md):
 //!
 //! 1. leaves: `error`, `fixed`, `frame`, `params`, `family`, `score`, `uniform`;
-//! 2. `cpu`: the scalar twins of the kernels;
+//! 2. `cpu`: the scalar twins of the kernels; `drone`: the AR.Drone 2 protocol (I/O-free);
 //! 3. `kernels`: the kernel table (twins, shaders, bindings, uniforms);
 //! 4. `plan`: plans and the builder's blocks;
 //! 5. `backend` (trait, `scalar`) and `gpu`: executing plans;
@@ -23,6 +23,7 @@
 pub mod backend;
 pub mod cpu;
 pub mod dataset;
+pub mod drone;
 pub mod engine;
 pub mod error;
 pub mod eval;

@@ -8,7 +8,7 @@ use std::path::Path;
 const LAYERS: &[&[&str]] = &[
     &["error", "fixed", "uniform", "family", "score"],
     &["frame", "params", "cpu"],
-    &["kernels", "nav", "dataset", "scene", "reference"],
+    &["kernels", "nav", "dataset", "scene", "reference", "drone"],
     &["plan"],
     &["backend", "methods"],
     &["gpu"],

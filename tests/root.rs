@@ -3,6 +3,7 @@
 mod architecture;
 mod by_hand;
 mod cli;
+mod drone;
 mod evaluation;
 mod exactness;
 mod fixtures;

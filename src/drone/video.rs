@@ -1,0 +1,415 @@
+//! H.264 video of PaVE frames to engine frames, and back (docs/PROTOCOL.md,
+//! "H.264"). The AR.Drone 2 sends Constrained Baseline, coded 640x368 and
+//! displayed 640x360; an IDR (with SPS and PPS) comes every 15 frames.
+//!
+//! `VideoDecoder` decodes with openh264 and keeps pictures honest: it
+//! starts at an IDR, and after a lost frame (a gap in `frame_number`) or a
+//! frame that fails to decode it drops P and I frames until the next IDR,
+//! rather than show smeared images. Pictures are cropped to the header's
+//! display size and converted by `yuv` with the range the SPS signals.
+//! `VideoEncoder` (for the emulator) turns engine frames into PaVE frames.
+
+use super::pave::{FrameType, PaveFrame, PaveHeader};
+use super::yuv::{Range, Yuv420};
+use crate::frame::Frame;
+use openh264::formats::YUVSource;
+use std::fmt;
+
+/// A frame the decoder could not use.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum VideoError {
+    /// openh264 refused the payload.
+    Decode {
+        /// The PaVE frame number.
+        frame_number: u32,
+        /// openh264's message.
+        reason: String,
+    },
+    /// A decoded picture smaller than the header's display size, or of an
+    /// odd size the engine does not accept.
+    Size {
+        /// The PaVE frame number.
+        frame_number: u32,
+        /// Decoded width and height.
+        decoded: (u32, u32),
+    },
+    /// The encoder failed.
+    Encode(String),
+}
+
+impl fmt::Display for VideoError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            VideoError::Decode {
+                frame_number,
+                reason,
+            } => write!(f, "H.264 frame {frame_number}: cannot decode: {reason}"),
+            VideoError::Size {
+                frame_number,
+                decoded,
+            } => write!(
+                f,
+                "H.264 frame {frame_number}: decoded {}x{} does not hold the display size",
+                decoded.0, decoded.1
+            ),
+            VideoError::Encode(e) => write!(f, "H.264 encoder: {e}"),
+        }
+    }
+}
+
+impl std::error::Error for VideoError {}
+
+/// Counts of what the decoder did.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct VideoStats {
+    /// Pictures returned.
+    pub pictures: u64,
+    /// Frames dropped while waiting for an IDR.
+    pub dropped: u64,
+    /// Gaps in the frame numbers.
+    pub gaps: u64,
+    /// Frames openh264 refused.
+    pub errors: u64,
+}
+
+/// One decoded picture.
+#[derive(Clone, Debug)]
+pub struct Picture {
+    /// The PaVE frame number.
+    pub frame_number: u32,
+    /// The PaVE timestamp, milliseconds.
+    pub timestamp: u32,
+    /// The cropped planes.
+    pub yuv: Yuv420,
+    /// The range the stream signalled.
+    pub range: Range,
+}
+
+impl Picture {
+    /// The picture as an engine frame.
+    pub fn to_frame(&self) -> Frame {
+        self.yuv.to_frame(self.range)
+    }
+}
+
+/// Decodes a PaVE stream's payloads.
+pub struct VideoDecoder {
+    decoder: openh264::decoder::Decoder,
+    synced: bool,
+    last: Option<u32>,
+    range: Range,
+    stats: VideoStats,
+}
+
+impl VideoDecoder {
+    /// A decoder waiting for its first IDR.
+    pub fn new() -> Result<VideoDecoder, VideoError> {
+        Ok(VideoDecoder {
+            decoder: openh264::decoder::Decoder::new().map_err(|e| VideoError::Decode {
+                frame_number: 0,
+                reason: e.to_string(),
+            })?,
+            synced: false,
+            last: None,
+            range: Range::Limited,
+            stats: VideoStats::default(),
+        })
+    }
+
+    /// What it did so far.
+    pub fn stats(&self) -> VideoStats {
+        self.stats
+    }
+
+    /// Whether it is decoding (false while it waits for an IDR).
+    pub fn synced(&self) -> bool {
+        self.synced
+    }
+
+    /// Decodes one frame: a picture, `Ok(None)` when the frame is dropped
+    /// (waiting for an IDR) or holds none, or the error of a frame that
+    /// failed (the decoder then waits for the next IDR).
+    pub fn push(&mut self, frame: &PaveFrame) -> Result<Option<Picture>, VideoError> {
+        let h = &frame.header;
+        let n = h.frame_number;
+        let idr = h.frame_type == FrameType::Idr;
+        if let Some(last) = self.last {
+            if n != last.wrapping_add(1) && self.synced && !idr {
+                self.stats.gaps += 1;
+                self.synced = false;
+            }
+        }
+        self.last = Some(n);
+        if idr {
+            self.synced = true;
+            if let Some(full) = sps_full_range(&frame.payload) {
+                self.range = if full { Range::Full } else { Range::Limited };
+            }
+        }
+        if !self.synced {
+            self.stats.dropped += 1;
+            return Ok(None);
+        }
+        let decoded = match self.decoder.decode(&frame.payload) {
+            Ok(d) => d,
+            Err(e) => {
+                self.stats.errors += 1;
+                self.synced = false;
+                return Err(VideoError::Decode {
+                    frame_number: n,
+                    reason: e.to_string(),
+                });
+            }
+        };
+        let Some(d) = decoded else {
+            return Ok(None);
+        };
+        let (dw, dh) = d.dimensions();
+        let (w, h_) = (h.display_width as usize, h.display_height as usize);
+        let (w, hgt) = if w == 0 || h_ == 0 { (dw, dh) } else { (w, h_) };
+        if w > dw || hgt > dh || w == 0 || hgt == 0 {
+            self.synced = false;
+            return Err(VideoError::Size {
+                frame_number: n,
+                decoded: (dw as u32, dh as u32),
+            });
+        }
+        let (sy, su, _) = d.strides();
+        let crop = |plane: &[u8], stride: usize, cw: usize, ch: usize| -> Vec<u8> {
+            (0..ch)
+                .flat_map(|r| plane[r * stride..r * stride + cw].iter().copied())
+                .collect()
+        };
+        let (cw, ch) = (w.div_ceil(2), hgt.div_ceil(2));
+        let yuv = Yuv420 {
+            width: w as u32,
+            height: hgt as u32,
+            y: crop(d.y(), sy, w, hgt),
+            u: crop(d.u(), su, cw, ch),
+            v: crop(d.v(), su, cw, ch),
+        };
+        self.stats.pictures += 1;
+        Ok(Some(Picture {
+            frame_number: n,
+            timestamp: h.timestamp,
+            yuv,
+            range: self.range,
+        }))
+    }
+}
+
+/// Reads bits of an RBSP (emulation prevention removed).
+struct Bits {
+    b: Vec<u8>,
+    at: usize,
+}
+
+impl Bits {
+    fn bit(&mut self) -> Option<u32> {
+        let byte = *self.b.get(self.at / 8)?;
+        let v = (byte >> (7 - self.at % 8)) & 1;
+        self.at += 1;
+        Some(v as u32)
+    }
+
+    fn bits(&mut self, n: u32) -> Option<u32> {
+        (0..n).try_fold(0u32, |v, _| Some(v << 1 | self.bit()?))
+    }
+
+    /// Exp-Golomb ue(v), at most 31 leading zeros.
+    fn ue(&mut self) -> Option<u32> {
+        let mut zeros = 0;
+        while self.bit()? == 0 {
+            zeros += 1;
+            if zeros > 31 {
+                return None;
+            }
+        }
+        Some(((1u64 << zeros) - 1 + self.bits(zeros)? as u64).min(u32::MAX as u64) as u32)
+    }
+
+    fn se(&mut self) -> Option<i64> {
+        let k = self.ue()? as i64;
+        Some(if k % 2 == 1 { (k + 1) / 2 } else { -k / 2 })
+    }
+}
+
+/// The NAL units of an Annex-B stream (start codes 00 00 01 or 00 00 00 01).
+pub fn nal_units(b: &[u8]) -> Vec<&[u8]> {
+    let mut starts = Vec::new();
+    let mut i = 0;
+    while i + 3 <= b.len() {
+        if b[i] == 0 && b[i + 1] == 0 && b[i + 2] == 1 {
+            starts.push(i + 3);
+            i += 3;
+        } else {
+            i += 1;
+        }
+    }
+    let mut out = Vec::new();
+    for (k, &s) in starts.iter().enumerate() {
+        let mut e = starts.get(k + 1).map_or(b.len(), |&n| n - 3);
+        while e > s && b[e - 1] == 0 {
+            e -= 1; // the leading zero of a 4-byte start code, trailing zeros
+        }
+        out.push(&b[s..e]);
+    }
+    out
+}
+
+/// The video_full_range_flag of the first SPS in an Annex-B payload: Some
+/// when an SPS is there and parses (false when its VUI says nothing, the
+/// standard's default), None otherwise.
+pub fn sps_full_range(payload: &[u8]) -> Option<bool> {
+    let nal = nal_units(payload)
+        .into_iter()
+        .find(|n| !n.is_empty() && n[0] & 0x1f == 7)?;
+    let mut rbsp = Vec::with_capacity(nal.len());
+    let mut zeros = 0;
+    for &byte in &nal[1..] {
+        if zeros >= 2 && byte == 3 {
+            zeros = 0;
+            continue;
+        }
+        zeros = if byte == 0 { zeros + 1 } else { 0 };
+        rbsp.push(byte);
+    }
+    let mut r = Bits { b: rbsp, at: 0 };
+    let profile = r.bits(8)?;
+    r.bits(16)?; // constraint flags, level
+    r.ue()?; // seq_parameter_set_id
+    if matches!(
+        profile,
+        100 | 110 | 122 | 244 | 44 | 83 | 86 | 118 | 128 | 138 | 139 | 134 | 135
+    ) {
+        let chroma = r.ue()?;
+        if chroma == 3 {
+            r.bit()?;
+        }
+        r.ue()?;
+        r.ue()?;
+        r.bit()?;
+        if r.bit()? == 1 {
+            return None; // scaling matrices: not read here
+        }
+    }
+    r.ue()?; // log2_max_frame_num_minus4
+    match r.ue()? {
+        0 => {
+            r.ue()?;
+        }
+        1 => {
+            r.bit()?;
+            r.se()?;
+            r.se()?;
+            for _ in 0..r.ue()?.min(255) {
+                r.se()?;
+            }
+        }
+        _ => {}
+    }
+    r.ue()?; // max_num_ref_frames
+    r.bit()?;
+    r.ue()?; // width in MBs − 1
+    r.ue()?; // height in map units − 1
+    if r.bit()? == 0 {
+        r.bit()?; // mb_adaptive_frame_field_flag
+    }
+    r.bit()?; // direct_8x8_inference_flag
+    if r.bit()? == 1 {
+        for _ in 0..4 {
+            r.ue()?;
+        }
+    }
+    if r.bit()? == 0 {
+        return Some(false); // no VUI
+    }
+    if r.bit()? == 1 && r.bits(8)? == 255 {
+        r.bits(32)?; // sar width and height
+    }
+    if r.bit()? == 1 {
+        r.bit()?; // overscan_appropriate_flag
+    }
+    if r.bit()? == 0 {
+        return Some(false); // no video signal type
+    }
+    r.bits(3)?; // video_format
+    Some(r.bit()? == 1)
+}
+
+/// Encodes engine frames to PaVE frames (the emulator's camera).
+pub struct VideoEncoder {
+    encoder: openh264::encoder::Encoder,
+    frame_number: u32,
+}
+
+impl VideoEncoder {
+    /// An encoder for 30 fps with an IDR every `idr_period` frames (the
+    /// AR.Drone 2 uses 15).
+    pub fn new(idr_period: u32) -> Result<VideoEncoder, VideoError> {
+        use openh264::encoder::{BitRate, EncoderConfig, FrameRate, IntraFramePeriod};
+        let config = EncoderConfig::new()
+            .bitrate(BitRate::from_bps(2_000_000))
+            .max_frame_rate(FrameRate::from_hz(30.0))
+            .intra_frame_period(IntraFramePeriod::from_num_frames(idr_period.max(1)))
+            .skip_frames(false);
+        let api = openh264::OpenH264API::from_source();
+        let encoder = openh264::encoder::Encoder::with_api_config(api, config)
+            .map_err(|e| VideoError::Encode(e.to_string()))?;
+        Ok(VideoEncoder {
+            encoder,
+            frame_number: 0,
+        })
+    }
+
+    /// Encodes one frame (even width and height) as a PaVE frame stamped
+    /// `timestamp` milliseconds.
+    pub fn encode(&mut self, frame: &Frame, timestamp: u32) -> Result<PaveFrame, VideoError> {
+        if frame.width % 2 == 1 || frame.height % 2 == 1 {
+            return Err(VideoError::Encode(format!(
+                "{}x{}: the encoder needs even sides",
+                frame.width, frame.height
+            )));
+        }
+        let yuv = Yuv420::from_frame(frame);
+        let mut buf = Vec::with_capacity(yuv.y.len() * 3 / 2);
+        buf.extend_from_slice(&yuv.y);
+        buf.extend_from_slice(&yuv.u);
+        buf.extend_from_slice(&yuv.v);
+        let src = openh264::formats::YUVBuffer::from_vec(
+            buf,
+            frame.width as usize,
+            frame.height as usize,
+        );
+        let bits = self
+            .encoder
+            .encode(&src)
+            .map_err(|e| VideoError::Encode(e.to_string()))?;
+        let frame_type = match bits.frame_type() {
+            openh264::encoder::FrameType::IDR => FrameType::Idr,
+            openh264::encoder::FrameType::I => FrameType::I,
+            openh264::encoder::FrameType::P => FrameType::P,
+            _ => FrameType::Unknown,
+        };
+        let payload = bits.to_vec();
+        self.frame_number = self.frame_number.wrapping_add(1);
+        let (w, h) = (frame.width as u16, frame.height as u16);
+        let header = PaveHeader {
+            payload_size: payload.len() as u32,
+            encoded_width: w,
+            encoded_height: h.div_ceil(16) * 16,
+            display_width: w,
+            display_height: h,
+            frame_number: self.frame_number,
+            timestamp,
+            frame_type,
+            advertised_size: payload.len() as u32,
+            ..PaveHeader::default()
+        };
+        Ok(PaveFrame {
+            header,
+            payload,
+            offset: 0,
+        })
+    }
+}
