@@ -7,18 +7,19 @@
 //! The engine runs the same plan of integer kernels on the GPU (WGSL through
 //! wgpu) or on the scalar CPU reference, with identical output.
 //!
-//! Layers, each using only those above it (docs/ARCHITECTURE.md):
+//! Layers, each using only those before it (docs/ARCHITECTURE.md;
+//! tests/architecture.rs checks it on the source):
 //!
-//! 1. leaves: `error`, `fixed`, `frame`, `params`, `family`, `score`, `uniform`;
-//! 2. `cpu`: the scalar twins of the kernels; `drone`: the AR.Drone 2 protocol (I/O-free);
-//! 3. `kernels`: the kernel table (twins, shaders, bindings, uniforms);
-//! 4. `plan`: plans and the builder's blocks;
-//! 5. `backend` (trait, `scalar`) and `gpu`: executing plans;
-//! 6. `reference`: bottom frames and trapezoids, quartiles, fences;
-//! 7. `methods`: the recipes (plan steps, reference data) and the registry;
-//! 8. `engine`: the plan cache and the runs; `nav`: decisions from masks;
-//! 9. `session`: the per-sequence policy over an engine;
-//! 10. `dataset`, `scene`, `eval`; the binary parses arguments and prints.
+//! 0. leaves: `error`, `fixed`, `uniform`, `family`, `score`;
+//! 1. `frame`, `params`, `cpu` (the scalar twins of the kernels);
+//! 2. `kernels` (the kernel table), `reference`, `nav`, `dataset`, `scene`,
+//!    `drone` (the AR.Drone 2 protocol, I/O-free);
+//! 3. `plan`: plans and the builder's blocks;
+//! 4. `backend` (trait, `scalar`) and `methods` (the recipes, the registry);
+//! 5. `gpu`;
+//! 6. `engine`: the plan cache and the runs;
+//! 7. `session`: the per-sequence policy over an engine;
+//! 8. `eval`; the binary parses arguments and prints.
 
 pub mod backend;
 pub mod cpu;

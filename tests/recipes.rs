@@ -65,7 +65,33 @@ static HSV_STATS: HsvStats = HsvStats;
 
 #[test]
 fn a_recipe_is_all_a_new_method_needs() {
-    let method = Method::from_recipe(&HSV_STATS);
+    let method = Method::from_recipe(&HSV_STATS).unwrap();
+    struct Impostor;
+    impl Recipe for Impostor {
+        fn name(&self) -> &'static str {
+            "hsv-outlier"
+        }
+        fn families(&self) -> &'static [Family] {
+            HSV_STATS.families()
+        }
+        fn layout(&self, params: &Params) -> RefLayout {
+            HSV_STATS.layout(params)
+        }
+        fn build(&self, b: &mut Builder, params: &Params) -> (Vec<FeatureBuf>, Vec<FeatureBuf>) {
+            HSV_STATS.build(b, params)
+        }
+        fn tunables(&self, params: &Params) -> Tunables {
+            HSV_STATS.tunables(params)
+        }
+        fn refdata(&self, r: &Reference, p: &Params, l: &RefLayout, d: &mut [u32]) -> Result<()> {
+            HSV_STATS.refdata(r, p, l, d)
+        }
+    }
+    static IMPOSTOR: Impostor = Impostor;
+    assert!(
+        Method::from_recipe(&IMPOSTOR).is_err(),
+        "a registered name is refused"
+    );
     let params = Params {
         window: 3,
         ..Params::default()

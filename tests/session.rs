@@ -89,9 +89,15 @@ fn submit_and_collect_are_two_steps_and_carry_the_capture_time() {
         let frame = grey.clone().captured_at(t);
         let e = s.engine_mut();
         let pending = e.submit(&frame, &reference, method, Output::MASK).unwrap();
-        // A second run before the first is collected is refused.
+        // Nothing touches the plans until the run is collected: a second
+        // run, a bottom frame, a plan lookup are refused.
         let again = e.submit(&frame, &reference, method, Output::MASK);
         assert!(matches!(again, Err(Error::Backend(_))), "{name}");
+        let mut r2 = reference.clone();
+        let b = e.observe_bottom(&mut r2, &grey, method.families());
+        assert!(matches!(b, Err(Error::Backend(_))), "{name}");
+        let p = e.plan(1920, 1080, groundseg::methods::Role::Front(method));
+        assert!(matches!(p, Err(Error::Backend(_))), "{name}");
         let seg = e.collect(pending).unwrap();
         assert_eq!(seg.captured, Some(t), "{name}");
         assert!(

@@ -294,6 +294,38 @@ pub fn parse(b: &[u8]) -> Result<Navdata, NavdataError> {
     Err(NavdataError::NoChecksum)
 }
 
+/// The packets of a recording that holds datagrams one after another: each
+/// ends at its checksum option. Stops at the first packet that does not
+/// parse and returns its error with the offset where it starts.
+pub fn parse_concatenated(b: &[u8]) -> (Vec<Navdata>, Option<(usize, NavdataError)>) {
+    let mut out = Vec::new();
+    let mut start = 0;
+    while start < b.len() {
+        let rest = &b[start..];
+        // The packet's end: walk the options to the checksum's.
+        let mut at = 16;
+        let mut end = None;
+        while at + 4 <= rest.len() {
+            let (tag, size) = (u16_at(rest, at), u16_at(rest, at + 2));
+            if size < 4 {
+                break;
+            }
+            if tag == CHECKSUM_TAG {
+                end = Some((at + size as usize).min(rest.len()));
+                break;
+            }
+            at += size as usize;
+        }
+        let packet = &rest[..end.unwrap_or(rest.len())];
+        match parse(packet) {
+            Ok(n) => out.push(n),
+            Err(e) => return (out, Some((start, e))),
+        }
+        start += packet.len();
+    }
+    (out, None)
+}
+
 impl Navdata {
     /// The datagram's bytes, with its checksum.
     pub fn encode(&self) -> Vec<u8> {

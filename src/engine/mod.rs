@@ -43,6 +43,9 @@ pub struct Engine {
     cache: PlanCache,
     /// Per method: the reference version and the reference data made from it.
     refdata: HashMap<Method, (u64, Vec<u32>)>,
+    /// A run was submitted and not collected: nothing may touch the plan
+    /// cache (or the backend) until it is.
+    in_flight: bool,
 }
 
 impl Engine {
@@ -54,6 +57,7 @@ impl Engine {
             params,
             cache: PlanCache::new(PLAN_BUDGET_BYTES),
             refdata: HashMap::new(),
+            in_flight: false,
         })
     }
 
@@ -77,8 +81,12 @@ impl Engine {
     }
 
     /// The same backend with other parameters (plans are rebuilt).
+    /// A run still in flight is collected and dropped first.
     pub fn with_params(self, params: Params) -> Result<Engine> {
         let mut backend = self.backend;
+        if self.in_flight {
+            let _ = backend.collect();
+        }
         for c in self.cache.plans.values() {
             backend.release(c.id);
         }
@@ -95,8 +103,20 @@ impl Engine {
         &self.params
     }
 
+    /// An error while a submitted run waits to be collected: until then
+    /// nothing may build, evict or run a plan.
+    fn idle(&self) -> Result<()> {
+        if self.in_flight {
+            return Err(crate::error::Error::Backend(
+                "a run is in flight; collect it first".into(),
+            ));
+        }
+        Ok(())
+    }
+
     /// The plan for a size and role, built on first use.
     pub fn plan(&mut self, width: u32, height: u32, role: Role) -> Result<&Plan> {
+        self.idle()?;
         let key = PlanKey {
             width,
             height,
@@ -114,6 +134,7 @@ impl Engine {
         refdata: Option<&[u32]>,
         read: impl Fn(&Plan) -> Vec<BufId>,
     ) -> Result<Vec<Vec<u32>>> {
+        self.idle()?;
         self.cache.get(key, &self.params, self.backend.as_mut())?;
         let c = &self.cache.plans[&key];
         let zeros;
@@ -140,6 +161,7 @@ impl Engine {
     /// The front plan of a method for this frame, and its reference data
     /// made again only when the reference has changed.
     fn front(&mut self, frame: &Frame, reference: &Reference, method: Method) -> Result<PlanKey> {
+        self.idle()?;
         let key = Engine::key(frame, Role::Front(method));
         self.cache.get(key, &self.params, self.backend.as_mut())?;
         let fresh = self
@@ -180,6 +202,7 @@ impl Engine {
         let (backend, c, refdata) = self.front_inputs(key, method);
         let read = read_set(&c.plan, output);
         backend.submit(c.id, &c.plan, &frame.pixels, refdata, &read)?;
+        self.in_flight = true;
         Ok(Submitted {
             key,
             output,
@@ -189,6 +212,7 @@ impl Engine {
 
     /// Waits for a submitted frame and returns its segmentation.
     pub fn collect(&mut self, submitted: Submitted) -> Result<Segmentation> {
+        self.in_flight = false;
         let out = self.backend.collect()?;
         let plan = &self.cache.plans[&submitted.key].plan;
         Ok(self.segmentation(plan, submitted.output, out, submitted.captured))

@@ -217,6 +217,16 @@ impl GpuBackend {
         Ok(())
     }
 
+    /// An error while a submitted run waits to be collected.
+    fn idle(&self) -> Result<()> {
+        if self.pending.is_some() {
+            return Err(Error::Backend(
+                "a run is in flight; collect it first".into(),
+            ));
+        }
+        Ok(())
+    }
+
     fn new_encoder(&self) -> wgpu::CommandEncoder {
         self.ctx
             .device
@@ -351,6 +361,10 @@ impl Backend for GpuBackend {
         self.dispatch(id, plan, &mut encoder, 0..plan.steps.len());
         let pending = self.submit_with_reads(id, encoder, read);
         if let Some(e) = pollster::block_on(scope.pop()) {
+            // Its read-back buffers may yet be mapped: drop the plan's
+            // resources; the next run of the plan makes them again.
+            drop(pending);
+            self.plans.remove(&id);
             return Err(Error::Gpu(format!(
                 "running a {}x{} plan: {e}",
                 plan.width, plan.height
@@ -365,11 +379,21 @@ impl Backend for GpuBackend {
             .pending
             .take()
             .ok_or_else(|| Error::Backend("collect: nothing was submitted".into()))?;
-        self.wait(pending)
+        let id = pending.plan;
+        let out = self.wait(pending);
+        if out.is_err() {
+            self.plans.remove(&id); // mappings may be left behind
+        }
+        out
     }
 
     fn trace(&mut self, id: PlanId, plan: &Plan, rgb: &[u32], refdata: &[u32]) -> Result<Trace> {
+        self.idle()?;
         self.prepare(id, plan)?;
+        let scope = self
+            .ctx
+            .device
+            .push_error_scope(wgpu::ErrorFilter::Validation);
         self.write_inputs(id, plan, rgb, refdata);
         let mut trace = Trace::default();
         // One submission per step, so that every step's output is seen
@@ -387,6 +411,13 @@ impl Backend for GpuBackend {
                 data,
             });
         }
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            self.plans.remove(&id);
+            return Err(Error::Gpu(format!(
+                "tracing a {}x{} plan: {e}",
+                plan.width, plan.height
+            )));
+        }
         Ok(trace)
     }
 
@@ -397,7 +428,12 @@ impl Backend for GpuBackend {
         rgb: &[u32],
         refdata: &[u32],
     ) -> Result<Vec<(String, f64)>> {
+        self.idle()?;
         self.prepare(id, plan)?;
+        let scope = self
+            .ctx
+            .device
+            .push_error_scope(wgpu::ErrorFilter::Validation);
         self.write_inputs(id, plan, rgb, refdata);
         let mut out = Vec::new();
         for (i, step) in plan.steps.iter().enumerate() {
@@ -413,6 +449,12 @@ impl Backend for GpuBackend {
                 })
                 .map_err(|e| Error::Gpu(format!("waiting for the queue: {e}")))?;
             out.push((step.label.clone(), start.elapsed().as_secs_f64() * 1e3));
+        }
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(Error::Gpu(format!(
+                "profiling a {}x{} plan: {e}",
+                plan.width, plan.height
+            )));
         }
         Ok(out)
     }

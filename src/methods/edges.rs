@@ -111,7 +111,7 @@ impl Recipe for Edges {
         &self,
         reference: &Reference,
         params: &Params,
-        layout: &RefLayout,
+        _layout: &RefLayout,
         data: &mut [u32],
     ) -> Result<()> {
         let fences = if self.distance {
@@ -128,7 +128,6 @@ impl Recipe for Edges {
             reference.fences(Family::Edges, params, self.name)?
         };
         super::write_fences(data, &fences);
-        data[layout.thr_index as usize] = reference.edge_threshold();
         Ok(())
     }
 }

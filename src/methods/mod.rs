@@ -129,9 +129,15 @@ impl Method {
 
     /// A method from a recipe outside the registry (an experiment, a
     /// classifier loaded at run time). Its name must differ from every
-    /// registered method's: methods are compared by name.
-    pub fn from_recipe(recipe: &'static dyn Recipe) -> Method {
-        Method(recipe)
+    /// registered method's (methods are compared by name): an error if not.
+    pub fn from_recipe(recipe: &'static dyn Recipe) -> Result<Method> {
+        if REGISTRY.iter().any(|r| r.name() == recipe.name()) {
+            return Err(Error::param(
+                "method",
+                format!("`{}` is a registered method's name", recipe.name()),
+            ));
+        }
+        Ok(Method(recipe))
     }
 
     /// Its name.
@@ -170,6 +176,11 @@ impl Method {
     ) -> Result<Vec<u32>> {
         let mut data = vec![0u32; layout.len as usize];
         self.0.refdata(reference, params, layout, &mut data)?;
+        if !self.families().is_empty() {
+            // The layout's last word: the edge threshold of the held bottom
+            // frames (read by plans with edgeness; 0 when none are held).
+            data[layout.thr_index as usize] = reference.edge_threshold();
+        }
         Ok(data)
     }
 }

@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# Fuzzes the protocol parsers with cargo-fuzz (nightly): pave, navdata, at,
+# video (PaVE + H.264 decode). Seeds each corpus from node-ar-drone's real
+# recordings (.cache/ar-drone, see tests/drone.rs) and runs each target for
+# RUNS executions (default 10 million), printing libFuzzer's final stats.
+#
+#     cargo install cargo-fuzz    # once
+#     scripts/fuzz.sh [RUNS] [TARGET...]
+#
+# A crash leaves its input in fuzz/artifacts/<target>/; keep it as a
+# regression test (tests/fuzz_regressions.rs reads fuzz/regressions/).
+set -euo pipefail
+cd "$(dirname "$0")/../fuzz"
+RUNS="${1:-10000000}"
+shift || true
+TARGETS=("${@:-pave navdata at video}")
+read -r -a TARGETS <<< "${TARGETS[*]}"
+FIX=../.cache/ar-drone/node_modules/ar-drone/test/fixtures
+for t in "${TARGETS[@]}"; do
+    mkdir -p "corpus/$t"
+    if [ -d "$FIX" ]; then
+        case "$t" in
+            pave|video)
+                cp "$FIX/pave.bin" "corpus/$t/pave.bin"
+                cp "$FIX/pave-68.bin" "corpus/$t/pave-68.bin"
+                head -c 30000 "$FIX/pave.bin" > "corpus/$t/pave-head.bin" ;;
+            navdata) cp "$FIX/navdata.bin" "corpus/$t/navdata.bin" ;;
+            at) printf 'AT*REF=1,290718208\rAT*PCMD=2,1,-1085485875,0,0,0\rAT*CONFIG=3,"video:video_channel","1"\rAT*COMWDG=4\r' > "corpus/$t/seed.txt" ;;
+        esac
+    fi
+    echo "== $t: $RUNS runs"
+    start=$(date +%s)
+    cargo +nightly fuzz run "$t" -- -runs="$RUNS" -max_len=65536 -print_final_stats=1 2>&1 \
+        | grep -E "stat::number_of_executed_units|stat::peak_rss_mb|ERROR|SUMMARY|crash-|Done" || true
+    echo "== $t: $(( $(date +%s) - start )) s"
+done
