@@ -547,3 +547,39 @@ proptest! {
         prop_assert_eq!(back, cmds);
     }
 }
+
+#[test]
+fn probe_describes_a_recording_and_writes_its_pictures() {
+    // A stream we encode (no recording needed), then garbage.
+    let scene = groundseg::scene::render_default(2, (96, 64), (96, 64)).unwrap();
+    let mut enc = VideoEncoder::new(15).unwrap();
+    let mut stream = Vec::new();
+    for k in 0..3 {
+        let f = enc.encode(&scene.front, 33 * k).unwrap();
+        stream.extend(pave::encode(&f.header, &f.payload));
+    }
+    let dir = std::env::temp_dir().join(format!("groundseg-probe-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("video.bin");
+    std::fs::write(&file, &stream).unwrap();
+    let run = |args: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_groundseg"))
+            .arg("probe")
+            .args(args)
+            .output()
+            .unwrap()
+    };
+    let frames_dir = dir.join("frames");
+    let o = run(&[file.to_str().unwrap(), "--frames", frames_dir.to_str().unwrap()]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{out}{}", String::from_utf8_lossy(&o.stderr));
+    assert!(out.contains("PaVE video: 3 frames") && out.contains("decoded 3 pictures of 96x64"), "{out}");
+    assert_eq!(std::fs::read_dir(&frames_dir).unwrap().count(), 3);
+    let png = groundseg::Frame::load(&frames_dir.join("0000000001.png")).unwrap();
+    assert_eq!((png.width, png.height), (96, 64));
+    std::fs::write(&file, b"no drone here, only words").unwrap();
+    let o = run(&[file.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("neither PaVE video nor navdata") && !err.contains("panicked"), "{err}");
+}

@@ -160,6 +160,16 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Describes an AR.Drone 2 recording: the PaVE frames of a video
+    /// capture (TCP 5555) with their fields and what they decode to, or the
+    /// navdata packets (UDP 5554) of a navdata capture with their options.
+    Probe {
+        /// The recording (raw bytes as the socket gave them).
+        file: PathBuf,
+        /// Folder to write the decoded pictures into, as PNG (<frame_number>.png).
+        #[arg(long)]
+        frames: Option<PathBuf>,
+    },
     /// Lists the GPU adapters wgpu can run compute on, best first.
     Adapters,
     /// Measures frames per second of a method on the GPU and on the CPU.
@@ -551,6 +561,45 @@ fn bench(
     Ok(())
 }
 
+fn probe(file: &Path, frames: Option<&Path>) -> Result<(), Error> {
+    const MAX_RECORDING: u64 = 1 << 30;
+    let io = |source| Error::Io {
+        path: file.to_path_buf(),
+        source,
+    };
+    let size = std::fs::metadata(file).map_err(io)?.len();
+    if size > MAX_RECORDING {
+        return Err(Error::Dataset {
+            path: file.to_path_buf(),
+            reason: format!("{size} bytes, over the 1 GiB a probe reads"),
+        });
+    }
+    let bytes = std::fs::read(file).map_err(io)?;
+    let p = groundseg::drone::probe::probe(&bytes);
+    print!("{}", p.text);
+    if let Some(dir) = frames {
+        make_dir(dir)?;
+        for pic in &p.pictures {
+            let path = dir.join(format!("{:010}.png", pic.frame_number));
+            save_rgb(&path, &pic.to_frame().to_rgb())?;
+        }
+        println!("wrote {} pictures to {}", p.pictures.len(), dir.display());
+    }
+    if p.problems > 0 {
+        return Err(Error::Dataset {
+            path: file.to_path_buf(),
+            reason: format!("{} problem(s) in the recording (listed above)", p.problems),
+        });
+    }
+    if p.text.starts_with("PaVE video: 0 frames") {
+        return Err(Error::Dataset {
+            path: file.to_path_buf(),
+            reason: "neither PaVE video nor navdata".into(),
+        });
+    }
+    Ok(())
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
@@ -611,6 +660,7 @@ fn main() -> ExitCode {
             bottom_size,
             out,
         ),
+        Command::Probe { file, frames } => probe(file, frames.as_deref()),
         Command::Adapters => {
             let list = groundseg::gpu::list_adapters();
             if list.is_empty() {

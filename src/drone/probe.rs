@@ -159,7 +159,7 @@ fn describe_packet(text: &mut String, n: &Navdata) {
 fn probe_navdata(bytes: &[u8]) -> Probe {
     let mut text = String::new();
     let (packets, error) = navdata::parse_concatenated(bytes);
-    let _ = writeln!(text, "navdata: {} packets", packets.len());
+    let _ = writeln!(text, "navdata: {} packet(s)", packets.len());
     for n in &packets {
         describe_packet(&mut text, n);
     }
