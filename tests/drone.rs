@@ -131,6 +131,17 @@ fn pave_recordings_parse() {
         (FrameType::Idr, 245401)
     );
     assert_eq!(fb[0].header.payload_size, 10180);
+    // The IDR carries an SPS that signals no full range: limited, the default.
+    assert_eq!(
+        groundseg::drone::video::sps_full_range(&fb[0].payload),
+        Some(false)
+    );
+    let sps = groundseg::drone::video::nal_units(&fb[0].payload);
+    assert_eq!(
+        sps.iter().map(|n| n[0] & 0x1f).take(3).collect::<Vec<_>>(),
+        [7, 8, 5],
+        "SPS, PPS, IDR slice"
+    );
     // Re-encoding gives the same bytes (the extra header bytes are kept).
     let again: Vec<u8> = fb
         .iter()
@@ -571,15 +582,31 @@ fn probe_describes_a_recording_and_writes_its_pictures() {
             .unwrap()
     };
     let frames_dir = dir.join("frames");
-    let o = run(&[file.to_str().unwrap(), "--frames", frames_dir.to_str().unwrap()]);
+    let o = run(&[
+        file.to_str().unwrap(),
+        "--frames",
+        frames_dir.to_str().unwrap(),
+    ]);
     let out = String::from_utf8_lossy(&o.stdout);
-    assert!(o.status.success(), "{out}{}", String::from_utf8_lossy(&o.stderr));
-    assert!(out.contains("PaVE video: 3 frames") && out.contains("decoded 3 pictures of 96x64"), "{out}");
+    assert!(
+        o.status.success(),
+        "{out}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(
+        out.contains("PaVE video: 3 frames") && out.contains("decoded 3 pictures of 96x64"),
+        "{out}"
+    );
     assert_eq!(std::fs::read_dir(&frames_dir).unwrap().count(), 3);
     let png = groundseg::Frame::load(&frames_dir.join("0000000001.png")).unwrap();
     assert_eq!((png.width, png.height), (96, 64));
     std::fs::write(&file, b"no drone here, only words").unwrap();
     let o = run(&[file.to_str().unwrap()]);
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(!o.status.success() && err.contains("neither PaVE video nor navdata") && !err.contains("panicked"), "{err}");
+    assert!(
+        !o.status.success()
+            && err.contains("neither PaVE video nor navdata")
+            && !err.contains("panicked"),
+        "{err}"
+    );
 }

@@ -315,9 +315,10 @@ impl AtSender {
     pub fn datagrams(&mut self, commands: &[AtCommand]) -> Result<Vec<Vec<u8>>, AtError> {
         let mut encoded = Vec::with_capacity(commands.len());
         for (k, c) in commands.iter().enumerate() {
-            encoded.push(c.encode(self.next + k as u32)?);
+            // u32 sequence numbers wrap after 2^32 commands (four years at 30 ms).
+            encoded.push(c.encode(self.next.wrapping_add(k as u32))?);
         }
-        self.next += commands.len() as u32;
+        self.next = self.next.wrapping_add(commands.len() as u32);
         let mut out: Vec<Vec<u8>> = Vec::new();
         for e in encoded {
             match out.last_mut() {
