@@ -256,8 +256,13 @@ pub struct PaveStats {
 #[derive(Debug, Default)]
 pub struct PaveParser {
     buf: Vec<u8>,
-    /// Stream offset of `buf[0]`.
+    /// Bytes of `buf` already consumed (dropped lazily, so that skipping
+    /// one byte at a time stays linear).
+    start: usize,
+    /// Stream offset of `buf[start]`.
     base: u64,
+    /// Bytes after `start` known to hold no signature start.
+    scanned: usize,
     stats: PaveStats,
 }
 
@@ -274,33 +279,52 @@ impl PaveParser {
 
     /// Bytes held, waiting for the rest of a frame.
     pub fn buffered(&self) -> usize {
-        self.buf.len()
+        self.buf.len() - self.start
+    }
+
+    /// The bytes not yet consumed.
+    fn held(&self) -> &[u8] {
+        &self.buf[self.start..]
     }
 
     /// Adds bytes from the stream. Garbage is dropped as it is found, so
     /// the buffer never holds more than one frame and a few bytes.
     pub fn feed(&mut self, bytes: &[u8]) {
+        if self.start > 0 && self.start >= self.buf.len() / 2 {
+            self.buf.drain(..self.start);
+            self.start = 0;
+        }
         self.buf.extend_from_slice(bytes);
         self.drop_garbage();
     }
 
     fn consume(&mut self, n: usize) {
-        self.buf.drain(..n);
+        self.start += n;
         self.base += n as u64;
+        self.scanned = self.scanned.saturating_sub(n);
     }
 
     /// Drops everything before the first signature (or before the last
-    /// three bytes, which may begin one).
+    /// three bytes, which may begin one). Each byte is searched once.
     fn drop_garbage(&mut self) {
-        let at = self.buf.windows(4).position(|w| w == SIGNATURE);
+        let held = self.held();
+        let from = self.scanned.min(held.len());
+        let at = held[from..]
+            .windows(4)
+            .position(|w| w == SIGNATURE)
+            .map(|i| from + i);
         let drop = match at {
             Some(i) => i,
-            None => self.buf.len().saturating_sub(3),
+            None => held.len().saturating_sub(3),
         };
         if drop > 0 {
             self.stats.skipped += drop as u64;
             self.consume(drop);
         }
+        self.scanned = match at {
+            Some(_) => 0,
+            None => self.buffered().saturating_sub(3),
+        };
     }
 
     /// The next whole frame, `Ok(None)` when more bytes are needed, or the
@@ -309,11 +333,11 @@ impl PaveParser {
     #[allow(clippy::should_implement_trait)]
     pub fn next(&mut self) -> Result<Option<PaveFrame>, PaveError> {
         self.drop_garbage();
-        if self.buf.len() < MIN_HEADER {
+        if self.buffered() < MIN_HEADER {
             return Ok(None);
         }
         let offset = self.base;
-        let mut header = read_header(&self.buf);
+        let mut header = read_header(self.held());
         let hs = header.header_size as usize;
         let refuse = |p: &mut PaveParser, e: PaveError| {
             p.stats.errors += 1;
@@ -340,11 +364,11 @@ impl PaveParser {
             );
         }
         let total = hs + header.payload_size as usize;
-        if self.buf.len() < total {
+        if self.buffered() < total {
             return Ok(None);
         }
-        header.extra = self.buf[MIN_HEADER..hs].to_vec();
-        let payload = self.buf[hs..total].to_vec();
+        header.extra = self.held()[MIN_HEADER..hs].to_vec();
+        let payload = self.held()[hs..total].to_vec();
         self.consume(total);
         self.stats.frames += 1;
         Ok(Some(PaveFrame {
