@@ -94,7 +94,8 @@ impl Picture {
 
 /// Decodes a PaVE stream's payloads.
 pub struct VideoDecoder {
-    decoder: openh264::decoder::Decoder,
+    /// Made at the first IDR (a stream that never syncs never needs one).
+    decoder: Option<openh264::decoder::Decoder>,
     synced: bool,
     last: Option<u32>,
     range: Range,
@@ -102,13 +103,10 @@ pub struct VideoDecoder {
 }
 
 impl VideoDecoder {
-    /// A decoder waiting for its first IDR.
+    /// A decoder waiting for its first IDR (openh264 is opened then).
     pub fn new() -> Result<VideoDecoder, VideoError> {
         Ok(VideoDecoder {
-            decoder: openh264::decoder::Decoder::new().map_err(|e| VideoError::Decode {
-                frame_number: 0,
-                reason: e.to_string(),
-            })?,
+            decoder: None,
             synced: false,
             last: None,
             range: Range::Limited,
@@ -150,7 +148,15 @@ impl VideoDecoder {
             self.stats.dropped += 1;
             return Ok(None);
         }
-        let decoded = match self.decoder.decode(&frame.payload) {
+        if self.decoder.is_none() {
+            let d = openh264::decoder::Decoder::new().map_err(|e| VideoError::Decode {
+                frame_number: n,
+                reason: format!("cannot open the decoder: {e}"),
+            })?;
+            self.decoder = Some(d);
+        }
+        let decoder = self.decoder.as_mut().expect("made above");
+        let decoded = match decoder.decode(&frame.payload) {
             Ok(d) => d,
             Err(e) => {
                 self.stats.errors += 1;
