@@ -3,19 +3,21 @@
 # video (PaVE + H.264 decode). Seeds each corpus from node-ar-drone's real
 # recordings (.cache/ar-drone, see tests/drone.rs) and runs each target for
 # RUNS executions (default 10 million), printing libFuzzer's final stats.
+# Exits non-zero when a target crashes, leaks, hangs or runs out of memory.
 #
 #     cargo install cargo-fuzz    # once
 #     scripts/fuzz.sh [RUNS] [TARGET...]
 #
-# A crash leaves its input in fuzz/artifacts/<target>/; keep it as a
-# regression test (tests/fuzz_regressions.rs reads fuzz/regressions/).
-set -euo pipefail
+# A crash leaves its input in fuzz/artifacts/<target>/; keep it in
+# fuzz/regressions/<target>/ (tests/drone.rs runs every file there).
+set -uo pipefail
 cd "$(dirname "$0")/../fuzz"
 RUNS="${1:-10000000}"
 shift || true
-TARGETS=("${@:-pave navdata at video}")
-read -r -a TARGETS <<< "${TARGETS[*]}"
+if [ "$#" -gt 0 ]; then TARGETS=("$@"); else TARGETS=(pave navdata at video); fi
 FIX=../.cache/ar-drone/node_modules/ar-drone/test/fixtures
+failed=0
+mkdir -p logs
 for t in "${TARGETS[@]}"; do
     mkdir -p "corpus/$t"
     if [ -d "$FIX" ]; then
@@ -30,7 +32,13 @@ for t in "${TARGETS[@]}"; do
     fi
     echo "== $t: $RUNS runs"
     start=$(date +%s)
-    cargo +nightly fuzz run "$t" -- -runs="$RUNS" -max_len=65536 -print_final_stats=1 2>&1 \
-        | grep -E "stat::number_of_executed_units|stat::peak_rss_mb|ERROR|SUMMARY|crash-|Done" || true
+    if ! cargo +nightly fuzz run "$t" -- -runs="$RUNS" -max_len=65536 -timeout=10 \
+        -print_final_stats=1 > "logs/$t.log" 2>&1; then
+        failed=1
+        echo "== $t FAILED (fuzz/logs/$t.log):"
+        grep -E "ERROR|SUMMARY|panicked|Test unit written" "logs/$t.log" | head -20
+    fi
+    grep -E "^Done|stat::number_of_executed_units|stat::peak_rss_mb" "logs/$t.log" || true
     echo "== $t: $(( $(date +%s) - start )) s"
 done
+exit "$failed"
