@@ -287,3 +287,188 @@ impl World {
         best
     }
 }
+
+/// The drone's body for collisions: a square footprint (the AR.Drone 2
+/// with its indoor hull is 517 x 517 mm) turned with the heading, and a
+/// vertical extent around its centre.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Body {
+    /// Centre x, y, z (z: height above the floor), metres.
+    pub centre: V3,
+    /// Heading, degrees (0 along +y, 90 along +x).
+    pub yaw_deg: f64,
+    /// Half the side of the square footprint, metres.
+    pub half_side: f64,
+    /// Half the height, metres.
+    pub half_height: f64,
+}
+
+/// What a body touches.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Contact {
+    /// A wall: 0 north, 1 east, 2 south, 3 west (as [`Surface::Wall`]).
+    Wall(usize),
+    /// The obstacle of this index in the room's list.
+    Obstacle(usize),
+}
+
+impl Body {
+    /// The footprint's corners, anticlockwise.
+    pub fn corners(&self) -> [[f64; 2]; 4] {
+        let a = self.yaw_deg.to_radians();
+        let (f, r) = ([a.sin(), a.cos()], [a.cos(), -a.sin()]);
+        let s = self.half_side;
+        [(1.0, 1.0), (1.0, -1.0), (-1.0, -1.0), (-1.0, 1.0)].map(|(i, j)| {
+            [
+                self.centre[0] + s * (i * f[0] + j * r[0]),
+                self.centre[1] + s * (i * f[1] + j * r[1]),
+            ]
+        })
+    }
+
+    /// The squared horizontal distance from a point to the footprint.
+    fn distance2(&self, p: [f64; 2]) -> f64 {
+        let a = self.yaw_deg.to_radians();
+        let (dx, dy) = (p[0] - self.centre[0], p[1] - self.centre[1]);
+        // Coordinates along the body's forward and right axes.
+        let u = dx * a.sin() + dy * a.cos();
+        let v = dx * a.cos() - dy * a.sin();
+        let cu = (u.abs() - self.half_side).max(0.0);
+        let cv = (v.abs() - self.half_side).max(0.0);
+        cu * cu + cv * cv
+    }
+
+    /// Whether the footprint overlaps an axis-aligned rectangle (separating axes).
+    fn overlaps_rect(&self, min: [f64; 2], max: [f64; 2]) -> bool {
+        let corners = self.corners();
+        let rect = [
+            [min[0], min[1]],
+            [max[0], min[1]],
+            [max[0], max[1]],
+            [min[0], max[1]],
+        ];
+        let a = self.yaw_deg.to_radians();
+        let axes = [[1.0, 0.0], [0.0, 1.0], [a.sin(), a.cos()], [a.cos(), -a.sin()]];
+        axes.iter().all(|ax| {
+            let project = |ps: &[[f64; 2]; 4]| {
+                ps.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                    let d = p[0] * ax[0] + p[1] * ax[1];
+                    (lo.min(d), hi.max(d))
+                })
+            };
+            let (a0, a1) = project(&corners);
+            let (b0, b1) = project(&rect);
+            a0 <= b1 && b0 <= a1
+        })
+    }
+
+    fn z_range(&self) -> (f64, f64) {
+        (
+            self.centre[2] - self.half_height,
+            self.centre[2] + self.half_height,
+        )
+    }
+}
+
+fn shape_touches(shape: &Shape, body: &Body) -> bool {
+    let (z0, z1) = body.z_range();
+    match *shape {
+        Shape::Aabb { min, max } => {
+            z1 >= min[2] && z0 <= max[2] && body.overlaps_rect([min[0], min[1]], [max[0], max[1]])
+        }
+        Shape::Cylinder { c, r, z0: c0, z1: c1 } => {
+            z1 >= c0 && z0 <= c1 && body.distance2(c) <= r * r
+        }
+        Shape::Sphere { c, r } => {
+            // The sphere's widest slice within the body's height.
+            let dz = if c[2] < z0 {
+                z0 - c[2]
+            } else if c[2] > z1 {
+                c[2] - z1
+            } else {
+                0.0
+            };
+            dz < r && body.distance2([c[0], c[1]]) <= r * r - dz * dz
+        }
+    }
+}
+
+impl World {
+    /// The first thing the body touches: a wall (a footprint corner outside
+    /// the room), else the first obstacle whose parts it overlaps.
+    pub fn contact(&self, body: &Body) -> Option<Contact> {
+        for c in body.corners() {
+            if c[1] > self.size[1] {
+                return Some(Contact::Wall(0));
+            }
+            if c[0] > self.size[0] {
+                return Some(Contact::Wall(1));
+            }
+            if c[1] < 0.0 {
+                return Some(Contact::Wall(2));
+            }
+            if c[0] < 0.0 {
+                return Some(Contact::Wall(3));
+            }
+        }
+        self.groups
+            .iter()
+            .position(|g| g.parts.iter().any(|p| shape_touches(p, body)))
+            .map(Contact::Obstacle)
+    }
+}
+
+#[cfg(test)]
+mod body_tests {
+    use super::*;
+    use crate::scene::room::Room;
+
+    fn room() -> Room {
+        toml::from_str(
+            r#"
+size = [6.0, 10.0, 3.0]
+lights = [{ at = [3.0, 5.0, 2.9], intensity = 2.0 }]
+floor = { kind = "carpet", colour = [0.2, 0.2, 0.2] }
+walls = { colours = [[0.8, 0.8, 0.8]] }
+obstacles = [
+  { kind = "box", at = [3.0, 5.0], size = [1.0, 1.0, 1.0], colour = [0.5, 0.1, 0.1] },
+  { kind = "table", at = [1.5, 8.0], size = [1.0, 0.8, 0.75], colour = [0.5, 0.4, 0.1] },
+]
+"#,
+        )
+        .unwrap()
+    }
+
+    fn body(x: f64, y: f64, z: f64, yaw: f64) -> Body {
+        Body {
+            centre: [x, y, z],
+            yaw_deg: yaw,
+            half_side: 0.2585,
+            half_height: 0.06,
+        }
+    }
+
+    #[test]
+    fn walls_and_boxes_are_touched_by_the_footprint() {
+        let w = World::new(&room());
+        assert_eq!(w.contact(&body(1.0, 1.0, 0.5, 0.0)), None);
+        assert_eq!(w.contact(&body(0.2, 1.0, 0.5, 0.0)), Some(Contact::Wall(3)));
+        assert_eq!(w.contact(&body(5.8, 1.0, 0.5, 0.0)), Some(Contact::Wall(1)));
+        assert_eq!(w.contact(&body(3.0, 9.8, 0.5, 0.0)), Some(Contact::Wall(0)));
+        // The box spans x 2.5..3.5: the footprint's edge at 2.5 - 0.25 misses, at 45 degrees its corner reaches.
+        assert_eq!(w.contact(&body(2.24, 5.0, 0.5, 0.0)), None);
+        assert_eq!(w.contact(&body(2.26, 5.0, 0.5, 0.0)), Some(Contact::Obstacle(0)));
+        assert_eq!(w.contact(&body(2.2, 5.0, 0.5, 45.0)), Some(Contact::Obstacle(0)));
+        assert_eq!(w.contact(&body(2.1, 5.0, 0.5, 45.0)), None);
+        // Above the box.
+        assert_eq!(w.contact(&body(3.0, 5.0, 1.2, 0.0)), None);
+    }
+
+    #[test]
+    fn under_a_table_only_its_legs_and_top_count() {
+        let w = World::new(&room());
+        // Between the legs, below the top (0.71..0.75 m).
+        assert_eq!(w.contact(&body(1.5, 8.0, 0.4, 0.0)), None);
+        assert_eq!(w.contact(&body(1.5, 8.0, 0.7, 0.0)), Some(Contact::Obstacle(1)));
+    }
+}
