@@ -25,7 +25,9 @@ pub mod backend;
 pub mod cpu;
 pub mod dataset;
 pub mod drone;
+pub mod emulator;
 pub mod engine;
+pub mod flight;
 pub mod error;
 pub mod eval;
 pub mod family;
@@ -41,6 +43,7 @@ pub mod reference;
 pub mod scene;
 pub mod score;
 pub mod session;
+pub mod station;
 pub mod uniform;
 
 pub use engine::{BackendChoice, Engine, Output, Segmentation};

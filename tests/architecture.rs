@@ -9,12 +9,13 @@ const LAYERS: &[&[&str]] = &[
     &["error", "fixed", "uniform", "family", "score"],
     &["frame", "params", "cpu"],
     &["kernels", "nav", "dataset", "scene", "reference", "drone"],
-    &["plan"],
+    &["plan", "emulator"],
     &["backend", "methods"],
     &["gpu"],
     &["engine"],
     &["session"],
-    &["eval"],
+    &["eval", "station"],
+    &["flight"],
 ];
 
 fn layer(module: &str) -> Option<usize> {

@@ -11,7 +11,8 @@
 //! - `at`: AT commands (UDP 5556), encoder and datagram decoder;
 //! - `probe`: what a recording holds, in words (`groundseg probe`).
 //!
-//! Nothing here opens a socket; the link and the station (next issue) own them.
+//! Nothing here opens a socket; the station (`crate::station::net`) and the
+//! emulator (`crate::emulator::net`) own them.
 
 pub mod at;
 pub mod navdata;
@@ -19,3 +20,43 @@ pub mod pave;
 pub mod probe;
 pub mod video;
 pub mod yuv;
+
+/// The three ports (the AR.Drone 2's are 5554 navdata, 5555 video, 5556 AT).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Ports {
+    /// Navdata, UDP.
+    pub navdata: u16,
+    /// Video, TCP.
+    pub video: u16,
+    /// AT commands, UDP.
+    pub at: u16,
+}
+
+impl Default for Ports {
+    fn default() -> Self {
+        Ports {
+            navdata: 5554,
+            video: 5555,
+            at: 5556,
+        }
+    }
+}
+
+impl Ports {
+    /// Three consecutive ports from `base` (0: any free ports).
+    pub fn from_base(base: u16) -> Ports {
+        if base == 0 {
+            return Ports {
+                navdata: 0,
+                video: 0,
+                at: 0,
+            };
+        }
+        Ports {
+            navdata: base,
+            video: base.wrapping_add(1),
+            at: base.wrapping_add(2),
+        }
+    }
+}
+

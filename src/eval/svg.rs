@@ -12,10 +12,12 @@ pub const PALETTE: [&str; 10] = [
     "#bcbd22", "#17becf",
 ];
 
-fn esc(s: &str) -> String {
+/// Escapes text for SVG and HTML (also quotes, for attributes).
+pub fn esc(s: &str) -> String {
     s.replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")
+        .replace('"', "&quot;")
 }
 
 /// The opening of a chart: the svg element, a white background, the title centred at `title_x`.

@@ -196,6 +196,24 @@ pub fn render(
     seed: u64,
     frame_seed: u64,
 ) -> Rendered {
+    let (front, label) = render_front(room, world, pose, front_size, seed, frame_seed);
+    let bottom = render_bottom(room, world, pose, bottom_size, seed, frame_seed);
+    Rendered {
+        front,
+        bottom,
+        label,
+    }
+}
+
+/// The front camera's frame of one pose and its label (255 floor).
+pub fn render_front(
+    room: &Room,
+    world: &World,
+    pose: &Pose,
+    front_size: (u32, u32),
+    seed: u64,
+    frame_seed: u64,
+) -> (Frame, Vec<u8>) {
     let eye = [pose.x, pose.y, pose.height];
     let (fwd, right) = basis(pose.yaw_deg);
     let up = [0.0, 0.0, 1.0];
@@ -210,13 +228,27 @@ pub fn render(
             fwd[2] + a * right[2] - b * up[2],
         ]
     };
+    debug_assert!(dot(fwd, right).abs() < 1e-12);
     let (linear, label) = cast(room, world, eye, front_dir, front_size, seed, false);
     let front = Frame::new(
         fw,
         fh,
         develop(&room.front_camera, &linear, front_size, frame_seed ^ 0xF0),
     );
+    (front, label)
+}
 
+/// The bottom camera's frame of one pose: its 320x240 sensor, resized to `bottom_size`.
+pub fn render_bottom(
+    room: &Room,
+    world: &World,
+    pose: &Pose,
+    bottom_size: (u32, u32),
+    seed: u64,
+    frame_seed: u64,
+) -> Frame {
+    let eye = [pose.x, pose.y, pose.height];
+    let (fwd, right) = basis(pose.yaw_deg);
     let (bw, bh) = BOTTOM_SENSOR;
     let bfocal = bw as f64 / 2.0 / (BOTTOM_FOV_DEG / 2.0).to_radians().tan();
     let (bcx, bcy) = (bw as f64 / 2.0, bh as f64 / 2.0);
@@ -235,11 +267,5 @@ pub fn render(
             frame_seed ^ 0xB0,
         ),
     );
-    let bottom = resize(&sensor, bottom_size.0, bottom_size.1);
-    debug_assert!(dot(fwd, right).abs() < 1e-12);
-    Rendered {
-        front,
-        bottom,
-        label,
-    }
+    resize(&sensor, bottom_size.0, bottom_size.1)
 }

@@ -10,6 +10,9 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
+mod flying;
+use flying::{PilotArgs, RoomArgs};
+
 #[derive(Parser)]
 #[command(
     name = "groundseg",
@@ -17,8 +20,9 @@ use std::time::Instant;
     about = "Floor recognition for AR.Drone 2 obstacle avoidance (bottom camera as the floor reference)"
 )]
 struct Cli {
+    /// Without a subcommand: `demo` with its defaults.
     #[command(subcommand)]
-    command: Command,
+    command: Option<Command>,
 }
 
 #[derive(Clone, Copy, ValueEnum, PartialEq, Eq)]
@@ -73,14 +77,94 @@ enum Command {
         #[arg(long)]
         features: Option<PathBuf>,
     },
-    /// The main job on the built-in default: every method on every fixture
-    /// scene, masks and overlays written, accuracy against the labels printed.
+    /// The main job: the emulated AR.Drone 2 and the station in one process
+    /// over loopback sockets, a real-time flight through the built-in room,
+    /// the steering printed as it goes, a summary and a report (trajectory,
+    /// overlay frames, index.html).
     Demo {
+        /// Seconds of flight before the station lands.
+        #[arg(long, default_value_t = 30.0)]
+        seconds: f64,
+        #[command(flatten)]
+        room: RoomArgs,
+        #[command(flatten)]
+        pilot: PilotArgs,
+        #[command(flatten)]
+        engine: EngineArgs,
+        /// Report folder.
+        #[arg(long, default_value = "out/demo")]
+        out: PathBuf,
+        /// Print only the summary.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Closed-loop flights in generated rooms, in lock-step virtual time
+    /// (deterministic: the same seed gives the same flights): per room and
+    /// in total, as a table, JSON and trajectory plots.
+    Sim {
+        /// Rooms (seeds SEED, SEED+1, ...).
+        #[arg(long, default_value_t = 10)]
+        rooms: u32,
+        /// Seconds of flight per room.
+        #[arg(long, default_value_t = 180.0)]
+        seconds: f64,
+        /// Seed of the first room.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// The engine's modelled latency per front frame, milliseconds.
+        #[arg(long, default_value_t = 66.0)]
+        engine_ms: f64,
+        #[command(flatten)]
+        pilot: PilotArgs,
+        #[command(flatten)]
+        engine: EngineArgs,
+        /// Report folder.
+        #[arg(long, default_value = "out/sim")]
+        out: PathBuf,
+    },
+    /// A fake AR.Drone 2 on the network (navdata, video, AT), flying in a
+    /// room, until Ctrl-C or --seconds.
+    Emulate {
+        /// Address to bind.
+        #[arg(long, default_value = "127.0.0.1")]
+        bind: std::net::IpAddr,
+        /// Navdata port; video and AT are the next two (0: free ports).
+        #[arg(long, default_value_t = 5554)]
+        port: u16,
+        #[command(flatten)]
+        room: RoomArgs,
+        /// Stream size.
+        #[arg(long, default_value = "640x360")]
+        size: String,
+        /// Stop after this many seconds.
+        #[arg(long)]
+        seconds: Option<f64>,
+    },
+    /// The ground station: flies an AR.Drone 2 (or `emulate`) on the masks;
+    /// Ctrl-C lands.
+    Fly {
+        /// The drone's address.
+        #[arg(long, default_value = "192.168.1.1")]
+        drone: std::net::IpAddr,
+        /// Its navdata port; video and AT are the next two.
+        #[arg(long, default_value_t = 5554)]
+        port: u16,
+        /// Land after this many seconds.
+        #[arg(long)]
+        seconds: Option<f64>,
+        #[command(flatten)]
+        pilot: PilotArgs,
+        #[command(flatten)]
+        engine: EngineArgs,
+    },
+    /// The evaluation demo: every method on every fixture scene, masks and
+    /// overlays written, accuracy against the labels printed.
+    EvalDemo {
         /// Folder with the fixture scenes.
         #[arg(long, default_value = "fixtures")]
         fixtures: PathBuf,
         /// Output folder.
-        #[arg(long, default_value = "out/demo")]
+        #[arg(long, default_value = "out/eval-demo")]
         out: PathBuf,
         #[command(flatten)]
         engine: EngineArgs,
@@ -296,8 +380,8 @@ fn segment(
     Ok(())
 }
 
-/// The main job: every method on the built-in scenes, as an evaluation report.
-fn demo(fixtures: &Path, out: &Path, engine_args: &EngineArgs) -> Result<(), Error> {
+/// The evaluation demo: every method on the built-in scenes, as a report.
+fn eval_demo(fixtures: &Path, out: &Path, engine_args: &EngineArgs) -> Result<(), Error> {
     eval(&fixtures.join("scenes"), "all", engine_args, None, out)
 }
 
@@ -602,7 +686,23 @@ fn probe(file: &Path, frames: Option<&Path>) -> Result<(), Error> {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    let result = match &cli.command {
+    let default = Command::Demo {
+        seconds: 30.0,
+        room: RoomArgs { room: None, seed: None },
+        pilot: PilotArgs {
+            method: "hsv-outlier".into(),
+            pilot: None,
+            size: "640x360".into(),
+        },
+        engine: EngineArgs {
+            backend: BackendArg::Auto,
+            adapter: None,
+            params: None,
+        },
+        out: PathBuf::from("out/demo"),
+        quiet: false,
+    };
+    let result = match cli.command.as_ref().unwrap_or(&default) {
         Command::Segment {
             front,
             bottom,
@@ -620,11 +720,42 @@ fn main() -> ExitCode {
             overlay.as_deref(),
             features.as_deref(),
         ),
-        Command::Demo {
+        Command::EvalDemo {
             fixtures,
             out,
             engine,
-        } => demo(fixtures, out, engine),
+        } => eval_demo(fixtures, out, engine),
+        Command::Demo {
+            seconds,
+            room,
+            pilot,
+            engine,
+            out,
+            quiet,
+        } => flying::run_demo(*seconds, room, pilot, engine, out, *quiet, Default::default()),
+        Command::Sim {
+            rooms,
+            seconds,
+            seed,
+            engine_ms,
+            pilot,
+            engine,
+            out,
+        } => flying::run_sim(*rooms, *seconds, *seed, *engine_ms, pilot, engine, out),
+        Command::Emulate {
+            bind,
+            port,
+            room,
+            size,
+            seconds,
+        } => flying::run_emulate(*bind, *port, room, size, *seconds),
+        Command::Fly {
+            drone,
+            port,
+            seconds,
+            pilot,
+            engine,
+        } => flying::run_fly(*drone, *port, *seconds, pilot, engine),
         Command::Fixtures { out } => write_fixtures(out),
         Command::Eval {
             dataset,

@@ -1,0 +1,228 @@
+//! What a flight leaves: the trajectory, the commands, the frames and the
+//! summary (docs/SPEC.md, "The closed-loop measure").
+
+use crate::emulator::{Collision, Emulator};
+use crate::scene::geometry::Contact;
+use crate::scene::path::Pose;
+use crate::scene::room::Room;
+use crate::station::{Command, LinkStats, PilotStats};
+use serde::Serialize;
+
+/// Where the drone was after a tick.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Sample {
+    /// Emulator seconds.
+    pub time: f64,
+    /// x, y, height, metres.
+    pub position: [f64; 3],
+    /// Heading, degrees.
+    pub yaw_deg: f64,
+}
+
+/// A collision for the report.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct CollisionRecord {
+    /// Seconds.
+    pub time: f64,
+    /// What was hit: `wall N`, `E wall` or the obstacle's kind and index.
+    pub what: String,
+    /// x, y, metres.
+    pub at: [f64; 2],
+    /// Horizontal speed, m/s.
+    pub speed: f64,
+}
+
+/// The figures of one flight.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct Summary {
+    /// Seconds in the air.
+    pub flight_time: f64,
+    /// Metres flown.
+    pub distance: f64,
+    /// Mean speed in the air, m/s.
+    pub mean_speed: f64,
+    /// Collisions.
+    pub collisions: usize,
+    /// Seconds from the start to the first collision.
+    pub first_collision: Option<f64>,
+    /// Bottom reference refreshes.
+    pub refreshes: u32,
+    /// Front frames the emulator sent.
+    pub front_frames: u64,
+    /// Bottom frames the emulator sent.
+    pub bottom_frames: u64,
+    /// Front frames the engine segmented.
+    pub processed: u64,
+    /// Front frames dropped because the engine was busy.
+    pub dropped: u64,
+    /// Segmented frames per second of flight.
+    pub fps: f64,
+    /// Frame arrival to the first command it steered, seconds: median.
+    pub latency_p50: Option<f64>,
+    /// ... 99th percentile.
+    pub latency_p99: Option<f64>,
+    /// Ticks (30 ms) steered by a decision.
+    pub steered_ticks: u64,
+    /// Ticks that hovered because the newest result was stale.
+    pub stale_ticks: u64,
+    /// Forward commands sent from a frame older than the freshness bound (must be 0).
+    pub stale_forward: u64,
+    /// Decisions steered by: left/ahead/right (for 3 columns) and stop, as tick counts.
+    pub decisions: Vec<(String, u64)>,
+    /// Forward commands the emulator received and obeyed.
+    pub forward_commands: u64,
+    /// Seconds of wall clock the flight took.
+    pub wall_seconds: f64,
+    /// Link counters.
+    pub link: LinkStats,
+}
+
+/// A flight's record.
+#[derive(Clone, Debug, Serialize)]
+pub struct FlightLog {
+    /// The room.
+    #[serde(skip)]
+    pub room: Room,
+    /// The start.
+    #[serde(skip)]
+    pub start: Pose,
+    /// The trajectory, one sample a tick.
+    pub samples: Vec<Sample>,
+    /// Every tick's command record.
+    pub commands: Vec<Command>,
+    /// Every collision.
+    pub collisions: Vec<CollisionRecord>,
+    /// Front frames segmented.
+    pub processed: u64,
+    /// Front frames dropped (engine busy).
+    pub dropped: u64,
+    /// The summary, after `finish`.
+    pub summary: Summary,
+}
+
+fn percentile(sorted: &[f64], p: f64) -> Option<f64> {
+    if sorted.is_empty() {
+        return None;
+    }
+    let i = ((sorted.len() - 1) as f64 * p).round() as usize;
+    Some(sorted[i])
+}
+
+/// Names a contact for the report.
+pub fn contact_name(room: &Room, contact: Contact) -> String {
+    match contact {
+        Contact::Wall(k) => format!("{} wall", ["north", "east", "south", "west"][k.min(3)]),
+        Contact::Obstacle(i) => match room.obstacles.get(i) {
+            Some(o) => format!("{:?} {i}", o.kind).to_lowercase(),
+            None => format!("obstacle {i}"),
+        },
+    }
+}
+
+impl FlightLog {
+    /// An empty log.
+    pub fn new(room: Room, start: Pose) -> FlightLog {
+        FlightLog {
+            room,
+            start,
+            samples: Vec::new(),
+            commands: Vec::new(),
+            collisions: Vec::new(),
+            processed: 0,
+            dropped: 0,
+            summary: Summary::default(),
+        }
+    }
+
+    /// Records a tick's command.
+    pub fn command(&mut self, c: Command) {
+        self.commands.push(c);
+    }
+
+    /// Records where the drone is.
+    pub fn sample(&mut self, s: Sample) {
+        self.samples.push(s);
+    }
+
+    /// Computes the summary from the log, the emulator's truth and the station's counters.
+    pub fn finish(
+        &mut self,
+        emulator: &Emulator,
+        pilot: PilotStats,
+        link: LinkStats,
+        fresh: f64,
+        wall: f64,
+    ) {
+        let q = emulator.quad();
+        self.collisions = q
+            .collisions
+            .iter()
+            .map(|c: &Collision| CollisionRecord {
+                time: c.time,
+                what: contact_name(&self.room, c.contact),
+                at: c.at,
+                speed: c.speed,
+            })
+            .collect();
+        let tick = emulator.config().tick;
+        let airborne = self
+            .samples
+            .iter()
+            .filter(|s| s.position[2] > 0.01)
+            .count() as f64
+            * tick;
+        let mut latencies = Vec::new();
+        let mut last_arrival = None;
+        let mut decisions: Vec<(String, u64)> = Vec::new();
+        for c in &self.commands {
+            if let (Some(d), Some(age)) = (c.decision, c.frame_age) {
+                let arrival = ((c.time - age) * 1e6).round() as i64;
+                if last_arrival != Some(arrival) {
+                    latencies.push(age);
+                    last_arrival = Some(arrival);
+                }
+                let name = d.name(3);
+                match decisions.iter_mut().find(|(n, _)| *n == name) {
+                    Some((_, k)) => *k += 1,
+                    None => decisions.push((name, 1)),
+                }
+            }
+        }
+        latencies.sort_by(f64::total_cmp);
+        let forward_commands = emulator
+            .log()
+            .iter()
+            .filter(|r| r.obeyed && r.forward())
+            .count() as u64;
+        self.summary = Summary {
+            flight_time: airborne,
+            distance: q.distance,
+            mean_speed: if airborne > 0.0 { q.distance / airborne } else { 0.0 },
+            collisions: self.collisions.len(),
+            first_collision: self.collisions.first().map(|c| c.time),
+            refreshes: pilot.refreshes,
+            front_frames: emulator.frames_by_camera()[0],
+            bottom_frames: emulator.frames_by_camera()[1],
+            processed: self.processed,
+            dropped: self.dropped,
+            fps: if airborne > 0.0 { self.processed as f64 / airborne } else { 0.0 },
+            latency_p50: percentile(&latencies, 0.5),
+            latency_p99: percentile(&latencies, 0.99),
+            steered_ticks: pilot.steered_ticks,
+            stale_ticks: pilot.stale_ticks,
+            stale_forward: self.stale_forward(fresh),
+            decisions,
+            forward_commands,
+            wall_seconds: wall,
+            link,
+        };
+    }
+
+    /// Forward commands from a frame older than `fresh` seconds.
+    pub fn stale_forward(&self, fresh: f64) -> u64 {
+        self.commands
+            .iter()
+            .filter(|c| c.forward() && c.frame_age.is_none_or(|a| a > fresh + 1e-9))
+            .count() as u64
+    }
+}

@@ -1,0 +1,148 @@
+//! The ground station: the protocol glue (`Station`: navdata and PaVE in,
+//! AT datagrams out, free of I/O and of the clock), the pilot's logic
+//! (`pilot`, `steer`), the engine's side (`vision`: a session that turns
+//! front frames into decisions), and the network runner (`net`) that
+//! drives them all against a drone or the emulator.
+
+pub mod net;
+pub mod pilot;
+pub mod steer;
+pub mod vision;
+
+use crate::drone::at::{AtError, AtSender};
+use crate::drone::navdata::{self, SequenceFilter, Verdict};
+use crate::drone::pave::{FrameType, PaveParser};
+use crate::drone::video::{VideoDecoder, VideoError};
+use crate::frame::Frame;
+pub use pilot::{Command, FlightPhase, FrameUse, FrontResult, Pilot, PilotParams, PilotStats};
+use serde::Serialize;
+
+/// A decoded frame for the engine.
+#[derive(Clone, Debug)]
+pub enum Job {
+    /// A front frame and its arrival time (station seconds).
+    Front(Frame, f64),
+    /// A bottom frame for the reference.
+    Bottom(Frame),
+}
+
+/// Counts of the links' traffic.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct LinkStats {
+    /// Navdata packets used.
+    pub navdata: u64,
+    /// Navdata packets dropped: bad, stale or repeated.
+    pub navdata_dropped: u64,
+    /// Video frames decoded.
+    pub pictures: u64,
+    /// Video frames that failed or were damaged in the stream.
+    pub video_errors: u64,
+    /// AT datagrams sent.
+    pub at_datagrams: u64,
+}
+
+/// The station's protocol side.
+pub struct Station {
+    pilot: Pilot,
+    filter: SequenceFilter,
+    parser: PaveParser,
+    decoder: VideoDecoder,
+    sender: AtSender,
+    stats: LinkStats,
+}
+
+impl Station {
+    /// A station flying with `pilot`.
+    pub fn new(pilot: Pilot) -> Result<Station, VideoError> {
+        Ok(Station {
+            pilot,
+            filter: SequenceFilter::new(),
+            parser: PaveParser::new(),
+            decoder: VideoDecoder::new()?,
+            sender: AtSender::new(),
+            stats: LinkStats::default(),
+        })
+    }
+
+    /// The pilot.
+    pub fn pilot(&self) -> &Pilot {
+        &self.pilot
+    }
+
+    /// The pilot, to ask for a landing or pass results.
+    pub fn pilot_mut(&mut self) -> &mut Pilot {
+        &mut self.pilot
+    }
+
+    /// Traffic counts.
+    pub fn stats(&self) -> LinkStats {
+        self.stats
+    }
+
+    /// Takes one navdata datagram that arrived at `now`.
+    pub fn on_navdata(&mut self, datagram: &[u8], now: f64) {
+        let Ok(packet) = navdata::parse(datagram) else {
+            self.stats.navdata_dropped += 1;
+            return;
+        };
+        match self.filter.judge(packet.sequence) {
+            Verdict::Fresh | Verdict::Reset => {
+                self.stats.navdata += 1;
+                self.pilot.on_navdata(&packet, now);
+            }
+            Verdict::Stale | Verdict::Repeated => self.stats.navdata_dropped += 1,
+        }
+    }
+
+    /// A new navdata session (after a handshake): sequence numbers start over.
+    pub fn navdata_restarted(&mut self) {
+        self.filter.reset();
+    }
+
+    /// A new video connection: the stream starts over at an IDR.
+    pub fn video_restarted(&mut self) -> Result<(), VideoError> {
+        self.parser = PaveParser::new();
+        self.decoder = VideoDecoder::new()?;
+        Ok(())
+    }
+
+    /// Takes video bytes that arrived at `now`; returns the frames for the engine.
+    pub fn on_video(&mut self, bytes: &[u8], now: f64) -> Vec<Job> {
+        self.parser.feed(bytes);
+        let mut jobs = Vec::new();
+        loop {
+            let frame = match self.parser.next() {
+                Ok(Some(f)) => f,
+                Ok(None) => break,
+                Err(_) => {
+                    self.stats.video_errors += 1;
+                    continue;
+                }
+            };
+            let idr = frame.header.frame_type == FrameType::Idr;
+            let picture = match self.decoder.push(&frame) {
+                Ok(Some(p)) => p,
+                Ok(None) => continue,
+                Err(_) => {
+                    self.stats.video_errors += 1;
+                    continue;
+                }
+            };
+            self.stats.pictures += 1;
+            match self.pilot.classify(idr, now) {
+                FrameUse::Front => jobs.push(Job::Front(picture.to_frame(), now)),
+                FrameUse::Bottom => jobs.push(Job::Bottom(picture.to_frame())),
+                FrameUse::Discard => {}
+            }
+        }
+        jobs
+    }
+
+    /// The AT datagrams of the tick at `now`, and what it decided.
+    pub fn tick(&mut self, now: f64) -> Result<(Vec<Vec<u8>>, Command), AtError> {
+        let (commands, record) = self.pilot.tick(now);
+        let datagrams = self.sender.datagrams(&commands)?;
+        self.stats.at_datagrams += datagrams.len() as u64;
+        Ok((datagrams, record))
+    }
+}

@@ -1,0 +1,495 @@
+//! The station's flight logic, free of I/O and of the clock (times are
+//! seconds on the station's clock, passed in): the phases of a flight,
+//! which camera each frame came from, when to refresh the bottom
+//! reference, and the commands of each 30 ms tick (docs/SPEC.md, "The
+//! station's pilot").
+//!
+//! Safety rules, each enforced here and tested: forward motion only from a
+//! decision whose frame arrived at most `fresh` seconds ago (else hover);
+//! hover while the camera is switched or the reference refreshed; land
+//! when asked and when navdata has been silent for `link_timeout`.
+
+use super::steer::{Motion, SteerParams, Steering, Stick};
+use crate::drone::at::AtCommand;
+use crate::drone::navdata::{DroneState, Navdata};
+use crate::nav::Decision;
+use serde::{Deserialize, Serialize};
+
+/// When the bottom reference is refreshed.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RefreshParams {
+    /// Refresh right after take-off.
+    pub at_takeoff: bool,
+    /// Refresh every this many seconds of flight (0: never on a timer).
+    pub every: f64,
+    /// Refresh when the floor share of the mask's bottom eighth stays under this ...
+    pub near_floor_below: f64,
+    /// ... for this many results in a row ...
+    pub for_results: u32,
+    /// ... and the last refresh is at least this many seconds ago.
+    pub min_gap: f64,
+    /// Bottom frames taken per refresh (1..=64).
+    pub frames: u32,
+    /// Seconds after a switch command before an IDR is trusted to come from the new camera.
+    pub settle: f64,
+    /// Seconds to wait for a switch before asking again.
+    pub retry: f64,
+}
+
+impl Default for RefreshParams {
+    fn default() -> Self {
+        RefreshParams {
+            at_takeoff: true,
+            every: 30.0,
+            near_floor_below: 0.25,
+            for_results: 8,
+            min_gap: 10.0,
+            frames: 3,
+            settle: 1.5,
+            retry: 4.0,
+        }
+    }
+}
+
+/// Everything the pilot is told.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PilotParams {
+    /// Seconds a front frame stays fresh enough to fly forward on.
+    pub fresh: f64,
+    /// Seconds of navdata silence that count as a lost link (land).
+    pub link_timeout: f64,
+    /// Steering.
+    pub steer: SteerParams,
+    /// Bottom reference refreshes.
+    pub refresh: RefreshParams,
+}
+
+impl Default for PilotParams {
+    fn default() -> Self {
+        PilotParams {
+            fresh: 0.3,
+            link_timeout: 1.5,
+            steer: SteerParams::default(),
+            refresh: RefreshParams::default(),
+        }
+    }
+}
+
+impl PilotParams {
+    /// Checks every field's range, naming the field.
+    pub fn validate(&self) -> Result<(), String> {
+        let r = &self.refresh;
+        let within = |name: &str, v: f64, lo: f64, hi: f64| {
+            if v.is_finite() && v >= lo && v <= hi {
+                Ok(())
+            } else {
+                Err(format!("{name} = {v}: {lo}..{hi}"))
+            }
+        };
+        within("fresh", self.fresh, 0.03, 2.0)?;
+        within("link_timeout", self.link_timeout, 0.3, 10.0)?;
+        within("refresh.every", r.every, 0.0, 3600.0)?;
+        within("refresh.near_floor_below", r.near_floor_below, 0.0, 1.0)?;
+        within("refresh.min_gap", r.min_gap, 0.0, 3600.0)?;
+        within("refresh.settle", r.settle, 0.0, 10.0)?;
+        within("refresh.retry", r.retry, 0.5, 30.0)?;
+        if !(1..=64).contains(&r.frames) {
+            return Err(format!("refresh.frames = {}: 1..64", r.frames));
+        }
+        self.steer.validate()
+    }
+}
+
+/// Which camera a frame came from, as far as the station can tell.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FrameUse {
+    /// The front camera: segment it.
+    Front,
+    /// The bottom camera: add it to the reference.
+    Bottom,
+    /// During a switch (either camera): drop it.
+    Discard,
+}
+
+/// A front frame's result from the engine.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct FrontResult {
+    /// Station seconds when the frame arrived.
+    pub arrival: f64,
+    /// Its navigation decision.
+    pub decision: Decision,
+    /// Floor share of the mask's bottom eighth of rows.
+    pub near_floor: f64,
+    /// The free region's share of the image.
+    pub region: f64,
+}
+
+/// The flight's phase.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum FlightPhase {
+    /// Waiting for navdata in demo mode.
+    Connecting,
+    /// Taking off.
+    TakingOff,
+    /// Switching to the bottom camera (asked at this time).
+    ToBottom(f64),
+    /// Taking bottom frames (this many so far).
+    Sampling(u32),
+    /// Switching back to the front camera (asked at this time).
+    ToFront(f64),
+    /// Flying on the masks.
+    Flying,
+    /// Landing.
+    Landing,
+    /// On the ground, done.
+    Landed,
+}
+
+impl FlightPhase {
+    /// A short name.
+    pub fn name(self) -> &'static str {
+        match self {
+            FlightPhase::Connecting => "connecting",
+            FlightPhase::TakingOff => "taking-off",
+            FlightPhase::ToBottom(_) => "to-bottom",
+            FlightPhase::Sampling(_) => "sampling",
+            FlightPhase::ToFront(_) => "to-front",
+            FlightPhase::Flying => "flying",
+            FlightPhase::Landing => "landing",
+            FlightPhase::Landed => "landed",
+        }
+    }
+}
+
+/// What a tick decided, for the log and the live view.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Command {
+    /// Station seconds.
+    pub time: f64,
+    /// Phase name.
+    pub phase: &'static str,
+    /// The voted decision steered by (none while hovering for a reason).
+    pub decision: Option<Decision>,
+    /// The stick sent; none means hover (AT*PCMD flags 0).
+    pub stick: Option<Stick>,
+    /// Age of the newest front result's frame, seconds.
+    pub frame_age: Option<f64>,
+    /// Why it hovers, when it does.
+    pub reason: Option<&'static str>,
+}
+
+impl Command {
+    /// Whether it moves the drone forward.
+    pub fn forward(&self) -> bool {
+        self.stick.is_some_and(|s| s.pitch < 0.0)
+    }
+}
+
+/// Counters for the summary.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct PilotStats {
+    /// Bottom reference refreshes completed.
+    pub refreshes: u32,
+    /// Bottom frames taken.
+    pub bottom_frames: u32,
+    /// Frames dropped during camera switches.
+    pub discarded: u32,
+    /// Ticks that hovered because the newest result was stale.
+    pub stale_ticks: u64,
+    /// Ticks that flew on a decision.
+    pub steered_ticks: u64,
+}
+
+/// The pilot.
+#[derive(Clone, Debug)]
+pub struct Pilot {
+    params: PilotParams,
+    needs_bottom: bool,
+    phase: FlightPhase,
+    steering: Steering,
+    state: DroneState,
+    major: Option<u16>,
+    motion: Motion,
+    battery: Option<u32>,
+    navdata_at: Option<f64>,
+    latest: Option<FrontResult>,
+    low_streak: u32,
+    last_refresh: f64,
+    asked_demo: Option<f64>,
+    land: bool,
+    stats: PilotStats,
+}
+
+impl Pilot {
+    /// A pilot for masks split into `columns`; `needs_bottom` when the
+    /// methods need a bottom reference (Ulrich's do not).
+    pub fn new(params: PilotParams, columns: u32, needs_bottom: bool) -> Pilot {
+        Pilot {
+            steering: Steering::new(params.steer.clone(), columns),
+            params,
+            needs_bottom,
+            phase: FlightPhase::Connecting,
+            state: DroneState(0),
+            major: None,
+            motion: Motion::default(),
+            battery: None,
+            navdata_at: None,
+            latest: None,
+            low_streak: 0,
+            last_refresh: 0.0,
+            asked_demo: None,
+            land: false,
+            stats: PilotStats::default(),
+        }
+    }
+
+    /// The phase.
+    pub fn phase(&self) -> FlightPhase {
+        self.phase
+    }
+
+    /// Counters so far.
+    pub fn stats(&self) -> PilotStats {
+        self.stats
+    }
+
+    /// Battery percent from the newest navdata.
+    pub fn battery(&self) -> Option<u32> {
+        self.battery
+    }
+
+    /// Motion from the newest navdata.
+    pub fn motion(&self) -> Motion {
+        self.motion
+    }
+
+    /// The newest front result.
+    pub fn latest(&self) -> Option<FrontResult> {
+        self.latest
+    }
+
+    /// Asks for a landing (end of the flight, Ctrl-C).
+    pub fn land(&mut self) {
+        self.land = true;
+    }
+
+    /// Takes one navdata packet (already judged fresh by sequence).
+    pub fn on_navdata(&mut self, navdata: &Navdata, now: f64) {
+        self.state = navdata.state;
+        self.navdata_at = Some(now);
+        if let Some(Ok(demo)) = navdata.demo() {
+            self.major = Some(demo.control_state());
+            self.battery = Some(demo.battery);
+            self.motion = Motion {
+                velocity: [demo.velocity[0] as f64 / 1000.0, demo.velocity[1] as f64 / 1000.0],
+                altitude: demo.altitude as f64 / 1000.0,
+            };
+        }
+    }
+
+    /// What to do with a video frame that arrived now (within a phase).
+    fn use_frame(&mut self, idr: bool, now: f64) -> FrameUse {
+        let settled = |asked: f64| idr && now >= asked + self.params.refresh.settle;
+        let r#use = match self.phase {
+            FlightPhase::ToBottom(asked) if settled(asked) => {
+                self.phase = FlightPhase::Sampling(0);
+                FrameUse::Bottom
+            }
+            FlightPhase::ToBottom(_) | FlightPhase::ToFront(_) => FrameUse::Discard,
+            FlightPhase::Sampling(_) => FrameUse::Bottom,
+            _ => FrameUse::Front,
+        };
+        if r#use == FrameUse::Discard {
+            self.stats.discarded += 1;
+        }
+        r#use
+    }
+
+    /// Whether a frame that arrived now ends a switch back to the front camera.
+    fn front_settled(&self, idr: bool, now: f64) -> bool {
+        matches!(self.phase, FlightPhase::ToFront(asked) if idr && now >= asked + self.params.refresh.settle)
+    }
+
+    /// What to do with a video frame (an IDR or not) that arrived now.
+    pub fn classify(&mut self, idr: bool, now: f64) -> FrameUse {
+        if self.front_settled(idr, now) {
+            self.phase = FlightPhase::Flying;
+            self.last_refresh = now;
+            self.stats.refreshes += 1;
+            self.steering.reset();
+            self.latest = None;
+            self.low_streak = 0;
+            return FrameUse::Front;
+        }
+        self.use_frame(idr, now)
+    }
+
+    /// A bottom frame was added to the reference.
+    pub fn on_bottom_used(&mut self) {
+        self.stats.bottom_frames += 1;
+        if let FlightPhase::Sampling(n) = self.phase {
+            self.phase = FlightPhase::Sampling(n + 1);
+        }
+    }
+
+    /// Takes a front frame's result.
+    pub fn on_result(&mut self, result: FrontResult) {
+        if self.phase != FlightPhase::Flying {
+            return;
+        }
+        if self.latest.is_some_and(|l| l.arrival > result.arrival) {
+            return; // an older frame's result than the one held
+        }
+        self.steering.vote(result.decision);
+        self.low_streak = if result.near_floor < self.params.refresh.near_floor_below {
+            self.low_streak + 1
+        } else {
+            0
+        };
+        self.latest = Some(result);
+    }
+
+    fn refresh_due(&self, now: f64) -> bool {
+        let r = &self.params.refresh;
+        if !self.needs_bottom {
+            return false;
+        }
+        let since = now - self.last_refresh;
+        (r.every > 0.0 && since >= r.every)
+            || (self.low_streak >= r.for_results && since >= r.min_gap)
+    }
+
+    fn airborne(&self) -> bool {
+        matches!(self.major, Some(3 | 4 | 7 | 9))
+    }
+
+    /// The commands of one tick at `now`, and the record of what it decided.
+    pub fn tick(&mut self, now: f64) -> (Vec<AtCommand>, Command) {
+        let mut out = Vec::new();
+        if self.state.com_watchdog() {
+            out.push(AtCommand::Comwdg);
+        }
+        if self.state.bit(6) {
+            out.push(AtCommand::Ctrl { mode: 5, other: 0 });
+        }
+        let link_lost = self
+            .navdata_at
+            .is_some_and(|t| now - t > self.params.link_timeout);
+        if (self.land || link_lost)
+            && !matches!(self.phase, FlightPhase::Landing | FlightPhase::Landed)
+        {
+            self.phase = FlightPhase::Landing;
+        }
+        let mut decision = None;
+        let mut stick = None;
+        let mut reason = None;
+        let frame_age = self.latest.map(|r| now - r.arrival);
+        let takeoff = match self.phase {
+            FlightPhase::Connecting => {
+                reason = Some("connecting");
+                if self.state.navdata_demo() && self.major.is_some() {
+                    out.push(AtCommand::Ftrim);
+                    self.phase = FlightPhase::TakingOff;
+                } else if self.asked_demo.is_none_or(|t| now - t >= 1.0) {
+                    self.asked_demo = Some(now);
+                    out.push(config("general:navdata_demo", "TRUE"));
+                }
+                false
+            }
+            FlightPhase::TakingOff => {
+                reason = Some("taking off");
+                if self.airborne() && self.motion.altitude >= 0.5 * self.params.steer.height {
+                    self.last_refresh = now;
+                    if self.needs_bottom && self.params.refresh.at_takeoff {
+                        self.phase = FlightPhase::ToBottom(now);
+                        out.push(config("video:video_channel", "1"));
+                    } else {
+                        self.phase = FlightPhase::Flying;
+                    }
+                }
+                true
+            }
+            FlightPhase::ToBottom(asked) | FlightPhase::ToFront(asked) => {
+                reason = Some("switching camera");
+                if now - asked >= self.params.refresh.retry {
+                    let (channel, again) = match self.phase {
+                        FlightPhase::ToBottom(_) => ("1", FlightPhase::ToBottom(now)),
+                        _ => ("0", FlightPhase::ToFront(now)),
+                    };
+                    out.push(config("video:video_channel", channel));
+                    self.phase = again;
+                }
+                true
+            }
+            FlightPhase::Sampling(n) => {
+                reason = Some("sampling the floor");
+                if n >= self.params.refresh.frames {
+                    self.phase = FlightPhase::ToFront(now);
+                    out.push(config("video:video_channel", "0"));
+                }
+                true
+            }
+            FlightPhase::Flying => {
+                if self.refresh_due(now) {
+                    self.phase = FlightPhase::ToBottom(now);
+                    out.push(config("video:video_channel", "1"));
+                    reason = Some("refresh");
+                } else if frame_age.is_some_and(|a| a <= self.params.fresh) {
+                    let d = self.steering.decision().expect("a result was voted");
+                    decision = Some(d);
+                    stick = Some(self.steering.stick(d, &self.motion));
+                    self.stats.steered_ticks += 1;
+                } else {
+                    reason = Some("stale");
+                    self.stats.stale_ticks += 1;
+                }
+                true
+            }
+            FlightPhase::Landing => {
+                reason = Some("landing");
+                if self.major == Some(2) && !link_lost {
+                    self.phase = FlightPhase::Landed;
+                }
+                false
+            }
+            FlightPhase::Landed => {
+                reason = Some("landed");
+                false
+            }
+        };
+        out.push(AtCommand::Ref {
+            takeoff,
+            emergency: false,
+        });
+        out.push(match stick {
+            Some(s) => AtCommand::Pcmd {
+                flags: crate::drone::at::PCMD_PROGRESSIVE,
+                roll: s.roll,
+                pitch: s.pitch,
+                gaz: s.gaz,
+                yaw: s.yaw,
+            },
+            None => AtCommand::hover(),
+        });
+        let record = Command {
+            time: now,
+            phase: self.phase.name(),
+            decision,
+            stick,
+            frame_age,
+            reason,
+        };
+        (out, record)
+    }
+}
+
+fn config(key: &str, value: &str) -> AtCommand {
+    AtCommand::Config {
+        key: key.into(),
+        value: value.into(),
+    }
+}
