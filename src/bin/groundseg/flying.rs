@@ -40,9 +40,6 @@ pub struct PilotArgs {
     /// Pilot parameter file (TOML: fresh, link_timeout, [steer], [refresh]).
     #[arg(long)]
     pub pilot: Option<PathBuf>,
-    /// Stream size, WIDTHxHEIGHT (even sides; the AR.Drone 2 streams 640x360).
-    #[arg(long, default_value = "640x360")]
-    pub size: String,
 }
 
 /// The built-in room of `demo` (compiled in).
@@ -135,6 +132,7 @@ fn write_frames(out: &Path, frames: &[(f64, image::RgbImage)]) -> Result<Vec<Str
 #[allow(clippy::too_many_arguments)]
 pub fn run_demo(
     seconds: f64,
+    size: &str,
     room: &RoomArgs,
     pilot: &PilotArgs,
     engine: &EngineArgs,
@@ -153,7 +151,7 @@ pub fn run_demo(
         seed,
         start,
         seconds,
-        size: super::parse_size(&pilot.size)?,
+        size: super::parse_size(size)?,
         pilot: load_pilot(&pilot.pilot)?,
         faults,
         ports: Ports::from_base(0),
@@ -175,6 +173,7 @@ pub fn run_demo(
 
 /// `groundseg sim`: lock-step flights in generated rooms.
 pub fn run_sim(
+    size: &str,
     rooms: u32,
     seconds: f64,
     seed: u64,
@@ -192,7 +191,7 @@ pub fn run_sim(
     if !(0.0..=2000.0).contains(&engine_ms) {
         return Err(Error::param("engine-ms", format!("{engine_ms}: 0..2000")));
     }
-    let size = super::parse_size(&pilot.size)?;
+    let size = super::parse_size(size)?;
     let params = load_pilot(&pilot.pilot)?;
     let method = Method::parse(&pilot.method)?;
     make_dir(out)?;

@@ -85,6 +85,11 @@ enum Command {
         /// Seconds of flight before the station lands.
         #[arg(long, default_value_t = 30.0)]
         seconds: f64,
+        /// Stream size, WIDTHxHEIGHT (even sides). Half the AR.Drone 2's
+        /// 640x360, so that a 2-core machine renders, encodes, decodes and
+        /// segments in real time.
+        #[arg(long, default_value = "320x180")]
+        size: String,
         #[command(flatten)]
         room: RoomArgs,
         #[command(flatten)]
@@ -114,6 +119,9 @@ enum Command {
         /// The engine's modelled latency per front frame, milliseconds.
         #[arg(long, default_value_t = 66.0)]
         engine_ms: f64,
+        /// Stream size, WIDTHxHEIGHT (even sides).
+        #[arg(long, default_value = "320x180")]
+        size: String,
         #[command(flatten)]
         pilot: PilotArgs,
         #[command(flatten)]
@@ -689,10 +697,10 @@ fn main() -> ExitCode {
     let default = Command::Demo {
         seconds: 30.0,
         room: RoomArgs { room: None, seed: None },
+        size: "320x180".into(),
         pilot: PilotArgs {
             method: "hsv-outlier".into(),
             pilot: None,
-            size: "640x360".into(),
         },
         engine: EngineArgs {
             backend: BackendArg::Auto,
@@ -727,21 +735,23 @@ fn main() -> ExitCode {
         } => eval_demo(fixtures, out, engine),
         Command::Demo {
             seconds,
+            size,
             room,
             pilot,
             engine,
             out,
             quiet,
-        } => flying::run_demo(*seconds, room, pilot, engine, out, *quiet, Default::default()),
+        } => flying::run_demo(*seconds, size, room, pilot, engine, out, *quiet, Default::default()),
         Command::Sim {
             rooms,
             seconds,
             seed,
             engine_ms,
+            size,
             pilot,
             engine,
             out,
-        } => flying::run_sim(*rooms, *seconds, *seed, *engine_ms, pilot, engine, out),
+        } => flying::run_sim(size, *rooms, *seconds, *seed, *engine_ms, pilot, engine, out),
         Command::Emulate {
             bind,
             port,
