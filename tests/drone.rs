@@ -23,7 +23,7 @@ const HOW: &str = "npm install --prefix .cache/ar-drone ar-drone@0.3.3 (or set G
 
 /// The ar-drone package folder, or None (after saying so) when it is not
 /// installed; under CI=true its absence fails the test.
-fn package() -> Option<PathBuf> {
+pub fn package() -> Option<PathBuf> {
     let dir = std::env::var("GROUNDSEG_AR_DRONE")
         .map(PathBuf::from)
         .unwrap_or_else(|_| {
@@ -49,7 +49,7 @@ fn recording(name: &str) -> Option<Vec<u8>> {
 }
 
 /// Runs a peer script with node and returns its stdout.
-fn node(script: &str, args: &[&str]) -> Option<String> {
+pub fn node(script: &str, args: &[&str]) -> Option<String> {
     let pkg = package()?;
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("tests/peers")

@@ -7,6 +7,7 @@ mod drone;
 mod evaluation;
 mod exactness;
 mod fixtures;
+mod flight;
 mod recipes;
 mod scenes;
 mod session;

@@ -1,0 +1,452 @@
+//! The emulator, the station and closed-loop flights: the flight model, the
+//! emulated protocol, the pilot's safety rules, lock-step determinism, real
+//! flights over loopback with faults on the wire, and node-ar-drone's
+//! client flying the emulator.
+
+use groundseg::drone::at::{AtCommand, AtSender};
+use groundseg::drone::navdata::{self, DroneState, Navdata};
+use groundseg::drone::Ports;
+use groundseg::emulator::net::{received_between, Faults, Server};
+use groundseg::emulator::{Camera, Control, Emulator, EmulatorConfig, ModelParams, Phase, Quadrotor};
+use groundseg::flight::live::{demo, DemoSpec};
+use groundseg::flight::{fly, start_pose, FlightLog, FlightSpec};
+use groundseg::nav::Decision;
+use groundseg::scene::geometry::World;
+use groundseg::scene::path::Pose;
+use groundseg::scene::room::Room;
+use groundseg::station::net::Quiet;
+use groundseg::station::vision::Vision;
+use groundseg::station::{FlightPhase, FrameUse, FrontResult, Pilot, PilotParams};
+use groundseg::{BackendChoice, Engine, Method, Params};
+use std::net::{IpAddr, Ipv4Addr};
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
+
+fn demo_room() -> Room {
+    toml::from_str(include_str!("../fixtures/flight/demo-room.toml")).unwrap()
+}
+
+fn cpu(method: &str) -> Vision {
+    let engine = Engine::open(&BackendChoice::Cpu, Params::default()).unwrap();
+    Vision::new(engine, Method::parse(method).unwrap())
+}
+
+fn at(pose: [f64; 3], yaw: f64) -> Pose {
+    Pose {
+        x: pose[0],
+        y: pose[1],
+        height: pose[2],
+        yaw_deg: yaw,
+    }
+}
+
+fn flying(room: &Room, pose: Pose) -> (Quadrotor, World) {
+    let world = World::new(room);
+    let mut q = Quadrotor::new(ModelParams::default(), &pose);
+    q.take_off();
+    while q.phase != Phase::Flying {
+        q.step(0.03, Control::Hover, &world);
+    }
+    (q, world)
+}
+
+fn forward(pitch: f64) -> Control {
+    Control::Move {
+        roll: 0.0,
+        pitch,
+        gaz: 0.0,
+        yaw: 0.0,
+    }
+}
+
+#[test]
+fn held_tilt_gives_the_documented_steady_speed_and_hover_brakes() {
+    let (mut q, world) = flying(&demo_room(), at([1.0, 1.0, 0.0], 90.0));
+    assert!((q.position[2] - 0.8).abs() < 1e-9, "take-off height");
+    for _ in 0..200 {
+        q.step(0.03, forward(-0.5), &world); // 6 s along +x
+        if q.position[0] > 5.5 {
+            break;
+        }
+    }
+    let p = ModelParams::default();
+    let steady = 9.81 * (0.5 * p.tilt_max).tan() / p.drag;
+    let v = q.velocity[0];
+    assert!(v > 0.8 * steady && v <= steady + 1e-9, "speed {v} vs steady {steady}");
+    assert!(q.velocity[1].abs() < 1e-6, "heading 90 moves along +x only");
+    for _ in 0..100 {
+        q.step(0.03, Control::Hover, &world);
+    }
+    let [vx, vy, _] = q.velocity;
+    assert!(vx.hypot(vy) < 0.01, "hover brakes to a stop: {vx} {vy}");
+    assert!((q.position[2] - 0.8).abs() < 0.01, "height held");
+}
+
+#[test]
+fn a_wall_stops_the_drone_and_counts_once() {
+    let (mut q, world) = flying(&demo_room(), at([1.0, 1.0, 0.0], 270.0)); // west
+    for _ in 0..400 {
+        q.step(0.03, forward(-0.6), &world);
+    }
+    assert_eq!(q.collisions.len(), 1, "{:?}", q.collisions);
+    assert_eq!(
+        q.collisions[0].contact,
+        groundseg::scene::geometry::Contact::Wall(3)
+    );
+    assert!(q.position[0] >= 0.2585 - 1e-9, "never inside the wall: {}", q.position[0]);
+    assert!(q.collisions[0].speed > 0.3);
+}
+
+fn send(e: &mut Emulator, sender: &mut AtSender, commands: &[AtCommand]) {
+    for d in sender.datagrams(commands).unwrap() {
+        e.receive(&d);
+    }
+}
+
+fn last_navdata(e: &mut Emulator) -> Navdata {
+    navdata::parse(&e.navdata()).unwrap()
+}
+
+#[test]
+fn the_emulator_obeys_the_protocol() {
+    let room = demo_room();
+    let mut config = EmulatorConfig::new(room.clone(), 1, start_pose(&room).unwrap());
+    config.size = (64, 36);
+    let mut e = Emulator::new(config).unwrap();
+    let mut s = AtSender::new();
+    // Bootstrap until navdata_demo is set; the config raises the ack bit until AT*CTRL 5.
+    assert!(last_navdata(&mut e).state.navdata_bootstrap());
+    assert!(last_navdata(&mut e).demo().is_none());
+    send(&mut e, &mut s, &[AtCommand::Config { key: "general:navdata_demo".into(), value: "TRUE".into() }]);
+    let n = last_navdata(&mut e);
+    assert!(n.state.navdata_demo() && n.state.bit(6));
+    assert_eq!(n.demo().unwrap().unwrap().control_state(), 2, "landed");
+    send(&mut e, &mut s, &[AtCommand::Ctrl { mode: 5, other: 0 }]);
+    assert!(!last_navdata(&mut e).state.bit(6));
+    // Take off; commands keep the watchdog quiet.
+    let keep = |e: &mut Emulator, s: &mut AtSender, ticks: u32, takeoff: bool| {
+        for _ in 0..ticks {
+            send(e, s, &[AtCommand::Ref { takeoff, emergency: false }, AtCommand::hover()]);
+            e.tick().unwrap();
+        }
+    };
+    keep(&mut e, &mut s, 80, true);
+    assert_eq!(e.quad().phase, Phase::Flying);
+    assert_eq!(last_navdata(&mut e).demo().unwrap().unwrap().control_state(), 4, "hovering");
+    // Camera switch: not before the delay, then at an IDR.
+    send(&mut e, &mut s, &[AtCommand::Config { key: "video:video_channel".into(), value: "1".into() }]);
+    let asked = e.time();
+    let mut switched = None;
+    for _ in 0..120 {
+        send(&mut e, &mut s, &[AtCommand::Ref { takeoff: true, emergency: false }, AtCommand::hover()]);
+        let out = e.tick().unwrap();
+        if let Some(v) = out.video {
+            if v.camera == Camera::Bottom && switched.is_none() {
+                assert_eq!(v.pave.header.frame_type, groundseg::drone::pave::FrameType::Idr);
+                switched = Some(v.time);
+            }
+        }
+    }
+    let t = switched.expect("the camera switched");
+    assert!(t >= asked + 1.0 && t < asked + 1.0 + 0.03 * 2.0 * 8.0 + 0.1, "switched at {t}, asked at {asked}");
+    // An out-of-order command is logged and ignored.
+    let stale = AtCommand::Ref { takeoff: false, emergency: false }.encode(3).unwrap();
+    e.receive(stale.as_bytes());
+    assert!(!e.log().last().unwrap().obeyed);
+    e.tick().unwrap();
+    assert_eq!(e.quad().phase, Phase::Flying, "the stale land was ignored");
+    // Silence: bit 30 after the watchdog, landing after 2 s.
+    for _ in 0..10 {
+        e.tick().unwrap();
+    }
+    assert!(DroneState(e.state().0).com_watchdog());
+    for _ in 0..200 {
+        e.tick().unwrap();
+    }
+    assert_eq!(e.quad().phase, Phase::Landed, "landed itself after 2 s of silence");
+}
+
+fn navdata_with(state: u32, major: u32, altitude: i32) -> Navdata {
+    let demo = groundseg::drone::navdata::Demo {
+        ctrl_state: major << 16,
+        battery: 90,
+        altitude,
+        ..Default::default()
+    };
+    Navdata {
+        state: DroneState(state),
+        sequence: 1,
+        vision_flag: 0,
+        options: vec![demo.to_option()],
+    }
+}
+
+fn pcmd_of(commands: &[AtCommand]) -> &AtCommand {
+    commands
+        .iter()
+        .find(|c| matches!(c, AtCommand::Pcmd { .. }))
+        .expect("every tick sends a PCMD")
+}
+
+fn is_forward(c: &AtCommand) -> bool {
+    matches!(c, AtCommand::Pcmd { flags: 1, pitch, .. } if *pitch < 0.0)
+}
+
+/// A pilot brought to the flying phase (Ulrich-like: no bottom reference).
+fn airborne_pilot() -> Pilot {
+    let mut p = Pilot::new(PilotParams::default(), 3, false);
+    p.on_navdata(&navdata_with(1 << 10, 2, 0), 0.0);
+    p.tick(0.0);
+    assert_eq!(p.phase(), FlightPhase::TakingOff);
+    p.on_navdata(&navdata_with(1 << 10 | 1, 4, 800), 0.03);
+    p.tick(0.03);
+    assert_eq!(p.phase(), FlightPhase::Flying);
+    p
+}
+
+fn result(arrival: f64, decision: Decision) -> FrontResult {
+    FrontResult {
+        arrival,
+        decision,
+        near_floor: 1.0,
+        region: 0.3,
+    }
+}
+
+#[test]
+fn the_pilot_never_moves_forward_on_a_stale_frame() {
+    let mut p = airborne_pilot();
+    // No result yet: hover.
+    let (c, r) = p.tick(0.06);
+    assert!(!is_forward(pcmd_of(&c)) && r.reason == Some("stale"));
+    p.on_result(result(0.05, Decision::Column(1)));
+    let mut t = 0.09;
+    let mut last_forward = 0.0;
+    while t < 1.0 {
+        p.on_navdata(&navdata_with(1 << 10 | 1, 3, 800), t);
+        let (c, r) = p.tick(t);
+        if is_forward(pcmd_of(&c)) {
+            assert!(r.frame_age.unwrap() <= 0.3 + 1e-9);
+            last_forward = t;
+        }
+        t += 0.03;
+    }
+    // Forward until the frame is 300 ms old, hover within one tick after.
+    assert!(last_forward > 0.3 && last_forward <= 0.35 + 1e-9, "{last_forward}");
+    // An older frame's result arriving late changes nothing.
+    p.on_result(result(0.01, Decision::Column(1)));
+    assert!(!is_forward(pcmd_of(&p.tick(1.0).0)));
+}
+
+#[test]
+fn a_newest_stop_outvotes_older_frames_and_the_watchdog_is_answered() {
+    let mut p = airborne_pilot();
+    for k in 0..4 {
+        p.on_result(result(0.05 + 0.01 * k as f64, Decision::Column(1)));
+    }
+    p.on_result(result(0.1, Decision::Stop));
+    let (c, r) = p.tick(0.12);
+    assert_eq!(r.decision, Some(Decision::Stop));
+    assert!(!is_forward(pcmd_of(&c)));
+    p.on_navdata(&navdata_with(1 << 10 | 1 | 1 << 30, 4, 800), 0.13);
+    let (c, _) = p.tick(0.15);
+    assert_eq!(c[0], AtCommand::Comwdg);
+}
+
+#[test]
+fn the_pilot_lands_when_navdata_stops() {
+    let mut p = airborne_pilot();
+    p.on_result(result(0.05, Decision::Column(1)));
+    let (c, _) = p.tick(1.6);
+    assert_eq!(p.phase(), FlightPhase::Landing);
+    assert!(c.contains(&AtCommand::Ref { takeoff: false, emergency: false }));
+}
+
+#[test]
+fn a_refresh_switches_samples_and_switches_back() {
+    let mut params = PilotParams::default();
+    params.refresh.frames = 2;
+    let mut p = Pilot::new(params, 3, true);
+    p.on_navdata(&navdata_with(1 << 10, 2, 0), 0.0);
+    p.tick(0.0);
+    p.on_navdata(&navdata_with(1 << 10 | 1, 4, 800), 0.03);
+    let (c, _) = p.tick(0.03);
+    assert!(c.contains(&AtCommand::Config { key: "video:video_channel".into(), value: "1".into() }));
+    // Frames before the settle time are dropped, even IDRs; then the first IDR is the bottom camera's.
+    assert_eq!(p.classify(true, 1.0), FrameUse::Discard);
+    assert_eq!(p.classify(false, 1.6), FrameUse::Discard);
+    assert_eq!(p.classify(true, 1.7), FrameUse::Bottom);
+    p.on_bottom_used();
+    assert_eq!(p.classify(false, 1.76), FrameUse::Bottom);
+    p.on_bottom_used();
+    p.on_navdata(&navdata_with(1 << 10 | 1, 4, 800), 1.79);
+    let (c, r) = p.tick(1.8);
+    assert!(c.contains(&AtCommand::Config { key: "video:video_channel".into(), value: "0".into() }));
+    assert!(!is_forward(pcmd_of(&c)) && r.reason.is_some());
+    assert_eq!(p.classify(true, 2.5), FrameUse::Discard);
+    assert_eq!(p.classify(true, 3.4), FrameUse::Front);
+    assert_eq!(p.phase(), FlightPhase::Flying);
+    assert_eq!(p.stats().refreshes, 1);
+}
+
+fn short_spec(seconds: f64) -> FlightSpec {
+    let room = demo_room();
+    FlightSpec {
+        start: start_pose(&room).unwrap(),
+        room,
+        seed: 7,
+        seconds,
+        size: (160, 90),
+        engine_latency: 0.066,
+        pilot: PilotParams::default(),
+    }
+}
+
+fn lockstep(spec: &FlightSpec, method: &str) -> FlightLog {
+    let engine = Engine::open(&BackendChoice::Cpu, Params::default()).unwrap();
+    fly(spec, engine, Method::parse(method).unwrap(), |_, _| {}).unwrap()
+}
+
+#[test]
+fn a_lockstep_flight_is_deterministic_and_safe() {
+    let spec = short_spec(12.0);
+    let a = lockstep(&spec, "hsv-outlier");
+    let b = lockstep(&spec, "hsv-outlier");
+    assert_eq!(a.samples, b.samples, "same spec, same trajectory");
+    assert_eq!(a.commands, b.commands);
+    let s = &a.summary;
+    assert!(s.refreshes >= 1, "the reference was refreshed at take-off");
+    assert!(s.processed > 20, "{s:?}");
+    assert_eq!(s.stale_forward, 0);
+    assert!(s.flight_time > 8.0);
+    assert!(s.steered_ticks > 0, "{s:?}");
+    assert_eq!(a.samples.last().unwrap().position[2], 0.0, "landed at the end");
+}
+
+fn live(faults: Faults, seconds: f64) -> (FlightLog, groundseg::station::net::LiveReport) {
+    let room = demo_room();
+    let spec = DemoSpec {
+        start: start_pose(&room).unwrap(),
+        room,
+        seed: 3,
+        seconds,
+        size: (160, 90),
+        pilot: PilotParams::default(),
+        faults,
+        ports: Ports::from_base(0),
+    };
+    demo(&spec, cpu("ulrich"), Arc::new(AtomicBool::new(false)), &mut Quiet).unwrap()
+}
+
+#[test]
+fn a_live_flight_over_loopback_steers_and_lands() {
+    let (log, report) = live(Faults::default(), 8.0);
+    assert!(report.processed > 30, "{:?}", log.summary);
+    assert!(log.summary.steered_ticks > 0);
+    assert_eq!(log.summary.stale_forward, 0);
+    assert!(log.summary.latency_p50.is_some());
+    assert_eq!(log.samples.last().unwrap().position[2], 0.0, "landed");
+}
+
+#[test]
+fn lost_reordered_and_duplicated_datagrams_do_not_stop_the_flight() {
+    let faults = Faults {
+        drop: 0.2,
+        duplicate: 0.2,
+        reorder: 0.2,
+        seed: 5,
+        ..Faults::default()
+    };
+    let (log, report) = live(faults, 8.0);
+    assert!(report.link.navdata_dropped > 0, "duplicates and late packets were dropped");
+    assert!(log.summary.steered_ticks > 0, "{:?}", log.summary);
+    assert_eq!(log.summary.stale_forward, 0);
+    assert_eq!(log.samples.last().unwrap().position[2], 0.0, "landed");
+}
+
+#[test]
+fn a_video_cut_and_a_corrupt_frame_are_survived() {
+    let faults = Faults {
+        cut_video_at: Some(4.0),
+        corrupt_frame: Some(40),
+        ..Faults::default()
+    };
+    let (log, report) = live(faults, 9.0);
+    assert!(report.video_connections >= 2, "reconnected: {}", report.video_connections);
+    assert!(report.link.video_errors > 0 || report.link.pictures > 0);
+    let after = log.commands.iter().filter(|c| c.time > 6.0 && c.decision.is_some()).count();
+    assert!(after > 0, "steering resumed after the cut");
+    assert_eq!(log.summary.stale_forward, 0);
+}
+
+#[test]
+fn a_video_stall_hovers_the_drone_within_the_bound() {
+    let stall = (4.0, 1.0);
+    let room = demo_room();
+    let mut config = EmulatorConfig::new(room.clone(), 3, start_pose(&room).unwrap());
+    config.size = (160, 90);
+    let faults = Faults {
+        stall: Some(stall),
+        ..Faults::default()
+    };
+    let localhost = IpAddr::V4(Ipv4Addr::LOCALHOST);
+    let server = Server::start(config, localhost, Ports::from_base(0), faults).unwrap();
+    let link = groundseg::station::net::LinkConfig::new(localhost, server.ports);
+    groundseg::station::net::fly(
+        &link,
+        PilotParams::default(),
+        cpu("ulrich"),
+        Some(8.0),
+        Arc::new(AtomicBool::new(false)),
+        &mut Quiet,
+    )
+    .unwrap();
+    let finished = server.stop().unwrap();
+    let log = finished.emulator.log();
+    // The last frame before the stall left at 4.0 s; 300 ms of freshness
+    // and 50 ms for the hover to be sent and received.
+    let during: Vec<_> = received_between(log, stall.0 + 0.35, stall.0 + stall.1)
+        .filter(|r| r.obeyed && r.forward())
+        .collect();
+    assert!(during.is_empty(), "forward commands during the stall: {during:?}");
+    let before = received_between(log, 2.0, stall.0).filter(|r| r.forward()).count();
+    assert!(before > 0, "it flew forward before the stall");
+}
+
+#[test]
+fn node_ar_drone_flies_the_emulator() {
+    if crate::drone::package().is_none() {
+        return;
+    }
+    let room = demo_room();
+    let mut config = EmulatorConfig::new(room.clone(), 3, start_pose(&room).unwrap());
+    config.size = (160, 90);
+    let localhost = IpAddr::V4(Ipv4Addr::LOCALHOST);
+    let server = Server::start(config, localhost, Ports::from_base(0), Faults::default()).unwrap();
+    let p = server.ports;
+    let out = crate::drone::node(
+        "fly.js",
+        &[&p.navdata.to_string(), &p.video.to_string(), &p.at.to_string()],
+    )
+    .unwrap();
+    let finished = server.stop().unwrap();
+    let seen: serde_json::Value = serde_json::from_str(&out).unwrap();
+    // The client decoded our navdata (demo option, states) and our video.
+    assert!(seen["demo"].as_u64().unwrap() > 50, "{seen}");
+    let states: Vec<&str> = seen["states"].as_array().unwrap().iter().filter_map(|v| v.as_str()).collect();
+    for s in ["CTRL_LANDED", "CTRL_TRANS_TAKEOFF", "CTRL_HOVERING", "CTRL_TRANS_LANDING"] {
+        assert!(states.contains(&s), "{s} not in {states:?}");
+    }
+    assert!(seen["altitudeMax"].as_f64().unwrap() > 0.7, "{seen}");
+    assert!(seen["paveFrames"].as_u64().unwrap() > 50, "{seen}");
+    // The emulator received and obeyed the client's commands.
+    let log = finished.emulator.log();
+    let obeyed = |f: &dyn Fn(&AtCommand) -> bool| log.iter().any(|r| r.obeyed && f(&r.command));
+    assert!(obeyed(&|c| matches!(c, AtCommand::Ref { takeoff: true, .. })));
+    assert!(obeyed(&|c| matches!(c, AtCommand::Ref { takeoff: false, .. })));
+    assert!(log.iter().any(|r| r.obeyed && r.forward()), "front(0.3) arrived as a forward PCMD");
+    assert!(finished.emulator.configs().contains(&("video:video_channel".into(), "1".into())));
+    assert!(finished.emulator.configs().contains(&("general:navdata_demo".into(), "TRUE".into())));
+    assert_eq!(finished.emulator.camera(), Camera::Bottom);
+    assert_eq!(finished.emulator.quad().phase, Phase::Landed);
+}

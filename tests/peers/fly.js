@@ -1,0 +1,42 @@
+// Peer: node-ar-drone's client flies the emulator (tests/flight.rs::
+// node_ar_drone_flies_the_emulator): take off, forward, camera switch,
+// land. Prints what the client decoded as JSON.
+// Usage: node fly.js PACKAGE_DIR NAVDATA_PORT VIDEO_PORT AT_PORT
+var path = require('path');
+var pkg = path.resolve(process.argv[2]);
+var arDrone = require(pkg);
+var ports = process.argv.slice(3, 6).map(Number);
+var ip = '127.0.0.1';
+var client = arDrone.createClient({
+  ip: ip,
+  udpControl: new arDrone.UdpControl({ip: ip, port: ports[2]}),
+  udpNavdataStream: new arDrone.UdpNavdataStream({ip: ip, port: ports[0]}),
+});
+var seen = {navdata: 0, demo: 0, states: [], altitudeMax: 0, battery: null, videoBytes: 0, paveFrames: 0, events: []};
+client.on('navdata', function (n) {
+  seen.navdata++;
+  if (n.demo) {
+    seen.demo++;
+    seen.battery = n.demo.batteryPercentage;
+    seen.altitudeMax = Math.max(seen.altitudeMax, n.demo.altitudeMeters);
+    if (seen.states.indexOf(n.demo.controlState) < 0) seen.states.push(n.demo.controlState);
+  }
+});
+['takeoff', 'hovering', 'flying', 'landing', 'landed'].forEach(function (e) {
+  client.on(e, function () { seen.events.push(e); });
+});
+var TcpVideoStream = arDrone.Client.TcpVideoStream;
+var PaVEParser = require(path.join(pkg, 'lib/video/PaVEParser.js'));
+var video = new TcpVideoStream({ip: ip, port: ports[1]});
+var parser = new PaVEParser();
+parser.on('data', function () { seen.paveFrames++; });
+video.on('data', function (b) { seen.videoBytes += b.length; parser.write(b); });
+video.connect(function (err) { if (err) { seen.videoError = String(err); } });
+client.takeoff();
+client.after(2500, function () { this.front(0.3); })
+  .after(1000, function () { this.stop(); this.config('video:video_channel', '1'); })
+  .after(1500, function () { this.land(); })
+  .after(2500, function () {
+    process.stdout.write(JSON.stringify(seen));
+    process.exit(0);
+  });
