@@ -14,12 +14,14 @@
 //! 1. `frame`, `params`, `cpu` (the scalar twins of the kernels);
 //! 2. `kernels` (the kernel table), `reference`, `nav`, `dataset`, `scene`,
 //!    `drone` (the AR.Drone 2 protocol, I/O-free);
-//! 3. `plan`: plans and the builder's blocks;
+//! 3. `plan`: plans and the builder's blocks; `emulator`: the fake AR.Drone 2;
 //! 4. `backend` (trait, `scalar`) and `methods` (the recipes, the registry);
 //! 5. `gpu`;
 //! 6. `engine`: the plan cache and the runs;
 //! 7. `session`: the per-sequence policy over an engine;
-//! 8. `eval`; the binary parses arguments and prints.
+//! 8. `eval`; `station`: the ground station;
+//! 9. `flight`: closed-loop flights (lock-step and live); the binary parses
+//!    arguments and prints.
 
 pub mod backend;
 pub mod cpu;
