@@ -353,12 +353,15 @@ impl VideoEncoder {
     /// An encoder for 30 fps with an IDR every `idr_period` frames (the
     /// AR.Drone 2 uses 15).
     pub fn new(idr_period: u32) -> Result<VideoEncoder, VideoError> {
-        use openh264::encoder::{BitRate, EncoderConfig, FrameRate, IntraFramePeriod};
+        use openh264::encoder::{BitRate, EncoderConfig, FrameRate, IntraFramePeriod, RateControlMode};
         let config = EncoderConfig::new()
             .bitrate(BitRate::from_bps(2_000_000))
             .max_frame_rate(FrameRate::from_hz(30.0))
             .intra_frame_period(IntraFramePeriod::from_num_frames(idr_period.max(1)))
-            .skip_frames(false);
+            .skip_frames(false)
+            // Buffer-based rate control: no frame is ever skipped, and
+            // openh264 does not warn that it cannot hold a bitrate.
+            .rate_control_mode(RateControlMode::Bufferbased);
         let api = openh264::OpenH264API::from_source();
         let encoder = openh264::encoder::Encoder::with_api_config(api, config)
             .map_err(|e| VideoError::Encode(e.to_string()))?;
