@@ -12,3 +12,4 @@ mod recipes;
 mod scenes;
 mod session;
 mod support;
+mod view;

@@ -2,11 +2,13 @@
 //! AT datagrams out, free of I/O and of the clock), the pilot's logic
 //! (`pilot`, `steer`), the engine's side (`vision`: a session that turns
 //! front frames into decisions), and the network runner (`net`) that
-//! drives them all against a drone or the emulator.
+//! drives them all against a drone or the emulator, and the live view
+//! (`view`: a web page of the newest frame and command).
 
 pub mod net;
 pub mod pilot;
 pub mod steer;
+pub mod view;
 pub mod vision;
 
 use crate::drone::at::{AtError, AtSender};

@@ -78,6 +78,24 @@ pub trait Observer {
 pub struct Quiet;
 impl Observer for Quiet {}
 
+/// Two observers told of everything, the first first (print and feed the live view).
+pub struct Both<'a>(pub &'a mut dyn Observer, pub &'a mut dyn Observer);
+
+impl Observer for Both<'_> {
+    fn command(&mut self, command: &Command, pilot: &Pilot) {
+        self.0.command(command, pilot);
+        self.1.command(command, pilot);
+    }
+    fn seen(&mut self, seen: &Seen) {
+        self.0.seen(seen);
+        self.1.seen(seen);
+    }
+    fn traffic(&mut self, kind: &'static str, time: f64, bytes: &[u8]) {
+        self.0.traffic(kind, time, bytes);
+        self.1.traffic(kind, time, bytes);
+    }
+}
+
 /// What a live flight leaves.
 #[derive(Clone, Debug)]
 pub struct LiveReport {

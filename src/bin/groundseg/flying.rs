@@ -10,12 +10,13 @@ use groundseg::flight::report::{make_dir, write_flight};
 use groundseg::flight::{fly as fly_lockstep, start_pose, FlightLog, FlightSpec};
 use groundseg::frame::save_rgb;
 use groundseg::scene::room::Room;
-use groundseg::station::net::{fly, LinkConfig};
+use groundseg::station::net::{fly, Both, LinkConfig, Observer};
+use groundseg::station::view::LiveView;
 use groundseg::station::vision::Vision;
 use groundseg::station::PilotParams;
 use groundseg::{Error, Method};
 use serde::Deserialize;
-use std::net::IpAddr;
+use std::net::{IpAddr, SocketAddr};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -97,6 +98,25 @@ fn ctrl_c() -> Arc<AtomicBool> {
     stop
 }
 
+/// Starts the live view when asked, and prints its address.
+fn live_view(addr: Option<SocketAddr>) -> Result<Option<LiveView>, Error> {
+    let Some(addr) = addr else { return Ok(None) };
+    let view = LiveView::start(addr).map_err(|e| Error::param("view", format!("cannot serve on {addr}: {e}")))?;
+    println!("live view: {}", view.url());
+    Ok(Some(view))
+}
+
+/// Runs `f` with the printer, and the live view's observer beside it when there is one.
+fn observed<T>(printer: &mut Printer, view: &Option<LiveView>, columns: u32, f: impl FnOnce(&mut dyn Observer) -> T) -> T {
+    match view {
+        Some(v) => {
+            let mut o = v.observer().columns(columns);
+            f(&mut Both(printer, &mut o))
+        }
+        None => f(printer),
+    }
+}
+
 fn print_summary(log: &FlightLog) {
     let s = &log.summary;
     let ms = |v: Option<f64>| v.map_or("-".into(), |v| format!("{:.0} ms", v * 1e3));
@@ -139,6 +159,7 @@ pub fn run_demo(
     out: &Path,
     quiet: bool,
     faults: Faults,
+    view: Option<SocketAddr>,
 ) -> Result<(), Error> {
     if !(1.0..=3600.0).contains(&seconds) {
         return Err(Error::param("seconds", format!("{seconds}: 1..3600")));
@@ -162,8 +183,10 @@ pub fn run_demo(
         "demo: the emulated AR.Drone 2 flies {seconds:.0} s in a {:.1} x {:.1} m room, steered by the station over loopback",
         spec.room.size[0], spec.room.size[1]
     );
+    let view = live_view(view)?;
     let mut printer = Printer::new(!quiet, columns);
-    let (log, _) = demo(&spec, vision, ctrl_c(), &mut printer)?;
+    let stop = ctrl_c();
+    let (log, _) = observed(&mut printer, &view, columns, |o| demo(&spec, vision, stop, o))?;
     print_summary(&log);
     let frames = write_frames(out, &printer.frames)?;
     write_flight(&log, out, "groundseg demo: a closed-loop flight", columns, &frames)?;
@@ -304,14 +327,23 @@ pub fn run_emulate(bind: IpAddr, port: u16, room: &RoomArgs, size: &str, seconds
 }
 
 /// `groundseg fly`: the station against a drone (or an emulator) on the network.
-pub fn run_fly(drone: IpAddr, port: u16, seconds: Option<f64>, pilot: &PilotArgs, engine: &EngineArgs) -> Result<(), Error> {
+pub fn run_fly(
+    drone: IpAddr,
+    port: u16,
+    seconds: Option<f64>,
+    pilot: &PilotArgs,
+    engine: &EngineArgs,
+    view: Option<SocketAddr>,
+) -> Result<(), Error> {
     let params = load_pilot(&pilot.pilot)?;
     let vision = vision(engine, &pilot.method)?;
     let columns = vision.columns();
     let link = LinkConfig::new(drone, Ports::from_base(port));
     println!("flying the drone at {drone} (Ctrl-C lands)");
+    let view = live_view(view)?;
     let mut printer = Printer::new(true, columns);
-    let report = fly(&link, params, vision, seconds, ctrl_c(), &mut printer)?;
+    let stop = ctrl_c();
+    let report = observed(&mut printer, &view, columns, |o| fly(&link, params, vision, seconds, stop, o))?;
     println!(
         "landed: {} frames segmented, {} dropped, {} refreshes, {} video connections",
         report.processed, report.dropped, report.pilot.refreshes, report.video_connections

@@ -102,6 +102,9 @@ enum Command {
         /// Print only the summary.
         #[arg(long)]
         quiet: bool,
+        /// Serve the live view (a web page of the newest frame and command) on ADDR, e.g. 127.0.0.1:8080.
+        #[arg(long, value_name = "ADDR")]
+        view: Option<std::net::SocketAddr>,
     },
     /// Closed-loop flights in generated rooms, in lock-step virtual time
     /// (deterministic: the same seed gives the same flights): per room and
@@ -164,6 +167,9 @@ enum Command {
         pilot: PilotArgs,
         #[command(flatten)]
         engine: EngineArgs,
+        /// Serve the live view (a web page of the newest frame and command) on ADDR, e.g. 127.0.0.1:8080.
+        #[arg(long, value_name = "ADDR")]
+        view: Option<std::net::SocketAddr>,
     },
     /// The evaluation demo: every method on every fixture scene, masks and
     /// overlays written, accuracy against the labels printed.
@@ -709,6 +715,7 @@ fn main() -> ExitCode {
         },
         out: PathBuf::from("out/demo"),
         quiet: false,
+        view: None,
     };
     let result = match cli.command.as_ref().unwrap_or(&default) {
         Command::Segment {
@@ -741,7 +748,8 @@ fn main() -> ExitCode {
             engine,
             out,
             quiet,
-        } => flying::run_demo(*seconds, size, room, pilot, engine, out, *quiet, Default::default()),
+            view,
+        } => flying::run_demo(*seconds, size, room, pilot, engine, out, *quiet, Default::default(), *view),
         Command::Sim {
             rooms,
             seconds,
@@ -765,7 +773,8 @@ fn main() -> ExitCode {
             seconds,
             pilot,
             engine,
-        } => flying::run_fly(*drone, *port, *seconds, pilot, engine),
+            view,
+        } => flying::run_fly(*drone, *port, *seconds, pilot, engine, *view),
         Command::Fixtures { out } => write_fixtures(out),
         Command::Eval {
             dataset,
