@@ -130,8 +130,8 @@ pub fn fly(
                         vision.run(job)?;
                         station.pilot_mut().on_bottom_used();
                     }
-                    Job::Front(..) if arrival < busy_until => log.dropped += 1,
-                    Job::Front(..) => {
+                    Job::Front { .. } if arrival < busy_until => log.dropped += 1,
+                    Job::Front { .. } => {
                         if let Some(s) = vision.run(job)? {
                             busy_until = arrival + spec.engine_latency;
                             log.processed += 1;

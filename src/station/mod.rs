@@ -7,6 +7,7 @@
 
 pub mod net;
 pub mod pilot;
+pub mod record;
 pub mod steer;
 pub mod view;
 pub mod vision;
@@ -22,8 +23,15 @@ use serde::Serialize;
 /// A decoded frame for the engine.
 #[derive(Clone, Debug)]
 pub enum Job {
-    /// A front frame and its arrival time (station seconds).
-    Front(Frame, f64),
+    /// A front frame, its arrival time (station seconds) and its PaVE frame number.
+    Front {
+        /// The frame.
+        frame: Frame,
+        /// Station seconds when it arrived.
+        arrival: f64,
+        /// Its PaVE frame number.
+        number: u32,
+    },
     /// A bottom frame for the reference.
     Bottom(Frame),
 }
@@ -132,7 +140,11 @@ impl Station {
             };
             self.stats.pictures += 1;
             match self.pilot.classify(idr, now) {
-                FrameUse::Front => jobs.push(Job::Front(picture.to_frame(), now)),
+                FrameUse::Front => jobs.push(Job::Front {
+                    frame: picture.to_frame(),
+                    arrival: now,
+                    number: picture.frame_number,
+                }),
                 FrameUse::Bottom => jobs.push(Job::Bottom(picture.to_frame())),
                 FrameUse::Discard => {}
             }

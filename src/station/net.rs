@@ -70,7 +70,9 @@ pub trait Observer {
     fn command(&mut self, _command: &Command, _pilot: &Pilot) {}
     /// A front frame's result.
     fn seen(&mut self, _seen: &Seen) {}
-    /// Raw traffic for a recording: `kind` is `navdata`, `video` or `at`.
+    /// Traffic and events for a recording: `kind` is `navdata`, `video`
+    /// (bytes received), `at` (a datagram sent), `video-connected`,
+    /// `bottom-used` or `land` (no bytes).
     fn traffic(&mut self, _kind: &'static str, _time: f64, _bytes: &[u8]) {}
 }
 
@@ -117,7 +119,7 @@ pub struct LiveReport {
 
 #[derive(Default)]
 struct Slot {
-    front: Option<(Frame, f64)>,
+    front: Option<Job>,
     bottoms: VecDeque<Frame>,
     dropped: u64,
     closed: bool,
@@ -142,8 +144,7 @@ fn engine_thread(mut vision: Vision, slot: Shared, events: Sender<Event>) {
             match s.bottoms.pop_front() {
                 Some(b) => Job::Bottom(b),
                 None => {
-                    let (f, t) = s.front.take().expect("waited for one");
-                    Job::Front(f, t)
+                    s.front.take().expect("waited for one")
                 }
             }
         };
@@ -303,8 +304,8 @@ pub fn fly(
                         let (lock, wake) = &*slot;
                         if let Ok(mut s) = lock.lock() {
                             match job {
-                                Job::Front(f, t) => {
-                                    if s.front.replace((f, t)).is_some() {
+                                front @ Job::Front { .. } => {
+                                    if s.front.replace(front).is_some() {
                                         s.dropped += 1;
                                     }
                                 }
@@ -316,6 +317,7 @@ pub fn fly(
                 }
                 Event::VideoConnected => {
                     report.video_connections += 1;
+                    observer.traffic("video-connected", secs(Instant::now()), &[]);
                     station
                         .video_restarted()
                         .map_err(|e| Error::param("video", e.to_string()))?;
@@ -327,9 +329,13 @@ pub fn fly(
                     station.pilot_mut().on_result(seen.result);
                     observer.seen(&seen);
                 }
-                Event::BottomUsed => station.pilot_mut().on_bottom_used(),
+                Event::BottomUsed => {
+                    observer.traffic("bottom-used", secs(Instant::now()), &[]);
+                    station.pilot_mut().on_bottom_used();
+                }
                 Event::EngineError(e) => {
                     // The engine failed: land, and report it.
+                    observer.traffic("land", secs(Instant::now()), &[]);
                     station.pilot_mut().land();
                     failure.get_or_insert(Error::param("engine", e));
                 }
@@ -337,6 +343,7 @@ pub fn fly(
         }
         let now = secs(Instant::now());
         if land_asked.is_none() && (stop.load(Ordering::SeqCst) || seconds.is_some_and(|s| now >= s)) {
+            observer.traffic("land", now, &[]);
             station.pilot_mut().land();
             land_asked = Some(now);
         }

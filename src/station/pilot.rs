@@ -119,6 +119,8 @@ pub enum FrameUse {
 pub struct FrontResult {
     /// Station seconds when the frame arrived.
     pub arrival: f64,
+    /// Its PaVE frame number.
+    pub frame: u32,
     /// Its navigation decision.
     pub decision: Decision,
     /// Floor share of the mask's bottom eighth of rows.

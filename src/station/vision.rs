@@ -70,7 +70,11 @@ impl Vision {
                 self.session.observe_bottom(&frame)?;
                 Ok(None)
             }
-            Job::Front(frame, arrival) => match self.session.front(&frame, Output::MASK)? {
+            Job::Front {
+                frame,
+                arrival,
+                number,
+            } => match self.session.front(&frame, Output::MASK)? {
                 FrontOutcome::Skipped(_) => Ok(None),
                 FrontOutcome::Segmented(mut results) => {
                     let r = results.remove(0);
@@ -79,6 +83,7 @@ impl Vision {
                     let n = navigate(&mask, w, h, &self.nav);
                     let result = FrontResult {
                         arrival,
+                        frame: number,
                         decision: n.decision,
                         near_floor: near_floor(&mask, w, h),
                         region: n.region as f64 / (w as f64 * h as f64),

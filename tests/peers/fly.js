@@ -35,7 +35,7 @@ video.connect(function (err) { if (err) { seen.videoError = String(err); } });
 client.takeoff();
 client.after(2500, function () { this.front(0.3); })
   .after(1000, function () { this.stop(); this.config('video:video_channel', '1'); })
-  .after(1500, function () { this.land(); })
+  .after(2500, function () { this.land(); })
   .after(2500, function () {
     process.stdout.write(JSON.stringify(seen));
     process.exit(0);

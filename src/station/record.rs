@@ -1,0 +1,380 @@
+//! Flight recordings and their replay (docs/PROTOCOL.md, "Flight
+//! recordings").
+//!
+//! A recording is one file: the magic `GSREC01\n`, then records of
+//! `kind` (u8), `time` (f64, station seconds, little-endian), `length`
+//! (u32 LE) and `length` bytes. The first record is the header (JSON: the
+//! method, the engine's and the pilot's parameters). Then, in the order
+//! the station's main loop saw them: navdata datagrams and video bytes as
+//! received, video (re)connections, the engine's results (JSON: the
+//! frame's arrival and the decision), bottom frames added, landing
+//! requests, the AT datagrams each tick sent, and each tick's record (the
+//! `Command` as JSON).
+//!
+//! Replay runs a fresh station on the recorded navdata and video at the
+//! recorded times, segments exactly the front frames the live engine
+//! segmented (the engine is bit-exact, so on any backend it gives the same
+//! masks), delivers each result where the live loop did, ticks at the
+//! recorded ticks, and compares every AT datagram and tick record with
+//! the recording.
+
+use super::net::Observer;
+use super::vision::{Seen, Vision};
+use super::{Command, Job, Pilot, PilotParams, Station};
+use crate::error::{Error, Result};
+use serde::Serialize;
+use std::collections::HashMap;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+/// The file's first bytes.
+pub const MAGIC: &[u8; 8] = b"GSREC01\n";
+/// The longest record (a navdata datagram, a TCP read, a JSON line).
+pub const MAX_RECORD: usize = 16 << 20;
+
+/// What a record holds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Kind {
+    /// The header (JSON).
+    Header,
+    /// A navdata datagram received.
+    Navdata,
+    /// Video bytes received.
+    Video,
+    /// An AT datagram sent.
+    At,
+    /// A new video connection.
+    VideoConnected,
+    /// An engine result (JSON: arrival, decision).
+    Seen,
+    /// A bottom frame joined the reference.
+    BottomUsed,
+    /// A landing was asked for.
+    Land,
+    /// A tick's record (JSON).
+    Command,
+}
+
+const KINDS: [Kind; 9] = [
+    Kind::Header,
+    Kind::Navdata,
+    Kind::Video,
+    Kind::At,
+    Kind::VideoConnected,
+    Kind::Seen,
+    Kind::BottomUsed,
+    Kind::Land,
+    Kind::Command,
+];
+
+impl Kind {
+    fn byte(self) -> u8 {
+        KINDS.iter().position(|&k| k == self).expect("listed") as u8
+    }
+
+    /// The kind of a traffic name (`Observer::traffic`).
+    fn of_traffic(name: &str) -> Option<Kind> {
+        Some(match name {
+            "navdata" => Kind::Navdata,
+            "video" => Kind::Video,
+            "at" => Kind::At,
+            "video-connected" => Kind::VideoConnected,
+            "bottom-used" => Kind::BottomUsed,
+            "land" => Kind::Land,
+            _ => return None,
+        })
+    }
+}
+
+/// One record.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Record {
+    /// Its kind.
+    pub kind: Kind,
+    /// Station seconds.
+    pub time: f64,
+    /// Its bytes.
+    pub bytes: Vec<u8>,
+}
+
+/// Writes a recording as the flight goes (an `Observer`).
+pub struct Recorder {
+    path: PathBuf,
+    out: BufWriter<std::fs::File>,
+    error: Option<std::io::Error>,
+}
+
+impl Recorder {
+    /// Creates `path` and writes the header.
+    pub fn create(path: &Path, header: &serde_json::Value) -> Result<Recorder> {
+        let io = |source| Error::Io {
+            path: path.to_path_buf(),
+            source,
+        };
+        let file = std::fs::File::create(path).map_err(io)?;
+        let mut r = Recorder {
+            path: path.to_path_buf(),
+            out: BufWriter::new(file),
+            error: None,
+        };
+        r.out.write_all(MAGIC).map_err(io)?;
+        r.put(Kind::Header, 0.0, header.to_string().as_bytes());
+        Ok(r)
+    }
+
+    fn put(&mut self, kind: Kind, time: f64, bytes: &[u8]) {
+        if self.error.is_some() {
+            return;
+        }
+        let mut head = [0u8; 13];
+        head[0] = kind.byte();
+        head[1..9].copy_from_slice(&time.to_le_bytes());
+        head[9..13].copy_from_slice(&(bytes.len().min(MAX_RECORD) as u32).to_le_bytes());
+        let r = self
+            .out
+            .write_all(&head)
+            .and_then(|_| self.out.write_all(&bytes[..bytes.len().min(MAX_RECORD)]));
+        if let Err(e) = r {
+            self.error = Some(e);
+        }
+    }
+
+    /// Flushes the file; the first write error, naming the file.
+    pub fn finish(mut self) -> Result<()> {
+        let flushed = self.out.flush();
+        match self.error.take().map_or(flushed, Err) {
+            Ok(()) => Ok(()),
+            Err(source) => Err(Error::Io {
+                path: self.path,
+                source,
+            }),
+        }
+    }
+}
+
+#[derive(Serialize, serde::Deserialize)]
+struct SeenRecord {
+    arrival: f64,
+    frame: u32,
+    decision: String,
+}
+
+impl Observer for Recorder {
+    fn command(&mut self, command: &Command, _pilot: &Pilot) {
+        let json = serde_json::to_string(command).unwrap_or_default();
+        self.put(Kind::Command, command.time, json.as_bytes());
+    }
+
+    fn seen(&mut self, seen: &Seen) {
+        let rec = SeenRecord {
+            arrival: seen.result.arrival,
+            frame: seen.result.frame,
+            decision: format!("{:?}", seen.result.decision),
+        };
+        let json = serde_json::to_string(&rec).unwrap_or_default();
+        self.put(Kind::Seen, seen.result.arrival, json.as_bytes());
+    }
+
+    fn traffic(&mut self, kind: &'static str, time: f64, bytes: &[u8]) {
+        if let Some(k) = Kind::of_traffic(kind) {
+            self.put(k, time, bytes);
+        }
+    }
+}
+
+/// Reads a recording: its header and records, or an error naming the file
+/// and the offset of the first bad record.
+pub fn read(path: &Path) -> Result<(serde_json::Value, Vec<Record>)> {
+    let bytes = std::fs::read(path).map_err(|source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let bad = |at: usize, reason: String| Error::Dataset {
+        path: path.to_path_buf(),
+        reason: format!("byte {at}: {reason}"),
+    };
+    if !bytes.starts_with(MAGIC) {
+        return Err(bad(0, "not a groundseg flight recording (no GSREC01 magic)".into()));
+    }
+    let mut records = Vec::new();
+    let mut i = MAGIC.len();
+    while i < bytes.len() {
+        if bytes.len() - i < 13 {
+            return Err(bad(i, "a record's head is cut short".into()));
+        }
+        let kind = *KINDS
+            .get(bytes[i] as usize)
+            .ok_or_else(|| bad(i, format!("unknown record kind {}", bytes[i])))?;
+        let time = f64::from_le_bytes(bytes[i + 1..i + 9].try_into().expect("8 bytes"));
+        let len = u32::from_le_bytes(bytes[i + 9..i + 13].try_into().expect("4 bytes")) as usize;
+        if !time.is_finite() || len > MAX_RECORD {
+            return Err(bad(i, format!("time {time} or length {len} out of range")));
+        }
+        if bytes.len() - i - 13 < len {
+            return Err(bad(i, format!("a record of {len} bytes is cut short")));
+        }
+        records.push(Record {
+            kind,
+            time,
+            bytes: bytes[i + 13..i + 13 + len].to_vec(),
+        });
+        i += 13 + len;
+    }
+    let header = match records.first() {
+        Some(r) if r.kind == Kind::Header => serde_json::from_slice(&r.bytes)
+            .map_err(|e| bad(MAGIC.len(), format!("header: {e}")))?,
+        _ => return Err(bad(MAGIC.len(), "the first record is not the header".into())),
+    };
+    Ok((header, records))
+}
+
+/// How a replay compared with the recording.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct ReplayReport {
+    /// Ticks replayed.
+    pub ticks: u64,
+    /// Ticks whose record equals the recorded one.
+    pub ticks_equal: u64,
+    /// AT datagrams recorded.
+    pub at_datagrams: u64,
+    /// AT datagrams the replay sent byte for byte alike.
+    pub at_equal: u64,
+    /// Engine results replayed.
+    pub results: u64,
+    /// Results with the recorded decision.
+    pub results_equal: u64,
+    /// The first difference, in words.
+    pub first_difference: Option<String>,
+}
+
+impl ReplayReport {
+    /// Whether the replay equals the recording.
+    pub fn identical(&self) -> bool {
+        self.ticks == self.ticks_equal
+            && self.at_datagrams == self.at_equal
+            && self.results == self.results_equal
+    }
+
+    fn differ(&mut self, what: String) {
+        self.first_difference.get_or_insert(what);
+    }
+}
+
+/// Replays records through a fresh station flying with `params` and `vision`.
+pub fn replay(records: &[Record], params: PilotParams, mut vision: Vision) -> Result<ReplayReport> {
+    let pilot = Pilot::new(params, vision.columns(), vision.needs_bottom());
+    let mut station = Station::new(pilot).map_err(|e| Error::param("station", e.to_string()))?;
+    // Front frames are known by PaVE number and arrival (a reconnection
+    // restarts the numbers; one read can hold two frames).
+    let key = |number: u32, arrival: f64| (number, arrival.to_bits());
+    let mut wanted: HashMap<(u32, u64), ()> = HashMap::new();
+    for r in records.iter().filter(|r| r.kind == Kind::Seen) {
+        // The record's time is the arrival, exactly (JSON numbers need not
+        // parse back to the same bits).
+        if let Ok(s) = serde_json::from_slice::<SeenRecord>(&r.bytes) {
+            wanted.insert(key(s.frame, r.time), ());
+        }
+    }
+    // The engine's work happens where the live engine reported it: a front
+    // frame is segmented at its result's record, a bottom frame joins the
+    // reference at its record, so the reference evolves in the same order.
+    let mut fronts: HashMap<(u32, u64), crate::frame::Frame> = HashMap::new();
+    let mut bottoms: std::collections::VecDeque<crate::frame::Frame> = Default::default();
+    let mut sent: Vec<&[u8]> = Vec::new();
+    let mut report = ReplayReport::default();
+    for r in records {
+        match r.kind {
+            Kind::Header => {}
+            Kind::Navdata => station.on_navdata(&r.bytes, r.time),
+            Kind::Video => {
+                for job in station.on_video(&r.bytes, r.time) {
+                    match job {
+                        Job::Front {
+                            frame,
+                            arrival,
+                            number,
+                        } => {
+                            if wanted.contains_key(&key(number, arrival)) {
+                                fronts.insert(key(number, arrival), frame);
+                            }
+                        }
+                        Job::Bottom(b) => bottoms.push_back(b),
+                    }
+                }
+            }
+            Kind::VideoConnected => station
+                .video_restarted()
+                .map_err(|e| Error::param("video", e.to_string()))?,
+            Kind::Seen => {
+                report.results += 1;
+                let rec: SeenRecord = serde_json::from_slice(&r.bytes)
+                    .map_err(|e| Error::param("recording", format!("result record: {e}")))?;
+                let seen = match fronts.remove(&key(rec.frame, r.time)) {
+                    Some(frame) => vision.run(Job::Front {
+                        frame,
+                        arrival: r.time,
+                        number: rec.frame,
+                    })?,
+                    None => None,
+                };
+                match seen {
+                    Some(seen) => {
+                        let decision = format!("{:?}", seen.result.decision);
+                        if decision == rec.decision {
+                            report.results_equal += 1;
+                        } else {
+                            report.differ(format!(
+                                "the frame of {:.3} s: {decision}, recorded {}",
+                                rec.arrival, rec.decision
+                            ));
+                        }
+                        station.pilot_mut().on_result(seen.result);
+                    }
+                    None => report.differ(format!("the frame of {:.3} s was not segmented", rec.arrival)),
+                }
+            }
+            Kind::BottomUsed => {
+                if let Some(b) = bottoms.pop_front() {
+                    vision.run(Job::Bottom(b))?;
+                }
+                station.pilot_mut().on_bottom_used();
+            }
+            Kind::Land => station.pilot_mut().land(),
+            Kind::At => {
+                report.at_datagrams += 1;
+                sent.push(&r.bytes);
+            }
+            Kind::Command => {
+                report.ticks += 1;
+                let (datagrams, command) = station
+                    .tick(r.time)
+                    .map_err(|e| Error::param("AT", e.to_string()))?;
+                for (k, d) in sent.iter().enumerate() {
+                    if datagrams.get(k).is_some_and(|x| x.as_slice() == *d) {
+                        report.at_equal += 1;
+                    } else {
+                        report.differ(format!(
+                            "the tick of {:.3} s sent {:?}, recorded {:?}",
+                            r.time,
+                            datagrams.get(k).map(|x| String::from_utf8_lossy(x).into_owned()),
+                            String::from_utf8_lossy(d)
+                        ));
+                    }
+                }
+                sent.clear();
+                let json = serde_json::to_string(&command).unwrap_or_default();
+                if json.as_bytes() == r.bytes.as_slice() {
+                    report.ticks_equal += 1;
+                } else {
+                    report.differ(format!(
+                        "the tick of {:.3} s: {json}, recorded {}",
+                        r.time,
+                        String::from_utf8_lossy(&r.bytes)
+                    ));
+                }
+            }
+        }
+    }
+    Ok(report)
+}
