@@ -10,7 +10,8 @@ use groundseg::flight::report::{make_dir, write_flight};
 use groundseg::flight::{fly as fly_lockstep, start_pose, FlightLog, FlightSpec};
 use groundseg::frame::save_rgb;
 use groundseg::scene::room::Room;
-use groundseg::station::net::{fly, Both, LinkConfig, Observer};
+use groundseg::station::net::{fly, Both, LinkConfig, Observer, Quiet};
+use groundseg::station::record::{read, replay, Recorder};
 use groundseg::station::view::LiveView;
 use groundseg::station::vision::Vision;
 use groundseg::station::PilotParams;
@@ -106,15 +107,62 @@ fn live_view(addr: Option<SocketAddr>) -> Result<Option<LiveView>, Error> {
     Ok(Some(view))
 }
 
-/// Runs `f` with the printer, and the live view's observer beside it when there is one.
-fn observed<T>(printer: &mut Printer, view: &Option<LiveView>, columns: u32, f: impl FnOnce(&mut dyn Observer) -> T) -> T {
-    match view {
-        Some(v) => {
-            let mut o = v.observer().columns(columns);
-            f(&mut Both(printer, &mut o))
+/// What a live flight writes beside its printing.
+#[derive(clap::Args, Clone)]
+pub struct LiveArgs {
+    /// Serve the live view (a web page of the newest frame and command) on ADDR, e.g. 127.0.0.1:8080.
+    #[arg(long)]
+    pub view: Option<SocketAddr>,
+    /// Record the flight (navdata, video, AT sent, results, ticks) into FILE, for `groundseg replay`.
+    #[arg(long)]
+    pub record: Option<PathBuf>,
+}
+
+/// The recording's header: what `replay` needs to fly the same way.
+fn record_header(method: &str, engine: &EngineArgs, pilot: &PilotParams) -> Result<serde_json::Value, Error> {
+    Ok(serde_json::json!({
+        "groundseg": env!("CARGO_PKG_VERSION"),
+        "method": method,
+        "params": super::load_params(&engine.params)?,
+        "pilot": pilot,
+    }))
+}
+
+/// Runs `f` with the printer, the live view's observer and the recorder, each when asked for.
+fn observed<T>(
+    printer: &mut Printer,
+    live: &LiveArgs,
+    header: serde_json::Value,
+    columns: u32,
+    f: impl FnOnce(&mut dyn Observer) -> Result<T, Error>,
+) -> Result<T, Error> {
+    let view = live_view(live.view)?;
+    let mut recorder = match &live.record {
+        Some(p) => Some(Recorder::create(p, &header)?),
+        None => None,
+    };
+    let mut view_observer = view.as_ref().map(|v| v.observer().columns(columns));
+    let result = {
+        let mut quiet = Quiet;
+        let mut quiet2 = Quiet;
+        let v: &mut dyn Observer = match view_observer.as_mut() {
+            Some(o) => o,
+            None => &mut quiet,
+        };
+        let r: &mut dyn Observer = match recorder.as_mut() {
+            Some(o) => o,
+            None => &mut quiet2,
+        };
+        let mut rest = Both(v, r);
+        f(&mut Both(printer, &mut rest))
+    };
+    if let Some(r) = recorder {
+        r.finish()?;
+        if let Some(p) = &live.record {
+            println!("recording: {} (groundseg replay {})", p.display(), p.display());
         }
-        None => f(printer),
     }
+    result
 }
 
 fn print_summary(log: &FlightLog) {
@@ -159,7 +207,7 @@ pub fn run_demo(
     out: &Path,
     quiet: bool,
     faults: Faults,
-    view: Option<SocketAddr>,
+    live: &LiveArgs,
 ) -> Result<(), Error> {
     if !(1.0..=3600.0).contains(&seconds) {
         return Err(Error::param("seconds", format!("{seconds}: 1..3600")));
@@ -183,10 +231,10 @@ pub fn run_demo(
         "demo: the emulated AR.Drone 2 flies {seconds:.0} s in a {:.1} x {:.1} m room, steered by the station over loopback",
         spec.room.size[0], spec.room.size[1]
     );
-    let view = live_view(view)?;
+    let header = record_header(&pilot.method, engine, &spec.pilot)?;
     let mut printer = Printer::new(!quiet, columns);
     let stop = ctrl_c();
-    let (log, _) = observed(&mut printer, &view, columns, |o| demo(&spec, vision, stop, o))?;
+    let (log, _) = observed(&mut printer, live, header, columns, |o| demo(&spec, vision, stop, o))?;
     print_summary(&log);
     let frames = write_frames(out, &printer.frames)?;
     write_flight(&log, out, "groundseg demo: a closed-loop flight", columns, &frames)?;
@@ -333,20 +381,70 @@ pub fn run_fly(
     seconds: Option<f64>,
     pilot: &PilotArgs,
     engine: &EngineArgs,
-    view: Option<SocketAddr>,
+    live: &LiveArgs,
 ) -> Result<(), Error> {
     let params = load_pilot(&pilot.pilot)?;
     let vision = vision(engine, &pilot.method)?;
     let columns = vision.columns();
     let link = LinkConfig::new(drone, Ports::from_base(port));
     println!("flying the drone at {drone} (Ctrl-C lands)");
-    let view = live_view(view)?;
+    let header = record_header(&pilot.method, engine, &params)?;
     let mut printer = Printer::new(true, columns);
     let stop = ctrl_c();
-    let report = observed(&mut printer, &view, columns, |o| fly(&link, params, vision, seconds, stop, o))?;
+    let report = observed(&mut printer, live, header, columns, |o| fly(&link, params, vision, seconds, stop, o))?;
     println!(
         "landed: {} frames segmented, {} dropped, {} refreshes, {} video connections",
         report.processed, report.dropped, report.pilot.refreshes, report.video_connections
     );
+    Ok(())
+}
+
+/// `groundseg replay`: a recorded flight run back through the station.
+pub fn run_replay(file: &Path, method: Option<&str>, pilot: Option<&PathBuf>, engine: &EngineArgs) -> Result<(), Error> {
+    let (header, records) = read(file)?;
+    let bad = |reason: String| Error::Dataset {
+        path: file.to_path_buf(),
+        reason,
+    };
+    let recorded_method = header["method"]
+        .as_str()
+        .ok_or_else(|| bad("header: no method".into()))?
+        .to_string();
+    let params = match pilot {
+        Some(_) => load_pilot(&pilot.cloned())?,
+        None => serde_json::from_value::<PilotParams>(header["pilot"].clone())
+            .map_err(|e| bad(format!("header: pilot: {e}")))?,
+    };
+    let engine_params = if engine.params.is_none() {
+        Some(
+            serde_json::from_value::<groundseg::Params>(header["params"].clone())
+                .map_err(|e| bad(format!("header: params: {e}")))?,
+        )
+    } else {
+        None
+    };
+    let method_name = method.unwrap_or(&recorded_method);
+    let m = Method::parse(method_name)?;
+    let mut e = open_engine(engine)?;
+    if let Some(p) = engine_params {
+        e = e.with_params(p)?;
+    }
+    eprintln!("backend: {}, method: {m}", e.backend_name());
+    let report = replay(&records, params, Vision::new(e, m))?;
+    println!(
+        "replayed {} ticks: {} records equal; {} AT datagrams: {} equal; {} results: {} with the recorded decision",
+        report.ticks, report.ticks_equal, report.at_datagrams, report.at_equal, report.results, report.results_equal
+    );
+    match &report.first_difference {
+        None => println!("the replay equals the recording"),
+        Some(d) => println!("first difference: {d}"),
+    }
+    let same_setup = method.is_none() && pilot.is_none();
+    if same_setup && !report.identical() {
+        return Err(Error::param(
+            "replay",
+            format!("{} differs from its replay with the recorded method and parameters", file.display()),
+        ));
+    }
     Ok(())
 }

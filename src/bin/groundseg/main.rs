@@ -11,7 +11,7 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 mod flying;
-use flying::{PilotArgs, RoomArgs};
+use flying::{LiveArgs, PilotArgs, RoomArgs};
 
 #[derive(Parser)]
 #[command(
@@ -35,7 +35,7 @@ enum BackendArg {
     Cpu,
 }
 
-#[derive(clap::Args)]
+#[derive(clap::Args, Clone)]
 struct EngineArgs {
     /// Backend to run on.
     #[arg(long, value_enum, default_value = "auto")]
@@ -102,9 +102,8 @@ enum Command {
         /// Print only the summary.
         #[arg(long)]
         quiet: bool,
-        /// Serve the live view (a web page of the newest frame and command) on ADDR, e.g. 127.0.0.1:8080.
-        #[arg(long, value_name = "ADDR")]
-        view: Option<std::net::SocketAddr>,
+        #[command(flatten)]
+        live: LiveArgs,
     },
     /// Closed-loop flights in generated rooms, in lock-step virtual time
     /// (deterministic: the same seed gives the same flights): per room and
@@ -167,9 +166,23 @@ enum Command {
         pilot: PilotArgs,
         #[command(flatten)]
         engine: EngineArgs,
-        /// Serve the live view (a web page of the newest frame and command) on ADDR, e.g. 127.0.0.1:8080.
-        #[arg(long, value_name = "ADDR")]
-        view: Option<std::net::SocketAddr>,
+        #[command(flatten)]
+        live: LiveArgs,
+    },
+    /// Runs a recorded flight (`demo --record`, `fly --record`) back through
+    /// the station offline and compares every AT datagram and tick with the
+    /// recording; with another method or pilot file, shows where it differs.
+    Replay {
+        /// The recording.
+        file: PathBuf,
+        /// Another method than the recorded one.
+        #[arg(long)]
+        method: Option<String>,
+        /// Another pilot file than the recorded parameters.
+        #[arg(long)]
+        pilot: Option<PathBuf>,
+        #[command(flatten)]
+        engine: EngineArgs,
     },
     /// The evaluation demo: every method on every fixture scene, masks and
     /// overlays written, accuracy against the labels printed.
@@ -715,7 +728,7 @@ fn main() -> ExitCode {
         },
         out: PathBuf::from("out/demo"),
         quiet: false,
-        view: None,
+        live: LiveArgs { view: None, record: None },
     };
     let result = match cli.command.as_ref().unwrap_or(&default) {
         Command::Segment {
@@ -748,8 +761,8 @@ fn main() -> ExitCode {
             engine,
             out,
             quiet,
-            view,
-        } => flying::run_demo(*seconds, size, room, pilot, engine, out, *quiet, Default::default(), *view),
+            live,
+        } => flying::run_demo(*seconds, size, room, pilot, engine, out, *quiet, Default::default(), live),
         Command::Sim {
             rooms,
             seconds,
@@ -773,8 +786,14 @@ fn main() -> ExitCode {
             seconds,
             pilot,
             engine,
-            view,
-        } => flying::run_fly(*drone, *port, *seconds, pilot, engine, *view),
+            live,
+        } => flying::run_fly(*drone, *port, *seconds, pilot, engine, live),
+        Command::Replay {
+            file,
+            method,
+            pilot,
+            engine,
+        } => flying::run_replay(file, method.as_deref(), pilot.as_ref(), engine),
         Command::Fixtures { out } => write_fixtures(out),
         Command::Eval {
             dataset,
