@@ -1,8 +1,8 @@
 //! The station's flight logic, free of I/O and of the clock (times are
 //! seconds on the station's clock, passed in): the phases of a flight,
 //! which camera each frame came from, when to refresh the bottom
-//! reference, and the commands of each 30 ms tick (docs/SPEC.md, "The
-//! station's pilot").
+//! reference, and the commands of each 30 ms tick
+//! (docs/SPEC.md, "The station's pilot").
 //!
 //! Safety rules, each enforced here and tested: forward motion only from a
 //! decision whose frame arrived at most `fresh` seconds ago (else hover);

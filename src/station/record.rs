@@ -1,5 +1,5 @@
-//! Flight recordings and their replay (docs/PROTOCOL.md, "Flight
-//! recordings").
+//! Flight recordings and their replay
+//! (docs/PROTOCOL.md, "Flight recordings").
 //!
 //! A recording is one file: the magic `GSREC01\n`, then records of
 //! `kind` (u8), `time` (f64, station seconds, little-endian), `length`
