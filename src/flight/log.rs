@@ -47,6 +47,8 @@ pub struct Summary {
     pub first_collision: Option<f64>,
     /// Bottom reference refreshes.
     pub refreshes: u32,
+    /// Times the station found the drone blocked and backed off.
+    pub escapes: u32,
     /// Front frames the emulator sent.
     pub front_frames: u64,
     /// Bottom frames the emulator sent.
@@ -201,6 +203,7 @@ impl FlightLog {
             collisions: self.collisions.len(),
             first_collision: self.collisions.first().map(|c| c.time),
             refreshes: pilot.refreshes,
+            escapes: pilot.escapes,
             front_frames: emulator.frames_by_camera()[0],
             bottom_frames: emulator.frames_by_camera()[1],
             processed: self.processed,

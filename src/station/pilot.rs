@@ -60,6 +60,11 @@ pub struct PilotParams {
     pub fresh: f64,
     /// Seconds of navdata silence that count as a lost link (land).
     pub link_timeout: f64,
+    /// Seconds of forward commands with no forward speed (under 0.05 m/s
+    /// in navdata) before the drone counts as blocked (0: never).
+    pub blocked_after: f64,
+    /// Seconds a blocked drone backs off and turns.
+    pub escape: f64,
     /// Steering.
     pub steer: SteerParams,
     /// Bottom reference refreshes.
@@ -71,6 +76,8 @@ impl Default for PilotParams {
         PilotParams {
             fresh: 0.3,
             link_timeout: 1.5,
+            blocked_after: 1.0,
+            escape: 1.5,
             steer: SteerParams::default(),
             refresh: RefreshParams::default(),
         }
@@ -90,6 +97,8 @@ impl PilotParams {
         };
         within("fresh", self.fresh, 0.03, 2.0)?;
         within("link_timeout", self.link_timeout, 0.3, 10.0)?;
+        within("blocked_after", self.blocked_after, 0.0, 10.0)?;
+        within("escape", self.escape, 0.0, 10.0)?;
         within("refresh.every", r.every, 0.0, 3600.0)?;
         within("refresh.near_floor_below", r.near_floor_below, 0.0, 1.0)?;
         within("refresh.min_gap", r.min_gap, 0.0, 3600.0)?;
@@ -204,6 +213,8 @@ pub struct PilotStats {
     pub stale_ticks: u64,
     /// Ticks that flew on a decision.
     pub steered_ticks: u64,
+    /// Times the drone was found blocked (pushing without moving) and backed off.
+    pub escapes: u32,
 }
 
 /// The pilot.
@@ -223,6 +234,8 @@ pub struct Pilot {
     last_refresh: f64,
     asked_demo: Option<f64>,
     land: bool,
+    pushing_since: Option<f64>,
+    escape_until: Option<f64>,
     stats: PilotStats,
 }
 
@@ -245,6 +258,8 @@ impl Pilot {
             last_refresh: 0.0,
             asked_demo: None,
             land: false,
+            pushing_since: None,
+            escape_until: None,
             stats: PilotStats::default(),
         }
     }
@@ -365,6 +380,23 @@ impl Pilot {
             || (self.low_streak >= r.for_results && since >= r.min_gap)
     }
 
+    /// Forward commands that do not move the drone (navdata's forward
+    /// speed under 0.05 m/s) for `blocked_after` seconds: it is pressed
+    /// against something the mask did not show. Back off for `escape`.
+    fn watch_for_blocking(&mut self, stick: Stick, now: f64) {
+        if self.params.blocked_after <= 0.0 || stick.pitch > -0.01 || self.motion.velocity[0] >= 0.05 {
+            self.pushing_since = None;
+            return;
+        }
+        let since = *self.pushing_since.get_or_insert(now);
+        if now - since >= self.params.blocked_after {
+            self.pushing_since = None;
+            self.escape_until = Some(now + self.params.escape);
+            self.steering.reset();
+            self.stats.escapes += 1;
+        }
+    }
+
     fn airborne(&self) -> bool {
         matches!(self.major, Some(3 | 4 | 7 | 9))
     }
@@ -440,11 +472,17 @@ impl Pilot {
                     self.phase = FlightPhase::ToBottom(now);
                     out.push(config("video:video_channel", "1"));
                     reason = Some("refresh");
+                } else if self.escape_until.is_some_and(|t| now < t) {
+                    // Blocked: back off and turn, whatever the mask says.
+                    stick = Some(self.steering.escape(&self.motion));
+                    reason = Some("blocked");
                 } else if frame_age.is_some_and(|a| a <= self.params.fresh) {
                     let d = self.steering.decision().expect("a result was voted");
                     decision = Some(d);
-                    stick = Some(self.steering.stick(d, &self.motion));
+                    let s = self.steering.stick(d, &self.motion);
+                    stick = Some(s);
                     self.stats.steered_ticks += 1;
+                    self.watch_for_blocking(s, now);
                 } else {
                     reason = Some("stale");
                     self.stats.stale_ticks += 1;

@@ -152,6 +152,18 @@ impl Steering {
         clamp((self.params.height - motion.altitude) * 1.5, 0.5)
     }
 
+    /// The stick that backs away from a blocking obstacle: backwards at
+    /// `cruise`·`turn_speed`, turning to search.
+    pub fn escape(&self, motion: &Motion) -> Stick {
+        let p = &self.params;
+        Stick {
+            roll: clamp(-motion.velocity[1] * p.brake, 0.3),
+            pitch: (p.cruise * p.turn_speed).max(0.05) as f32,
+            gaz: self.gaz(motion),
+            yaw: (p.search * self.last_turn) as f32,
+        }
+    }
+
     /// The stick for a decision.
     pub fn stick(&mut self, decision: Decision, motion: &Motion) -> Stick {
         let p = &self.params;
@@ -177,7 +189,8 @@ impl Steering {
             }
             Decision::Stop => Stick {
                 roll,
-                pitch: clamp(forward * p.brake, 0.3),
+                // Brake only: a stop never pitches forward.
+                pitch: (forward * p.brake).clamp(0.0, 0.3) as f32,
                 gaz: self.gaz(motion),
                 yaw: (p.search * self.last_turn) as f32,
             },
