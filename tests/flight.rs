@@ -324,9 +324,10 @@ fn a_lockstep_flight_is_deterministic_and_safe() {
     assert_eq!(a.samples.last().unwrap().position[2], 0.0, "landed at the end");
 }
 
-fn live(faults: Faults, seconds: f64) -> (FlightLog, groundseg::station::net::LiveReport) {
+/// A real-time flight in the demo room: 160x90, the given faults.
+pub fn demo_spec(faults: Faults, seconds: f64) -> DemoSpec {
     let room = demo_room();
-    let spec = DemoSpec {
+    DemoSpec {
         start: start_pose(&room).unwrap(),
         room,
         seed: 3,
@@ -335,7 +336,11 @@ fn live(faults: Faults, seconds: f64) -> (FlightLog, groundseg::station::net::Li
         pilot: PilotParams::default(),
         faults,
         ports: Ports::from_base(0),
-    };
+    }
+}
+
+fn live(faults: Faults, seconds: f64) -> (FlightLog, groundseg::station::net::LiveReport) {
+    let spec = demo_spec(faults, seconds);
     demo(&spec, cpu("ulrich"), Arc::new(AtomicBool::new(false)), &mut Quiet).unwrap()
 }
 
@@ -458,17 +463,7 @@ fn a_recorded_flight_replays_to_the_same_bytes() {
     let dir = std::env::temp_dir().join(format!("groundseg-rec-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("flight.rec");
-    let room = demo_room();
-    let spec = DemoSpec {
-        start: start_pose(&room).unwrap(),
-        room,
-        seed: 3,
-        seconds: 9.0,
-        size: (160, 90),
-        pilot: PilotParams::default(),
-        faults: Faults::default(),
-        ports: Ports::from_base(0),
-    };
+    let spec = demo_spec(Faults::default(), 9.0);
     let mut rec = Recorder::create(&path, &serde_json::json!({"method": "hsv-outlier"})).unwrap();
     demo(&spec, cpu("hsv-outlier"), Arc::new(AtomicBool::new(false)), &mut rec).unwrap();
     rec.finish().unwrap();

@@ -2,14 +2,10 @@
 //! plain socket, and Debian's headless chromium loads the page (DOM and a
 //! screenshot). Without chromium it skips, except under CI=true.
 
-use groundseg::drone::Ports;
 use groundseg::emulator::net::Faults;
-use groundseg::flight::live::{demo, DemoSpec};
-use groundseg::flight::start_pose;
-use groundseg::scene::room::Room;
+use groundseg::flight::live::demo;
 use groundseg::station::view::LiveView;
 use groundseg::station::vision::Vision;
-use groundseg::station::PilotParams;
 use groundseg::{BackendChoice, Engine, Method, Params};
 use std::io::{Read, Write};
 use std::net::{SocketAddr, TcpStream};
@@ -98,17 +94,7 @@ fn the_live_view_shows_the_flight_in_headless_chromium() {
     assert!(get(addr, "/frame.png").0.contains("404"), "no frame before the flight");
     let mut observer = view.observer();
     let flight = std::thread::spawn(move || {
-        let room: Room = toml::from_str(include_str!("../fixtures/flight/demo-room.toml")).unwrap();
-        let spec = DemoSpec {
-            start: start_pose(&room).unwrap(),
-            room,
-            seed: 3,
-            seconds: 8.0,
-            size: (160, 90),
-            pilot: PilotParams::default(),
-            faults: Faults::default(),
-            ports: Ports::from_base(0),
-        };
+        let spec = crate::flight::demo_spec(Faults::default(), 8.0);
         let engine = Engine::open(&BackendChoice::Cpu, Params::default()).unwrap();
         let vision = Vision::new(engine, Method::parse("ulrich").unwrap());
         demo(&spec, vision, Arc::new(AtomicBool::new(false)), &mut observer).unwrap()

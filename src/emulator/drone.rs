@@ -419,27 +419,12 @@ impl Emulator {
         }
         let pose = self.quad.pose();
         let frame_seed = self.config.seed ^ ((self.frames + 1) << 20);
-        let image = match self.camera {
-            Camera::Front => {
-                render_front(
-                    &self.config.room,
-                    &self.world,
-                    &pose,
-                    self.config.size,
-                    self.config.seed,
-                    frame_seed,
-                )
-                .0
-            }
-            Camera::Bottom => render_bottom(
-                &self.config.room,
-                &self.world,
-                &pose,
-                self.config.size,
-                self.config.seed,
-                frame_seed,
-            ),
+        let c = &self.config;
+        let render = match self.camera {
+            Camera::Front => |r, w, p, size, seed, fs| render_front(r, w, p, size, seed, fs).0,
+            Camera::Bottom => render_bottom,
         };
+        let image = render(&c.room, &self.world, &pose, c.size, c.seed, frame_seed);
         let time = self.time();
         let pave = self.encoder.encode(&image, (time * 1000.0).round() as u32)?;
         self.frames += 1;
