@@ -279,8 +279,24 @@ impl Quadrotor {
             }
             _ => {}
         }
-        let yaw_before = self.yaw_deg - self.yaw_rate * dt;
-        match world.contact(&self.body_at(next)) {
+        let yaw_after = self.yaw_deg;
+        let yaw_before = (self.yaw_deg - self.yaw_rate * dt).rem_euclid(360.0);
+        // Resolve the step: the move and the turn together, else the move
+        // alone, else the turn alone, else neither.
+        let clear = |q: &Quadrotor, pos: [f64; 3], yaw: f64| {
+            let mut b = q.body_at(pos);
+            b.yaw_deg = yaw;
+            world.contact(&b)
+        };
+        let here = self.position;
+        let hit = clear(self, next, yaw_after);
+        let (position, yaw) = match hit {
+            None => (next, yaw_after),
+            Some(_) if clear(self, next, yaw_before).is_none() => (next, yaw_before),
+            Some(_) if clear(self, here, yaw_after).is_none() => (here, yaw_after),
+            Some(_) => (here, yaw_before),
+        };
+        match hit {
             Some(contact) => {
                 // One collision per contact, and touches less than a second apart are one.
                 let new = !self.in_contact
@@ -290,26 +306,29 @@ impl Quadrotor {
                     self.collisions.push(Collision {
                         time: self.time,
                         contact,
-                        at: [self.position[0], self.position[1]],
+                        at: [here[0], here[1]],
                         speed: (vx * vx + vy * vy).sqrt(),
                     });
                 }
                 self.in_contact = true;
-                // The bump: stopped where it was, heading as it was, so the
-                // body stays clear and can back away.
-                self.yaw_deg = yaw_before.rem_euclid(360.0);
-                self.velocity = [0.0; 3];
-                self.yaw_rate = 0.0;
             }
             None => {
                 if self.in_contact {
                     self.contact_ended = Some(self.time);
                 }
                 self.in_contact = false;
-                let (dx, dy) = (next[0] - self.position[0], next[1] - self.position[1]);
-                self.distance += (dx * dx + dy * dy).sqrt();
-                self.position = next;
             }
         }
+        if position == here {
+            // The bump: stopped where it was.
+            self.velocity = [0.0; 3];
+        }
+        if yaw != yaw_after {
+            self.yaw_rate = 0.0;
+        }
+        let (dx, dy) = (position[0] - here[0], position[1] - here[1]);
+        self.distance += (dx * dx + dy * dy).sqrt();
+        self.position = position;
+        self.yaw_deg = yaw;
     }
 }

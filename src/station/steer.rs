@@ -153,12 +153,12 @@ impl Steering {
     }
 
     /// The stick that backs away from a blocking obstacle: backwards at
-    /// `cruise`·`turn_speed`, turning to search.
+    /// `cruise`, turning to search.
     pub fn escape(&self, motion: &Motion) -> Stick {
         let p = &self.params;
         Stick {
             roll: clamp(-motion.velocity[1] * p.brake, 0.3),
-            pitch: (p.cruise * p.turn_speed).max(0.05) as f32,
+            pitch: p.cruise.max(0.05) as f32,
             gaz: self.gaz(motion),
             yaw: (p.search * self.last_turn) as f32,
         }

@@ -32,11 +32,20 @@ var parser = new PaVEParser();
 parser.on('data', function () { seen.paveFrames++; });
 video.on('data', function (b) { seen.videoBytes += b.length; parser.write(b); });
 video.connect(function (err) { if (err) { seen.videoError = String(err); } });
-client.takeoff();
-client.after(2500, function () { this.front(0.3); })
-  .after(1000, function () { this.stop(); this.config('video:video_channel', '1'); })
-  .after(2500, function () { this.land(); })
-  .after(2500, function () {
-    process.stdout.write(JSON.stringify(seen));
-    process.exit(0);
-  });
+function done() {
+  process.stdout.write(JSON.stringify(seen));
+  process.exit(0);
+}
+// Each step waits for the drone's state, not for the clock: a loaded
+// machine slows the emulator down.
+setTimeout(done, 25000);
+client.takeoff(function () {
+  client.front(0.3);
+  setTimeout(function () {
+    client.stop();
+    client.config('video:video_channel', '1');
+    setTimeout(function () {
+      client.land(function () { setTimeout(done, 300); });
+    }, 2500);
+  }, 1000);
+});
