@@ -7,7 +7,9 @@ use groundseg::drone::at::{AtCommand, AtSender};
 use groundseg::drone::navdata::{self, DroneState, Navdata};
 use groundseg::drone::Ports;
 use groundseg::emulator::net::{received_between, Faults, Server};
-use groundseg::emulator::{Camera, Control, Emulator, EmulatorConfig, ModelParams, Phase, Quadrotor};
+use groundseg::emulator::{
+    Camera, Control, Emulator, EmulatorConfig, ModelParams, Phase, Quadrotor,
+};
 use groundseg::flight::live::{demo, DemoSpec};
 use groundseg::flight::{fly, start_pose, FlightLog, FlightSpec};
 use groundseg::nav::Decision;
@@ -72,7 +74,10 @@ fn held_tilt_gives_the_documented_steady_speed_and_hover_brakes() {
     let p = ModelParams::default();
     let steady = 9.81 * (0.5 * p.tilt_max).tan() / p.drag;
     let v = q.velocity[0];
-    assert!(v > 0.8 * steady && v <= steady + 1e-9, "speed {v} vs steady {steady}");
+    assert!(
+        v > 0.8 * steady && v <= steady + 1e-9,
+        "speed {v} vs steady {steady}"
+    );
     assert!(q.velocity[1].abs() < 1e-6, "heading 90 moves along +x only");
     for _ in 0..100 {
         q.step(0.03, Control::Hover, &world);
@@ -93,7 +98,11 @@ fn a_wall_stops_the_drone_and_counts_once() {
         q.collisions[0].contact,
         groundseg::scene::geometry::Contact::Wall(3)
     );
-    assert!(q.position[0] >= 0.2585 - 1e-9, "never inside the wall: {}", q.position[0]);
+    assert!(
+        q.position[0] >= 0.2585 - 1e-9,
+        "never inside the wall: {}",
+        q.position[0]
+    );
     assert!(q.collisions[0].speed > 0.3);
 }
 
@@ -117,7 +126,14 @@ fn the_emulator_obeys_the_protocol() {
     // Bootstrap until navdata_demo is set; the config raises the ack bit until AT*CTRL 5.
     assert!(last_navdata(&mut e).state.navdata_bootstrap());
     assert!(last_navdata(&mut e).demo().is_none());
-    send(&mut e, &mut s, &[AtCommand::Config { key: "general:navdata_demo".into(), value: "TRUE".into() }]);
+    send(
+        &mut e,
+        &mut s,
+        &[AtCommand::Config {
+            key: "general:navdata_demo".into(),
+            value: "TRUE".into(),
+        }],
+    );
     let n = last_navdata(&mut e);
     assert!(n.state.navdata_demo() && n.state.bit(6));
     assert_eq!(n.demo().unwrap().unwrap().control_state(), 2, "landed");
@@ -126,31 +142,77 @@ fn the_emulator_obeys_the_protocol() {
     // Take off; commands keep the watchdog quiet.
     let keep = |e: &mut Emulator, s: &mut AtSender, ticks: u32, takeoff: bool| {
         for _ in 0..ticks {
-            send(e, s, &[AtCommand::Ref { takeoff, emergency: false }, AtCommand::hover()]);
+            send(
+                e,
+                s,
+                &[
+                    AtCommand::Ref {
+                        takeoff,
+                        emergency: false,
+                    },
+                    AtCommand::hover(),
+                ],
+            );
             e.tick().unwrap();
         }
     };
     keep(&mut e, &mut s, 80, true);
     assert_eq!(e.quad().phase, Phase::Flying);
-    assert_eq!(last_navdata(&mut e).demo().unwrap().unwrap().control_state(), 4, "hovering");
+    assert_eq!(
+        last_navdata(&mut e)
+            .demo()
+            .unwrap()
+            .unwrap()
+            .control_state(),
+        4,
+        "hovering"
+    );
     // Camera switch: not before the delay, then at an IDR.
-    send(&mut e, &mut s, &[AtCommand::Config { key: "video:video_channel".into(), value: "1".into() }]);
+    send(
+        &mut e,
+        &mut s,
+        &[AtCommand::Config {
+            key: "video:video_channel".into(),
+            value: "1".into(),
+        }],
+    );
     let asked = e.time();
     let mut switched = None;
     for _ in 0..120 {
-        send(&mut e, &mut s, &[AtCommand::Ref { takeoff: true, emergency: false }, AtCommand::hover()]);
+        send(
+            &mut e,
+            &mut s,
+            &[
+                AtCommand::Ref {
+                    takeoff: true,
+                    emergency: false,
+                },
+                AtCommand::hover(),
+            ],
+        );
         let out = e.tick().unwrap();
         if let Some(v) = out.video {
             if v.camera == Camera::Bottom && switched.is_none() {
-                assert_eq!(v.pave.header.frame_type, groundseg::drone::pave::FrameType::Idr);
+                assert_eq!(
+                    v.pave.header.frame_type,
+                    groundseg::drone::pave::FrameType::Idr
+                );
                 switched = Some(v.time);
             }
         }
     }
     let t = switched.expect("the camera switched");
-    assert!(t >= asked + 1.0 && t < asked + 1.0 + 0.03 * 2.0 * 8.0 + 0.1, "switched at {t}, asked at {asked}");
+    assert!(
+        t >= asked + 1.0 && t < asked + 1.0 + 0.03 * 2.0 * 8.0 + 0.1,
+        "switched at {t}, asked at {asked}"
+    );
     // An out-of-order command is logged and ignored.
-    let stale = AtCommand::Ref { takeoff: false, emergency: false }.encode(3).unwrap();
+    let stale = AtCommand::Ref {
+        takeoff: false,
+        emergency: false,
+    }
+    .encode(3)
+    .unwrap();
     e.receive(stale.as_bytes());
     assert!(!e.log().last().unwrap().obeyed);
     e.tick().unwrap();
@@ -163,7 +225,11 @@ fn the_emulator_obeys_the_protocol() {
     for _ in 0..200 {
         e.tick().unwrap();
     }
-    assert_eq!(e.quad().phase, Phase::Landed, "landed itself after 2 s of silence");
+    assert_eq!(
+        e.quad().phase,
+        Phase::Landed,
+        "landed itself after 2 s of silence"
+    );
 }
 
 fn navdata_with(state: u32, major: u32, altitude: i32) -> Navdata {
@@ -233,7 +299,10 @@ fn the_pilot_never_moves_forward_on_a_stale_frame() {
         t += 0.03;
     }
     // Forward until the frame is 300 ms old, hover within one tick after.
-    assert!(last_forward > 0.3 && last_forward <= 0.35 + 1e-9, "{last_forward}");
+    assert!(
+        last_forward > 0.3 && last_forward <= 0.35 + 1e-9,
+        "{last_forward}"
+    );
     // An older frame's result arriving late changes nothing.
     p.on_result(result(0.01, Decision::Column(1)));
     assert!(!is_forward(pcmd_of(&p.tick(1.0).0)));
@@ -260,7 +329,10 @@ fn the_pilot_lands_when_navdata_stops() {
     p.on_result(result(0.05, Decision::Column(1)));
     let (c, _) = p.tick(1.6);
     assert_eq!(p.phase(), FlightPhase::Landing);
-    assert!(c.contains(&AtCommand::Ref { takeoff: false, emergency: false }));
+    assert!(c.contains(&AtCommand::Ref {
+        takeoff: false,
+        emergency: false
+    }));
 }
 
 #[test]
@@ -272,7 +344,10 @@ fn a_refresh_switches_samples_and_switches_back() {
     p.tick(0.0);
     p.on_navdata(&navdata_with(1 << 10 | 1, 4, 800), 0.03);
     let (c, _) = p.tick(0.03);
-    assert!(c.contains(&AtCommand::Config { key: "video:video_channel".into(), value: "1".into() }));
+    assert!(c.contains(&AtCommand::Config {
+        key: "video:video_channel".into(),
+        value: "1".into()
+    }));
     // Frames before the settle time are dropped, even IDRs; then the first IDR is the bottom camera's.
     assert_eq!(p.classify(true, 1.0), FrameUse::Discard);
     assert_eq!(p.classify(false, 1.6), FrameUse::Discard);
@@ -282,7 +357,10 @@ fn a_refresh_switches_samples_and_switches_back() {
     p.on_bottom_used();
     p.on_navdata(&navdata_with(1 << 10 | 1, 4, 800), 1.79);
     let (c, r) = p.tick(1.8);
-    assert!(c.contains(&AtCommand::Config { key: "video:video_channel".into(), value: "0".into() }));
+    assert!(c.contains(&AtCommand::Config {
+        key: "video:video_channel".into(),
+        value: "0".into()
+    }));
     assert!(!is_forward(pcmd_of(&c)) && r.reason.is_some());
     assert_eq!(p.classify(true, 2.5), FrameUse::Discard);
     assert_eq!(p.classify(true, 3.4), FrameUse::Front);
@@ -321,7 +399,11 @@ fn a_lockstep_flight_is_deterministic_and_safe() {
     assert_eq!(s.stale_forward, 0);
     assert!(s.flight_time > 8.0);
     assert!(s.steered_ticks > 0, "{s:?}");
-    assert_eq!(a.samples.last().unwrap().position[2], 0.0, "landed at the end");
+    assert_eq!(
+        a.samples.last().unwrap().position[2],
+        0.0,
+        "landed at the end"
+    );
 }
 
 /// A real-time flight in the demo room: 160x90, the given faults.
@@ -341,7 +423,13 @@ pub fn demo_spec(faults: Faults, seconds: f64) -> DemoSpec {
 
 fn live(faults: Faults, seconds: f64) -> (FlightLog, groundseg::station::net::LiveReport) {
     let spec = demo_spec(faults, seconds);
-    demo(&spec, cpu("ulrich"), Arc::new(AtomicBool::new(false)), &mut Quiet).unwrap()
+    demo(
+        &spec,
+        cpu("ulrich"),
+        Arc::new(AtomicBool::new(false)),
+        &mut Quiet,
+    )
+    .unwrap()
 }
 
 #[test]
@@ -364,7 +452,10 @@ fn lost_reordered_and_duplicated_datagrams_do_not_stop_the_flight() {
         ..Faults::default()
     };
     let (log, report) = live(faults, 8.0);
-    assert!(report.link.navdata_dropped > 0, "duplicates and late packets were dropped");
+    assert!(
+        report.link.navdata_dropped > 0,
+        "duplicates and late packets were dropped"
+    );
     assert!(log.summary.steered_ticks > 0, "{:?}", log.summary);
     assert_eq!(log.summary.stale_forward, 0);
     assert_eq!(log.samples.last().unwrap().position[2], 0.0, "landed");
@@ -378,9 +469,17 @@ fn a_video_cut_and_a_corrupt_frame_are_survived() {
         ..Faults::default()
     };
     let (log, report) = live(faults, 9.0);
-    assert!(report.video_connections >= 2, "reconnected: {}", report.video_connections);
+    assert!(
+        report.video_connections >= 2,
+        "reconnected: {}",
+        report.video_connections
+    );
     assert!(report.link.video_errors > 0 || report.link.pictures > 0);
-    let after = log.commands.iter().filter(|c| c.time > 6.0 && c.decision.is_some()).count();
+    let after = log
+        .commands
+        .iter()
+        .filter(|c| c.time > 6.0 && c.decision.is_some())
+        .count();
     assert!(after > 0, "steering resumed after the cut");
     assert_eq!(log.summary.stale_forward, 0);
 }
@@ -414,8 +513,13 @@ fn a_video_stall_hovers_the_drone_within_the_bound() {
     let during: Vec<_> = received_between(log, stall.0 + 0.35, stall.0 + stall.1)
         .filter(|r| r.obeyed && r.forward())
         .collect();
-    assert!(during.is_empty(), "forward commands during the stall: {during:?}");
-    let before = received_between(log, 2.0, stall.0).filter(|r| r.forward()).count();
+    assert!(
+        during.is_empty(),
+        "forward commands during the stall: {during:?}"
+    );
+    let before = received_between(log, 2.0, stall.0)
+        .filter(|r| r.forward())
+        .count();
     assert!(before > 0, "it flew forward before the stall");
 }
 
@@ -432,15 +536,29 @@ fn node_ar_drone_flies_the_emulator() {
     let p = server.ports;
     let out = crate::drone::node(
         "fly.js",
-        &[&p.navdata.to_string(), &p.video.to_string(), &p.at.to_string()],
+        &[
+            &p.navdata.to_string(),
+            &p.video.to_string(),
+            &p.at.to_string(),
+        ],
     )
     .unwrap();
     let finished = server.stop().unwrap();
     let seen: serde_json::Value = serde_json::from_str(&out).unwrap();
     // The client decoded our navdata (demo option, states) and our video.
     assert!(seen["demo"].as_u64().unwrap() > 20, "{seen}");
-    let states: Vec<&str> = seen["states"].as_array().unwrap().iter().filter_map(|v| v.as_str()).collect();
-    for s in ["CTRL_LANDED", "CTRL_TRANS_TAKEOFF", "CTRL_HOVERING", "CTRL_TRANS_LANDING"] {
+    let states: Vec<&str> = seen["states"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter_map(|v| v.as_str())
+        .collect();
+    for s in [
+        "CTRL_LANDED",
+        "CTRL_TRANS_TAKEOFF",
+        "CTRL_HOVERING",
+        "CTRL_TRANS_LANDING",
+    ] {
         assert!(states.contains(&s), "{s} not in {states:?}");
     }
     assert!(seen["altitudeMax"].as_f64().unwrap() > 0.7, "{seen}");
@@ -448,11 +566,26 @@ fn node_ar_drone_flies_the_emulator() {
     // The emulator received and obeyed the client's commands.
     let log = finished.emulator.log();
     let obeyed = |f: &dyn Fn(&AtCommand) -> bool| log.iter().any(|r| r.obeyed && f(&r.command));
-    assert!(obeyed(&|c| matches!(c, AtCommand::Ref { takeoff: true, .. })));
-    assert!(obeyed(&|c| matches!(c, AtCommand::Ref { takeoff: false, .. })));
-    assert!(log.iter().any(|r| r.obeyed && r.forward()), "front(0.3) arrived as a forward PCMD");
-    assert!(finished.emulator.configs().contains(&("video:video_channel".into(), "1".into())));
-    assert!(finished.emulator.configs().contains(&("general:navdata_demo".into(), "TRUE".into())));
+    assert!(obeyed(&|c| matches!(
+        c,
+        AtCommand::Ref { takeoff: true, .. }
+    )));
+    assert!(obeyed(&|c| matches!(
+        c,
+        AtCommand::Ref { takeoff: false, .. }
+    )));
+    assert!(
+        log.iter().any(|r| r.obeyed && r.forward()),
+        "front(0.3) arrived as a forward PCMD"
+    );
+    assert!(finished
+        .emulator
+        .configs()
+        .contains(&("video:video_channel".into(), "1".into())));
+    assert!(finished
+        .emulator
+        .configs()
+        .contains(&("general:navdata_demo".into(), "TRUE".into())));
     assert_eq!(finished.emulator.camera(), Camera::Bottom);
     assert_eq!(finished.emulator.quad().phase, Phase::Landed);
 }
@@ -465,13 +598,22 @@ fn a_recorded_flight_replays_to_the_same_bytes() {
     let path = dir.join("flight.rec");
     let spec = demo_spec(Faults::default(), 9.0);
     let mut rec = Recorder::create(&path, &serde_json::json!({"method": "hsv-outlier"})).unwrap();
-    demo(&spec, cpu("hsv-outlier"), Arc::new(AtomicBool::new(false)), &mut rec).unwrap();
+    demo(
+        &spec,
+        cpu("hsv-outlier"),
+        Arc::new(AtomicBool::new(false)),
+        &mut rec,
+    )
+    .unwrap();
     rec.finish().unwrap();
     let (header, records) = read(&path).unwrap();
     assert_eq!(header["method"], "hsv-outlier");
     let report = replay(&records, PilotParams::default(), cpu("hsv-outlier")).unwrap();
     assert!(report.identical(), "{report:?}");
-    assert!(report.ticks > 250 && report.at_datagrams >= report.ticks, "{report:?}");
+    assert!(
+        report.ticks > 250 && report.at_datagrams >= report.ticks,
+        "{report:?}"
+    );
     assert!(report.results > 10, "{report:?}");
     // Another method flies differently: the replay says where.
     let other = replay(&records, PilotParams::default(), cpu("edges-outlier")).unwrap();

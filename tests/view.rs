@@ -22,9 +22,15 @@ fn get(addr: SocketAddr, path: &str) -> (String, Vec<u8>) {
     write!(s, "GET {path} HTTP/1.1\r\nHost: {addr}\r\n\r\n").unwrap();
     let mut all = Vec::new();
     s.read_to_end(&mut all).unwrap();
-    let end = all.windows(4).position(|w| w == b"\r\n\r\n").expect("headers end");
+    let end = all
+        .windows(4)
+        .position(|w| w == b"\r\n\r\n")
+        .expect("headers end");
     let head = String::from_utf8_lossy(&all[..end]).to_string();
-    (head.lines().next().unwrap_or("").to_string(), all[end + 4..].to_vec())
+    (
+        head.lines().next().unwrap_or("").to_string(),
+        all[end + 4..].to_vec(),
+    )
 }
 
 /// The first chromium binary that answers `--version`.
@@ -44,7 +50,13 @@ fn headless(bin: &str, args: &[&str]) -> String {
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("view-chromium");
     let _ = std::fs::create_dir_all(&dir);
     let mut child = Command::new(bin)
-        .args(["--headless", "--no-sandbox", "--disable-gpu", "--no-first-run", "--virtual-time-budget=3000"])
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--no-first-run",
+            "--virtual-time-budget=3000",
+        ])
         .arg(format!("--user-data-dir={}", dir.join("profile").display()))
         .args(args)
         .stdout(Stdio::piped())
@@ -72,7 +84,9 @@ fn headless(bin: &str, args: &[&str]) -> String {
 /// The text of the element with `id`, from a dumped DOM.
 fn text_of<'a>(dom: &'a str, id: &str) -> &'a str {
     let open = format!("id=\"{id}\">");
-    let at = dom.find(&open).unwrap_or_else(|| panic!("no #{id} in the DOM"));
+    let at = dom
+        .find(&open)
+        .unwrap_or_else(|| panic!("no #{id} in the DOM"));
     let rest = &dom[at + open.len()..];
     &rest[..rest.find('<').unwrap_or(0)]
 }
@@ -91,13 +105,22 @@ fn the_live_view_shows_the_flight_in_headless_chromium() {
     };
     let view = LiveView::start("127.0.0.1:0".parse().unwrap()).unwrap();
     let addr = view.addr();
-    assert!(get(addr, "/frame.png").0.contains("404"), "no frame before the flight");
+    assert!(
+        get(addr, "/frame.png").0.contains("404"),
+        "no frame before the flight"
+    );
     let mut observer = view.observer();
     let flight = std::thread::spawn(move || {
         let spec = crate::flight::demo_spec(Faults::default(), 8.0);
         let engine = Engine::open(&BackendChoice::Cpu, Params::default()).unwrap();
         let vision = Vision::new(engine, Method::parse("ulrich").unwrap());
-        demo(&spec, vision, Arc::new(AtomicBool::new(false)), &mut observer).unwrap()
+        demo(
+            &spec,
+            vision,
+            Arc::new(AtomicBool::new(false)),
+            &mut observer,
+        )
+        .unwrap()
     });
     std::thread::sleep(Duration::from_secs(4));
 
@@ -106,7 +129,10 @@ fn the_live_view_shows_the_flight_in_headless_chromium() {
     assert!(status.contains("200"), "{status}");
     let state: serde_json::Value = serde_json::from_slice(&body).unwrap();
     assert!(state["segmented"].as_u64().unwrap() > 0, "{state}");
-    assert!(state["phase"].as_str().is_some_and(|p| !p.is_empty()), "{state}");
+    assert!(
+        state["phase"].as_str().is_some_and(|p| !p.is_empty()),
+        "{state}"
+    );
     assert!(get(addr, "/nothing-here").0.contains("404"));
     let (status, png) = get(addr, "/frame.png");
     assert!(status.contains("200"), "{status}");
@@ -116,23 +142,44 @@ fn the_live_view_shows_the_flight_in_headless_chromium() {
     let url = format!("http://{addr}/");
     let dom = headless(bin, &["--dump-dom", &url]);
     let decision = text_of(&dom, "decision");
-    assert!(["left", "ahead", "right", "stop"].contains(&decision), "decision {decision:?} in\n{dom}");
+    assert!(
+        ["left", "ahead", "right", "stop"].contains(&decision),
+        "decision {decision:?} in\n{dom}"
+    );
     assert!(dom.contains("data-frame=\"160\""), "no frame shown:\n{dom}");
     assert!(!text_of(&dom, "phase").is_empty() && text_of(&dom, "phase") != "-");
-    assert!(text_of(&dom, "command").starts_with("pitch") || text_of(&dom, "command").starts_with("hover"));
+    assert!(
+        text_of(&dom, "command").starts_with("pitch")
+            || text_of(&dom, "command").starts_with("hover")
+    );
 
     let shot = Path::new(env!("CARGO_TARGET_TMPDIR")).join("live-view.png");
     let _ = std::fs::remove_file(&shot);
-    headless(bin, &[&format!("--screenshot={}", shot.display()), "--window-size=800,600", &url]);
-    let img = image::open(&shot).unwrap_or_else(|e| panic!("{}: {e}", shot.display())).to_rgb8();
+    headless(
+        bin,
+        &[
+            &format!("--screenshot={}", shot.display()),
+            "--window-size=800,600",
+            &url,
+        ],
+    );
+    let img = image::open(&shot)
+        .unwrap_or_else(|e| panic!("{}: {e}", shot.display()))
+        .to_rgb8();
     assert_eq!(img.dimensions(), (800, 600));
     let first = img.get_pixel(0, 0);
-    assert!(img.pixels().any(|p| p != first), "the screenshot is one flat colour");
+    assert!(
+        img.pixels().any(|p| p != first),
+        "the screenshot is one flat colour"
+    );
     println!("screenshot: {}", shot.display());
 
     let (log, report) = flight.join().unwrap();
     assert!(report.processed > 0);
     assert_eq!(log.samples.last().unwrap().position[2], 0.0, "landed");
     drop(view);
-    assert!(TcpStream::connect_timeout(&addr, Duration::from_millis(300)).is_err(), "stopped when dropped");
+    assert!(
+        TcpStream::connect_timeout(&addr, Duration::from_millis(300)).is_err(),
+        "stopped when dropped"
+    );
 }

@@ -353,7 +353,9 @@ impl VideoEncoder {
     /// An encoder for 30 fps with an IDR every `idr_period` frames (the
     /// AR.Drone 2 uses 15).
     pub fn new(idr_period: u32) -> Result<VideoEncoder, VideoError> {
-        use openh264::encoder::{BitRate, EncoderConfig, FrameRate, IntraFramePeriod, RateControlMode};
+        use openh264::encoder::{
+            BitRate, EncoderConfig, FrameRate, IntraFramePeriod, RateControlMode,
+        };
         let config = EncoderConfig::new()
             .bitrate(BitRate::from_bps(2_000_000))
             .max_frame_rate(FrameRate::from_hz(30.0))

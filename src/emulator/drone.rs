@@ -15,7 +15,7 @@
 
 use super::model::{Control, ModelParams, Phase, Quadrotor};
 use crate::drone::at::{self, AtCommand, PCMD_PROGRESSIVE};
-use crate::drone::navdata::{Demo, DroneState, Navdata, NavOption};
+use crate::drone::navdata::{Demo, DroneState, NavOption, Navdata};
 use crate::drone::pave::{self, PaveFrame};
 use crate::drone::video::{VideoEncoder, VideoError};
 use crate::scene::geometry::World;
@@ -426,7 +426,9 @@ impl Emulator {
         };
         let image = render(&c.room, &self.world, &pose, c.size, c.seed, frame_seed);
         let time = self.time();
-        let pave = self.encoder.encode(&image, (time * 1000.0).round() as u32)?;
+        let pave = self
+            .encoder
+            .encode(&image, (time * 1000.0).round() as u32)?;
         self.frames += 1;
         self.sent[(self.camera == Camera::Bottom) as usize] += 1;
         debug_assert_eq!(pave.header.frame_type == pave::FrameType::Idr, idr);

@@ -224,7 +224,15 @@ impl Quadrotor {
             return;
         }
         let (roll, pitch, gaz, yaw) = match (self.phase, control) {
-            (Phase::Flying, Control::Move { roll, pitch, gaz, yaw }) => (
+            (
+                Phase::Flying,
+                Control::Move {
+                    roll,
+                    pitch,
+                    gaz,
+                    yaw,
+                },
+            ) => (
                 roll.clamp(-1.0, 1.0),
                 pitch.clamp(-1.0, 1.0),
                 gaz.clamp(-1.0, 1.0),
@@ -299,8 +307,8 @@ impl Quadrotor {
         match hit {
             Some(contact) => {
                 // One collision per contact, and touches less than a second apart are one.
-                let new = !self.in_contact
-                    && self.contact_ended.is_none_or(|t| self.time - t >= 1.0);
+                let new =
+                    !self.in_contact && self.contact_ended.is_none_or(|t| self.time - t >= 1.0);
                 if new {
                     let [vx, vy, _] = self.velocity;
                     self.collisions.push(Collision {

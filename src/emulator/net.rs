@@ -69,7 +69,12 @@ pub struct Server {
 
 impl Server {
     /// Binds the three ports on `ip` and starts the emulator's clock.
-    pub fn start(config: EmulatorConfig, ip: IpAddr, ports: Ports, faults: Faults) -> std::io::Result<Server> {
+    pub fn start(
+        config: EmulatorConfig,
+        ip: IpAddr,
+        ports: Ports,
+        faults: Faults,
+    ) -> std::io::Result<Server> {
         let emulator = Emulator::new(config).map_err(|e| std::io::Error::other(e.to_string()))?;
         let navdata = UdpSocket::bind(SocketAddr::new(ip, ports.navdata))?;
         let at = UdpSocket::bind(SocketAddr::new(ip, ports.at))?;

@@ -3,6 +3,7 @@
 //! main job), with faults when asked.
 
 use super::log::{FlightLog, Sample};
+use crate::drone::Ports;
 use crate::emulator::net::{Faults, Server};
 use crate::emulator::EmulatorConfig;
 use crate::error::{Error, Result};
@@ -13,7 +14,6 @@ use crate::scene::room::Room;
 use crate::station::net::{fly, LinkConfig, LiveReport, Observer};
 use crate::station::vision::{decision_name, Seen, Vision};
 use crate::station::{Command, Pilot, PilotParams};
-use crate::drone::Ports;
 use std::net::{IpAddr, Ipv4Addr};
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
@@ -85,7 +85,8 @@ impl Printer {
                 c.phase,
                 decision_name(c.decision, self.columns),
                 stick,
-                c.frame_age.map_or("-".into(), |a| format!("{:.0} ms", a * 1e3)),
+                c.frame_age
+                    .map_or("-".into(), |a| format!("{:.0} ms", a * 1e3)),
                 battery.map_or("-".into(), |b| format!("{b}%")),
                 altitude,
                 c.reason.map_or(String::new(), |r| format!("  ({r})"))
@@ -123,7 +124,14 @@ pub fn demo(
     let server = Server::start(config, localhost, spec.ports, spec.faults.clone())
         .map_err(|e| Error::param("emulator", format!("cannot bind 127.0.0.1: {e}")))?;
     let link = LinkConfig::new(localhost, server.ports);
-    let flown = fly(&link, spec.pilot.clone(), vision, Some(spec.seconds), stop, observer);
+    let flown = fly(
+        &link,
+        spec.pilot.clone(),
+        vision,
+        Some(spec.seconds),
+        stop,
+        observer,
+    );
     let finished = server
         .stop()
         .map_err(|e| Error::param("emulator", e.to_string()))?;
@@ -142,6 +150,12 @@ pub fn demo(
     log.processed = report.processed;
     log.dropped = report.dropped;
     let wall = log.samples.last().map_or(0.0, |s| s.time);
-    log.finish(&finished.emulator, report.pilot, report.link, spec.pilot.fresh, wall);
+    log.finish(
+        &finished.emulator,
+        report.pilot,
+        report.link,
+        spec.pilot.fresh,
+        wall,
+    );
     Ok((log, report))
 }

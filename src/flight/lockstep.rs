@@ -81,7 +81,8 @@ pub fn fly(
     let mut config = EmulatorConfig::new(spec.room.clone(), spec.seed, spec.start);
     config.size = spec.size;
     let tick = config.tick;
-    let mut emulator = Emulator::new(config).map_err(|e| Error::param("emulator", e.to_string()))?;
+    let mut emulator =
+        Emulator::new(config).map_err(|e| Error::param("emulator", e.to_string()))?;
     let mut vision = Vision::new(engine, method);
     let pilot = Pilot::new(spec.pilot.clone(), vision.columns(), vision.needs_bottom());
     let mut station = Station::new(pilot).map_err(|e| Error::param("station", e.to_string()))?;

@@ -167,12 +167,7 @@ impl FlightLog {
             })
             .collect();
         let tick = emulator.config().tick;
-        let airborne = self
-            .samples
-            .iter()
-            .filter(|s| s.position[2] > 0.01)
-            .count() as f64
-            * tick;
+        let airborne = self.samples.iter().filter(|s| s.position[2] > 0.01).count() as f64 * tick;
         let mut latencies = Vec::new();
         let mut last_arrival = None;
         let mut decisions: Vec<(String, u64)> = Vec::new();
@@ -199,7 +194,11 @@ impl FlightLog {
         self.summary = Summary {
             flight_time: airborne,
             distance: q.distance,
-            mean_speed: if airborne > 0.0 { q.distance / airborne } else { 0.0 },
+            mean_speed: if airborne > 0.0 {
+                q.distance / airborne
+            } else {
+                0.0
+            },
             collisions: self.collisions.len(),
             first_collision: self.collisions.first().map(|c| c.time),
             refreshes: pilot.refreshes,
@@ -208,7 +207,11 @@ impl FlightLog {
             bottom_frames: emulator.frames_by_camera()[1],
             processed: self.processed,
             dropped: self.dropped,
-            fps: if airborne > 0.0 { self.processed as f64 / airborne } else { 0.0 },
+            fps: if airborne > 0.0 {
+                self.processed as f64 / airborne
+            } else {
+                0.0
+            },
             latency_p50: percentile(&latencies, 0.5),
             latency_p99: percentile(&latencies, 0.99),
             steered_ticks: pilot.steered_ticks,

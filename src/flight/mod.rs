@@ -2,8 +2,8 @@
 //! lock-step virtual time (`lockstep`, for `sim`) or over loopback sockets
 //! in real time (`live`, for `demo`), with their logs and reports.
 
-pub mod lockstep;
 pub mod live;
+pub mod lockstep;
 pub mod log;
 pub mod report;
 

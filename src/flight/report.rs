@@ -89,7 +89,11 @@ pub fn trajectory_svg(log: &FlightLog, title: &str) -> String {
                     py(o.at[1] + o.size[1] / 2.0),
                     o.size[0] * scale,
                     o.size[1] * scale,
-                    if o.kind == ObstacleKind::Table { 0.5 } else { 1.0 }
+                    if o.kind == ObstacleKind::Table {
+                        0.5
+                    } else {
+                        1.0
+                    }
                 );
             }
         }
@@ -177,13 +181,16 @@ pub fn commands_csv(log: &FlightLog, columns: u32) -> String {
     let mut s = String::from("time_s,phase,decision,roll,pitch,gaz,yaw,frame_age_ms,reason\n");
     for c in &log.commands {
         let d = c.decision.map_or(String::new(), |d| d.name(columns));
-        let (r, p, g, y) = c.stick.map_or((0.0, 0.0, 0.0, 0.0), |s| (s.roll, s.pitch, s.gaz, s.yaw));
+        let (r, p, g, y) = c
+            .stick
+            .map_or((0.0, 0.0, 0.0, 0.0), |s| (s.roll, s.pitch, s.gaz, s.yaw));
         let _ = writeln!(
             s,
             "{:.3},{},{d},{r:.3},{p:.3},{g:.3},{y:.3},{},{}",
             c.time,
             c.phase,
-            c.frame_age.map_or(String::new(), |a| format!("{:.1}", a * 1e3)),
+            c.frame_age
+                .map_or(String::new(), |a| format!("{:.1}", a * 1e3)),
             c.reason.unwrap_or("")
         );
     }
@@ -192,7 +199,13 @@ pub fn commands_csv(log: &FlightLog, columns: u32) -> String {
 
 /// Writes trajectory.svg/png, summary.json, commands.csv into `out`; `frames`
 /// are the overlay PNGs already written under out/frames (names), shown in index.html.
-pub fn write_flight(log: &FlightLog, out: &Path, title: &str, columns: u32, frames: &[String]) -> Result<()> {
+pub fn write_flight(
+    log: &FlightLog,
+    out: &Path,
+    title: &str,
+    columns: u32,
+    frames: &[String],
+) -> Result<()> {
     make_dir(out)?;
     write_svg_and_png(
         &trajectory_svg(log, title),
@@ -223,12 +236,25 @@ fn index_html(log: &FlightLog, title: &str, frames: &[String]) -> String {
         ("distance flown", format!("{:.2} m", sm.distance)),
         ("mean speed", format!("{:.2} m/s", sm.mean_speed)),
         ("collisions", sm.collisions.to_string()),
-        ("first collision", sm.first_collision.map_or("none".into(), |t| format!("{t:.1} s"))),
+        (
+            "first collision",
+            sm.first_collision
+                .map_or("none".into(), |t| format!("{t:.1} s")),
+        ),
         ("bottom refreshes", sm.refreshes.to_string()),
-        ("front frames segmented / dropped", format!("{} / {}", sm.processed, sm.dropped)),
+        (
+            "front frames segmented / dropped",
+            format!("{} / {}", sm.processed, sm.dropped),
+        ),
         ("segmented frames per second", format!("{:.1}", sm.fps)),
-        ("frame-to-command latency p50 / p99", format!("{} / {}", ms(sm.latency_p50), ms(sm.latency_p99))),
-        ("forward commands from stale frames", sm.stale_forward.to_string()),
+        (
+            "frame-to-command latency p50 / p99",
+            format!("{} / {}", ms(sm.latency_p50), ms(sm.latency_p99)),
+        ),
+        (
+            "forward commands from stale frames",
+            sm.stale_forward.to_string(),
+        ),
     ];
     h.push_str("<table>");
     for (k, v) in rows {
@@ -253,10 +279,16 @@ fn index_html(log: &FlightLog, title: &str, frames: &[String]) -> String {
     if !frames.is_empty() {
         h.push_str("<h2>Front frames with the floor found (green) and the way chosen</h2><div class=\"frames\">");
         for f in frames {
-            let _ = write!(h, "<a href=\"frames/{0}\"><img src=\"frames/{0}\" alt=\"{0}\"></a>", esc(f));
+            let _ = write!(
+                h,
+                "<a href=\"frames/{0}\"><img src=\"frames/{0}\" alt=\"{0}\"></a>",
+                esc(f)
+            );
         }
         h.push_str("</div>");
     }
-    h.push_str("<p>commands.csv holds every 30 ms tick; summary.json the figures above.</p></body></html>");
+    h.push_str(
+        "<p>commands.csv holds every 30 ms tick; summary.json the figures above.</p></body></html>",
+    );
     h
 }

@@ -348,13 +348,19 @@ impl Body {
             [min[0], max[1]],
         ];
         let a = self.yaw_deg.to_radians();
-        let axes = [[1.0, 0.0], [0.0, 1.0], [a.sin(), a.cos()], [a.cos(), -a.sin()]];
+        let axes = [
+            [1.0, 0.0],
+            [0.0, 1.0],
+            [a.sin(), a.cos()],
+            [a.cos(), -a.sin()],
+        ];
         axes.iter().all(|ax| {
             let project = |ps: &[[f64; 2]; 4]| {
-                ps.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
-                    let d = p[0] * ax[0] + p[1] * ax[1];
-                    (lo.min(d), hi.max(d))
-                })
+                ps.iter()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                        let d = p[0] * ax[0] + p[1] * ax[1];
+                        (lo.min(d), hi.max(d))
+                    })
             };
             let (a0, a1) = project(&corners);
             let (b0, b1) = project(&rect);
@@ -376,9 +382,12 @@ fn shape_touches(shape: &Shape, body: &Body) -> bool {
         Shape::Aabb { min, max } => {
             z1 >= min[2] && z0 <= max[2] && body.overlaps_rect([min[0], min[1]], [max[0], max[1]])
         }
-        Shape::Cylinder { c, r, z0: c0, z1: c1 } => {
-            z1 >= c0 && z0 <= c1 && body.distance2(c) <= r * r
-        }
+        Shape::Cylinder {
+            c,
+            r,
+            z0: c0,
+            z1: c1,
+        } => z1 >= c0 && z0 <= c1 && body.distance2(c) <= r * r,
         Shape::Sphere { c, r } => {
             // The sphere's widest slice within the body's height.
             let dz = if c[2] < z0 {
@@ -457,8 +466,14 @@ obstacles = [
         assert_eq!(w.contact(&body(3.0, 9.8, 0.5, 0.0)), Some(Contact::Wall(0)));
         // The box spans x 2.5..3.5: the footprint's edge at 2.5 - 0.25 misses, at 45 degrees its corner reaches.
         assert_eq!(w.contact(&body(2.24, 5.0, 0.5, 0.0)), None);
-        assert_eq!(w.contact(&body(2.26, 5.0, 0.5, 0.0)), Some(Contact::Obstacle(0)));
-        assert_eq!(w.contact(&body(2.2, 5.0, 0.5, 45.0)), Some(Contact::Obstacle(0)));
+        assert_eq!(
+            w.contact(&body(2.26, 5.0, 0.5, 0.0)),
+            Some(Contact::Obstacle(0))
+        );
+        assert_eq!(
+            w.contact(&body(2.2, 5.0, 0.5, 45.0)),
+            Some(Contact::Obstacle(0))
+        );
         assert_eq!(w.contact(&body(2.1, 5.0, 0.5, 45.0)), None);
         // Above the box.
         assert_eq!(w.contact(&body(3.0, 5.0, 1.2, 0.0)), None);
@@ -469,6 +484,9 @@ obstacles = [
         let w = World::new(&room());
         // Between the legs, below the top (0.71..0.75 m).
         assert_eq!(w.contact(&body(1.5, 8.0, 0.4, 0.0)), None);
-        assert_eq!(w.contact(&body(1.5, 8.0, 0.7, 0.0)), Some(Contact::Obstacle(1)));
+        assert_eq!(
+            w.contact(&body(1.5, 8.0, 0.7, 0.0)),
+            Some(Contact::Obstacle(1))
+        );
     }
 }

@@ -143,9 +143,7 @@ fn engine_thread(mut vision: Vision, slot: Shared, events: Sender<Event>) {
             }
             match s.bottoms.pop_front() {
                 Some(b) => Job::Bottom(b),
-                None => {
-                    s.front.take().expect("waited for one")
-                }
+                None => s.front.take().expect("waited for one"),
             }
         };
         let bottom = matches!(job, Job::Bottom(_));
@@ -161,7 +159,11 @@ fn engine_thread(mut vision: Vision, slot: Shared, events: Sender<Event>) {
     }
 }
 
-fn navdata_thread(link: LinkConfig, stop: Arc<AtomicBool>, events: Sender<Event>) -> std::io::Result<()> {
+fn navdata_thread(
+    link: LinkConfig,
+    stop: Arc<AtomicBool>,
+    events: Sender<Event>,
+) -> std::io::Result<()> {
     let any: IpAddr = if link.drone.is_ipv4() {
         [0, 0, 0, 0].into()
     } else {
@@ -182,11 +184,18 @@ fn navdata_thread(link: LinkConfig, stop: Arc<AtomicBool>, events: Sender<Event>
         match socket.recv(&mut buf) {
             Ok(n) => {
                 last = Instant::now();
-                if events.send(Event::Navdata(buf[..n].to_vec(), last)).is_err() {
+                if events
+                    .send(Event::Navdata(buf[..n].to_vec(), last))
+                    .is_err()
+                {
                     break;
                 }
             }
-            Err(e) if matches!(e.kind(), ErrorKind::WouldBlock | ErrorKind::TimedOut | ErrorKind::ConnectionRefused) => {}
+            Err(e)
+                if matches!(
+                    e.kind(),
+                    ErrorKind::WouldBlock | ErrorKind::TimedOut | ErrorKind::ConnectionRefused
+                ) => {}
             Err(e) => return Err(e),
         }
     }
@@ -212,7 +221,10 @@ fn video_thread(link: LinkConfig, stop: Arc<AtomicBool>, events: Sender<Event>) 
             match s.read(&mut buf) {
                 Ok(0) => break,
                 Ok(n) => {
-                    if events.send(Event::Video(buf[..n].to_vec(), Instant::now())).is_err() {
+                    if events
+                        .send(Event::Video(buf[..n].to_vec(), Instant::now()))
+                        .is_err()
+                    {
                         return;
                     }
                 }
@@ -243,11 +255,16 @@ pub fn fly(
     let pilot = Pilot::new(params, vision.columns(), vision.needs_bottom());
     let mut station = Station::new(pilot).map_err(|e| Error::param("station", e.to_string()))?;
     let at = UdpSocket::bind(SocketAddr::new(
-        if link.drone.is_ipv4() { [0, 0, 0, 0].into() } else { std::net::Ipv6Addr::UNSPECIFIED.into() },
+        if link.drone.is_ipv4() {
+            [0, 0, 0, 0].into()
+        } else {
+            std::net::Ipv6Addr::UNSPECIFIED.into()
+        },
         0,
     ))
     .map_err(io)?;
-    at.connect(SocketAddr::new(link.drone, link.ports.at)).map_err(io)?;
+    at.connect(SocketAddr::new(link.drone, link.ports.at))
+        .map_err(io)?;
 
     let threads_stop = Arc::new(AtomicBool::new(false));
     let (tx, rx): (Sender<Event>, Receiver<Event>) = channel();
@@ -342,7 +359,9 @@ pub fn fly(
             }
         }
         let now = secs(Instant::now());
-        if land_asked.is_none() && (stop.load(Ordering::SeqCst) || seconds.is_some_and(|s| now >= s)) {
+        if land_asked.is_none()
+            && (stop.load(Ordering::SeqCst) || seconds.is_some_and(|s| now >= s))
+        {
             observer.traffic("land", now, &[]);
             station.pilot_mut().land();
             land_asked = Some(now);
@@ -360,7 +379,10 @@ pub fn fly(
         if heard && last_navdata.elapsed().as_secs_f64() > 5.0 {
             failure = Some(Error::param(
                 "link",
-                format!("lost: no navdata from {} for 5 s (landing was commanded)", link.drone),
+                format!(
+                    "lost: no navdata from {} for 5 s (landing was commanded)",
+                    link.drone
+                ),
             ));
             break;
         }

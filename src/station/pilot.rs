@@ -302,7 +302,10 @@ impl Pilot {
             self.major = Some(demo.control_state());
             self.battery = Some(demo.battery);
             self.motion = Motion {
-                velocity: [demo.velocity[0] as f64 / 1000.0, demo.velocity[1] as f64 / 1000.0],
+                velocity: [
+                    demo.velocity[0] as f64 / 1000.0,
+                    demo.velocity[1] as f64 / 1000.0,
+                ],
                 altitude: demo.altitude as f64 / 1000.0,
             };
         }
@@ -384,7 +387,10 @@ impl Pilot {
     /// speed under 0.05 m/s) for `blocked_after` seconds: it is pressed
     /// against something the mask did not show. Back off for `escape`.
     fn watch_for_blocking(&mut self, stick: Stick, now: f64) {
-        if self.params.blocked_after <= 0.0 || stick.pitch > -0.01 || self.motion.velocity[0] >= 0.05 {
+        if self.params.blocked_after <= 0.0
+            || stick.pitch > -0.01
+            || self.motion.velocity[0] >= 0.05
+        {
             self.pushing_since = None;
             return;
         }

@@ -195,7 +195,10 @@ pub fn read(path: &Path) -> Result<(serde_json::Value, Vec<Record>)> {
         reason: format!("byte {at}: {reason}"),
     };
     if !bytes.starts_with(MAGIC) {
-        return Err(bad(0, "not a groundseg flight recording (no GSREC01 magic)".into()));
+        return Err(bad(
+            0,
+            "not a groundseg flight recording (no GSREC01 magic)".into(),
+        ));
     }
     let mut records = Vec::new();
     let mut i = MAGIC.len();
@@ -224,7 +227,12 @@ pub fn read(path: &Path) -> Result<(serde_json::Value, Vec<Record>)> {
     let header = match records.first() {
         Some(r) if r.kind == Kind::Header => serde_json::from_slice(&r.bytes)
             .map_err(|e| bad(MAGIC.len(), format!("header: {e}")))?,
-        _ => return Err(bad(MAGIC.len(), "the first record is not the header".into())),
+        _ => {
+            return Err(bad(
+                MAGIC.len(),
+                "the first record is not the header".into(),
+            ))
+        }
     };
     Ok((header, records))
 }
@@ -331,7 +339,10 @@ pub fn replay(records: &[Record], params: PilotParams, mut vision: Vision) -> Re
                         }
                         station.pilot_mut().on_result(seen.result);
                     }
-                    None => report.differ(format!("the frame of {:.3} s was not segmented", rec.arrival)),
+                    None => report.differ(format!(
+                        "the frame of {:.3} s was not segmented",
+                        rec.arrival
+                    )),
                 }
             }
             Kind::BottomUsed => {
@@ -357,7 +368,9 @@ pub fn replay(records: &[Record], params: PilotParams, mut vision: Vision) -> Re
                         report.differ(format!(
                             "the tick of {:.3} s sent {:?}, recorded {:?}",
                             r.time,
-                            datagrams.get(k).map(|x| String::from_utf8_lossy(x).into_owned()),
+                            datagrams
+                                .get(k)
+                                .map(|x| String::from_utf8_lossy(x).into_owned()),
                             String::from_utf8_lossy(d)
                         ));
                     }

@@ -122,7 +122,10 @@ impl LiveView {
 
     /// The newest state.
     pub fn state(&self) -> ViewState {
-        self.shared.lock().map(|l| l.state.clone()).unwrap_or_default()
+        self.shared
+            .lock()
+            .map(|l| l.state.clone())
+            .unwrap_or_default()
     }
 }
 
@@ -163,7 +166,9 @@ impl Observer for ViewObserver {
         };
         let stats = pilot.stats();
         self.forget(Instant::now());
-        let Ok(mut l) = self.shared.lock() else { return };
+        let Ok(mut l) = self.shared.lock() else {
+            return;
+        };
         let s = &mut l.state;
         s.time = c.time;
         s.phase = c.phase.to_string();
@@ -183,7 +188,9 @@ impl Observer for ViewObserver {
         let mut img = overlay(&seen.frame, &seen.mask);
         mark(&mut img, seen.result.decision, self.columns);
         let name = decision_name(Some(seen.result.decision), self.columns);
-        let Ok(mut l) = self.shared.lock() else { return };
+        let Ok(mut l) = self.shared.lock() else {
+            return;
+        };
         l.image = Some(Arc::new(img));
         let s = &mut l.state;
         s.decision = Some(name);
@@ -227,7 +234,9 @@ fn serve(listener: TcpListener, shared: Shared, stop: Arc<AtomicBool>) {
             Ok((stream, _)) => {
                 let _ = answer(stream, &shared);
             }
-            Err(e) if e.kind() == ErrorKind::WouldBlock => std::thread::sleep(Duration::from_millis(10)),
+            Err(e) if e.kind() == ErrorKind::WouldBlock => {
+                std::thread::sleep(Duration::from_millis(10))
+            }
             Err(_) => std::thread::sleep(Duration::from_millis(10)),
         }
     }
@@ -336,12 +345,22 @@ fn answer(mut stream: TcpStream, shared: &Shared) -> std::io::Result<()> {
     let (method, target) = (parts.next().unwrap_or(""), parts.next().unwrap_or(""));
     let path = target.split('?').next().unwrap_or("");
     if method != "GET" && method != "HEAD" {
-        respond(&mut stream, "405 Method Not Allowed", "text/plain", b"GET only\n")?;
+        respond(
+            &mut stream,
+            "405 Method Not Allowed",
+            "text/plain",
+            b"GET only\n",
+        )?;
     } else {
         match path {
             "/" | "/index.html" => {
                 let page = PAGE.replace("TITLE", &esc("groundseg: live view"));
-                respond(&mut stream, "200 OK", "text/html; charset=utf-8", page.as_bytes())?;
+                respond(
+                    &mut stream,
+                    "200 OK",
+                    "text/html; charset=utf-8",
+                    page.as_bytes(),
+                )?;
             }
             "/state.json" => {
                 let state = shared.lock().map(|l| l.state.clone()).unwrap_or_default();
@@ -350,7 +369,12 @@ fn answer(mut stream: TcpStream, shared: &Shared) -> std::io::Result<()> {
             }
             "/frame.png" => match png(shared) {
                 Some(p) => respond(&mut stream, "200 OK", "image/png", &p)?,
-                None => respond(&mut stream, "404 Not Found", "text/plain", b"no frame yet\n")?,
+                None => respond(
+                    &mut stream,
+                    "404 Not Found",
+                    "text/plain",
+                    b"no frame yet\n",
+                )?,
             },
             _ => respond(&mut stream, "404 Not Found", "text/plain", b"not found\n")?,
         }
@@ -373,7 +397,10 @@ fn png(shared: &Shared) -> Option<Arc<Vec<u8>>> {
     };
     let mut bytes = Vec::new();
     image
-        .write_to(&mut std::io::Cursor::new(&mut bytes), image::ImageFormat::Png)
+        .write_to(
+            &mut std::io::Cursor::new(&mut bytes),
+            image::ImageFormat::Png,
+        )
         .ok()?;
     let bytes = Arc::new(bytes);
     if let Ok(mut l) = shared.lock() {

@@ -54,7 +54,8 @@ fn load_room(args: &RoomArgs) -> Result<(Room, u64), Error> {
         (Some(p), _) => Ok((Room::load(p)?, DEMO_SEED)),
         (None, Some(s)) => Ok((Room::from_seed(s), s)),
         (None, None) => {
-            let room: Room = toml::from_str(DEMO_ROOM).map_err(|e| Error::param("room", e.to_string()))?;
+            let room: Room =
+                toml::from_str(DEMO_ROOM).map_err(|e| Error::param("room", e.to_string()))?;
             Ok((room, DEMO_SEED))
         }
     }
@@ -68,10 +69,11 @@ fn load_pilot(path: &Option<PathBuf>) -> Result<PilotParams, Error> {
         path: p.clone(),
         source,
     })?;
-    let params = PilotParams::deserialize(toml::Deserializer::new(&text)).map_err(|e| Error::Dataset {
-        path: p.clone(),
-        reason: e.to_string().trim().replace('\n', " "),
-    })?;
+    let params =
+        PilotParams::deserialize(toml::Deserializer::new(&text)).map_err(|e| Error::Dataset {
+            path: p.clone(),
+            reason: e.to_string().trim().replace('\n', " "),
+        })?;
     params.validate().map_err(|reason| Error::Dataset {
         path: p.clone(),
         reason,
@@ -102,7 +104,8 @@ fn ctrl_c() -> Arc<AtomicBool> {
 /// Starts the live view when asked, and prints its address.
 fn live_view(addr: Option<SocketAddr>) -> Result<Option<LiveView>, Error> {
     let Some(addr) = addr else { return Ok(None) };
-    let view = LiveView::start(addr).map_err(|e| Error::param("view", format!("cannot serve on {addr}: {e}")))?;
+    let view = LiveView::start(addr)
+        .map_err(|e| Error::param("view", format!("cannot serve on {addr}: {e}")))?;
     println!("live view: {}", view.url());
     Ok(Some(view))
 }
@@ -119,7 +122,11 @@ pub struct LiveArgs {
 }
 
 /// The recording's header: what `replay` needs to fly the same way.
-fn record_header(method: &str, engine: &EngineArgs, pilot: &PilotParams) -> Result<serde_json::Value, Error> {
+fn record_header(
+    method: &str,
+    engine: &EngineArgs,
+    pilot: &PilotParams,
+) -> Result<serde_json::Value, Error> {
     Ok(serde_json::json!({
         "groundseg": env!("CARGO_PKG_VERSION"),
         "method": method,
@@ -159,7 +166,11 @@ fn observed<T>(
     if let Some(r) = recorder {
         r.finish()?;
         if let Some(p) = &live.record {
-            println!("recording: {} (groundseg replay {})", p.display(), p.display());
+            println!(
+                "recording: {} (groundseg replay {})",
+                p.display(),
+                p.display()
+            );
         }
     }
     result
@@ -170,19 +181,36 @@ fn print_summary(log: &FlightLog) {
     let ms = |v: Option<f64>| v.map_or("-".into(), |v| format!("{:.0} ms", v * 1e3));
     println!("summary:");
     println!("  in the air        {:.1} s", s.flight_time);
-    println!("  distance flown    {:.2} m (mean {:.2} m/s)", s.distance, s.mean_speed);
+    println!(
+        "  distance flown    {:.2} m (mean {:.2} m/s)",
+        s.distance, s.mean_speed
+    );
     println!(
         "  collisions        {}{}",
         s.collisions,
-        s.first_collision.map_or(String::new(), |t| format!(" (first at {t:.1} s)"))
+        s.first_collision
+            .map_or(String::new(), |t| format!(" (first at {t:.1} s)"))
     );
     for c in &log.collisions {
-        println!("    {:6.1} s  {} at ({:.2}, {:.2}) m, {:.2} m/s", c.time, c.what, c.at[0], c.at[1], c.speed);
+        println!(
+            "    {:6.1} s  {} at ({:.2}, {:.2}) m, {:.2} m/s",
+            c.time, c.what, c.at[0], c.at[1], c.speed
+        );
     }
-    println!("  frames            {} segmented, {} dropped, {:.1} per second", s.processed, s.dropped, s.fps);
-    println!("  frame to command  p50 {}, p99 {}", ms(s.latency_p50), ms(s.latency_p99));
+    println!(
+        "  frames            {} segmented, {} dropped, {:.1} per second",
+        s.processed, s.dropped, s.fps
+    );
+    println!(
+        "  frame to command  p50 {}, p99 {}",
+        ms(s.latency_p50),
+        ms(s.latency_p99)
+    );
     println!("  bottom refreshes  {}", s.refreshes);
-    println!("  stale forward     {} (forward commands from a frame older than the bound)", s.stale_forward);
+    println!(
+        "  stale forward     {} (forward commands from a frame older than the bound)",
+        s.stale_forward
+    );
 }
 
 fn write_frames(out: &Path, frames: &[(f64, image::RgbImage)]) -> Result<Vec<String>, Error> {
@@ -234,10 +262,18 @@ pub fn run_demo(
     let header = record_header(&pilot.method, engine, &spec.pilot)?;
     let mut printer = Printer::new(!quiet, columns);
     let stop = ctrl_c();
-    let (log, _) = observed(&mut printer, live, header, columns, |o| demo(&spec, vision, stop, o))?;
+    let (log, _) = observed(&mut printer, live, header, columns, |o| {
+        demo(&spec, vision, stop, o)
+    })?;
     print_summary(&log);
     let frames = write_frames(out, &printer.frames)?;
-    write_flight(&log, out, "groundseg demo: a closed-loop flight", columns, &frames)?;
+    write_flight(
+        &log,
+        out,
+        "groundseg demo: a closed-loop flight",
+        columns,
+        &frames,
+    )?;
     println!("report: {}", out.join("index.html").display());
     Ok(())
 }
@@ -270,7 +306,10 @@ pub fn run_sim(
     let mut table = String::from(
         "| room | seed | floor | obstacles | in the air (s) | distance (m) | collisions | first collision (s) | mean speed (m/s) | refreshes | frames | latency p50 (ms) |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
-    println!("{:>4} {:>8} {:>10} {:>6} {:>8} {:>6} {:>10} {:>8}", "room", "seed", "floor", "air s", "dist m", "coll", "first s", "refresh");
+    println!(
+        "{:>4} {:>8} {:>10} {:>6} {:>8} {:>6} {:>10} {:>8}",
+        "room", "seed", "floor", "air s", "dist m", "coll", "first s", "refresh"
+    );
     let (mut air, mut dist, mut coll) = (0.0, 0.0, 0usize);
     for k in 0..rooms {
         let room_seed = seed.wrapping_add(k as u64);
@@ -316,7 +355,13 @@ pub fn run_sim(
         dist += s.distance;
         coll += s.collisions;
         let dir = out.join(format!("room-{k:03}"));
-        write_flight(&log, &dir, &format!("sim room {k} (seed {room_seed})"), 3, &[])?;
+        write_flight(
+            &log,
+            &dir,
+            &format!("sim room {k} (seed {room_seed})"),
+            3,
+            &[],
+        )?;
         rows.push(serde_json::json!({
             "room": k, "seed": room_seed, "floor": floor,
             "obstacles": room.obstacles.len(),
@@ -324,7 +369,10 @@ pub fn run_sim(
         }));
     }
     table += &format!("| total | | | | {air:.1} | {dist:.2} | {coll} | | | | | |\n");
-    println!("total: {air:.1} s in the air, {dist:.2} m flown, {coll} collisions ({:.2} per minute)", coll as f64 / (air / 60.0).max(1e-9));
+    println!(
+        "total: {air:.1} s in the air, {dist:.2} m flown, {coll} collisions ({:.2} per minute)",
+        coll as f64 / (air / 60.0).max(1e-9)
+    );
     let json = serde_json::json!({
         "method": method.name(),
         "seconds": seconds,
@@ -337,14 +385,27 @@ pub fn run_sim(
         let p = out.join(name);
         std::fs::write(&p, text).map_err(|source| Error::Io { path: p, source })
     };
-    write("sim.json", serde_json::to_string_pretty(&json).map_err(|e| Error::param("sim", e.to_string()))?)?;
+    write(
+        "sim.json",
+        serde_json::to_string_pretty(&json).map_err(|e| Error::param("sim", e.to_string()))?,
+    )?;
     write("sim.md", table)?;
-    println!("report: {} and {}", out.join("sim.md").display(), out.join("room-NNN/index.html").display());
+    println!(
+        "report: {} and {}",
+        out.join("sim.md").display(),
+        out.join("room-NNN/index.html").display()
+    );
     Ok(())
 }
 
 /// `groundseg emulate`: the fake drone on the network until Ctrl-C.
-pub fn run_emulate(bind: IpAddr, port: u16, room: &RoomArgs, size: &str, seconds: Option<f64>) -> Result<(), Error> {
+pub fn run_emulate(
+    bind: IpAddr,
+    port: u16,
+    room: &RoomArgs,
+    size: &str,
+    seconds: Option<f64>,
+) -> Result<(), Error> {
     let (room_spec, seed) = load_room(room)?;
     let start = start_pose(&room_spec)
         .ok_or_else(|| Error::param("room", "no clear start near the south wall"))?;
@@ -353,7 +414,10 @@ pub fn run_emulate(bind: IpAddr, port: u16, room: &RoomArgs, size: &str, seconds
     let server = Server::start(config, bind, Ports::from_base(port), Faults::default())
         .map_err(|e| Error::param("emulate", format!("cannot bind {bind}:{port}..: {e}")))?;
     let p = server.ports;
-    println!("emulating an AR.Drone 2 on {bind}: navdata UDP {}, video TCP {}, AT UDP {}", p.navdata, p.video, p.at);
+    println!(
+        "emulating an AR.Drone 2 on {bind}: navdata UDP {}, video TCP {}, AT UDP {}",
+        p.navdata, p.video, p.at
+    );
     let stop = ctrl_c();
     let t0 = std::time::Instant::now();
     while !stop.load(Ordering::SeqCst) && seconds.is_none_or(|s| t0.elapsed().as_secs_f64() < s) {
@@ -369,7 +433,9 @@ pub fn run_emulate(bind: IpAddr, port: u16, room: &RoomArgs, size: &str, seconds
             );
         }
     }
-    let finished = server.stop().map_err(|e| Error::param("emulate", e.to_string()))?;
+    let finished = server
+        .stop()
+        .map_err(|e| Error::param("emulate", e.to_string()))?;
     println!("{} commands received", finished.emulator.log().len());
     Ok(())
 }
@@ -391,7 +457,9 @@ pub fn run_fly(
     let header = record_header(&pilot.method, engine, &params)?;
     let mut printer = Printer::new(true, columns);
     let stop = ctrl_c();
-    let report = observed(&mut printer, live, header, columns, |o| fly(&link, params, vision, seconds, stop, o))?;
+    let report = observed(&mut printer, live, header, columns, |o| {
+        fly(&link, params, vision, seconds, stop, o)
+    })?;
     println!(
         "landed: {} frames segmented, {} dropped, {} refreshes, {} video connections",
         report.processed, report.dropped, report.pilot.refreshes, report.video_connections
@@ -400,7 +468,12 @@ pub fn run_fly(
 }
 
 /// `groundseg replay`: a recorded flight run back through the station.
-pub fn run_replay(file: &Path, method: Option<&str>, pilot: Option<&PathBuf>, engine: &EngineArgs) -> Result<(), Error> {
+pub fn run_replay(
+    file: &Path,
+    method: Option<&str>,
+    pilot: Option<&PathBuf>,
+    engine: &EngineArgs,
+) -> Result<(), Error> {
     let (header, records) = read(file)?;
     let bad = |reason: String| Error::Dataset {
         path: file.to_path_buf(),
@@ -443,7 +516,10 @@ pub fn run_replay(file: &Path, method: Option<&str>, pilot: Option<&PathBuf>, en
     if same_setup && !report.identical() {
         return Err(Error::param(
             "replay",
-            format!("{} differs from its replay with the recorded method and parameters", file.display()),
+            format!(
+                "{} differs from its replay with the recorded method and parameters",
+                file.display()
+            ),
         ));
     }
     Ok(())

@@ -715,7 +715,10 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let default = Command::Demo {
         seconds: 30.0,
-        room: RoomArgs { room: None, seed: None },
+        room: RoomArgs {
+            room: None,
+            seed: None,
+        },
         size: "320x180".into(),
         pilot: PilotArgs {
             method: "hsv-outlier".into(),
@@ -728,7 +731,10 @@ fn main() -> ExitCode {
         },
         out: PathBuf::from("out/demo"),
         quiet: false,
-        live: LiveArgs { view: None, record: None },
+        live: LiveArgs {
+            view: None,
+            record: None,
+        },
     };
     let result = match cli.command.as_ref().unwrap_or(&default) {
         Command::Segment {
@@ -762,7 +768,17 @@ fn main() -> ExitCode {
             out,
             quiet,
             live,
-        } => flying::run_demo(*seconds, size, room, pilot, engine, out, *quiet, Default::default(), live),
+        } => flying::run_demo(
+            *seconds,
+            size,
+            room,
+            pilot,
+            engine,
+            out,
+            *quiet,
+            Default::default(),
+            live,
+        ),
         Command::Sim {
             rooms,
             seconds,
@@ -772,7 +788,9 @@ fn main() -> ExitCode {
             pilot,
             engine,
             out,
-        } => flying::run_sim(size, *rooms, *seconds, *seed, *engine_ms, pilot, engine, out),
+        } => flying::run_sim(
+            size, *rooms, *seconds, *seed, *engine_ms, pilot, engine, out,
+        ),
         Command::Emulate {
             bind,
             port,
