@@ -625,3 +625,17 @@ fn a_recorded_flight_replays_to_the_same_bytes() {
     assert!(e.contains("flight.rec") && e.contains("cut short"), "{e}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn stream_sizes_outside_the_bounds_are_refused_before_any_work() {
+    let room = demo_room();
+    for size in [(0, 0), (2, 2), (161, 90), (99_999, 99_999), (1282, 720)] {
+        let mut config = EmulatorConfig::new(room.clone(), 1, start_pose(&room).unwrap());
+        config.size = size;
+        let e = Emulator::new(config).err().expect("refused").to_string();
+        assert!(
+            e.contains("stream size") || e.contains("even sides"),
+            "{size:?}: {e}"
+        );
+    }
+}

@@ -33,6 +33,9 @@ pub enum Camera {
     Bottom,
 }
 
+/// The largest stream the emulator renders (the AR.Drone 2's 720p mode, rounded up).
+pub const MAX_STREAM: (u32, u32) = (1280, 720);
+
 /// The emulator's settings.
 #[derive(Clone, Debug)]
 pub struct EmulatorConfig {
@@ -149,6 +152,17 @@ pub struct Emulator {
 impl Emulator {
     /// A landed drone at the config's start.
     pub fn new(config: EmulatorConfig) -> Result<Emulator, VideoError> {
+        let (w, h) = config.size;
+        if !(16..=MAX_STREAM.0).contains(&w)
+            || !(16..=MAX_STREAM.1).contains(&h)
+            || w % 2 == 1
+            || h % 2 == 1
+        {
+            return Err(VideoError::Encode(format!(
+                "stream size {w}x{h}: even sides, 16..{} x 16..{}",
+                MAX_STREAM.0, MAX_STREAM.1
+            )));
+        }
         Ok(Emulator {
             world: World::new(&config.room),
             quad: Quadrotor::new(config.model.clone(), &config.start),

@@ -122,7 +122,7 @@ pub fn demo(
     config.size = spec.size;
     let localhost = IpAddr::V4(Ipv4Addr::LOCALHOST);
     let server = Server::start(config, localhost, spec.ports, spec.faults.clone())
-        .map_err(|e| Error::param("emulator", format!("cannot bind 127.0.0.1: {e}")))?;
+        .map_err(|e| Error::param("emulator", format!("cannot start on 127.0.0.1: {e}")))?;
     let link = LinkConfig::new(localhost, server.ports);
     let flown = fly(
         &link,

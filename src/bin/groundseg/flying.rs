@@ -412,7 +412,7 @@ pub fn run_emulate(
     let mut config = EmulatorConfig::new(room_spec, seed, start);
     config.size = super::parse_size(size)?;
     let server = Server::start(config, bind, Ports::from_base(port), Faults::default())
-        .map_err(|e| Error::param("emulate", format!("cannot bind {bind}:{port}..: {e}")))?;
+        .map_err(|e| Error::param("emulate", format!("cannot start on {bind}:{port}..: {e}")))?;
     let p = server.ports;
     println!(
         "emulating an AR.Drone 2 on {bind}: navdata UDP {}, video TCP {}, AT UDP {}",
