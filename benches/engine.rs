@@ -14,7 +14,7 @@ fn engines() -> Vec<Engine> {
         Ok(e) => v.push(e),
         Err(e) => eprintln!("no GPU engine, benchmarking the CPU only: {e}"),
     }
-    v.push(Engine::cpu(Params::default()).expect("default params"));
+    v.push(Engine::reference(Params::default()).expect("default params"));
     v
 }
 

@@ -12,18 +12,20 @@
 //!
 //! 0. leaves: `error`, `fixed`, `uniform`, `family`, `score`;
 //! 1. `frame`, `params`, `cpu` (the scalar twins of the kernels);
-//! 2. `kernels` (the kernel table), `reference`, `nav`, `dataset`, `scene`,
-//!    `drone` (the AR.Drone 2 protocol, I/O-free);
+//! 2. `kernels` (the kernel table), `fused` (the fused CPU passes),
+//!    `reference`, `nav`, `dataset`, `scene`, `drone` (the AR.Drone 2
+//!    protocol, I/O-free);
 //! 3. `plan`: plans and the builder's blocks; `emulator`: the fake AR.Drone 2;
-//! 4. `backend` (trait, `scalar`) and `methods` (the recipes, the registry);
+//! 4. `backend` (trait, `scalar`, `fast`) and `methods` (the recipes, the registry);
 //! 5. `gpu`;
 //! 6. `engine`: the plan cache and the runs;
 //! 7. `session`: the per-sequence policy over an engine;
-//! 8. `eval`; `station`: the ground station;
+//! 8. `eval`; `station`: the ground station; `bench`: the benchmarks;
 //! 9. `flight`: closed-loop flights (lock-step and live); the binary parses
 //!    arguments and prints.
 
 pub mod backend;
+pub mod bench;
 pub mod cpu;
 pub mod dataset;
 pub mod drone;
@@ -34,6 +36,7 @@ pub mod eval;
 pub mod family;
 pub mod fixed;
 pub mod flight;
+pub mod fused;
 pub mod frame;
 pub mod gpu;
 pub mod kernels;

@@ -8,13 +8,13 @@ use std::path::Path;
 const LAYERS: &[&[&str]] = &[
     &["error", "fixed", "uniform", "family", "score"],
     &["frame", "params", "cpu"],
-    &["kernels", "nav", "dataset", "scene", "reference", "drone"],
+    &["kernels", "fused", "nav", "dataset", "scene", "reference", "drone"],
     &["plan", "emulator"],
     &["backend", "methods"],
     &["gpu"],
     &["engine"],
     &["session"],
-    &["eval", "station"],
+    &["eval", "station", "bench"],
     &["flight"],
 ];
 

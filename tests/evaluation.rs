@@ -90,7 +90,7 @@ fn metrics_worked_out_by_hand() {
         Some(&label),
     );
     let ev = run_eval(
-        Engine::cpu(params()).unwrap(),
+        Engine::reference(params()).unwrap(),
         &Dataset::open(&dir).unwrap(),
         &[Method::parse("hsv-outlier").unwrap()],
     );
@@ -154,7 +154,7 @@ fn a_way_into_a_blocked_column_is_wrong() {
         ..params()
     };
     let ev = run_eval(
-        Engine::cpu(p).unwrap(),
+        Engine::reference(p).unwrap(),
         &Dataset::open(&dir).unwrap(),
         &[Method::parse("hsv-outlier").unwrap()],
     );
@@ -272,7 +272,7 @@ fn bottom_connected_keeps_only_the_floor_that_reaches_the_bottom_row() {
             floor_region: region,
             ..params()
         };
-        let mut engine = Engine::cpu(p.clone()).unwrap();
+        let mut engine = Engine::reference(p.clone()).unwrap();
         let mut reference = groundseg::Reference::new(3);
         engine
             .observe_bottom(&mut reference, &bottom, method.families())
@@ -320,7 +320,7 @@ fn calibration_finds_the_count_threshold_that_separates_floor_from_obstacle() {
         },
         ..Params::default()
     };
-    let engine = Engine::cpu(base.clone()).unwrap();
+    let engine = Engine::reference(base.clone()).unwrap();
     let data = Dataset::open(&dir).unwrap();
     let method = Method::parse("hsv-outlier").unwrap();
     let (_, best) = groundseg::eval::calibrate::calibrate(
@@ -334,6 +334,6 @@ fn calibration_finds_the_count_threshold_that_separates_floor_from_obstacle() {
     assert!(best.params.max_outliers.hsv < 9, "{}", best.summary);
     assert!(best.score.balanced_accuracy() > 0.9, "{:?}", best.score);
     // The written thresholds give the same score through the engine.
-    let ev = run_eval(Engine::cpu(best.params.clone()).unwrap(), &data, &[method]);
+    let ev = run_eval(Engine::reference(best.params.clone()).unwrap(), &data, &[method]);
     assert_eq!(ev.methods[0].score, best.score);
 }

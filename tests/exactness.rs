@@ -9,9 +9,10 @@
 //! The backends come from the one harness (`support::candidates`).
 
 use crate::support::{
-    assert_buffers_equal, assert_planes_equal, assert_traces_equal, candidates, oracle,
-    random_frame,
+    assert_buffers_equal, assert_planes_equal, assert_segmentations_equal, assert_traces_equal,
+    candidates, oracle, random_frame, runs_the_steps,
 };
+use groundseg::engine::Output;
 use groundseg::frame::pack;
 use groundseg::methods::{PlanKey, Role};
 use groundseg::scene::render_default;
@@ -78,6 +79,18 @@ fn check_methods(case: &str, front: &Frame, bottom: &Frame, params: Params, meth
         let reference = references(&case, &mut cpu, &mut other, front, bottom, &params);
         for &method in methods {
             let case = format!("{case} {method}");
+            // What every backend shares: the mask, the counts and every
+            // feature plane, from the real single-submission path.
+            // The counts-only run is the fast path's strip pass; the full
+            // one its features pass.
+            for output in [Output::COUNTS, Output::ALL] {
+                let sc = cpu.segment(front, &reference, method, output).unwrap();
+                let sg = other.segment(front, &reference, method, output).unwrap();
+                assert_segmentations_equal(&format!("{case} {output:?}"), &sc, &sg);
+            }
+            if !runs_the_steps(&other) {
+                continue;
+            }
             // The real path first, on the plan's fresh buffers, so that no
             // traced run has left its results in them.
             let bc = cpu.all_buffers(front, &reference, method).unwrap();

@@ -29,7 +29,7 @@ fn demo_room() -> Room {
 }
 
 fn cpu(method: &str) -> Vision {
-    let engine = Engine::open(&BackendChoice::Cpu, Params::default()).unwrap();
+    let engine = Engine::open(&BackendChoice::Reference, Params::default()).unwrap();
     Vision::new(engine, Method::parse(method).unwrap())
 }
 
@@ -382,7 +382,7 @@ fn short_spec(seconds: f64) -> FlightSpec {
 }
 
 fn lockstep(spec: &FlightSpec, method: &str) -> FlightLog {
-    let engine = Engine::open(&BackendChoice::Cpu, Params::default()).unwrap();
+    let engine = Engine::open(&BackendChoice::Reference, Params::default()).unwrap();
     fly(spec, engine, Method::parse(method).unwrap(), |_, _| {}).unwrap()
 }
 

@@ -36,17 +36,24 @@ pub fn gpu_engine(params: Params) -> Option<Engine> {
 
 /// The scalar CPU reference: the oracle every other backend must equal.
 pub fn oracle(params: &Params) -> Engine {
-    Engine::cpu(params.clone()).expect("valid params")
+    Engine::reference(params.clone()).expect("valid params")
 }
 
 /// The one harness: every backend the tests hold to the oracle, each
-/// opened on `params`. Today the GPU (skipped only when ALLOW_NO_GPU=1);
-/// a new backend (the fast CPU path) is one more entry here, and every
-/// exactness, by-hand and evaluation test then runs on it.
+/// opened on `params`: the fast CPU path and the GPU (skipped only when
+/// ALLOW_NO_GPU=1). Every exactness, by-hand and evaluation test runs on
+/// each.
 pub fn candidates(params: &Params) -> Vec<Engine> {
-    let mut v = Vec::new();
+    let mut v = vec![Engine::fast(params.clone()).expect("valid params")];
     v.extend(gpu_engine(params.clone()));
     v
+}
+
+/// Whether a candidate runs the plan's steps (so that its traces and
+/// intermediate buffers are its own): the GPU does; the fast CPU path runs
+/// fused passes and shares only the mask, the counts and the features.
+pub fn runs_the_steps(engine: &Engine) -> bool {
+    !engine.backend_name().contains("fused")
 }
 
 /// The oracle first, then every candidate: for tests whose expected
@@ -165,6 +172,21 @@ pub fn assert_planes_equal(what: &str, width: u32, a: &[u32], b: &[u32]) {
         );
     }
     panic!("{msg}");
+}
+
+/// Asserts two segmentations are equal: the mask, the counts and every
+/// feature plane by name.
+pub fn assert_segmentations_equal(case: &str, a: &groundseg::Segmentation, b: &groundseg::Segmentation) {
+    let w = a.width;
+    assert_eq!((a.width, a.height), (b.width, b.height), "{case}: size");
+    let widen = |m: &[u8]| m.iter().map(|&v| v as u32).collect::<Vec<u32>>();
+    assert_planes_equal(&format!("{case}: mask"), w, &widen(&a.mask), &widen(&b.mask));
+    assert_planes_equal(&format!("{case}: counts"), w, &a.outliers, &b.outliers);
+    let names = |s: &groundseg::Segmentation| s.features.iter().map(|f| f.0.clone()).collect::<Vec<_>>();
+    assert_eq!(names(a), names(b), "{case}: feature planes");
+    for ((name, pa), (_, pb)) in a.features.iter().zip(&b.features) {
+        assert_planes_equal(&format!("{case}: {name}"), w, pa, pb);
+    }
 }
 
 /// Seeded random frame: blocks of random colour with per-pixel noise, so

@@ -112,7 +112,7 @@ fn the_live_view_shows_the_flight_in_headless_chromium() {
     let mut observer = view.observer();
     let flight = std::thread::spawn(move || {
         let spec = crate::flight::demo_spec(Faults::default(), 8.0);
-        let engine = Engine::open(&BackendChoice::Cpu, Params::default()).unwrap();
+        let engine = Engine::open(&BackendChoice::Reference, Params::default()).unwrap();
         let vision = Vision::new(engine, Method::parse("ulrich").unwrap());
         demo(
             &spec,

@@ -9,6 +9,7 @@
 //! without waiting), `collect` waits and returns the buffers asked for.
 //! One run is in flight at a time.
 
+pub mod fast;
 pub mod scalar;
 
 use crate::error::Result;

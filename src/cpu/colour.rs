@@ -39,18 +39,28 @@ pub fn hsv(r: u32, g: u32, b: u32) -> [u32; 3] {
     [h, s, v]
 }
 
-/// The two channel words of one packed RGB pixel (R | G<<8 | B<<16).
-pub fn channel_words(px: u32) -> [u32; 2] {
-    let r = px & 255;
-    let g = (px >> 8) & 255;
-    let b = (px >> 16) & 255;
+fn rgb(px: u32) -> (u32, u32, u32) {
+    (px & 255, (px >> 8) & 255, (px >> 16) & 255)
+}
+
+/// Word 0 of a packed RGB pixel (R | G<<8 | B<<16): H | S<<8 | V<<16 | I<<24.
+pub fn hsv_word(px: u32) -> u32 {
+    let (r, g, b) = rgb(px);
     let [h, s, v] = hsv(r, g, b);
     let intensity = (r + g + b) / 3;
+    h | (s << 8) | (v << 16) | (intensity << 24)
+}
+
+/// Word 1 of a packed RGB pixel: R | G<<8 | B<<16 | Y<<24.
+pub fn rgb_word(px: u32) -> u32 {
+    let (r, g, b) = rgb(px);
     let grey = (77 * r + 150 * g + 29 * b + 128) >> 8;
-    [
-        h | (s << 8) | (v << 16) | (intensity << 24),
-        r | (g << 8) | (b << 16) | (grey << 24),
-    ]
+    r | (g << 8) | (b << 16) | (grey << 24)
+}
+
+/// The two channel words of one packed RGB pixel (R | G<<8 | B<<16).
+pub fn channel_words(px: u32) -> [u32; 2] {
+    [hsv_word(px), rgb_word(px)]
 }
 
 /// Runs the kernel over all pixels.

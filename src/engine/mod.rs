@@ -7,6 +7,7 @@
 //! drops it. The engine is `Send`, so a live loop can own it on a thread
 //! of its own, and a run is two steps (`submit`, `collect`).
 
+use crate::backend::fast::FastBackend;
 use crate::backend::scalar::ScalarBackend;
 use crate::backend::{Backend, Trace};
 use crate::error::Result;
@@ -30,8 +31,10 @@ pub use output::{Output, Segmentation, Submitted};
 /// Which backend to run.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum BackendChoice {
-    /// The scalar CPU reference.
-    Cpu,
+    /// The scalar CPU reference (the oracle).
+    Reference,
+    /// The fast CPU path: fused passes where a plan has one, else the reference.
+    Fast,
     /// A GPU adapter: the best one, or the one named (see `GpuContext::open`).
     Gpu(Option<String>),
 }
@@ -61,8 +64,13 @@ impl Engine {
         })
     }
 
+    /// An engine on the fast CPU path (`backend::fast`).
+    pub fn fast(params: Params) -> Result<Engine> {
+        Engine::new(Box::new(FastBackend::new()), params)
+    }
+
     /// An engine on the scalar CPU reference.
-    pub fn cpu(params: Params) -> Result<Engine> {
+    pub fn reference(params: Params) -> Result<Engine> {
         Engine::new(Box::new(ScalarBackend::new()), params)
     }
 
@@ -75,7 +83,8 @@ impl Engine {
     /// An engine on the chosen backend.
     pub fn open(choice: &BackendChoice, params: Params) -> Result<Engine> {
         match choice {
-            BackendChoice::Cpu => Engine::cpu(params),
+            BackendChoice::Reference => Engine::reference(params),
+            BackendChoice::Fast => Engine::fast(params),
             BackendChoice::Gpu(a) => Engine::gpu(params, a.as_deref()),
         }
     }

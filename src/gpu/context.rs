@@ -116,6 +116,19 @@ impl GpuContext {
                     })?
             }
         };
+        GpuContext::on(adapter)
+    }
+
+    /// Opens the `index`th compute adapter of `list_adapters` (0 is the best).
+    pub fn open_nth(index: usize) -> Result<GpuContext> {
+        let adapter = compute_adapters().into_iter().nth(index).ok_or_else(|| {
+            Error::NoAdapter(format!("no compute adapter number {index}"))
+        })?;
+        GpuContext::on(adapter)
+    }
+
+    /// A device and queue on an adapter.
+    fn on(adapter: wgpu::Adapter) -> Result<GpuContext> {
         let info = adapter.get_info();
         let limits = adapter.limits();
         let required_limits = wgpu::Limits {

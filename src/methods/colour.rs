@@ -10,6 +10,8 @@ use crate::cpu::{box_columns, window_stats};
 use crate::error::Result;
 use crate::family::Family;
 use crate::fixed::nlogn_table;
+use crate::fused::colour::{ColourSpec, ColourTest};
+use crate::fused::{ColourFusion, Fusion};
 use crate::kernels::Kernel;
 use crate::params::{to_q16, Params, WINDOW_RANGE};
 use crate::plan::{BufId, Builder, FeatureBuf, RefLayout};
@@ -21,6 +23,8 @@ pub struct ColourFeatures {
     pub features: Vec<FeatureBuf>,
     /// Per channel: the window histogram buffer.
     pub hists: Vec<BufId>,
+    /// Per channel: the statistics buffer (mean, std, entropy).
+    pub stats: Vec<BufId>,
 }
 
 /// The features of a colour family (the channel plane must be written).
@@ -36,6 +40,7 @@ pub fn features(b: &mut Builder, family: Family, params: &Params) -> ColourFeatu
     let mut out = ColourFeatures {
         features: Vec::new(),
         hists: Vec::new(),
+        stats: Vec::new(),
     };
     for &(channel, range, cname) in family.channels() {
         let hist = b.buffer(format!("{cname} hist"), hist_words);
@@ -88,8 +93,33 @@ pub fn features(b: &mut Builder, family: Family, params: &Params) -> ColourFeatu
                 .collect(),
         });
         out.hists.push(hist);
+        out.stats.push(stats);
     }
     out
+}
+
+/// The fused form of a colour plan (`fused::colour`): the same features
+/// and test in one pass.
+pub fn fusion(
+    family: Family,
+    params: &Params,
+    cf: &ColourFeatures,
+    test: ColourTest,
+    max_outliers: u32,
+    distances: Vec<BufId>,
+) -> Fusion {
+    Fusion::Colour(ColourFusion {
+        spec: ColourSpec {
+            channels: family.channels().iter().map(|&(c, r, _)| (c, r)).collect(),
+            bins: params.bins,
+            window: params.window,
+            test,
+        },
+        max_outliers,
+        hists: cf.hists.clone(),
+        stats: cf.stats.clone(),
+        distances,
+    })
 }
 
 /// Features per colour family: per channel, the bins and three statistics.
@@ -132,9 +162,11 @@ impl Recipe for ColourOutlier {
     fn build(&self, b: &mut Builder, params: &Params) -> (Vec<FeatureBuf>, Vec<FeatureBuf>) {
         let family = self.family[0];
         b.colour(false);
-        let f = features(b, family, params).features;
-        b.count_and_mask(&f, params.max_outliers.of(family));
-        (f.clone(), f)
+        let cf = features(b, family, params);
+        let max = params.max_outliers.of(family);
+        b.count_and_mask(&cf.features, max);
+        b.fuse(fusion(family, params, &cf, ColourTest::Outlier, max, Vec::new()));
+        (cf.features.clone(), cf.features)
     }
 
     fn tunables(&self, params: &Params) -> Tunables {
@@ -214,6 +246,8 @@ impl Recipe for ColourDistance {
             .map(|(k, (&hist, c))| b.hist_distance(c.2, hist, bins, area, q_base + k as u32 * bins))
             .collect();
         b.count_and_mask(&tested, 0);
+        let distances = tested.iter().map(|t| t.buf).collect();
+        b.fuse(fusion(family, params, &cf, ColourTest::Distance { q_base }, 0, distances));
         (cf.features, tested)
     }
 

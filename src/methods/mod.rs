@@ -256,7 +256,10 @@ fn family_features(b: &mut Builder, family: Family, params: &Params) -> Vec<Feat
     match family {
         Family::Hsv | Family::Rgb => {
             b.colour(false);
-            colour::features(b, family, params).features
+            let cf = colour::features(b, family, params);
+            let test = crate::fused::colour::ColourTest::None;
+            b.fuse(colour::fusion(family, params, &cf, test, 0, Vec::new()));
+            cf.features
         }
         Family::Edges => {
             b.colour(false);

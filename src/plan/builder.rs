@@ -34,6 +34,7 @@ pub struct Builder {
     pub gradient: Option<BufId>,
     count: Option<BufId>,
     mask: Option<BufId>,
+    fusion: Option<crate::fused::Fusion>,
 }
 
 impl Builder {
@@ -55,6 +56,7 @@ impl Builder {
             gradient: None,
             count: None,
             mask: None,
+            fusion: None,
         };
         b.rgb = b.buffer("rgb", b.n as usize);
         b.refdata = b.buffer("refdata", layout.len as usize);
@@ -353,6 +355,12 @@ impl Builder {
         self.mask = Some(m);
     }
 
+    /// Records the plan's fused form (what the fast CPU backend runs in
+    /// place of the steps; it must compute exactly what they compute).
+    pub fn fuse(&mut self, fusion: crate::fused::Fusion) {
+        self.fusion = Some(fusion);
+    }
+
     /// The finished plan.
     pub fn finish(self, features: Vec<FeatureBuf>, tested: Vec<FeatureBuf>) -> Plan {
         Plan {
@@ -370,6 +378,7 @@ impl Builder {
             count: self.count,
             mask: self.mask,
             layout: self.layout,
+            fusion: self.fusion,
         }
     }
 }

@@ -146,6 +146,8 @@ pub struct Plan {
     pub mask: Option<BufId>,
     /// The refdata layout.
     pub layout: RefLayout,
+    /// The plan's fused form, when its recipe has one (`fused`).
+    pub fusion: Option<crate::fused::Fusion>,
 }
 
 impl Plan {

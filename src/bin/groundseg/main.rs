@@ -27,12 +27,15 @@ struct Cli {
 
 #[derive(Clone, Copy, ValueEnum, PartialEq, Eq)]
 enum BackendArg {
-    /// The GPU if an adapter exists, else the CPU with a warning.
+    /// The GPU if an adapter exists, else the fast CPU path with a warning.
     Auto,
     /// A GPU adapter; an error if there is none.
     Gpu,
-    /// The scalar CPU reference.
+    /// The fast CPU path (fused passes; the reference's kernels where a
+    /// method has none).
     Cpu,
+    /// The scalar CPU reference, the oracle of every other backend.
+    Reference,
 }
 
 #[derive(clap::Args, Clone)]
@@ -312,14 +315,15 @@ fn load_params(path: &Option<PathBuf>) -> Result<Params, Error> {
 fn open_engine(args: &EngineArgs) -> Result<Engine, Error> {
     let params = load_params(&args.params)?;
     match args.backend {
-        BackendArg::Cpu => Engine::open(&BackendChoice::Cpu, params),
+        BackendArg::Cpu => Engine::open(&BackendChoice::Fast, params),
+        BackendArg::Reference => Engine::open(&BackendChoice::Reference, params),
         BackendArg::Gpu => Engine::open(&BackendChoice::Gpu(args.adapter.clone()), params),
         BackendArg::Auto => {
             match Engine::open(&BackendChoice::Gpu(args.adapter.clone()), params.clone()) {
                 Ok(e) => Ok(e),
                 Err(e @ (Error::NoAdapter(_) | Error::Gpu(_))) => {
-                    eprintln!("warning: {e}; falling back to the CPU backend");
-                    Engine::open(&BackendChoice::Cpu, params)
+                    eprintln!("warning: {e}; falling back to the fast CPU path");
+                    Engine::open(&BackendChoice::Fast, params)
                 }
                 Err(e) => Err(e),
             }
@@ -642,7 +646,7 @@ fn bench(
     }
     if engine_args.backend != BackendArg::Gpu {
         backends.push(Engine::open(
-            &BackendChoice::Cpu,
+            &BackendChoice::Reference,
             load_params(&engine_args.params)?,
         )?);
     }

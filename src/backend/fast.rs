@@ -1,0 +1,170 @@
+//! The fast CPU backend: runs a plan's fused form (`fused`) when it has
+//! one and the run asks only for what the fused pass produces (the mask,
+//! the counts, the channel plane and the feature buffers); every other run,
+//! and every trace and profile, goes to the scalar reference's kernels.
+//! Results are the reference's, word for word (the exactness suite holds
+//! it to that); only the time differs.
+
+use super::scalar::ScalarBackend;
+use super::{Backend, PlanId, Trace};
+use crate::error::{Error, Result};
+use crate::fused::colour::{self, FeatureOut, Prepared, Workspace};
+use crate::fused::{pack_mask, ColourFusion, Fusion};
+use crate::plan::{BufId, Plan};
+use std::collections::HashMap;
+
+/// The fused CPU path, with the scalar reference for what it does not fuse.
+#[derive(Default)]
+pub struct FastBackend {
+    reference: ScalarBackend,
+    prepared: HashMap<PlanId, Prepared>,
+    workspace: Workspace,
+    mask: Vec<u8>,
+    pending: Option<Vec<Vec<u32>>>,
+}
+
+impl FastBackend {
+    /// A fast CPU backend on rayon's global pool.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Bytes the fused pass keeps between frames.
+    pub fn workspace_bytes(&self) -> usize {
+        self.workspace.bytes() + self.mask.capacity()
+    }
+
+    fn prepared(&mut self, id: PlanId, f: &ColourFusion, refdata: &[u32]) -> &Prepared {
+        let stale = self
+            .prepared
+            .get(&id)
+            .is_none_or(|p| !p.matches(&f.spec, refdata));
+        if stale {
+            self.prepared.insert(id, Prepared::new(&f.spec, refdata));
+        }
+        &self.prepared[&id]
+    }
+
+    /// Runs the fused colour pass for `read`, or None when `read` asks for
+    /// a buffer the pass does not produce.
+    fn colour(
+        &mut self,
+        id: PlanId,
+        plan: &Plan,
+        f: &ColourFusion,
+        rgb: &[u32],
+        refdata: &[u32],
+        read: &[BufId],
+    ) -> Option<Vec<Vec<u32>>> {
+        let (w, h) = (plan.width as usize, plan.height as usize);
+        let n = w * h;
+        let features = |b: &BufId| f.hists.contains(b) || f.stats.contains(b) || f.distances.contains(b);
+        let tail = |b: &BufId| Some(*b) == plan.mask || Some(*b) == plan.count;
+        if !read.iter().all(|b| tail(b) || features(b) || *b == plan.channels) {
+            return None;
+        }
+        let max = f.max_outliers;
+        self.prepared(id, f, refdata);
+        let prepared = &self.prepared[&id];
+        let mut buffers: HashMap<BufId, Vec<u32>> = HashMap::new();
+        let mut counts = vec![0u32; if read.iter().any(|b| Some(*b) == plan.count) { n } else { 0 }];
+        self.mask.clear();
+        self.mask.resize(n, 0);
+        if read.iter().any(features) || plan.mask.is_none() {
+            let words = |ids: &[BufId]| -> Vec<Vec<u32>> {
+                ids.iter().map(|&b| vec![0u32; plan.buffers[b].words]).collect()
+            };
+            let (mut hists, mut stats, mut distances) =
+                (words(&f.hists), words(&f.stats), words(&f.distances));
+            let out = FeatureOut {
+                hists: hists.iter_mut().map(|v| v.as_mut_slice()).collect(),
+                stats: stats.iter_mut().map(|v| v.as_mut_slice()).collect(),
+                distances: distances.iter_mut().map(|v| v.as_mut_slice()).collect(),
+            };
+            counts.resize(n, 0);
+            let tested = plan.mask.map(|_| (self.mask.as_mut_slice(), counts.as_mut_slice(), max));
+            colour::features(prepared, rgb, w, h, &mut self.workspace, out, tested);
+            for (ids, planes) in [(&f.hists, hists), (&f.stats, stats), (&f.distances, distances)] {
+                buffers.extend(ids.iter().copied().zip(planes));
+            }
+        } else {
+            let c = (!counts.is_empty()).then_some(counts.as_mut_slice());
+            colour::run(prepared, rgb, w, h, max, &mut self.workspace, &mut self.mask, c);
+        }
+        if let Some(m) = plan.mask {
+            buffers.insert(m, pack_mask(&self.mask));
+        }
+        if let Some(c) = plan.count {
+            buffers.insert(c, counts);
+        }
+        if read.contains(&plan.channels) {
+            let mut ch = vec![0u32; 2 * n];
+            for (d, &px) in ch.chunks_exact_mut(2).zip(rgb) {
+                d.copy_from_slice(&crate::cpu::colour::channel_words(px));
+            }
+            buffers.insert(plan.channels, ch);
+        }
+        Some(read.iter().map(|b| buffers[b].clone()).collect())
+    }
+}
+
+impl Backend for FastBackend {
+    fn name(&self) -> String {
+        format!(
+            "cpu (fused fast path, {} threads)",
+            rayon::current_num_threads()
+        )
+    }
+
+    fn submit(
+        &mut self,
+        id: PlanId,
+        plan: &Plan,
+        rgb: &[u32],
+        refdata: &[u32],
+        read: &[BufId],
+    ) -> Result<()> {
+        if self.pending.is_some() {
+            return Err(Error::Backend(
+                "submit: a run is already in flight; collect it first".into(),
+            ));
+        }
+        let fused = match &plan.fusion {
+            Some(Fusion::Colour(f)) => self.colour(id, plan, f, rgb, refdata, read),
+            None => None,
+        };
+        self.pending = Some(match fused {
+            Some(out) => out,
+            None => {
+                self.reference.submit(id, plan, rgb, refdata, read)?;
+                self.reference.collect()?
+            }
+        });
+        Ok(())
+    }
+
+    fn collect(&mut self) -> Result<Vec<Vec<u32>>> {
+        self.pending
+            .take()
+            .ok_or_else(|| Error::Backend("collect: nothing was submitted".into()))
+    }
+
+    fn trace(&mut self, id: PlanId, plan: &Plan, rgb: &[u32], refdata: &[u32]) -> Result<Trace> {
+        self.reference.trace(id, plan, rgb, refdata)
+    }
+
+    fn profile(
+        &mut self,
+        id: PlanId,
+        plan: &Plan,
+        rgb: &[u32],
+        refdata: &[u32],
+    ) -> Result<Vec<(String, f64)>> {
+        self.reference.profile(id, plan, rgb, refdata)
+    }
+
+    fn release(&mut self, id: PlanId) {
+        self.prepared.remove(&id);
+        self.reference.release(id);
+    }
+}

@@ -1,0 +1,254 @@
+//! Throughput benchmarks, every backend side by side (`groundseg bench`):
+//! per method, frame size and backend, frames per second, the time of a
+//! frame from submission to mask (p50, p99), the ratio to the scalar
+//! reference, the bottom refresh (features of `bottom_history` bottom
+//! frames and the fences made from them), the threads used and the peak
+//! memory the case added. Frames are the built-in scenes' renders; the
+//! front frame cycles through four of them so that no cache sees one frame.
+
+use crate::engine::{BackendChoice, Engine, Output};
+use crate::error::Result;
+use crate::frame::Frame;
+use crate::methods::{Method, Role};
+use crate::params::Params;
+use crate::reference::Reference;
+use serde::Serialize;
+use std::time::{Duration, Instant};
+
+/// A backend to measure.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum BenchBackend {
+    /// The fast CPU path.
+    Fast,
+    /// The scalar reference.
+    Reference,
+    /// The `index`th GPU adapter (`gpu::list_adapters`).
+    Gpu(usize),
+}
+
+impl BenchBackend {
+    fn open(&self, params: &Params) -> Result<Engine> {
+        match self {
+            BenchBackend::Fast => Engine::open(&BackendChoice::Fast, params.clone()),
+            BenchBackend::Reference => Engine::open(&BackendChoice::Reference, params.clone()),
+            BenchBackend::Gpu(i) => {
+                let ctx = crate::gpu::GpuContext::open_nth(*i)?;
+                Engine::new(Box::new(crate::gpu::GpuBackend::new(ctx)?), params.clone())
+            }
+        }
+    }
+}
+
+/// What to measure.
+#[derive(Clone, Debug)]
+pub struct BenchSpec {
+    /// Frame sizes.
+    pub sizes: Vec<(u32, u32)>,
+    /// Methods.
+    pub methods: Vec<Method>,
+    /// Backends, in the order they run.
+    pub backends: Vec<BenchBackend>,
+    /// Frames to time per case (at least 3, fewer when `budget` runs out first).
+    pub frames: u32,
+    /// Time budget per case.
+    pub budget: Duration,
+    /// The engine's parameters.
+    pub params: Params,
+}
+
+/// One measured case.
+#[derive(Clone, Debug, Serialize)]
+pub struct BenchRow {
+    /// Method.
+    pub method: String,
+    /// Frame width.
+    pub width: u32,
+    /// Frame height.
+    pub height: u32,
+    /// The backend's own description.
+    pub backend: String,
+    /// Frames timed.
+    pub frames: u32,
+    /// Frames per second (frames / their total time).
+    pub fps: f64,
+    /// Median frame time, submission to mask, ms.
+    pub p50_ms: f64,
+    /// 99th-percentile frame time (the slowest when fewer than 100), ms.
+    pub p99_ms: f64,
+    /// Frames per second over the reference's for the same case, when measured.
+    pub vs_reference: Option<f64>,
+    /// Bottom refresh: features of `bottom_history` frames and the fences, ms.
+    pub refresh_ms: f64,
+    /// Worker threads the backend's CPU side uses.
+    pub threads: usize,
+    /// Peak resident memory the case added over what the process held
+    /// before it, MB (Linux; None elsewhere).
+    pub peak_mb: Option<f64>,
+}
+
+/// Resident and peak resident memory of this process, bytes (Linux).
+fn rss() -> Option<(u64, u64)> {
+    let s = std::fs::read_to_string("/proc/self/status").ok()?;
+    let field = |name: &str| -> Option<u64> {
+        let line = s.lines().find(|l| l.starts_with(name))?;
+        let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+        Some(kb * 1024)
+    };
+    Some((field("VmRSS:")?, field("VmHWM:")?))
+}
+
+/// Resets the peak resident memory to the present (Linux; ignored elsewhere).
+fn reset_peak() {
+    let _ = std::fs::write("/proc/self/clear_refs", "5");
+}
+
+fn percentile(sorted: &[f64], p: f64) -> f64 {
+    let i = ((sorted.len() as f64 - 1.0) * p).round() as usize;
+    sorted[i.min(sorted.len() - 1)]
+}
+
+/// The frames of a case: four front renders and `history` bottom renders.
+fn frames(size: (u32, u32), history: u32) -> Result<(Vec<Frame>, Vec<Frame>)> {
+    let mut fronts = Vec::new();
+    let mut bottoms = Vec::new();
+    for seed in 0..4.max(history as u64) {
+        let s = crate::scene::render_default(seed, size, size)?;
+        if fronts.len() < 4 {
+            fronts.push(s.front);
+        }
+        if bottoms.len() < history as usize {
+            bottoms.push(s.bottom);
+        }
+    }
+    Ok((fronts, bottoms))
+}
+
+/// The reference from the bottom frames, and the time it took with the
+/// method's fences (its reference data).
+fn refresh(
+    engine: &mut Engine,
+    method: Method,
+    bottoms: &[Frame],
+    front: &Frame,
+) -> Result<(Reference, f64)> {
+    let history = engine.params().bottom_history as usize;
+    let layout = engine
+        .plan(front.width, front.height, Role::Front(method))?
+        .layout;
+    let start = Instant::now();
+    let mut reference = Reference::new(history);
+    for b in bottoms {
+        engine.observe_bottom(&mut reference, b, method.families())?;
+    }
+    if method.needs_trapezoid() {
+        engine.observe_front(&mut reference, front)?;
+    }
+    method.refdata(&reference, engine.params(), &layout)?;
+    Ok((reference, start.elapsed().as_secs_f64() * 1e3))
+}
+
+/// Measures every case; `progress` hears each row as it is made.
+pub fn run(spec: &BenchSpec, mut progress: impl FnMut(&BenchRow)) -> Result<Vec<BenchRow>> {
+    let mut rows: Vec<BenchRow> = Vec::new();
+    let history = spec.params.bottom_history;
+    let cases: Vec<((u32, u32), (Vec<Frame>, Vec<Frame>))> = spec
+        .sizes
+        .iter()
+        .map(|&s| Ok((s, frames(s, history)?)))
+        .collect::<Result<_>>()?;
+    for backend in &spec.backends {
+        let mut engine = backend.open(&spec.params)?;
+        let threads = match backend {
+            BenchBackend::Reference => 1,
+            _ => rayon::current_num_threads(),
+        };
+        for (size, (fronts, bottoms)) in &cases {
+            for &method in &spec.methods {
+                let before = rss().map(|r| r.0);
+                reset_peak();
+                // Warm-up: plans, buffers, pipelines and the reference data.
+                refresh(&mut engine, method, bottoms, &fronts[0])?;
+                let (reference, refresh_ms) = refresh(&mut engine, method, bottoms, &fronts[0])?;
+                engine.segment(&fronts[0], &reference, method, Output::MASK)?;
+                let mut times = Vec::new();
+                let start = Instant::now();
+                while times.len() < spec.frames.max(3) as usize
+                    && (times.len() < 3 || start.elapsed() < spec.budget)
+                {
+                    let f = &fronts[times.len() % fronts.len()];
+                    let t = Instant::now();
+                    engine.segment(f, &reference, method, Output::MASK)?;
+                    times.push(t.elapsed().as_secs_f64() * 1e3);
+                }
+                let total: f64 = times.iter().sum();
+                let mut sorted = times.clone();
+                sorted.sort_by(f64::total_cmp);
+                let peak_mb = match (before, rss()) {
+                    (Some(b), Some((_, peak))) => Some(peak.saturating_sub(b) as f64 / 1e6),
+                    _ => None,
+                };
+                let mut row = BenchRow {
+                    method: method.name().to_string(),
+                    width: size.0,
+                    height: size.1,
+                    backend: engine.backend_name(),
+                    frames: times.len() as u32,
+                    fps: 1e3 * times.len() as f64 / total,
+                    p50_ms: percentile(&sorted, 0.5),
+                    p99_ms: percentile(&sorted, 0.99),
+                    vs_reference: None,
+                    refresh_ms,
+                    threads,
+                    peak_mb,
+                };
+                if *backend == BenchBackend::Reference {
+                    row.vs_reference = Some(1.0);
+                }
+                progress(&row);
+                rows.push(row);
+            }
+        }
+    }
+    // Ratios to the reference, where it was measured.
+    let reference: Vec<BenchRow> = rows
+        .iter()
+        .filter(|r| r.vs_reference == Some(1.0))
+        .cloned()
+        .collect();
+    for r in &mut rows {
+        if let Some(base) = reference
+            .iter()
+            .find(|b| (b.method.as_str(), b.width, b.height) == (r.method.as_str(), r.width, r.height))
+        {
+            r.vs_reference = Some(r.fps / base.fps);
+        }
+    }
+    Ok(rows)
+}
+
+/// The rows as a Markdown table.
+pub fn table(rows: &[BenchRow]) -> String {
+    let mut s = String::from(
+        "| method | size | backend | frames/s | p50 ms | p99 ms | × reference | refresh ms | threads | peak MB |\n\
+         |---|---|---|---:|---:|---:|---:|---:|---:|---:|\n",
+    );
+    for r in rows {
+        let ratio = r.vs_reference.map_or("–".into(), |x| format!("{x:.1}"));
+        let peak = r.peak_mb.map_or("–".into(), |x| format!("{x:.0}"));
+        s += &format!(
+            "| {} | {}x{} | {} | {:.1} | {:.2} | {:.2} | {} | {:.1} | {} | {} |\n",
+            r.method,
+            r.width,
+            r.height,
+            r.backend,
+            r.fps,
+            r.p50_ms,
+            r.p99_ms,
+            ratio,
+            r.refresh_ms,
+            r.threads,
+            peak
+        );
+    }
+    s
+}

@@ -1,0 +1,564 @@
+//! The fused pass of the colour families (HSV, RGB): for each row of a
+//! strip, the column histograms and column sums of every channel are slid
+//! down one row (the entering row added, the leaving one subtracted), the
+//! window histogram and sums slid along the row, and each pixel's tests
+//! made at once against the transformed fences, while the row is in L1.
+//! No feature plane is written unless features are asked for. Bin counts
+//! live in lanes of u16 (`L` of them, at least the bin count), so that the
+//! slide and the bin tests are plain loops over short arrays that the
+//! compiler turns into vector code.
+
+use super::fences::{Divider, QFence, StatFences};
+use crate::cpu::colour::{hsv_word, rgb_word};
+use crate::cpu::common::channel_value;
+use crate::cpu::hist_columns::bin_of;
+use crate::cpu::window_stats;
+use crate::fixed::nlogn_table;
+use rayon::prelude::*;
+
+/// Largest bin count (and lane count).
+pub const MAX_LANES: usize = 32;
+
+/// What a colour plan computes, as the fused pass needs it.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ColourSpec {
+    /// Per channel: its index in the channel plane (0..8) and its range.
+    pub channels: Vec<(u32, u32)>,
+    /// Histogram bins per channel.
+    pub bins: u32,
+    /// Window side.
+    pub window: u32,
+    /// The front test, if any.
+    pub test: ColourTest,
+}
+
+/// The test a front plan makes of each channel.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ColourTest {
+    /// None: a bottom plan (features only).
+    None,
+    /// Every bin count and the three statistics against their fences, in
+    /// the reference data from word 0: per channel the bins, then mean,
+    /// deviation and entropy.
+    Outlier,
+    /// Per channel c the L1 distance of the window histogram to the bottom
+    /// histogram at `q_base + c·bins`, against fence c.
+    Distance {
+        /// First word of the bottom histograms.
+        q_base: u32,
+    },
+}
+
+#[derive(Clone, Copy, Debug)]
+enum ChannelTest {
+    None,
+    Outlier {
+        lo: [u16; MAX_LANES],
+        hi: [u16; MAX_LANES],
+        stats: StatFences,
+    },
+    Distance {
+        scaled: [u32; MAX_LANES],
+        fence: QFence,
+    },
+}
+
+/// A colour spec with its reference data transformed for the pass (made
+/// once per reference: the engine's reference data changes only then).
+pub struct Prepared {
+    spec: ColourSpec,
+    refdata: Vec<u32>,
+    tests: Vec<ChannelTest>,
+    area: u32,
+    divider: Divider,
+    nlogn: Box<[u32; 1024]>,
+    luts: Vec<[u8; 256]>,
+}
+
+fn u16_fence(v: u32) -> u16 {
+    v.min(u16::MAX as u32) as u16
+}
+
+impl Prepared {
+    /// Transforms the reference data of a front plan (or nothing, for a
+    /// bottom plan) for the pass.
+    pub fn new(spec: &ColourSpec, refdata: &[u32]) -> Prepared {
+        let (bins, area) = (spec.bins as usize, spec.window * spec.window);
+        let table = nlogn_table(crate::params::WINDOW_RANGE.1.pow(2));
+        let mut nlogn = Box::new([0u32; 1024]);
+        nlogn[..table.len()].copy_from_slice(&table);
+        let total = table[area as usize];
+        let fence = |i: usize| [refdata[2 * i], refdata[2 * i + 1]];
+        let tests = (0..spec.channels.len())
+            .map(|c| match spec.test {
+                ColourTest::None => ChannelTest::None,
+                ColourTest::Outlier => {
+                    let base = c * (bins + 3);
+                    let (mut lo, mut hi) = ([0u16; MAX_LANES], [u16::MAX; MAX_LANES]);
+                    for b in 0..bins {
+                        let [l, h] = fence(base + b);
+                        (lo[b], hi[b]) = (u16_fence(l), u16_fence(h));
+                    }
+                    let f = [fence(base + bins), fence(base + bins + 1), fence(base + bins + 2)];
+                    ChannelTest::Outlier {
+                        lo,
+                        hi,
+                        stats: StatFences::new(area, total, total + 64, f),
+                    }
+                }
+                ColourTest::Distance { q_base } => {
+                    let mut scaled = [0u32; MAX_LANES];
+                    for (b, s) in scaled.iter_mut().enumerate().take(bins) {
+                        *s = refdata[q_base as usize + c * bins + b] * area;
+                    }
+                    let [lo, hi] = fence(c);
+                    ChannelTest::Distance {
+                        scaled,
+                        fence: if lo > hi { QFence::EMPTY } else { QFence { lo, hi } },
+                    }
+                }
+            })
+            .collect();
+        let luts = spec
+            .channels
+            .iter()
+            .map(|&(_, range)| {
+                let mut lut = [0u8; 256];
+                for (v, l) in lut.iter_mut().enumerate().take(range as usize) {
+                    *l = bin_of(v as u32, spec.bins, range) as u8;
+                }
+                lut
+            })
+            .collect();
+        Prepared {
+            spec: spec.clone(),
+            refdata: refdata.to_vec(),
+            tests,
+            area,
+            divider: Divider::new(area),
+            nlogn,
+            luts,
+        }
+    }
+
+    /// Whether this was made from `spec` and `refdata`.
+    pub fn matches(&self, spec: &ColourSpec, refdata: &[u32]) -> bool {
+        self.spec == *spec && self.refdata == refdata
+    }
+}
+
+/// The frame's channel values, four bytes a pixel (channel k of the spec in byte k).
+fn channel_planes(spec: &ColourSpec, rgb: &[u32], width: usize, out: &mut Vec<[u8; 4]>) {
+    out.resize(rgb.len(), [0; 4]);
+    let hsv = spec.channels.iter().any(|&(c, _)| c < 4);
+    let rgbw = spec.channels.iter().any(|&(c, _)| c >= 4);
+    out.par_chunks_mut(width * 16)
+        .zip(rgb.par_chunks(width * 16))
+        .for_each(|(dst, src)| {
+            for (d, &px) in dst.iter_mut().zip(src) {
+                let words = [
+                    if hsv { hsv_word(px) } else { 0 },
+                    if rgbw { rgb_word(px) } else { 0 },
+                ];
+                for (k, &(c, _)) in spec.channels.iter().enumerate() {
+                    d[k] = channel_value(words[(c / 4) as usize], c) as u8;
+                }
+            }
+        });
+}
+
+/// Per-strip working memory, kept between frames.
+#[derive(Default)]
+pub struct Scratch {
+    columns: Vec<u16>,
+    sums: Vec<u32>,
+    squares: Vec<u32>,
+    row_count: Vec<u32>,
+}
+
+/// Memory the pass keeps between frames (no allocation per frame once warm).
+#[derive(Default)]
+pub struct Workspace {
+    planes: Vec<[u8; 4]>,
+    strips: Vec<Scratch>,
+}
+
+impl Workspace {
+    /// Bytes held.
+    pub fn bytes(&self) -> usize {
+        4 * self.planes.capacity()
+            + self
+                .strips
+                .iter()
+                .map(|s| {
+                    2 * s.columns.capacity()
+                        + 4 * (s.sums.capacity() + s.squares.capacity() + s.row_count.capacity())
+                })
+                .sum::<usize>()
+    }
+}
+
+/// The feature buffers a features run writes, in the plan's layouts
+/// (docs/SPEC.md, stages 2 and 5): per channel the packed window
+/// histograms and the three statistics planes, and with a distance test
+/// each channel's distance plane.
+pub struct FeatureOut<'a> {
+    /// Per channel, `bins·H·⌈W/2⌉` words.
+    pub hists: Vec<&'a mut [u32]>,
+    /// Per channel, `3·W·H` words.
+    pub stats: Vec<&'a mut [u32]>,
+    /// Per channel (distance test only), `W·H` words.
+    pub distances: Vec<&'a mut [u32]>,
+}
+
+/// Runs the pass over a frame: the mask (255 floor, 0 obstacle, a byte a
+/// pixel) and, when given, the per-pixel counts of failed tests. Rows are
+/// cut into strips, one per thread, each recomputing its 2r border rows.
+#[allow(clippy::too_many_arguments)]
+pub fn run(
+    prepared: &Prepared,
+    rgb: &[u32],
+    width: usize,
+    height: usize,
+    max_outliers: u32,
+    ws: &mut Workspace,
+    mask: &mut [u8],
+    counts: Option<&mut [u32]>,
+) {
+    channel_planes(&prepared.spec, rgb, width, &mut ws.planes);
+    let strips = rayon::current_num_threads()
+        .min(height.div_ceil(4 * prepared.spec.window as usize))
+        .max(1);
+    let rows = height.div_ceil(strips);
+    ws.strips.resize_with(strips.max(ws.strips.len()), Scratch::default);
+    let planes = &ws.planes;
+    let mut jobs: Vec<(usize, &mut Scratch, &mut [u8], Option<&mut [u32]>)> = Vec::new();
+    let mut counts = counts.map(|c| c.chunks_mut(rows * width));
+    for (i, (scratch, m)) in ws.strips.iter_mut().zip(mask.chunks_mut(rows * width)).enumerate() {
+        let c = counts.as_mut().and_then(|c| c.next());
+        jobs.push((i * rows, scratch, m, c));
+    }
+    jobs.into_par_iter().for_each(|(y0, scratch, m, c)| {
+        let y1 = (y0 + rows).min(height);
+        let mut sink = Sink::Mask {
+            mask: m,
+            counts: c,
+            max_outliers,
+        };
+        lanes_dispatch(prepared, planes, width, height, y0, y1, scratch, &mut sink);
+    });
+}
+
+/// Runs the pass over a whole frame on this thread, writing every feature
+/// buffer (and the counts and mask bytes when `mask` is given).
+pub fn features(
+    prepared: &Prepared,
+    rgb: &[u32],
+    width: usize,
+    height: usize,
+    ws: &mut Workspace,
+    out: FeatureOut<'_>,
+    tested: Option<(&mut [u8], &mut [u32], u32)>,
+) {
+    channel_planes(&prepared.spec, rgb, width, &mut ws.planes);
+    ws.strips.resize_with(ws.strips.len().max(1), Scratch::default);
+    let mut sink = Sink::Features { out, tested };
+    lanes_dispatch(
+        prepared,
+        &ws.planes,
+        width,
+        height,
+        0,
+        height,
+        &mut ws.strips[0],
+        &mut sink,
+    );
+}
+
+enum Sink<'a, 'b> {
+    Mask {
+        mask: &'a mut [u8],
+        counts: Option<&'a mut [u32]>,
+        max_outliers: u32,
+    },
+    Features {
+        out: FeatureOut<'b>,
+        tested: Option<(&'a mut [u8], &'a mut [u32], u32)>,
+    },
+}
+
+#[allow(clippy::too_many_arguments)]
+fn lanes_dispatch(
+    p: &Prepared,
+    planes: &[[u8; 4]],
+    width: usize,
+    height: usize,
+    y0: usize,
+    y1: usize,
+    scratch: &mut Scratch,
+    sink: &mut Sink,
+) {
+    match p.spec.bins {
+        0..=8 => strip::<8>(p, planes, width, height, y0, y1, scratch, sink),
+        9..=16 => strip::<16>(p, planes, width, height, y0, y1, scratch, sink),
+        _ => strip::<32>(p, planes, width, height, y0, y1, scratch, sink),
+    }
+}
+
+fn clamp_row(y: isize, height: usize) -> usize {
+    y.clamp(0, height as isize - 1) as usize
+}
+
+/// Rows y0..y1 of the frame.
+#[allow(clippy::too_many_arguments)]
+fn strip<const L: usize>(
+    p: &Prepared,
+    planes: &[[u8; 4]],
+    width: usize,
+    height: usize,
+    y0: usize,
+    y1: usize,
+    scratch: &mut Scratch,
+    sink: &mut Sink,
+) {
+    let nch = p.spec.channels.len();
+    let r = (p.spec.window as usize - 1) / 2;
+    let span = width + 2 * r + 1; // padded columns: index x + r
+    scratch.columns.clear();
+    scratch.columns.resize(nch * span * L, 0);
+    for v in [&mut scratch.sums, &mut scratch.squares] {
+        v.clear();
+        v.resize(nch * span, 0);
+    }
+    scratch.row_count.resize(width, 0);
+    let (columns, _) = scratch.columns.as_chunks_mut::<L>();
+    // The 2r+1 rows of y0's window.
+    for j in y0 as isize - r as isize..=y0 as isize + r as isize {
+        let row = &planes[clamp_row(j, height) * width..][..width];
+        for c in 0..nch {
+            let lut = &p.luts[c];
+            let cols = &mut columns[c * span + r..][..width];
+            let sums = &mut scratch.sums[c * span + r..][..width];
+            let squares = &mut scratch.squares[c * span + r..][..width];
+            for x in 0..width {
+                let v = row[x][c];
+                cols[x][lut[v as usize] as usize] += 1;
+                sums[x] += v as u32;
+                squares[x] += v as u32 * v as u32;
+            }
+        }
+    }
+    for y in y0..y1 {
+        if y > y0 {
+            let enter = &planes[clamp_row(y as isize + r as isize, height) * width..][..width];
+            let leave = &planes[clamp_row(y as isize - r as isize - 1, height) * width..][..width];
+            for c in 0..nch {
+                let lut = &p.luts[c];
+                let cols = &mut columns[c * span + r..][..width];
+                let sums = &mut scratch.sums[c * span + r..][..width];
+                let squares = &mut scratch.squares[c * span + r..][..width];
+                for x in 0..width {
+                    let (e, l) = (enter[x][c] as u32, leave[x][c] as u32);
+                    cols[x][lut[e as usize] as usize] += 1;
+                    cols[x][lut[l as usize] as usize] -= 1;
+                    sums[x] = sums[x] + e - l;
+                    squares[x] = squares[x] + e * e - l * l;
+                }
+            }
+        }
+        scratch.row_count.fill(0);
+        for c in 0..nch {
+            let cols = &mut columns[c * span..][..span];
+            let sums = &mut scratch.sums[c * span..][..span];
+            let squares = &mut scratch.squares[c * span..][..span];
+            // Replicate the border columns into the padding.
+            for i in 0..r {
+                cols[i] = cols[r];
+                sums[i] = sums[r];
+                squares[i] = squares[r];
+            }
+            for i in width + r..span {
+                cols[i] = cols[width + r - 1];
+                sums[i] = sums[width + r - 1];
+                squares[i] = squares[width + r - 1];
+            }
+            let row = Row {
+                cols,
+                sums,
+                squares,
+                width,
+                r,
+            };
+            match sink {
+                Sink::Mask { .. } => count_row(p, c, &row, &mut scratch.row_count),
+                Sink::Features { out, .. } => {
+                    feature_row(p, c, &row, y, height, out, &mut scratch.row_count)
+                }
+            }
+        }
+        let counts = &scratch.row_count;
+        let (mask, dst, max) = match sink {
+            Sink::Mask {
+                mask,
+                counts: dst,
+                max_outliers,
+            } => (
+                &mut mask[(y - y0) * width..][..width],
+                dst.as_deref_mut().map(|d| &mut d[(y - y0) * width..][..width]),
+                *max_outliers,
+            ),
+            Sink::Features {
+                tested: Some((mask, dst, max)),
+                ..
+            } => (
+                &mut mask[y * width..][..width],
+                Some(&mut dst[y * width..][..width]),
+                *max,
+            ),
+            Sink::Features { tested: None, .. } => continue,
+        };
+        for (m, &k) in mask.iter_mut().zip(counts) {
+            *m = if k <= max { 255 } else { 0 };
+        }
+        if let Some(dst) = dst {
+            dst.copy_from_slice(counts);
+        }
+    }
+}
+
+/// One channel's padded column data for one row.
+struct Row<'a, const L: usize> {
+    cols: &'a [[u16; L]],
+    sums: &'a [u32],
+    squares: &'a [u32],
+    width: usize,
+    r: usize,
+}
+
+impl<const L: usize> Row<'_, L> {
+    /// Calls `f(x, counts, S1, S2)` for every pixel of the row, sliding the
+    /// window sums along it.
+    #[inline(always)]
+    fn slide(&self, mut f: impl FnMut(usize, &[u16; L], u32, u32)) {
+        let d = 2 * self.r + 1;
+        let mut win = [0u16; L];
+        let (mut s1, mut s2) = (0u32, 0u32);
+        for i in 0..d {
+            for l in 0..L {
+                win[l] += self.cols[i][l];
+            }
+            s1 += self.sums[i];
+            s2 += self.squares[i];
+        }
+        for x in 0..self.width {
+            f(x, &win, s1, s2);
+            let (enter, leave) = (&self.cols[x + d], &self.cols[x]);
+            for l in 0..L {
+                win[l] = win[l].wrapping_add(enter[l]).wrapping_sub(leave[l]);
+            }
+            s1 = s1.wrapping_add(self.sums[x + d]).wrapping_sub(self.sums[x]);
+            s2 = s2
+                .wrapping_add(self.squares[x + d])
+                .wrapping_sub(self.squares[x]);
+        }
+    }
+}
+
+/// The centred sum of squares C about the floored mean (docs/SPEC.md, stage 2).
+#[inline(always)]
+fn centred(p: &Prepared, s1: u32, s2: u32) -> u32 {
+    let m = p.divider.div(s1);
+    (s2 + p.area * m * m) - 2 * m * s1
+}
+
+#[inline(always)]
+fn entropy_sum<const L: usize>(nlogn: &[u32; 1024], win: &[u16; L]) -> u32 {
+    let mut acc = 0u32;
+    for &c in win {
+        acc += nlogn[(c & 1023) as usize];
+    }
+    acc
+}
+
+#[inline(always)]
+fn distance<const L: usize>(win: &[u16; L], scaled: &[u32; MAX_LANES]) -> u32 {
+    let mut d = 0u32;
+    for l in 0..L {
+        d += ((win[l] as u32) << 16).abs_diff(scaled[l]);
+    }
+    d
+}
+
+fn count_row<const L: usize>(p: &Prepared, c: usize, row: &Row<L>, count: &mut [u32]) {
+    match p.tests[c] {
+        ChannelTest::None => {}
+        ChannelTest::Outlier { lo, hi, stats } => {
+            let lo: [u16; L] = lo[..L].try_into().expect("L <= MAX_LANES");
+            let hi: [u16; L] = hi[..L].try_into().expect("L <= MAX_LANES");
+            let nlogn = &*p.nlogn;
+            row.slide(|x, win, s1, s2| {
+                let mut bad = 0u32;
+                for l in 0..L {
+                    bad += u32::from((win[l] < lo[l]) | (win[l] > hi[l]));
+                }
+                bad += u32::from(stats.mean.fails(s1));
+                bad += u32::from(stats.std.fails(centred(p, s1, s2)));
+                bad += u32::from(stats.entropy.fails(entropy_sum(nlogn, win)));
+                count[x] += bad;
+            });
+        }
+        ChannelTest::Distance { scaled, fence } => {
+            row.slide(|x, win, _, _| {
+                count[x] += u32::from(fence.fails(distance(win, &scaled)));
+            });
+        }
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn feature_row<const L: usize>(
+    p: &Prepared,
+    c: usize,
+    row: &Row<L>,
+    y: usize,
+    height: usize,
+    out: &mut FeatureOut,
+    count: &mut [u32],
+) {
+    let (width, bins) = (row.width, p.spec.bins as usize);
+    let (n, pairs) = (width * height, width.div_ceil(2));
+    let hist = &mut *out.hists[c];
+    let stats = &mut *out.stats[c];
+    row.slide(|x, win, s1, s2| {
+        for (b, &k) in win.iter().enumerate().take(bins) {
+            let word = &mut hist[(b * height + y) * pairs + x / 2];
+            if x % 2 == 0 {
+                *word = k as u32;
+            } else {
+                *word |= (k as u32) << 16;
+            }
+        }
+        let counts = win.iter().take(bins).map(|&k| k as u32);
+        let [mean16, std16, ent] = window_stats::stats(p.area, s1, s2, counts, &p.nlogn[..]);
+        let q = y * width + x;
+        (stats[q], stats[n + q], stats[2 * n + q]) = (mean16, std16, ent);
+        match p.tests[c] {
+            ChannelTest::None => {}
+            ChannelTest::Outlier { lo, hi, stats } => {
+                let mut bad = 0u32;
+                for b in 0..bins {
+                    bad += u32::from(win[b] < lo[b] || win[b] > hi[b]);
+                }
+                bad += u32::from(stats.mean.fails(s1));
+                bad += u32::from(stats.std.fails(centred(p, s1, s2)));
+                bad += u32::from(stats.entropy.fails(entropy_sum(&p.nlogn, win)));
+                count[x] += bad;
+            }
+            ChannelTest::Distance { scaled, fence } => {
+                let d = distance(win, &scaled);
+                out.distances[c][q] = d;
+                count[x] += u32::from(fence.fails(d));
+            }
+        }
+    });
+}
