@@ -111,7 +111,7 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
 fn frames(size: (u32, u32), history: u32) -> Result<(Vec<Frame>, Vec<Frame>)> {
     let mut fronts = Vec::new();
     let mut bottoms = Vec::new();
-    for seed in 0..4.max(history as u64) {
+    for seed in 0..4.max(history) {
         let s = crate::scene::render_default(seed, size, size)?;
         if fronts.len() < 4 {
             fronts.push(s.front);
@@ -251,4 +251,20 @@ pub fn table(rows: &[BenchRow]) -> String {
         );
     }
     s
+}
+
+/// One line naming the machine: CPU model, cores, and the build.
+pub fn machine() -> String {
+    let cpu = std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("model name"))
+                .and_then(|l| l.split(':').nth(1))
+                .map(|m| m.trim().to_string())
+        })
+        .unwrap_or_else(|| std::env::consts::ARCH.to_string());
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let build = if cfg!(debug_assertions) { "debug" } else { "release" };
+    format!("machine: {cpu}, {cores} cores available, {build} build")
 }

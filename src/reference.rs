@@ -35,6 +35,84 @@ pub struct BottomFrame {
 /// order statistics (numpy's default rule): Q(p) at position p * (n - 1).
 pub fn quartiles_x4(values: &mut [u32]) -> (i64, i64) {
     assert!(!values.is_empty(), "quartiles of no values");
+    let top = values.iter().copied().max().expect("not empty");
+    if (top as usize) < COUNTING_RANGE.min(4 * values.len()) {
+        return quartiles_by_counting(values, top);
+    }
+    quartiles_by_selection(values)
+}
+
+/// `quartiles_x4` of the values of several planes together, by counting
+/// in place when their range allows (no copy), else by selection.
+pub fn quartiles_x4_of(planes: &[&[u32]]) -> (i64, i64) {
+    let n: usize = planes.iter().map(|p| p.len()).sum();
+    assert!(n > 0, "quartiles of no values");
+    let top = planes.iter().flat_map(|p| p.iter().copied()).max().expect("n > 0");
+    if (top as usize) < COUNTING_RANGE.min(4 * n) {
+        let (p1, p3) = (n - 1, 3 * (n - 1));
+        let ranks = [p1 / 4, (p1 / 4 + 1).min(n - 1), p3 / 4, (p3 / 4 + 1).min(n - 1)];
+        let mut counts = vec![0u32; top as usize + 1];
+        for p in planes {
+            for &v in *p {
+                counts[v as usize] += 1;
+            }
+        }
+        let [a, b, c, d] = ranked(&counts, ranks);
+        return (interpolate(a, b, p1), interpolate(c, d, p3));
+    }
+    let mut values: Vec<u32> = planes.iter().flat_map(|p| p.iter().copied()).collect();
+    quartiles_by_selection(&mut values)
+}
+
+/// Q at position pos/4 between the order statistics lo and hi, times 4.
+fn interpolate(lo: i64, hi: i64, pos: usize) -> i64 {
+    4 * lo + (pos % 4) as i64 * (hi - lo)
+}
+
+/// Values below this are ranked by counting rather than by selection.
+const COUNTING_RANGE: usize = 1 << 20;
+
+/// The order statistics at `ranks` of values all ≤ top, by a
+/// histogram of the values.
+fn order_statistics(values: &[u32], top: u32, ranks: [usize; 4]) -> [i64; 4] {
+    let mut counts = vec![0u32; top as usize + 1];
+    for &v in values {
+        counts[v as usize] += 1;
+    }
+    ranked(&counts, ranks)
+}
+
+/// The values at `ranks` of the multiset whose histogram is `counts`.
+fn ranked(counts: &[u32], ranks: [usize; 4]) -> [i64; 4] {
+    let mut order = [0usize, 1, 2, 3];
+    order.sort_by_key(|&i| ranks[i]);
+    let mut out = [0i64; 4];
+    let (mut k, mut seen) = (0, 0usize);
+    for (v, &c) in counts.iter().enumerate() {
+        seen += c as usize;
+        while k < 4 && ranks[order[k]] < seen {
+            out[order[k]] = v as i64;
+            k += 1;
+        }
+        if k == 4 {
+            break;
+        }
+    }
+    out
+}
+
+/// `quartiles_x4` by counting: the same order statistics, in time linear
+/// in the values and their range.
+fn quartiles_by_counting(values: &[u32], top: u32) -> (i64, i64) {
+    let n = values.len();
+    let (p1, p3) = (n - 1, 3 * (n - 1));
+    let ranks = [p1 / 4, (p1 / 4 + 1).min(n - 1), p3 / 4, (p3 / 4 + 1).min(n - 1)];
+    let [a, b, c, d] = order_statistics(values, top, ranks);
+    (interpolate(a, b, p1), interpolate(c, d, p3))
+}
+
+/// `quartiles_x4` by selection (any range).
+fn quartiles_by_selection(values: &mut [u32]) -> (i64, i64) {
     let n = values.len();
     let at = |values: &mut [u32], num: usize| -> i64 {
         let pos = num * (n - 1);
@@ -193,11 +271,8 @@ impl Reference {
         let planes = q[0].features.len();
         Ok((0..planes)
             .map(|f| {
-                let mut values: Vec<u32> = q
-                    .iter()
-                    .flat_map(|fr| fr.features[f].iter().copied())
-                    .collect();
-                let (a, c) = quartiles_x4(&mut values);
+                let planes: Vec<&[u32]> = q.iter().map(|fr| fr.features[f].as_slice()).collect();
+                let (a, c) = quartiles_x4_of(&planes);
                 fence(a, c, params.iqr_quarters())
             })
             .collect())
@@ -218,6 +293,25 @@ mod tests {
         assert_eq!(quartiles_x4(&mut v), (40, 120));
         let mut v = vec![7];
         assert_eq!(quartiles_x4(&mut v), (28, 28));
+    }
+
+    #[test]
+    fn counting_and_selection_agree() {
+        let mut seed = 7u64;
+        let mut next = move || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 33) as u32
+        };
+        for n in [1usize, 2, 3, 4, 5, 7, 8, 100, 1001] {
+            for top in [0u32, 1, 5, 961, 70_000] {
+                let mut v: Vec<u32> = (0..n).map(|_| next() % (top + 1)).collect();
+                let max = *v.iter().max().unwrap();
+                let counted = quartiles_by_counting(&v, max);
+                let (a, b) = v.split_at(n / 3);
+                assert_eq!(quartiles_x4_of(&[a, b]), counted, "n {n} top {top}");
+                assert_eq!(counted, quartiles_by_selection(&mut v), "n {n} top {top}");
+            }
+        }
     }
 
     #[test]

@@ -73,6 +73,25 @@ pub struct Prepared {
     divider: Divider,
     nlogn: Box<[u32; 1024]>,
     luts: Vec<[u8; 256]>,
+    avx2: bool,
+}
+
+/// Set to 0 to keep the fused passes on their portable build.
+pub const SIMD_ENV: &str = "GROUNDSEG_SIMD";
+
+fn simd_allowed() -> bool {
+    std::env::var(SIMD_ENV).as_deref() != Ok("0")
+}
+
+fn avx2_detected() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx2")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
 }
 
 fn u16_fence(v: u32) -> u16 {
@@ -138,7 +157,19 @@ impl Prepared {
             divider: Divider::new(area),
             nlogn,
             luts,
+            avx2: simd_allowed() && avx2_detected(),
         }
+    }
+
+    /// The same, on the portable code whatever the CPU (for the tests).
+    pub fn portable(mut self) -> Prepared {
+        self.avx2 = false;
+        self
+    }
+
+    /// Whether the pass runs its AVX2 build.
+    pub fn uses_avx2(&self) -> bool {
+        self.avx2
     }
 
     /// Whether this was made from `spec` and `refdata`.
@@ -298,10 +329,43 @@ fn lanes_dispatch(
     scratch: &mut Scratch,
     sink: &mut Sink,
 ) {
+    #[cfg(target_arch = "x86_64")]
+    if p.avx2 {
+        // SAFETY: the CPU has AVX2 (checked at run time when `p` was made).
+        unsafe { avx2::dispatch(p, planes, width, height, y0, y1, scratch, sink) };
+        return;
+    }
     match p.spec.bins {
         0..=8 => strip::<8>(p, planes, width, height, y0, y1, scratch, sink),
         9..=16 => strip::<16>(p, planes, width, height, y0, y1, scratch, sink),
         _ => strip::<32>(p, planes, width, height, y0, y1, scratch, sink),
+    }
+}
+
+/// The same pass compiled for AVX2 (16 u16 lanes a register), chosen at
+/// run time; the portable build above is the one every machine can run,
+/// and the tests run both where the CPU has AVX2.
+#[cfg(target_arch = "x86_64")]
+mod avx2 {
+    use super::*;
+
+    #[target_feature(enable = "avx2")]
+    #[allow(clippy::too_many_arguments)]
+    pub(super) unsafe fn dispatch(
+        p: &Prepared,
+        planes: &[[u8; 4]],
+        width: usize,
+        height: usize,
+        y0: usize,
+        y1: usize,
+        scratch: &mut Scratch,
+        sink: &mut Sink,
+    ) {
+        match p.spec.bins {
+            0..=8 => strip::<8>(p, planes, width, height, y0, y1, scratch, sink),
+            9..=16 => strip::<16>(p, planes, width, height, y0, y1, scratch, sink),
+            _ => strip::<32>(p, planes, width, height, y0, y1, scratch, sink),
+        }
     }
 }
 
@@ -311,6 +375,7 @@ fn clamp_row(y: isize, height: usize) -> usize {
 
 /// Rows y0..y1 of the frame.
 #[allow(clippy::too_many_arguments)]
+#[inline(always)]
 fn strip<const L: usize>(
     p: &Prepared,
     planes: &[[u8; 4]],
@@ -452,10 +517,8 @@ impl<const L: usize> Row<'_, L> {
         }
         for x in 0..self.width {
             f(x, &win, s1, s2);
-            let (enter, leave) = (&self.cols[x + d], &self.cols[x]);
-            for l in 0..L {
-                win[l] = win[l].wrapping_add(enter[l]).wrapping_sub(leave[l]);
-            }
+            let (enter, leave): ([u16; L], [u16; L]) = (self.cols[x + d], self.cols[x]);
+            win = std::array::from_fn(|l| win[l].wrapping_add(enter[l]).wrapping_sub(leave[l]));
             s1 = s1.wrapping_add(self.sums[x + d]).wrapping_sub(self.sums[x]);
             s2 = s2
                 .wrapping_add(self.squares[x + d])
@@ -471,13 +534,24 @@ fn centred(p: &Prepared, s1: u32, s2: u32) -> u32 {
     (s2 + p.area * m * m) - 2 * m * s1
 }
 
+/// Σ T[c] over the first `bins` lanes (the others hold 0, and T[0] = 0).
 #[inline(always)]
-fn entropy_sum<const L: usize>(nlogn: &[u32; 1024], win: &[u16; L]) -> u32 {
+fn entropy_sum<const L: usize>(nlogn: &[u32; 1024], win: &[u16; L], bins: usize) -> u32 {
     let mut acc = 0u32;
-    for &c in win {
+    for &c in &win[..bins.min(L)] {
         acc += nlogn[(c & 1023) as usize];
     }
     acc
+}
+
+/// How many lanes are outside their [lo, hi].
+#[inline(always)]
+fn lanes_outside<const L: usize>(win: &[u16; L], lo: &[u16; L], hi: &[u16; L]) -> u32 {
+    let mut out = 0u32;
+    for l in 0..L {
+        out |= u32::from((win[l] < lo[l]) | (win[l] > hi[l])) << l;
+    }
+    out.count_ones()
 }
 
 #[inline(always)]
@@ -489,6 +563,7 @@ fn distance<const L: usize>(win: &[u16; L], scaled: &[u32; MAX_LANES]) -> u32 {
     d
 }
 
+#[inline(always)]
 fn count_row<const L: usize>(p: &Prepared, c: usize, row: &Row<L>, count: &mut [u32]) {
     match p.tests[c] {
         ChannelTest::None => {}
@@ -496,14 +571,12 @@ fn count_row<const L: usize>(p: &Prepared, c: usize, row: &Row<L>, count: &mut [
             let lo: [u16; L] = lo[..L].try_into().expect("L <= MAX_LANES");
             let hi: [u16; L] = hi[..L].try_into().expect("L <= MAX_LANES");
             let nlogn = &*p.nlogn;
+            let bins = p.spec.bins as usize;
             row.slide(|x, win, s1, s2| {
-                let mut bad = 0u32;
-                for l in 0..L {
-                    bad += u32::from((win[l] < lo[l]) | (win[l] > hi[l]));
-                }
+                let mut bad = lanes_outside(win, &lo, &hi);
                 bad += u32::from(stats.mean.fails(s1));
                 bad += u32::from(stats.std.fails(centred(p, s1, s2)));
-                bad += u32::from(stats.entropy.fails(entropy_sum(nlogn, win)));
+                bad += u32::from(stats.entropy.fails(entropy_sum(nlogn, win, bins)));
                 count[x] += bad;
             });
         }
@@ -516,6 +589,7 @@ fn count_row<const L: usize>(p: &Prepared, c: usize, row: &Row<L>, count: &mut [
 }
 
 #[allow(clippy::too_many_arguments)]
+#[inline(always)]
 fn feature_row<const L: usize>(
     p: &Prepared,
     c: usize,
@@ -551,7 +625,7 @@ fn feature_row<const L: usize>(
                 }
                 bad += u32::from(stats.mean.fails(s1));
                 bad += u32::from(stats.std.fails(centred(p, s1, s2)));
-                bad += u32::from(stats.entropy.fails(entropy_sum(&p.nlogn, win)));
+                bad += u32::from(stats.entropy.fails(entropy_sum(&p.nlogn, win, bins)));
                 count[x] += bad;
             }
             ChannelTest::Distance { scaled, fence } => {

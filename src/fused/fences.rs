@@ -30,7 +30,7 @@ impl QFence {
     /// Whether q fails (is outside).
     #[inline(always)]
     pub fn fails(self, q: u32) -> bool {
-        q < self.lo || q > self.hi
+        (q < self.lo) | (q > self.hi)
     }
 }
 

@@ -2,6 +2,7 @@
 //! work is a library call.
 
 use clap::{Parser, Subcommand, ValueEnum};
+use groundseg::bench::{BenchBackend, BenchSpec};
 use groundseg::dataset::Dataset;
 use groundseg::engine::BackendChoice;
 use groundseg::frame::{overlay, save_mask, save_rgb};
@@ -286,22 +287,35 @@ enum Command {
     },
     /// Lists the GPU adapters wgpu can run compute on, best first.
     Adapters,
-    /// Measures frames per second of a method on the GPU and on the CPU.
+    /// Measures every backend side by side: frames/s, p50 and p99 frame
+    /// time, the ratio to the scalar reference, the bottom refresh, threads
+    /// and peak memory, per method and frame size.
     Bench {
-        /// Front frame size, WIDTHxHEIGHT.
-        #[arg(long, default_value = "640x360")]
+        /// Front frame sizes, WIDTHxHEIGHT, comma-separated.
+        #[arg(long, default_value = "640x360,1280x720")]
         size: String,
-        /// Method to time.
+        /// Methods, comma-separated, or `all`.
         #[arg(long, default_value = "hsv-outlier")]
         method: String,
-        /// Frames to time per backend.
-        #[arg(long, default_value_t = 10)]
+        /// Backends, comma-separated: cpu (the fast path), reference, gpu
+        /// (every adapter), gpu:N (adapter N of `adapters`), or all.
+        #[arg(long, default_value = "all")]
+        backends: String,
+        /// Frames to time per case (fewer when --seconds runs out; at least 3).
+        #[arg(long, default_value_t = 100)]
         frames: u32,
-        /// Also time every step of the plan.
+        /// Time budget per case, seconds.
+        #[arg(long, default_value_t = 3.0)]
+        seconds: f64,
+        /// Also write the rows as JSON to this file (`-` for stdout).
+        #[arg(long)]
+        json: Option<PathBuf>,
+        /// Also time every step of each method's plan on the reference.
         #[arg(long)]
         steps: bool,
-        #[command(flatten)]
-        engine: EngineArgs,
+        /// Parameter file (TOML); absent fields keep their defaults.
+        #[arg(long)]
+        params: Option<PathBuf>,
     },
 }
 
@@ -625,53 +639,115 @@ fn parse_size(s: &str) -> Result<(u32, u32), Error> {
     Ok((w.parse().map_err(|_| bad())?, h.parse().map_err(|_| bad())?))
 }
 
-fn bench(
-    size: &str,
-    method: &str,
-    frames: u32,
-    steps: bool,
-    engine_args: &EngineArgs,
-) -> Result<(), Error> {
-    let (w, h) = parse_size(size)?;
-    let method = Method::parse(method)?;
-    let frames = frames.max(1);
-    let s = groundseg::scene::render_default(0, (w, h), (w, h))?;
-    let mut backends = vec![];
-    if engine_args.backend != BackendArg::Cpu {
-        backends.push(open_engine(&EngineArgs {
-            backend: engine_args.backend,
-            adapter: engine_args.adapter.clone(),
-            params: engine_args.params.clone(),
-        })?);
-    }
-    if engine_args.backend != BackendArg::Gpu {
-        backends.push(Engine::open(
-            &BackendChoice::Reference,
-            load_params(&engine_args.params)?,
-        )?);
-    }
-    for engine in backends {
-        let mut session = Session::new(engine, &[method]);
-        session.observe_bottom(&s.bottom)?;
-        session.front(&s.front, Output::MASK)?; // the reference; warm-up: plans, buffers
-        let reference = session.reference().clone();
-        let engine = session.engine_mut();
-        let start = Instant::now();
-        for _ in 0..frames {
-            engine.segment(&s.front, &reference, method, Output::MASK)?;
-        }
-        let secs = start.elapsed().as_secs_f64();
-        if steps {
-            for (label, ms) in engine.profile(&s.front, &reference, method)? {
-                println!("  {ms:>8.2} ms  {label}");
+fn bench_backends(list: &str) -> Result<Vec<BenchBackend>, Error> {
+    let gpus = || (0..groundseg::gpu::list_adapters().len()).map(BenchBackend::Gpu);
+    let mut out = Vec::new();
+    for item in list.split(',').map(str::trim) {
+        match item {
+            "all" => {
+                out.push(BenchBackend::Fast);
+                out.extend(gpus());
+                out.push(BenchBackend::Reference);
+            }
+            "cpu" => out.push(BenchBackend::Fast),
+            "reference" => out.push(BenchBackend::Reference),
+            "gpu" => {
+                let all: Vec<_> = gpus().collect();
+                if all.is_empty() {
+                    return Err(Error::NoAdapter("no compute adapter for `--backends gpu`".into()));
+                }
+                out.extend(all);
+            }
+            g if g.starts_with("gpu:") => {
+                let n = g[4..].parse().map_err(|_| {
+                    Error::param("backends", format!("`{g}`: gpu:N takes an adapter number"))
+                })?;
+                out.push(BenchBackend::Gpu(n));
+            }
+            other => {
+                return Err(Error::param(
+                    "backends",
+                    format!("`{other}` is none of cpu, reference, gpu, gpu:N, all"),
+                ))
             }
         }
-        println!(
-            "{method} {w}x{h} on {}: {:.2} frames/s ({:.1} ms/frame, {frames} frames)",
-            engine.backend_name(),
-            frames as f64 / secs,
-            1e3 * secs / frames as f64
-        );
+    }
+    out.dedup();
+    Ok(out)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn bench(
+    sizes: &str,
+    methods: &str,
+    backends: &str,
+    frames: u32,
+    seconds: f64,
+    json: Option<&Path>,
+    steps: bool,
+    params: &Option<PathBuf>,
+) -> Result<(), Error> {
+    let sizes = sizes
+        .split(',')
+        .map(|s| {
+            let (w, h) = parse_size(s.trim())?;
+            groundseg::plan::check_size(w, h)?;
+            Ok((w, h))
+        })
+        .collect::<Result<Vec<_>, Error>>()?;
+    let methods = if methods == "all" {
+        Method::all()
+    } else {
+        methods
+            .split(',')
+            .map(|m| Method::parse(m.trim()))
+            .collect::<Result<_, _>>()?
+    };
+    if !(seconds.is_finite() && seconds > 0.0 && seconds <= 3600.0) {
+        return Err(Error::param("seconds", format!("{seconds} is not in (0, 3600]")));
+    }
+    let spec = BenchSpec {
+        sizes,
+        methods,
+        backends: bench_backends(backends)?,
+        frames,
+        budget: std::time::Duration::from_secs_f64(seconds),
+        params: load_params(params)?,
+    };
+    eprintln!("{}", groundseg::bench::machine());
+    let rows = groundseg::bench::run(&spec, |r| {
+        eprintln!(
+            "{} {}x{} on {}: {:.1} frames/s, p50 {:.2} ms, p99 {:.2} ms, refresh {:.1} ms",
+            r.method, r.width, r.height, r.backend, r.fps, r.p50_ms, r.p99_ms, r.refresh_ms
+        )
+    })?;
+    print!("{}", groundseg::bench::table(&rows));
+    if steps {
+        let mut engine = Engine::open(&BackendChoice::Reference, spec.params.clone())?;
+        for &(w, h) in &spec.sizes {
+            let s = groundseg::scene::render_default(0, (w, h), (w, h))?;
+            for &method in &spec.methods {
+                let mut session = Session::new(engine, &[method]);
+                session.observe_bottom(&s.bottom)?;
+                let reference = session.reference().clone();
+                engine = session.into_engine();
+                println!("\n{method} {w}x{h}, steps of the plan on the reference:");
+                for (label, ms) in engine.profile(&s.front, &reference, method)? {
+                    println!("  {ms:>8.2} ms  {label}");
+                }
+            }
+        }
+    }
+    if let Some(path) = json {
+        let text = serde_json::to_string_pretty(&rows).expect("rows serialise");
+        if path == Path::new("-") {
+            println!("{text}");
+        } else {
+            std::fs::write(path, text + "\n").map_err(|source| Error::Io {
+                path: path.to_path_buf(),
+                source,
+            })?;
+        }
     }
     Ok(())
 }
@@ -865,10 +941,22 @@ fn main() -> ExitCode {
         Command::Bench {
             size,
             method,
+            backends,
             frames,
+            seconds,
+            json,
             steps,
-            engine,
-        } => bench(size, method, *frames, *steps, engine),
+            params,
+        } => bench(
+            size,
+            method,
+            backends,
+            *frames,
+            *seconds,
+            json.as_deref(),
+            *steps,
+            params,
+        ),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
