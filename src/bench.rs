@@ -216,10 +216,9 @@ pub fn run(spec: &BenchSpec, mut progress: impl FnMut(&BenchRow)) -> Result<Vec<
         .cloned()
         .collect();
     for r in &mut rows {
-        if let Some(base) = reference
-            .iter()
-            .find(|b| (b.method.as_str(), b.width, b.height) == (r.method.as_str(), r.width, r.height))
-        {
+        if let Some(base) = reference.iter().find(|b| {
+            (b.method.as_str(), b.width, b.height) == (r.method.as_str(), r.width, r.height)
+        }) {
             r.vs_reference = Some(r.fps / base.fps);
         }
     }
@@ -265,6 +264,10 @@ pub fn machine() -> String {
         })
         .unwrap_or_else(|| std::env::consts::ARCH.to_string());
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let build = if cfg!(debug_assertions) { "debug" } else { "release" };
+    let build = if cfg!(debug_assertions) {
+        "debug"
+    } else {
+        "release"
+    };
     format!("machine: {cpu}, {cores} cores available, {build} build")
 }

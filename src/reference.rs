@@ -9,6 +9,7 @@
 use crate::error::{Error, Result};
 use crate::family::Family;
 use crate::params::Params;
+use rayon::prelude::*;
 use std::collections::{HashMap, VecDeque};
 use std::sync::atomic::{AtomicU64, Ordering};
 
@@ -19,8 +20,10 @@ pub struct BottomFrame {
     pub family: Family,
     /// Pixels in the frame.
     pub pixels: u64,
-    /// Every feature plane of the family, one value a pixel, in feature order.
-    pub features: Vec<Vec<u32>>,
+    /// The distribution of each feature of the family over the frame's
+    /// pixels, in feature order (what the quartiles need: a refresh merges
+    /// the held frames' distributions instead of ranking their pixels).
+    pub features: Vec<ValueHist>,
     /// Whole-image bin counts per channel (colour families).
     pub whole_hist: Vec<Vec<u64>>,
     /// Sum of the Sobel magnitudes (edges).
@@ -29,6 +32,85 @@ pub struct BottomFrame {
     pub edge_pixels: u64,
     /// Sum over the pixels of each Laws map (laws).
     pub map_sums: Vec<u64>,
+}
+
+/// How often each value occurs in a plane: (value, count), ascending by value.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ValueHist {
+    /// The distinct values and their counts, ascending by value.
+    pub counts: Vec<(u32, u32)>,
+}
+
+impl ValueHist {
+    /// The distribution of a plane's values.
+    pub fn of(values: &[u32]) -> ValueHist {
+        let Some(top) = values.iter().copied().max() else {
+            return ValueHist { counts: Vec::new() };
+        };
+        if (top as usize) < COUNTING_RANGE {
+            let mut dense = vec![0u32; top as usize + 1];
+            for &v in values {
+                dense[v as usize] += 1;
+            }
+            let counts = (0..=top).zip(dense).filter(|&(_, c)| c > 0).collect();
+            return ValueHist { counts };
+        }
+        let mut sorted = values.to_vec();
+        sorted.sort_unstable();
+        let mut counts: Vec<(u32, u32)> = Vec::new();
+        for v in sorted {
+            match counts.last_mut() {
+                Some((last, c)) if *last == v => *c += 1,
+                _ => counts.push((v, 1)),
+            }
+        }
+        ValueHist { counts }
+    }
+
+    /// Values counted.
+    pub fn len(&self) -> u64 {
+        self.counts.iter().map(|&(_, c)| c as u64).sum()
+    }
+
+    /// Whether no value was counted.
+    pub fn is_empty(&self) -> bool {
+        self.counts.is_empty()
+    }
+}
+
+/// `quartiles_x4` of the values of several distributions together.
+pub fn quartiles_x4_of_hists(hists: &[&ValueHist]) -> (i64, i64) {
+    let mut all: Vec<(u32, u32)> = hists
+        .iter()
+        .flat_map(|h| h.counts.iter().copied())
+        .collect();
+    all.sort_unstable_by_key(|&(v, _)| v);
+    let n: u64 = all.iter().map(|&(_, c)| c as u64).sum();
+    assert!(n > 0, "quartiles of no values");
+    let n = n as usize;
+    let (p1, p3) = (n - 1, 3 * (n - 1));
+    let ranks = [
+        p1 / 4,
+        (p1 / 4 + 1).min(n - 1),
+        p3 / 4,
+        (p3 / 4 + 1).min(n - 1),
+    ];
+    let mut order = [0usize, 1, 2, 3];
+    order.sort_by_key(|&i| ranks[i]);
+    let mut out = [0i64; 4];
+    let (mut k, mut seen) = (0, 0usize);
+    for (v, c) in all {
+        seen += c as usize;
+        while k < 4 && ranks[order[k]] < seen {
+            out[order[k]] = v as i64;
+            k += 1;
+        }
+        if k == 4 {
+            break;
+        }
+    }
+    let [a, b, c, d] = out;
+    (interpolate(a, b, p1), interpolate(c, d, p3))
 }
 
 /// First and third quartiles, times 4, by linear interpolation between
@@ -40,28 +122,6 @@ pub fn quartiles_x4(values: &mut [u32]) -> (i64, i64) {
         return quartiles_by_counting(values, top);
     }
     quartiles_by_selection(values)
-}
-
-/// `quartiles_x4` of the values of several planes together, by counting
-/// in place when their range allows (no copy), else by selection.
-pub fn quartiles_x4_of(planes: &[&[u32]]) -> (i64, i64) {
-    let n: usize = planes.iter().map(|p| p.len()).sum();
-    assert!(n > 0, "quartiles of no values");
-    let top = planes.iter().flat_map(|p| p.iter().copied()).max().expect("n > 0");
-    if (top as usize) < COUNTING_RANGE.min(4 * n) {
-        let (p1, p3) = (n - 1, 3 * (n - 1));
-        let ranks = [p1 / 4, (p1 / 4 + 1).min(n - 1), p3 / 4, (p3 / 4 + 1).min(n - 1)];
-        let mut counts = vec![0u32; top as usize + 1];
-        for p in planes {
-            for &v in *p {
-                counts[v as usize] += 1;
-            }
-        }
-        let [a, b, c, d] = ranked(&counts, ranks);
-        return (interpolate(a, b, p1), interpolate(c, d, p3));
-    }
-    let mut values: Vec<u32> = planes.iter().flat_map(|p| p.iter().copied()).collect();
-    quartiles_by_selection(&mut values)
 }
 
 /// Q at position pos/4 between the order statistics lo and hi, times 4.
@@ -106,7 +166,12 @@ fn ranked(counts: &[u32], ranks: [usize; 4]) -> [i64; 4] {
 fn quartiles_by_counting(values: &[u32], top: u32) -> (i64, i64) {
     let n = values.len();
     let (p1, p3) = (n - 1, 3 * (n - 1));
-    let ranks = [p1 / 4, (p1 / 4 + 1).min(n - 1), p3 / 4, (p3 / 4 + 1).min(n - 1)];
+    let ranks = [
+        p1 / 4,
+        (p1 / 4 + 1).min(n - 1),
+        p3 / 4,
+        (p3 / 4 + 1).min(n - 1),
+    ];
     let [a, b, c, d] = order_statistics(values, top, ranks);
     (interpolate(a, b, p1), interpolate(c, d, p3))
 }
@@ -270,9 +335,10 @@ impl Reference {
         let q = self.frames(family, method)?;
         let planes = q[0].features.len();
         Ok((0..planes)
+            .into_par_iter()
             .map(|f| {
-                let planes: Vec<&[u32]> = q.iter().map(|fr| fr.features[f].as_slice()).collect();
-                let (a, c) = quartiles_x4_of(&planes);
+                let hists: Vec<&ValueHist> = q.iter().map(|fr| &fr.features[f]).collect();
+                let (a, c) = quartiles_x4_of_hists(&hists);
                 fence(a, c, params.iqr_quarters())
             })
             .collect())
@@ -299,7 +365,9 @@ mod tests {
     fn counting_and_selection_agree() {
         let mut seed = 7u64;
         let mut next = move || {
-            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             (seed >> 33) as u32
         };
         for n in [1usize, 2, 3, 4, 5, 7, 8, 100, 1001] {
@@ -308,7 +376,8 @@ mod tests {
                 let max = *v.iter().max().unwrap();
                 let counted = quartiles_by_counting(&v, max);
                 let (a, b) = v.split_at(n / 3);
-                assert_eq!(quartiles_x4_of(&[a, b]), counted, "n {n} top {top}");
+                let (a, b) = (ValueHist::of(a), ValueHist::of(b));
+                assert_eq!(quartiles_x4_of_hists(&[&a, &b]), counted, "n {n} top {top}");
                 assert_eq!(counted, quartiles_by_selection(&mut v), "n {n} top {top}");
             }
         }

@@ -8,7 +8,15 @@ use std::path::Path;
 const LAYERS: &[&[&str]] = &[
     &["error", "fixed", "uniform", "family", "score"],
     &["frame", "params", "cpu"],
-    &["kernels", "fused", "nav", "dataset", "scene", "reference", "drone"],
+    &[
+        "kernels",
+        "fused",
+        "nav",
+        "dataset",
+        "scene",
+        "reference",
+        "drone",
+    ],
     &["plan", "emulator"],
     &["backend", "methods"],
     &["gpu"],

@@ -334,6 +334,10 @@ fn calibration_finds_the_count_threshold_that_separates_floor_from_obstacle() {
     assert!(best.params.max_outliers.hsv < 9, "{}", best.summary);
     assert!(best.score.balanced_accuracy() > 0.9, "{:?}", best.score);
     // The written thresholds give the same score through the engine.
-    let ev = run_eval(Engine::reference(best.params.clone()).unwrap(), &data, &[method]);
+    let ev = run_eval(
+        Engine::reference(best.params.clone()).unwrap(),
+        &data,
+        &[method],
+    );
     assert_eq!(ev.methods[0].score, best.score);
 }

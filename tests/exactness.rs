@@ -27,11 +27,12 @@ fn params(window: u32, bins: u32) -> Params {
 }
 
 /// The oracle's reference from `bottom` (every bottom family) and the
-/// trapezoid of `front`, checked against the candidate's on the way.
+/// trapezoid of `front`, with every candidate's bottom features and
+/// trapezoid checked against it on the way.
 fn references(
     case: &str,
     cpu: &mut Engine,
-    other: &mut Engine,
+    others: &mut [Engine],
     front: &Frame,
     bottom: &Frame,
     params: &Params,
@@ -39,72 +40,83 @@ fn references(
     let mut reference = Reference::new(params.bottom_history as usize);
     for family in Family::BOTTOM {
         let c = cpu.bottom_features(bottom, family).unwrap();
-        let g = other.bottom_features(bottom, family).unwrap();
-        assert_eq!(c.features.len(), g.features.len());
-        for (k, (a, b)) in c.features.iter().zip(&g.features).enumerate() {
-            assert_planes_equal(
-                &format!("{case}: bottom {} feature {k}", family.name()),
-                bottom.width,
-                a,
-                b,
+        for other in others.iter_mut() {
+            let case = format!("{case} [{}]", other.backend_name());
+            let g = other.bottom_features(bottom, family).unwrap();
+            assert_eq!(c.features.len(), g.features.len());
+            for (k, (a, b)) in c.features.iter().zip(&g.features).enumerate() {
+                assert_eq!(
+                    a,
+                    b,
+                    "{case}: bottom {} feature {k}: value distributions",
+                    family.name()
+                );
+            }
+            assert_eq!(
+                (&c.whole_hist, c.gradient_sum, c.edge_pixels, &c.map_sums),
+                (&g.whole_hist, g.gradient_sum, g.edge_pixels, &g.map_sums),
+                "{case}: bottom {} summaries",
+                family.name()
             );
         }
-        assert_eq!(
-            (&c.whole_hist, c.gradient_sum, c.edge_pixels, &c.map_sums),
-            (&g.whole_hist, g.gradient_sum, g.edge_pixels, &g.map_sums),
-            "{case}: bottom {} summaries",
-            family.name()
-        );
         reference.push(c);
     }
     // Ulrich's reference: the trapezoid of the front frame itself.
-    let mut other_reference = reference.clone();
+    let before = reference.clone();
     cpu.observe_front(&mut reference, front).unwrap();
-    other.observe_front(&mut other_reference, front).unwrap();
-    assert_eq!(
-        reference.trapezoids(),
-        other_reference.trapezoids(),
-        "{case}: trapezoid histograms (bins {})",
-        params.ulrich.bins
-    );
+    for other in others.iter_mut() {
+        let mut theirs = before.clone();
+        other.observe_front(&mut theirs, front).unwrap();
+        assert_eq!(
+            reference.trapezoids(),
+            theirs.trapezoids(),
+            "{case} [{}]: trapezoid histograms (bins {})",
+            other.backend_name(),
+            params.ulrich.bins
+        );
+    }
     reference
 }
 
 /// Runs every family's bottom features and every method's front plan on
-/// the oracle and on every candidate and compares everything.
+/// the oracle once and on every candidate, and compares everything each
+/// candidate shares with it.
 fn check_methods(case: &str, front: &Frame, bottom: &Frame, params: Params, methods: &[Method]) {
-    for mut other in candidates(&params) {
-        let mut cpu = oracle(&params);
-        let case = format!("{case} [{}]", other.backend_name());
-        let reference = references(&case, &mut cpu, &mut other, front, bottom, &params);
-        for &method in methods {
-            let case = format!("{case} {method}");
+    let mut others = candidates(&params);
+    let mut cpu = oracle(&params);
+    let reference = references(case, &mut cpu, &mut others, front, bottom, &params);
+    for &method in methods {
+        // The counts-only run is the fast path's strip pass; the full one
+        // its features pass.
+        let outputs = [Output::COUNTS, Output::ALL];
+        let segs: Vec<_> = outputs
+            .iter()
+            .map(|&o| cpu.segment(front, &reference, method, o).unwrap())
+            .collect();
+        // The real path, on the plan's fresh buffers, before any trace.
+        let bc = cpu.all_buffers(front, &reference, method).unwrap();
+        let tc = cpu.trace(front, &reference, method).unwrap();
+        let plan = cpu
+            .plan(front.width, front.height, Role::Front(method))
+            .unwrap()
+            .clone();
+        // Every kernel of the plan ran and the trace saw each step.
+        assert_eq!(tc.entries.len(), plan.steps.len());
+        for other in others.iter_mut() {
+            let case = format!("{case} [{}] {method}", other.backend_name());
             // What every backend shares: the mask, the counts and every
             // feature plane, from the real single-submission path.
-            // The counts-only run is the fast path's strip pass; the full
-            // one its features pass.
-            for output in [Output::COUNTS, Output::ALL] {
-                let sc = cpu.segment(front, &reference, method, output).unwrap();
+            for (&output, sc) in outputs.iter().zip(&segs) {
                 let sg = other.segment(front, &reference, method, output).unwrap();
-                assert_segmentations_equal(&format!("{case} {output:?}"), &sc, &sg);
+                assert_segmentations_equal(&format!("{case} {output:?}"), sc, &sg);
             }
-            if !runs_the_steps(&other) {
+            if !runs_the_steps(other) {
                 continue;
             }
-            // The real path first, on the plan's fresh buffers, so that no
-            // traced run has left its results in them.
-            let bc = cpu.all_buffers(front, &reference, method).unwrap();
             let bg = other.all_buffers(front, &reference, method).unwrap();
-            let tc = cpu.trace(front, &reference, method).unwrap();
-            let tg = other.trace(front, &reference, method).unwrap();
-            let plan = cpu
-                .plan(front.width, front.height, Role::Front(method))
-                .unwrap()
-                .clone();
             assert_buffers_equal(&case, &plan, &bc, &bg);
+            let tg = other.trace(front, &reference, method).unwrap();
             assert_traces_equal(&case, &plan, &tc, &tg);
-            // Every kernel of the plan ran and the trace saw each step.
-            assert_eq!(tc.entries.len(), plan.steps.len());
         }
     }
 }
@@ -218,4 +230,134 @@ fn black_white_saturated() {
         &saturated,
         params(31, 32),
     );
+}
+
+/// Fences at the edges of their ranges: kept, all-open, empty, a single
+/// value, and from the value past the largest reachable.
+fn edge_fences(refdata: &mut [u32], fences: u32) {
+    for i in 0..fences as usize {
+        let (lo, hi) = (refdata[2 * i], refdata[2 * i + 1]);
+        let [a, b] = match i % 6 {
+            1 => [0, u32::MAX],
+            2 => [5, 4],
+            3 => [lo, lo],
+            4 => [hi.saturating_add(1), u32::MAX],
+            5 => [0, 0],
+            _ => [lo, hi],
+        };
+        refdata[2 * i] = a;
+        refdata[2 * i + 1] = b;
+    }
+}
+
+/// The fused colour pass, on its portable build and (where the CPU has it)
+/// its SIMD build, in its strip pass and its features pass, against the
+/// scalar reference run on the same reference data: random frames, odd
+/// sizes, the smallest and largest windows and bin counts, fences as the
+/// bottom frames give them and at the edges of their ranges.
+#[test]
+fn fused_colour_pass_portable_and_simd_equal_the_reference() {
+    use groundseg::backend::scalar::ScalarBackend;
+    use groundseg::backend::Backend;
+    use groundseg::fused::colour::{self as fc, FeatureOut, Prepared, Workspace};
+    use groundseg::fused::Fusion;
+    let cases = [
+        (1, 1, 1, 3, 2),
+        (37, 23, 1, 3, 2),
+        (64, 48, 4, 15, 10),
+        (101, 67, 7, 31, 32),
+        (9, 130, 3, 15, 16),
+        (5, 3, 1, 31, 8),
+    ];
+    for (k, &(w, h, block, window, bins)) in cases.iter().enumerate() {
+        let front = random_frame(40 + k as u64, w, h, block);
+        let bottom = random_frame(50 + k as u64, w.max(8), h.max(8), block.max(3));
+        let params = params(window, bins);
+        let mut engine = oracle(&params);
+        for name in ["hsv-outlier", "rgb-outlier", "hsv-distance", "rgb-distance"] {
+            let method = Method::parse(name).unwrap();
+            let mut reference = Reference::new(3);
+            engine
+                .observe_bottom(&mut reference, &bottom, method.families())
+                .unwrap();
+            let plan = engine.plan(w, h, Role::Front(method)).unwrap().clone();
+            let Some(Fusion::Colour(f)) = plan.fusion.clone() else {
+                panic!("{name} has no fused form");
+            };
+            let base = method.refdata(&reference, &params, &plan.layout).unwrap();
+            let mut edges = base.clone();
+            edge_fences(&mut edges, plan.layout.fences);
+            for (which, refdata) in [("bottom fences", &base), ("edge fences", &edges)] {
+                let mut scalar = ScalarBackend::new();
+                let mut read = vec![plan.count.unwrap(), plan.mask.unwrap()];
+                read.extend(f.hists.iter().chain(&f.stats).chain(&f.distances));
+                scalar
+                    .submit(0, &plan, &front.pixels, refdata, &read)
+                    .unwrap();
+                let want = scalar.collect().unwrap();
+                let simd = Prepared::new(&f.spec, refdata);
+                let builds = [
+                    ("simd", simd),
+                    ("portable", Prepared::new(&f.spec, refdata).portable()),
+                ];
+                for (build, p) in builds {
+                    let case = format!("{w}x{h} w{window} b{bins} {name} {which} {build}");
+                    let n = (w * h) as usize;
+                    let (mut mask, mut counts) = (vec![0u8; n], vec![0u32; n]);
+                    let mut ws = Workspace::default();
+                    let max = f.max_outliers;
+                    fc::run(
+                        &p,
+                        &front.pixels,
+                        w as usize,
+                        h as usize,
+                        max,
+                        &mut ws,
+                        &mut mask,
+                        Some(&mut counts),
+                    );
+                    assert_planes_equal(&format!("{case}: counts"), w, &want[0], &counts);
+                    assert_eq!(groundseg::fused::pack_mask(&mask), want[1], "{case}: mask");
+                    let bufs = |ids: &[usize]| -> Vec<_> {
+                        ids.iter()
+                            .map(|&b| fc::zeroed(plan.buffers[b].words))
+                            .collect()
+                    };
+                    let (hs, ss, ds) = (bufs(&f.hists), bufs(&f.stats), bufs(&f.distances));
+                    let out = FeatureOut {
+                        hists: hs.iter().map(|b| b.as_slice()).collect(),
+                        stats: ss.iter().map(|b| b.as_slice()).collect(),
+                        distances: ds.iter().map(|b| b.as_slice()).collect(),
+                    };
+                    let (mut mask2, mut counts2) = (vec![0u8; n], vec![0u32; n]);
+                    let tested = Some((mask2.as_mut_slice(), counts2.as_mut_slice(), max));
+                    fc::features(
+                        &p,
+                        &front.pixels,
+                        w as usize,
+                        h as usize,
+                        &mut ws,
+                        out,
+                        tested,
+                    );
+                    assert_eq!(counts2, counts, "{case}: features pass counts");
+                    assert_eq!(mask2, mask, "{case}: features pass mask");
+                    let got: Vec<Vec<u32>> = hs
+                        .into_iter()
+                        .chain(ss)
+                        .chain(ds)
+                        .map(fc::into_words)
+                        .collect();
+                    for (i, (a, b)) in want[2..].iter().zip(&got).enumerate() {
+                        assert_eq!(
+                            a,
+                            b,
+                            "{case}: feature buffer {}",
+                            plan.buffers[read[2 + i]].name
+                        );
+                    }
+                }
+            }
+        }
+    }
 }

@@ -176,13 +176,23 @@ pub fn assert_planes_equal(what: &str, width: u32, a: &[u32], b: &[u32]) {
 
 /// Asserts two segmentations are equal: the mask, the counts and every
 /// feature plane by name.
-pub fn assert_segmentations_equal(case: &str, a: &groundseg::Segmentation, b: &groundseg::Segmentation) {
+pub fn assert_segmentations_equal(
+    case: &str,
+    a: &groundseg::Segmentation,
+    b: &groundseg::Segmentation,
+) {
     let w = a.width;
     assert_eq!((a.width, a.height), (b.width, b.height), "{case}: size");
     let widen = |m: &[u8]| m.iter().map(|&v| v as u32).collect::<Vec<u32>>();
-    assert_planes_equal(&format!("{case}: mask"), w, &widen(&a.mask), &widen(&b.mask));
+    assert_planes_equal(
+        &format!("{case}: mask"),
+        w,
+        &widen(&a.mask),
+        &widen(&b.mask),
+    );
     assert_planes_equal(&format!("{case}: counts"), w, &a.outliers, &b.outliers);
-    let names = |s: &groundseg::Segmentation| s.features.iter().map(|f| f.0.clone()).collect::<Vec<_>>();
+    let names =
+        |s: &groundseg::Segmentation| s.features.iter().map(|f| f.0.clone()).collect::<Vec<_>>();
     assert_eq!(names(a), names(b), "{case}: feature planes");
     for ((name, pa), (_, pb)) in a.features.iter().zip(&b.features) {
         assert_planes_equal(&format!("{case}: {name}"), w, pa, pb);

@@ -12,6 +12,7 @@ use crate::fused::colour::{self, FeatureOut, Prepared, Workspace};
 use crate::fused::{pack_mask, ColourFusion, Fusion};
 use crate::plan::{BufId, Plan};
 use std::collections::HashMap;
+use std::sync::atomic::AtomicU32;
 
 /// The fused CPU path, with the scalar reference for what it does not fuse.
 #[derive(Default)]
@@ -58,38 +59,72 @@ impl FastBackend {
     ) -> Option<Vec<Vec<u32>>> {
         let (w, h) = (plan.width as usize, plan.height as usize);
         let n = w * h;
-        let features = |b: &BufId| f.hists.contains(b) || f.stats.contains(b) || f.distances.contains(b);
+        let features =
+            |b: &BufId| f.hists.contains(b) || f.stats.contains(b) || f.distances.contains(b);
         let tail = |b: &BufId| Some(*b) == plan.mask || Some(*b) == plan.count;
-        if !read.iter().all(|b| tail(b) || features(b) || *b == plan.channels) {
+        if !read
+            .iter()
+            .all(|b| tail(b) || features(b) || *b == plan.channels)
+        {
             return None;
         }
         let max = f.max_outliers;
         self.prepared(id, f, refdata);
         let prepared = &self.prepared[&id];
         let mut buffers: HashMap<BufId, Vec<u32>> = HashMap::new();
-        let mut counts = vec![0u32; if read.iter().any(|b| Some(*b) == plan.count) { n } else { 0 }];
+        let mut counts = vec![
+            0u32;
+            if read.iter().any(|b| Some(*b) == plan.count) {
+                n
+            } else {
+                0
+            }
+        ];
         self.mask.clear();
         self.mask.resize(n, 0);
         if read.iter().any(features) || plan.mask.is_none() {
-            let words = |ids: &[BufId]| -> Vec<Vec<u32>> {
-                ids.iter().map(|&b| vec![0u32; plan.buffers[b].words]).collect()
+            let words = |ids: &[BufId]| -> Vec<Vec<AtomicU32>> {
+                ids.iter()
+                    .map(|&b| colour::zeroed(plan.buffers[b].words))
+                    .collect()
             };
-            let (mut hists, mut stats, mut distances) =
-                (words(&f.hists), words(&f.stats), words(&f.distances));
+            let (hists, stats, distances) = (words(&f.hists), words(&f.stats), words(&f.distances));
+            fn slices(v: &[Vec<AtomicU32>]) -> Vec<&[AtomicU32]> {
+                v.iter().map(|b| b.as_slice()).collect()
+            }
             let out = FeatureOut {
-                hists: hists.iter_mut().map(|v| v.as_mut_slice()).collect(),
-                stats: stats.iter_mut().map(|v| v.as_mut_slice()).collect(),
-                distances: distances.iter_mut().map(|v| v.as_mut_slice()).collect(),
+                hists: slices(&hists),
+                stats: slices(&stats),
+                distances: slices(&distances),
             };
             counts.resize(n, 0);
-            let tested = plan.mask.map(|_| (self.mask.as_mut_slice(), counts.as_mut_slice(), max));
+            let tested = plan
+                .mask
+                .map(|_| (self.mask.as_mut_slice(), counts.as_mut_slice(), max));
             colour::features(prepared, rgb, w, h, &mut self.workspace, out, tested);
-            for (ids, planes) in [(&f.hists, hists), (&f.stats, stats), (&f.distances, distances)] {
-                buffers.extend(ids.iter().copied().zip(planes));
+            for (ids, planes) in [
+                (&f.hists, hists),
+                (&f.stats, stats),
+                (&f.distances, distances),
+            ] {
+                buffers.extend(
+                    ids.iter()
+                        .copied()
+                        .zip(planes.into_iter().map(colour::into_words)),
+                );
             }
         } else {
             let c = (!counts.is_empty()).then_some(counts.as_mut_slice());
-            colour::run(prepared, rgb, w, h, max, &mut self.workspace, &mut self.mask, c);
+            colour::run(
+                prepared,
+                rgb,
+                w,
+                h,
+                max,
+                &mut self.workspace,
+                &mut self.mask,
+                c,
+            );
         }
         if let Some(m) = plan.mask {
             buffers.insert(m, pack_mask(&self.mask));
@@ -104,7 +139,19 @@ impl FastBackend {
             }
             buffers.insert(plan.channels, ch);
         }
-        Some(read.iter().map(|b| buffers[b].clone()).collect())
+        // A buffer read twice is cloned; the others are moved out.
+        Some(
+            read.iter()
+                .enumerate()
+                .map(|(i, b)| {
+                    if read[i + 1..].contains(b) {
+                        buffers[b].clone()
+                    } else {
+                        buffers.remove(b).expect("made above")
+                    }
+                })
+                .collect(),
+        )
     }
 }
 

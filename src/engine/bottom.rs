@@ -11,7 +11,8 @@ use crate::family::Family;
 use crate::frame::Frame;
 use crate::methods::Role;
 use crate::plan::unpack_plane;
-use crate::reference::{BottomFrame, Reference};
+use crate::reference::{BottomFrame, Reference, ValueHist};
+use rayon::prelude::*;
 
 impl Engine {
     /// Computes a bottom frame's features of one family for the reference.
@@ -42,12 +43,23 @@ impl Engine {
         })?;
         let channels = out.pop().expect("the channel plane is read last");
         let plan = &self.cache.plans[&key].plan;
-        let mut features = Vec::new();
-        for (f, data) in plan.features.iter().zip(&out) {
-            for k in 0..f.planes {
-                features.push(unpack_plane(f, data, k, frame.width, frame.height));
-            }
-        }
+        let planes: Vec<(&crate::plan::FeatureBuf, &Vec<u32>, u32)> = plan
+            .features
+            .iter()
+            .zip(&out)
+            .flat_map(|(f, data)| (0..f.planes).map(move |k| (f, data, k)))
+            .collect();
+        let (w, h) = (frame.width, frame.height);
+        let (features, map_sums): (Vec<ValueHist>, Vec<u64>) = planes
+            .par_iter()
+            .map(|&(f, data, k)| {
+                let plane = unpack_plane(f, data, k, w, h);
+                (
+                    ValueHist::of(&plane),
+                    plane.iter().map(|&v| v as u64).sum::<u64>(),
+                )
+            })
+            .unzip();
         // Whole-image bin counts per channel, from the engine's channel plane.
         let bins = self.params.bins;
         let whole_hist = family
@@ -63,10 +75,7 @@ impl Engine {
             })
             .collect();
         let map_sums = if family == Family::Laws {
-            features
-                .iter()
-                .map(|p| p.iter().map(|&v| v as u64).sum())
-                .collect()
+            map_sums
         } else {
             Vec::new()
         };

@@ -15,6 +15,8 @@ use crate::cpu::hist_columns::bin_of;
 use crate::cpu::window_stats;
 use crate::fixed::nlogn_table;
 use rayon::prelude::*;
+use std::sync::atomic::AtomicU32;
+use std::sync::atomic::Ordering::Relaxed;
 
 /// Largest bin count (and lane count).
 pub const MAX_LANES: usize = 32;
@@ -118,7 +120,11 @@ impl Prepared {
                         let [l, h] = fence(base + b);
                         (lo[b], hi[b]) = (u16_fence(l), u16_fence(h));
                     }
-                    let f = [fence(base + bins), fence(base + bins + 1), fence(base + bins + 2)];
+                    let f = [
+                        fence(base + bins),
+                        fence(base + bins + 1),
+                        fence(base + bins + 2),
+                    ];
                     ChannelTest::Outlier {
                         lo,
                         hi,
@@ -133,7 +139,11 @@ impl Prepared {
                     let [lo, hi] = fence(c);
                     ChannelTest::Distance {
                         scaled,
-                        fence: if lo > hi { QFence::EMPTY } else { QFence { lo, hi } },
+                        fence: if lo > hi {
+                            QFence::EMPTY
+                        } else {
+                            QFence { lo, hi }
+                        },
                     }
                 }
             })
@@ -232,14 +242,27 @@ impl Workspace {
 /// The feature buffers a features run writes, in the plan's layouts
 /// (docs/SPEC.md, stages 2 and 5): per channel the packed window
 /// histograms and the three statistics planes, and with a distance test
-/// each channel's distance plane.
+/// each channel's distance plane. Strips write disjoint rows of them from
+/// several threads, so they are atomics, stored with relaxed ordering
+/// (plain stores on common CPUs); `FeatureBuffers::into_words` gives the
+/// plain words back.
 pub struct FeatureOut<'a> {
     /// Per channel, `bins·H·⌈W/2⌉` words.
-    pub hists: Vec<&'a mut [u32]>,
+    pub hists: Vec<&'a [AtomicU32]>,
     /// Per channel, `3·W·H` words.
-    pub stats: Vec<&'a mut [u32]>,
+    pub stats: Vec<&'a [AtomicU32]>,
     /// Per channel (distance test only), `W·H` words.
-    pub distances: Vec<&'a mut [u32]>,
+    pub distances: Vec<&'a [AtomicU32]>,
+}
+
+/// Zeroed buffers for a features run.
+pub fn zeroed(words: usize) -> Vec<AtomicU32> {
+    (0..words).map(|_| AtomicU32::new(0)).collect()
+}
+
+/// The words of a buffer a features run wrote.
+pub fn into_words(buffer: Vec<AtomicU32>) -> Vec<u32> {
+    buffer.into_iter().map(AtomicU32::into_inner).collect()
 }
 
 /// Runs the pass over a frame: the mask (255 floor, 0 obstacle, a byte a
@@ -257,15 +280,19 @@ pub fn run(
     counts: Option<&mut [u32]>,
 ) {
     channel_planes(&prepared.spec, rgb, width, &mut ws.planes);
-    let strips = rayon::current_num_threads()
-        .min(height.div_ceil(4 * prepared.spec.window as usize))
-        .max(1);
-    let rows = height.div_ceil(strips);
-    ws.strips.resize_with(strips.max(ws.strips.len()), Scratch::default);
+    let rows = strip_rows(prepared, height);
+    let strips = height.div_ceil(rows);
+    ws.strips
+        .resize_with(strips.max(ws.strips.len()), Scratch::default);
     let planes = &ws.planes;
     let mut jobs: Vec<(usize, &mut Scratch, &mut [u8], Option<&mut [u32]>)> = Vec::new();
     let mut counts = counts.map(|c| c.chunks_mut(rows * width));
-    for (i, (scratch, m)) in ws.strips.iter_mut().zip(mask.chunks_mut(rows * width)).enumerate() {
+    for (i, (scratch, m)) in ws
+        .strips
+        .iter_mut()
+        .zip(mask.chunks_mut(rows * width))
+        .enumerate()
+    {
         let c = counts.as_mut().and_then(|c| c.next());
         jobs.push((i * rows, scratch, m, c));
     }
@@ -280,8 +307,9 @@ pub fn run(
     });
 }
 
-/// Runs the pass over a whole frame on this thread, writing every feature
-/// buffer (and the counts and mask bytes when `mask` is given).
+/// Runs the pass over a whole frame, writing every feature buffer (and,
+/// on a front plan, the counts and mask bytes); strips as in `run`.
+#[allow(clippy::too_many_arguments)]
 pub fn features(
     prepared: &Prepared,
     rgb: &[u32],
@@ -292,18 +320,34 @@ pub fn features(
     tested: Option<(&mut [u8], &mut [u32], u32)>,
 ) {
     channel_planes(&prepared.spec, rgb, width, &mut ws.planes);
-    ws.strips.resize_with(ws.strips.len().max(1), Scratch::default);
-    let mut sink = Sink::Features { out, tested };
-    lanes_dispatch(
-        prepared,
-        &ws.planes,
-        width,
-        height,
-        0,
-        height,
-        &mut ws.strips[0],
-        &mut sink,
-    );
+    let rows = strip_rows(prepared, height);
+    let strips = height.div_ceil(rows);
+    ws.strips
+        .resize_with(strips.max(ws.strips.len()), Scratch::default);
+    let planes = &ws.planes;
+    let out = &out;
+    let mut jobs: Vec<(usize, &mut Scratch, Option<(&mut [u8], &mut [u32], u32)>)> = Vec::new();
+    let mut tested = tested.map(|(m, c, max)| {
+        m.chunks_mut(rows * width)
+            .zip(c.chunks_mut(rows * width))
+            .map(move |(m, c)| (m, c, max))
+    });
+    for (i, scratch) in ws.strips.iter_mut().take(strips).enumerate() {
+        jobs.push((i * rows, scratch, tested.as_mut().and_then(|t| t.next())));
+    }
+    jobs.into_par_iter().for_each(|(y0, scratch, tested)| {
+        let y1 = (y0 + rows).min(height);
+        let mut sink = Sink::Features { out, tested };
+        lanes_dispatch(prepared, planes, width, height, y0, y1, scratch, &mut sink);
+    });
+}
+
+/// Rows of each strip: one strip a thread, each at least four windows high.
+fn strip_rows(prepared: &Prepared, height: usize) -> usize {
+    let strips = rayon::current_num_threads()
+        .min(height.div_ceil(4 * prepared.spec.window as usize))
+        .max(1);
+    height.div_ceil(strips)
 }
 
 enum Sink<'a, 'b> {
@@ -313,7 +357,7 @@ enum Sink<'a, 'b> {
         max_outliers: u32,
     },
     Features {
-        out: FeatureOut<'b>,
+        out: &'b FeatureOut<'b>,
         tested: Option<(&'a mut [u8], &'a mut [u32], u32)>,
     },
 }
@@ -469,15 +513,16 @@ fn strip<const L: usize>(
                 max_outliers,
             } => (
                 &mut mask[(y - y0) * width..][..width],
-                dst.as_deref_mut().map(|d| &mut d[(y - y0) * width..][..width]),
+                dst.as_deref_mut()
+                    .map(|d| &mut d[(y - y0) * width..][..width]),
                 *max_outliers,
             ),
             Sink::Features {
                 tested: Some((mask, dst, max)),
                 ..
             } => (
-                &mut mask[y * width..][..width],
-                Some(&mut dst[y * width..][..width]),
+                &mut mask[(y - y0) * width..][..width],
+                Some(&mut dst[(y - y0) * width..][..width]),
                 *max,
             ),
             Sink::Features { tested: None, .. } => continue,
@@ -596,26 +641,28 @@ fn feature_row<const L: usize>(
     row: &Row<L>,
     y: usize,
     height: usize,
-    out: &mut FeatureOut,
+    out: &FeatureOut,
     count: &mut [u32],
 ) {
     let (width, bins) = (row.width, p.spec.bins as usize);
     let (n, pairs) = (width * height, width.div_ceil(2));
-    let hist = &mut *out.hists[c];
-    let stats = &mut *out.stats[c];
+    let (hist, stats) = (out.hists[c], out.stats[c]);
+    let put = |buf: &[AtomicU32], i: usize, v: u32| buf[i].store(v, Relaxed);
     row.slide(|x, win, s1, s2| {
         for (b, &k) in win.iter().enumerate().take(bins) {
-            let word = &mut hist[(b * height + y) * pairs + x / 2];
+            let word = &hist[(b * height + y) * pairs + x / 2];
             if x % 2 == 0 {
-                *word = k as u32;
+                word.store(k as u32, Relaxed);
             } else {
-                *word |= (k as u32) << 16;
+                word.store(word.load(Relaxed) | ((k as u32) << 16), Relaxed);
             }
         }
         let counts = win.iter().take(bins).map(|&k| k as u32);
         let [mean16, std16, ent] = window_stats::stats(p.area, s1, s2, counts, &p.nlogn[..]);
         let q = y * width + x;
-        (stats[q], stats[n + q], stats[2 * n + q]) = (mean16, std16, ent);
+        put(stats, q, mean16);
+        put(stats, n + q, std16);
+        put(stats, 2 * n + q, ent);
         match p.tests[c] {
             ChannelTest::None => {}
             ChannelTest::Outlier { lo, hi, stats } => {
@@ -630,7 +677,7 @@ fn feature_row<const L: usize>(
             }
             ChannelTest::Distance { scaled, fence } => {
                 let d = distance(win, &scaled);
-                out.distances[c][q] = d;
+                put(out.distances[c], q, d);
                 count[x] += u32::from(fence.fails(d));
             }
         }

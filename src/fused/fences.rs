@@ -236,12 +236,8 @@ mod tests {
             let total = t[area as usize];
             let acc_max = total + 64;
             for fence in fences_to_try(5 * 65536) {
-                let qf = preimage_decreasing(
-                    acc_max,
-                    |q| entropy(area, total, q),
-                    fence[0],
-                    fence[1],
-                );
+                let qf =
+                    preimage_decreasing(acc_max, |q| entropy(area, total, q), fence[0], fence[1]);
                 let f = |q| entropy(area, total, q);
                 if area <= 25 {
                     exhaustive(acc_max, f, qf, fence, "entropy");

@@ -121,9 +121,10 @@ impl GpuContext {
 
     /// Opens the `index`th compute adapter of `list_adapters` (0 is the best).
     pub fn open_nth(index: usize) -> Result<GpuContext> {
-        let adapter = compute_adapters().into_iter().nth(index).ok_or_else(|| {
-            Error::NoAdapter(format!("no compute adapter number {index}"))
-        })?;
+        let adapter = compute_adapters()
+            .into_iter()
+            .nth(index)
+            .ok_or_else(|| Error::NoAdapter(format!("no compute adapter number {index}")))?;
         GpuContext::on(adapter)
     }
 

@@ -165,7 +165,14 @@ impl Recipe for ColourOutlier {
         let cf = features(b, family, params);
         let max = params.max_outliers.of(family);
         b.count_and_mask(&cf.features, max);
-        b.fuse(fusion(family, params, &cf, ColourTest::Outlier, max, Vec::new()));
+        b.fuse(fusion(
+            family,
+            params,
+            &cf,
+            ColourTest::Outlier,
+            max,
+            Vec::new(),
+        ));
         (cf.features.clone(), cf.features)
     }
 
@@ -247,7 +254,14 @@ impl Recipe for ColourDistance {
             .collect();
         b.count_and_mask(&tested, 0);
         let distances = tested.iter().map(|t| t.buf).collect();
-        b.fuse(fusion(family, params, &cf, ColourTest::Distance { q_base }, 0, distances));
+        b.fuse(fusion(
+            family,
+            params,
+            &cf,
+            ColourTest::Distance { q_base },
+            0,
+            distances,
+        ));
         (cf.features, tested)
     }
 

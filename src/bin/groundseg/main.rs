@@ -654,7 +654,9 @@ fn bench_backends(list: &str) -> Result<Vec<BenchBackend>, Error> {
             "gpu" => {
                 let all: Vec<_> = gpus().collect();
                 if all.is_empty() {
-                    return Err(Error::NoAdapter("no compute adapter for `--backends gpu`".into()));
+                    return Err(Error::NoAdapter(
+                        "no compute adapter for `--backends gpu`".into(),
+                    ));
                 }
                 out.extend(all);
             }
@@ -704,7 +706,10 @@ fn bench(
             .collect::<Result<_, _>>()?
     };
     if !(seconds.is_finite() && seconds > 0.0 && seconds <= 3600.0) {
-        return Err(Error::param("seconds", format!("{seconds} is not in (0, 3600]")));
+        return Err(Error::param(
+            "seconds",
+            format!("{seconds} is not in (0, 3600]"),
+        ));
     }
     let spec = BenchSpec {
         sizes,
