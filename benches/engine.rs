@@ -1,7 +1,8 @@
-//! Throughput of the engine per front frame, on the GPU (the best adapter,
-//! or GROUNDSEG_ADAPTER) and on the CPU reference, at the AR.Drone 2's
-//! 640x360. The device is built once; every GPU sample waits for the queue
-//! and reads the mask back, as the ground station does.
+//! Throughput of the engine per front frame, and of a bottom refresh, on
+//! the fast CPU path, the GPU (the best adapter, or GROUNDSEG_ADAPTER) and
+//! the CPU reference, at the AR.Drone 2's 640x360. The device is built
+//! once; every GPU sample waits for the queue and reads the mask back, as
+//! the ground station does.
 //!
 //!     cargo bench --bench engine
 
@@ -9,7 +10,7 @@ use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use groundseg::{Engine, Method, Output, Params, Reference};
 
 fn engines() -> Vec<Engine> {
-    let mut v = Vec::new();
+    let mut v = vec![Engine::fast(Params::default()).expect("default params")];
     match Engine::gpu(Params::default(), None) {
         Ok(e) => v.push(e),
         Err(e) => eprintln!("no GPU engine, benchmarking the CPU only: {e}"),
@@ -25,8 +26,10 @@ fn bench(c: &mut Criterion) {
     group.throughput(Throughput::Elements(640 * 360));
     for mut engine in engines() {
         let name = engine.backend_name();
-        let short = if name.starts_with("cpu") {
-            "cpu".to_string()
+        let short = if name.contains("fused") {
+            "cpu fast".to_string()
+        } else if name.starts_with("cpu") {
+            "cpu reference".to_string()
         } else {
             format!("gpu {}", name.split(" (").next().unwrap_or(""))
         };
@@ -44,6 +47,21 @@ fn bench(c: &mut Criterion) {
             engine
                 .segment(&s.front, &reference, method, Output::MASK)
                 .unwrap();
+            group.bench_function(format!("{method} refresh of 3 / {short}"), |b| {
+                b.iter(|| {
+                    let mut r = Reference::new(3);
+                    for _ in 0..3 {
+                        engine
+                            .observe_bottom(&mut r, &s.bottom, method.families())
+                            .unwrap();
+                    }
+                    let layout = engine
+                        .plan(640, 360, groundseg::methods::Role::Front(method))
+                        .unwrap()
+                        .layout;
+                    method.refdata(&r, engine.params(), &layout).unwrap()
+                })
+            });
             group.bench_function(format!("{method} / {short}"), |b| {
                 b.iter(|| {
                     engine

@@ -36,9 +36,8 @@ export GROUNDSEG_ADAPTER="${GROUNDSEG_ADAPTER:-hardware}"
 } 2>&1 | tee "$OUT/adapters.txt"
 echo "== bit-exactness (GPU vs CPU, every step of every method)"
 ./device/root-tests --test-threads 2 exactness evaluation::gpu cli::gpu --show-output 2>&1 | tee "$OUT/exactness.txt" | grep -E "GPU tests run on|test result|panicked" | sort | uniq -c
-for size in 640x360 1280x720; do
-    for m in hsv-outlier hsv-distance edges-outlier laws-outlier ulrich; do
-        ./device/groundseg bench --size "$size" --method "$m" --frames 10 2>&1 | grep -v XDG
-    done
-done | tee "$OUT/bench.txt"
-./device/groundseg bench --size 640x360 --method hsv-outlier --frames 5 --steps --backend gpu 2>&1 | tee "$OUT/steps.txt" | tail -3
+# Every backend side by side (GPU adapters, the fast CPU path, the reference).
+./device/groundseg bench --size 640x360,1280x720 \
+    --method hsv-outlier,hsv-distance,edges-outlier,laws-outlier,ulrich \
+    --backends all --frames 200 --seconds 2 --json "$OUT/bench.json" 2>&1 | grep -v XDG | tee "$OUT/bench.txt"
+./device/groundseg bench --size 640x360 --method hsv-outlier --frames 5 --steps --backends gpu:0 2>&1 | tee "$OUT/steps.txt" | tail -3

@@ -27,7 +27,8 @@ pub enum BenchBackend {
 }
 
 impl BenchBackend {
-    fn open(&self, params: &Params) -> Result<Engine> {
+    /// An engine on this backend.
+    pub fn open(&self, params: &Params) -> Result<Engine> {
         match self {
             BenchBackend::Fast => Engine::open(&BackendChoice::Fast, params.clone()),
             BenchBackend::Reference => Engine::open(&BackendChoice::Reference, params.clone()),

@@ -188,14 +188,46 @@ impl Prepared {
     }
 }
 
+/// H, S and V of one pixel as `cpu::colour::hsv` gives them, with the two
+/// divisions done in f32: every dividend is below 2^18 and every divisor
+/// below 2^10, so the correctly rounded f32 quotient never reaches the next
+/// integer and its floor is the integer quotient (the test below checks
+/// all 2^24 colours). No branch on the data but the hue's sector choice.
+#[inline(always)]
+pub fn hsv_f32(r: u32, g: u32, b: u32) -> [u32; 3] {
+    let v = r.max(g.max(b));
+    let d = v - r.min(g.min(b));
+    let s = ((255 * d + v / 2) as f32 / v.max(1) as f32) as u32;
+    let (base, num) = if v == r {
+        (0i32, g as i32 - b as i32)
+    } else if v == g {
+        (60, b as i32 - r as i32)
+    } else {
+        (120, r as i32 - g as i32)
+    };
+    let di = d as i32;
+    let top = ((base + 180) * 2 * di + 60 * num + di) as u32;
+    let q = (top as f32 / (2 * d).max(1) as f32) as u32;
+    let h = if q >= 180 { q - 180 } else { q };
+    [if d > 0 { h } else { 0 }, s, v]
+}
+
 /// The frame's channel values, four bytes a pixel (channel k of the spec in byte k).
 fn channel_planes(spec: &ColourSpec, rgb: &[u32], width: usize, out: &mut Vec<[u8; 4]>) {
     out.resize(rgb.len(), [0; 4]);
     let hsv = spec.channels.iter().any(|&(c, _)| c < 4);
     let rgbw = spec.channels.iter().any(|&(c, _)| c >= 4);
+    let hsv_only = spec.channels == [(0, 180), (1, 256), (2, 256)];
     out.par_chunks_mut(width * 16)
         .zip(rgb.par_chunks(width * 16))
         .for_each(|(dst, src)| {
+            if hsv_only {
+                for (d, &px) in dst.iter_mut().zip(src) {
+                    let [h, s, v] = hsv_f32(px & 255, (px >> 8) & 255, (px >> 16) & 255);
+                    *d = [h as u8, s as u8, v as u8, 0];
+                }
+                return;
+            }
             for (d, &px) in dst.iter_mut().zip(src) {
                 let words = [
                     if hsv { hsv_word(px) } else { 0 },
@@ -215,6 +247,9 @@ pub struct Scratch {
     sums: Vec<u32>,
     squares: Vec<u32>,
     row_count: Vec<u32>,
+    windows: Vec<u16>,
+    window_sums: Vec<u32>,
+    window_squares: Vec<u32>,
 }
 
 /// Memory the pass keeps between frames (no allocation per frame once warm).
@@ -440,7 +475,12 @@ fn strip<const L: usize>(
         v.resize(nch * span, 0);
     }
     scratch.row_count.resize(width, 0);
+    scratch.windows.resize(width * L, 0);
+    scratch.window_sums.resize(width, 0);
+    scratch.window_squares.resize(width, 0);
     let (columns, _) = scratch.columns.as_chunks_mut::<L>();
+    let (windows, _) = scratch.windows.as_chunks_mut::<L>();
+    let (wsums, wsquares) = (&mut scratch.window_sums, &mut scratch.window_squares);
     // The 2r+1 rows of y0's window.
     for j in y0 as isize - r as isize..=y0 as isize + r as isize {
         let row = &planes[clamp_row(j, height) * width..][..width];
@@ -498,6 +538,12 @@ fn strip<const L: usize>(
                 width,
                 r,
             };
+            row.windows(windows, wsums, wsquares);
+            let row = Windows {
+                counts: windows,
+                sums: wsums,
+                squares: wsquares,
+            };
             match sink {
                 Sink::Mask { .. } => count_row(p, c, &row, &mut scratch.row_count),
                 Sink::Features { out, .. } => {
@@ -546,28 +592,58 @@ struct Row<'a, const L: usize> {
 }
 
 impl<const L: usize> Row<'_, L> {
-    /// Calls `f(x, counts, S1, S2)` for every pixel of the row, sliding the
-    /// window sums along it.
+    /// The window counts and sums of every pixel of the row, slid along it
+    /// (a loop of plain adds over arrays, which the compiler vectorises).
     #[inline(always)]
-    fn slide(&self, mut f: impl FnMut(usize, &[u16; L], u32, u32)) {
+    fn windows(&self, counts: &mut [[u16; L]], s1: &mut [u32], s2: &mut [u32]) {
         let d = 2 * self.r + 1;
         let mut win = [0u16; L];
-        let (mut s1, mut s2) = (0u32, 0u32);
+        let (mut a, mut b) = (0u32, 0u32);
         for i in 0..d {
             for l in 0..L {
                 win[l] += self.cols[i][l];
             }
-            s1 += self.sums[i];
-            s2 += self.squares[i];
+            a += self.sums[i];
+            b += self.squares[i];
         }
+        let (counts, s1, s2) = (
+            &mut counts[..self.width],
+            &mut s1[..self.width],
+            &mut s2[..self.width],
+        );
         for x in 0..self.width {
-            f(x, &win, s1, s2);
-            let (enter, leave): ([u16; L], [u16; L]) = (self.cols[x + d], self.cols[x]);
-            win = std::array::from_fn(|l| win[l].wrapping_add(enter[l]).wrapping_sub(leave[l]));
-            s1 = s1.wrapping_add(self.sums[x + d]).wrapping_sub(self.sums[x]);
-            s2 = s2
+            counts[x] = win;
+            (s1[x], s2[x]) = (a, b);
+            let (enter, leave) = (&self.cols[x + d], &self.cols[x]);
+            for l in 0..L {
+                win[l] = win[l].wrapping_add(enter[l]).wrapping_sub(leave[l]);
+            }
+            a = a.wrapping_add(self.sums[x + d]).wrapping_sub(self.sums[x]);
+            b = b
                 .wrapping_add(self.squares[x + d])
                 .wrapping_sub(self.squares[x]);
+        }
+    }
+}
+
+/// One channel's window counts and sums along a row.
+struct Windows<'a, const L: usize> {
+    counts: &'a [[u16; L]],
+    sums: &'a [u32],
+    squares: &'a [u32],
+}
+
+impl<const L: usize> Windows<'_, L> {
+    /// Calls `f(x, counts, S1, S2)` for every pixel of the row.
+    #[inline(always)]
+    fn slide(&self, mut f: impl FnMut(usize, &[u16; L], u32, u32)) {
+        for (x, (win, (&s1, &s2))) in self
+            .counts
+            .iter()
+            .zip(self.sums.iter().zip(self.squares))
+            .enumerate()
+        {
+            f(x, win, s1, s2);
         }
     }
 }
@@ -609,7 +685,7 @@ fn distance<const L: usize>(win: &[u16; L], scaled: &[u32; MAX_LANES]) -> u32 {
 }
 
 #[inline(always)]
-fn count_row<const L: usize>(p: &Prepared, c: usize, row: &Row<L>, count: &mut [u32]) {
+fn count_row<const L: usize>(p: &Prepared, c: usize, row: &Windows<L>, count: &mut [u32]) {
     match p.tests[c] {
         ChannelTest::None => {}
         ChannelTest::Outlier { lo, hi, stats } => {
@@ -617,13 +693,16 @@ fn count_row<const L: usize>(p: &Prepared, c: usize, row: &Row<L>, count: &mut [
             let hi: [u16; L] = hi[..L].try_into().expect("L <= MAX_LANES");
             let nlogn = &*p.nlogn;
             let bins = p.spec.bins as usize;
-            row.slide(|x, win, s1, s2| {
-                let mut bad = lanes_outside(win, &lo, &hi);
-                bad += u32::from(stats.mean.fails(s1));
-                bad += u32::from(stats.std.fails(centred(p, s1, s2)));
-                bad += u32::from(stats.entropy.fails(entropy_sum(nlogn, win, bins)));
-                count[x] += bad;
-            });
+            // The statistics over the row's sums (a loop without lookups,
+            // which vectorises), then the bins and the entropy.
+            for ((k, &s1), &s2) in count.iter_mut().zip(row.sums).zip(row.squares) {
+                *k += u32::from(stats.mean.fails(s1))
+                    + u32::from(stats.std.fails(centred(p, s1, s2)));
+            }
+            for (k, win) in count.iter_mut().zip(row.counts) {
+                *k += lanes_outside(win, &lo, &hi)
+                    + u32::from(stats.entropy.fails(entropy_sum(nlogn, win, bins)));
+            }
         }
         ChannelTest::Distance { scaled, fence } => {
             row.slide(|x, win, _, _| {
@@ -638,13 +717,13 @@ fn count_row<const L: usize>(p: &Prepared, c: usize, row: &Row<L>, count: &mut [
 fn feature_row<const L: usize>(
     p: &Prepared,
     c: usize,
-    row: &Row<L>,
+    row: &Windows<L>,
     y: usize,
     height: usize,
     out: &FeatureOut,
     count: &mut [u32],
 ) {
-    let (width, bins) = (row.width, p.spec.bins as usize);
+    let (width, bins) = (row.counts.len(), p.spec.bins as usize);
     let (n, pairs) = (width * height, width.div_ceil(2));
     let (hist, stats) = (out.hists[c], out.stats[c]);
     let put = |buf: &[AtomicU32], i: usize, v: u32| buf[i].store(v, Relaxed);
@@ -682,4 +761,22 @@ fn feature_row<const L: usize>(
             }
         }
     });
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn hsv_in_f32_equals_the_reference_for_every_colour() {
+        for r in 0..256u32 {
+            for g in 0..256u32 {
+                for b in 0..256u32 {
+                    assert_eq!(
+                        super::hsv_f32(r, g, b),
+                        crate::cpu::colour::hsv(r, g, b),
+                        "rgb {r} {g} {b}"
+                    );
+                }
+            }
+        }
+    }
 }

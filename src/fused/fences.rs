@@ -203,8 +203,8 @@ mod tests {
 
     #[test]
     fn std_fences_decide_as_the_reference_for_every_centred_sum() {
-        // Exhaustive over the whole domain at the default window and the
-        // largest; at the boundaries and their neighbours for the others.
+        // Exhaustive over every reachable C at the smallest and the default
+        // window; at the boundaries and their neighbours for the others.
         for area in [9, 225] {
             // Every C a window of `area` samples can reach: A·(127.5² + 1).
             let reachable = area * 16_258;

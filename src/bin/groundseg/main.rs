@@ -310,7 +310,8 @@ enum Command {
         /// Also write the rows as JSON to this file (`-` for stdout).
         #[arg(long)]
         json: Option<PathBuf>,
-        /// Also time every step of each method's plan on the reference.
+        /// Also time every step of each method's plan, per backend (the
+        /// fast path shows the reference's steps: it runs them fused).
         #[arg(long)]
         steps: bool,
         /// Parameter file (TOML); absent fields keep their defaults.
@@ -728,17 +729,23 @@ fn bench(
     })?;
     print!("{}", groundseg::bench::table(&rows));
     if steps {
-        let mut engine = Engine::open(&BackendChoice::Reference, spec.params.clone())?;
-        for &(w, h) in &spec.sizes {
-            let s = groundseg::scene::render_default(0, (w, h), (w, h))?;
-            for &method in &spec.methods {
-                let mut session = Session::new(engine, &[method]);
-                session.observe_bottom(&s.bottom)?;
-                let reference = session.reference().clone();
-                engine = session.into_engine();
-                println!("\n{method} {w}x{h}, steps of the plan on the reference:");
-                for (label, ms) in engine.profile(&s.front, &reference, method)? {
-                    println!("  {ms:>8.2} ms  {label}");
+        for backend in &spec.backends {
+            let mut engine = backend.open(&spec.params)?;
+            for &(w, h) in &spec.sizes {
+                let s = groundseg::scene::render_default(0, (w, h), (w, h))?;
+                for &method in &spec.methods {
+                    let mut session = Session::new(engine, &[method]);
+                    session.observe_bottom(&s.bottom)?;
+                    let reference = session.reference().clone();
+                    engine = session.into_engine();
+                    // The fast path profiles the reference's steps (it fuses them).
+                    println!(
+                        "\n{method} {w}x{h}, the plan's steps on {}:",
+                        engine.backend_name()
+                    );
+                    for (label, ms) in engine.profile(&s.front, &reference, method)? {
+                        println!("  {ms:>8.2} ms  {label}");
+                    }
                 }
             }
         }
