@@ -88,28 +88,8 @@ pub fn quartiles_x4_of_hists(hists: &[&ValueHist]) -> (i64, i64) {
     let n: u64 = all.iter().map(|&(_, c)| c as u64).sum();
     assert!(n > 0, "quartiles of no values");
     let n = n as usize;
-    let (p1, p3) = (n - 1, 3 * (n - 1));
-    let ranks = [
-        p1 / 4,
-        (p1 / 4 + 1).min(n - 1),
-        p3 / 4,
-        (p3 / 4 + 1).min(n - 1),
-    ];
-    let mut order = [0usize, 1, 2, 3];
-    order.sort_by_key(|&i| ranks[i]);
-    let mut out = [0i64; 4];
-    let (mut k, mut seen) = (0, 0usize);
-    for (v, c) in all {
-        seen += c as usize;
-        while k < 4 && ranks[order[k]] < seen {
-            out[order[k]] = v as i64;
-            k += 1;
-        }
-        if k == 4 {
-            break;
-        }
-    }
-    let [a, b, c, d] = out;
+    let (p1, p3, ranks) = quartile_ranks(n);
+    let [a, b, c, d] = ranked_pairs(all, ranks);
     (interpolate(a, b, p1), interpolate(c, d, p3))
 }
 
@@ -122,6 +102,19 @@ pub fn quartiles_x4(values: &mut [u32]) -> (i64, i64) {
         return quartiles_by_counting(values, top);
     }
     quartiles_by_selection(values)
+}
+
+/// For n values: the positions p·(n−1) of Q1 and Q3 in quarters, and the
+/// ranks of the order statistics either side of each.
+fn quartile_ranks(n: usize) -> (usize, usize, [usize; 4]) {
+    let (p1, p3) = (n - 1, 3 * (n - 1));
+    let ranks = [
+        p1 / 4,
+        (p1 / 4 + 1).min(n - 1),
+        p3 / 4,
+        (p3 / 4 + 1).min(n - 1),
+    ];
+    (p1, p3, ranks)
 }
 
 /// Q at position pos/4 between the order statistics lo and hi, times 4.
@@ -144,11 +137,17 @@ fn order_statistics(values: &[u32], top: u32, ranks: [usize; 4]) -> [i64; 4] {
 
 /// The values at `ranks` of the multiset whose histogram is `counts`.
 fn ranked(counts: &[u32], ranks: [usize; 4]) -> [i64; 4] {
+    ranked_pairs((0u32..).zip(counts.iter().copied()), ranks)
+}
+
+/// The values at `ranks` of the multiset given as (value, count) pairs,
+/// ascending by value.
+fn ranked_pairs(pairs: impl IntoIterator<Item = (u32, u32)>, ranks: [usize; 4]) -> [i64; 4] {
     let mut order = [0usize, 1, 2, 3];
     order.sort_by_key(|&i| ranks[i]);
     let mut out = [0i64; 4];
     let (mut k, mut seen) = (0, 0usize);
-    for (v, &c) in counts.iter().enumerate() {
+    for (v, c) in pairs {
         seen += c as usize;
         while k < 4 && ranks[order[k]] < seen {
             out[order[k]] = v as i64;
@@ -165,13 +164,7 @@ fn ranked(counts: &[u32], ranks: [usize; 4]) -> [i64; 4] {
 /// in the values and their range.
 fn quartiles_by_counting(values: &[u32], top: u32) -> (i64, i64) {
     let n = values.len();
-    let (p1, p3) = (n - 1, 3 * (n - 1));
-    let ranks = [
-        p1 / 4,
-        (p1 / 4 + 1).min(n - 1),
-        p3 / 4,
-        (p3 / 4 + 1).min(n - 1),
-    ];
+    let (p1, p3, ranks) = quartile_ranks(n);
     let [a, b, c, d] = order_statistics(values, top, ranks);
     (interpolate(a, b, p1), interpolate(c, d, p3))
 }

@@ -397,6 +397,17 @@ enum Sink<'a, 'b> {
     },
 }
 
+/// The strip pass at the lane count the bins need (8, 16 or 32).
+macro_rules! by_lanes {
+    ($p:expr, $($arg:expr),+) => {
+        match $p.spec.bins {
+            0..=8 => strip::<8>($p, $($arg),+),
+            9..=16 => strip::<16>($p, $($arg),+),
+            _ => strip::<32>($p, $($arg),+),
+        }
+    };
+}
+
 #[allow(clippy::too_many_arguments)]
 fn lanes_dispatch(
     p: &Prepared,
@@ -414,11 +425,7 @@ fn lanes_dispatch(
         unsafe { avx2::dispatch(p, planes, width, height, y0, y1, scratch, sink) };
         return;
     }
-    match p.spec.bins {
-        0..=8 => strip::<8>(p, planes, width, height, y0, y1, scratch, sink),
-        9..=16 => strip::<16>(p, planes, width, height, y0, y1, scratch, sink),
-        _ => strip::<32>(p, planes, width, height, y0, y1, scratch, sink),
-    }
+    by_lanes!(p, planes, width, height, y0, y1, scratch, sink)
 }
 
 /// The same pass compiled for AVX2 (16 u16 lanes a register), chosen at
@@ -440,11 +447,7 @@ mod avx2 {
         scratch: &mut Scratch,
         sink: &mut Sink,
     ) {
-        match p.spec.bins {
-            0..=8 => strip::<8>(p, planes, width, height, y0, y1, scratch, sink),
-            9..=16 => strip::<16>(p, planes, width, height, y0, y1, scratch, sink),
-            _ => strip::<32>(p, planes, width, height, y0, y1, scratch, sink),
-        }
+        by_lanes!(p, planes, width, height, y0, y1, scratch, sink)
     }
 }
 
