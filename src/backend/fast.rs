@@ -171,11 +171,7 @@ impl Backend for FastBackend {
         refdata: &[u32],
         read: &[BufId],
     ) -> Result<()> {
-        if self.pending.is_some() {
-            return Err(Error::Backend(
-                "submit: a run is already in flight; collect it first".into(),
-            ));
-        }
+        super::idle_for_submit(&self.pending)?;
         let fused = match &plan.fusion {
             Some(Fusion::Colour(f)) => self.colour(id, plan, f, rgb, refdata, read),
             None => None,

@@ -35,6 +35,17 @@ pub struct Trace {
     pub entries: Vec<TraceEntry>,
 }
 
+/// The error of a submit while a run is in flight (`pending`), shared by
+/// every backend.
+pub fn idle_for_submit<T>(pending: &Option<T>) -> Result<()> {
+    if pending.is_some() {
+        return Err(crate::error::Error::Backend(
+            "submit: a run is already in flight; collect it first".into(),
+        ));
+    }
+    Ok(())
+}
+
 /// Identifies a plan to a backend: the engine gives each plan it builds a
 /// new id, so resources kept under an id always match their plan.
 pub type PlanId = u64;

@@ -69,11 +69,7 @@ impl Backend for ScalarBackend {
         refdata: &[u32],
         read: &[BufId],
     ) -> Result<()> {
-        if self.pending.is_some() {
-            return Err(Error::Backend(
-                "submit: a run is already in flight; collect it first".into(),
-            ));
-        }
+        super::idle_for_submit(&self.pending)?;
         let buffers = self.prepare(id, plan, rgb, refdata);
         for step in &plan.steps {
             run_step(step, buffers);

@@ -346,11 +346,7 @@ impl Backend for GpuBackend {
         refdata: &[u32],
         read: &[BufId],
     ) -> Result<()> {
-        if self.pending.is_some() {
-            return Err(Error::Backend(
-                "submit: a run is already in flight; collect it first".into(),
-            ));
-        }
+        crate::backend::idle_for_submit(&self.pending)?;
         self.prepare(id, plan)?;
         let scope = self
             .ctx

@@ -712,6 +712,15 @@ fn bench(
             format!("{seconds} is not in (0, 3600]"),
         ));
     }
+    // The JSON's folder is checked before the runs, not after them.
+    if let Some(dir) = json.filter(|p| *p != Path::new("-")).and_then(Path::parent) {
+        if !dir.as_os_str().is_empty() && !dir.is_dir() {
+            return Err(Error::param(
+                "json",
+                format!("{}: no such folder", dir.display()),
+            ));
+        }
+    }
     let spec = BenchSpec {
         sizes,
         methods,
