@@ -122,7 +122,7 @@ fn read_table(path: &Path) -> Result<Option<Table>> {
     if !path.exists() {
         return Ok(None);
     }
-    let text = std::fs::read_to_string(path).map_err(io(path))?;
+    let text = crate::files::read_text(path)?;
     let mut lines = text.lines().filter(|l| !l.trim().is_empty());
     let Some(header) = lines.next() else {
         return Ok(None);
@@ -201,32 +201,56 @@ impl Sequence {
     }
 }
 
-/// Reads a label: 8-bit grey, the size of its front frame.
+/// Reads a label: 8-bit grey, the size of its front frame (checked in the
+/// header, before decoding), 255 floor and 0 obstacle. A label with no 0
+/// or 255 pixel, or one drawn as 0/1, is an error: it would score nothing,
+/// or score every pixel as obstacle.
 pub fn load_label(path: &Path, width: u32, height: u32) -> Result<Vec<u8>> {
     let err = |reason: String| Error::Dataset {
         path: path.to_path_buf(),
         reason,
     };
-    let img = image::ImageReader::open(path)
-        .map_err(|e| err(e.to_string()))?
-        .with_guessed_format()
-        .map_err(|e| err(e.to_string()))?
-        .decode()
-        .map_err(|e| err(format!("cannot decode: {e}")))?;
+    let img = crate::frame::decode_checked(path, |w, h| {
+        if (w, h) == (width, height) {
+            Ok(())
+        } else {
+            Err(format!(
+                "label is {w}x{h}, its front frame {width}x{height}"
+            ))
+        }
+    })
+    .map_err(err)?;
     let image::DynamicImage::ImageLuma8(grey) = img else {
         return Err(err(format!(
             "a label must be 8-bit grey, this one is {:?}",
             img.color()
         )));
     };
-    if (grey.width(), grey.height()) != (width, height) {
-        return Err(err(format!(
-            "label is {}x{}, its front frame {width}x{height}",
-            grey.width(),
-            grey.height()
-        )));
+    let label = grey.into_raw();
+    check_label_values(&label).map_err(err)?;
+    Ok(label)
+}
+
+/// Refuses label values that cannot mean 255 floor, 0 obstacle.
+fn check_label_values(label: &[u8]) -> std::result::Result<(), String> {
+    let mut counts = [0u64; 256];
+    for &v in label {
+        counts[v as usize] += 1;
     }
-    Ok(grey.into_raw())
+    let (obstacle, floor) = (counts[0], counts[255]);
+    if floor == 0 && counts[1] > 0 && counts[0] + counts[1] == label.len() as u64 {
+        return Err(
+            "the label holds only 0 and 1: floor is 255, obstacle 0 (scale it by 255)".into(),
+        );
+    }
+    if floor + obstacle == 0 {
+        let lo = counts.iter().position(|&c| c > 0).unwrap_or(0);
+        let hi = counts.iter().rposition(|&c| c > 0).unwrap_or(0);
+        return Err(format!(
+            "no pixel is 0 (obstacle) or 255 (floor); values {lo}..{hi}: nothing to score"
+        ));
+    }
+    Ok(())
 }
 
 impl Dataset {

@@ -6,6 +6,32 @@ use crate::error::{Error, Result};
 use std::path::Path;
 use std::time::Instant;
 
+/// Largest frame side the engine accepts.
+pub const MAX_SIDE: u32 = 4096;
+/// Largest frame area the engine accepts (1920x1080 fits): see docs/SPEC.md.
+pub const MAX_PIXELS: u32 = 1 << 21;
+
+/// Checks a frame size against the engine's bounds.
+pub fn check_size(width: u32, height: u32) -> Result<()> {
+    let fail = |reason: &str| {
+        Err(Error::FrameSize {
+            width,
+            height,
+            reason: reason.to_string(),
+        })
+    };
+    if width == 0 || height == 0 {
+        return fail("the image is empty");
+    }
+    if width > MAX_SIDE || height > MAX_SIDE {
+        return fail("a side is over 4096 pixels");
+    }
+    if width as u64 * height as u64 > MAX_PIXELS as u64 {
+        return fail("more than 2^21 pixels (1920x1080 is the largest common size that fits)");
+    }
+    Ok(())
+}
+
 /// An RGB8 frame, one word a pixel: R | G<<8 | B<<16.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Frame {
@@ -55,27 +81,51 @@ impl Frame {
     }
 
     /// Reads an image file as RGB8: grey, grey+alpha, RGBA and 16-bit
-    /// images are converted (alpha dropped, 16-bit scaled to 8); an empty
-    /// or unreadable image is an error naming the file.
+    /// images are converted (alpha dropped, 16-bit scaled to 8). The size
+    /// in the file's header is checked against the engine's bounds
+    /// (`check_size`) before anything is decoded; a FIFO or device, an
+    /// empty, oversized or unreadable image is an error naming the file.
     pub fn load(path: &Path) -> Result<Frame> {
-        let err = |reason: String| Error::Image {
-            path: path.to_path_buf(),
-            reason,
-        };
-        if !path.exists() {
-            return Err(err("no such file".into()));
-        }
-        let img = image::ImageReader::open(path)
-            .map_err(|e| err(e.to_string()))?
-            .with_guessed_format()
-            .map_err(|e| err(e.to_string()))?
-            .decode()
-            .map_err(|e| err(format!("cannot decode: {e}")))?;
-        if img.width() == 0 || img.height() == 0 {
-            return Err(err("the image is empty (0 pixels)".into()));
-        }
+        let img = decode_checked(path, |w, h| check_size(w, h).map_err(|e| e.to_string()))
+            .map_err(|reason| Error::Image {
+                path: path.to_path_buf(),
+                reason,
+            })?;
         Ok(Frame::from_rgb(&img.to_rgb8()))
     }
+}
+
+/// The most a decoder may allocate: an image at the engine's largest
+/// size in the widest format (RGBA, 16 bits a channel), with room to spare.
+const DECODE_ALLOC: u64 = MAX_PIXELS as u64 * 8 * 2;
+
+/// Decodes an image file, in this order: it must be a regular file (a
+/// FIFO would block); its format is guessed from its first bytes; the
+/// dimensions in its header go to `fits`, which may refuse them; only then
+/// is it decoded, with the decoder's allocations bounded. The error is the
+/// reason, for the caller to pair with the file's name.
+pub fn decode_checked(
+    path: &Path,
+    fits: impl FnOnce(u32, u32) -> std::result::Result<(), String>,
+) -> std::result::Result<image::DynamicImage, String> {
+    crate::files::regular_file(path).map_err(|e| match e {
+        Error::Io { source, .. } => source.to_string(),
+        Error::Dataset { reason, .. } => reason,
+        other => other.to_string(),
+    })?;
+    let mut reader = image::ImageReader::open(path)
+        .map_err(|e| e.to_string())?
+        .with_guessed_format()
+        .map_err(|e| e.to_string())?;
+    let mut limits = image::Limits::default();
+    limits.max_alloc = Some(DECODE_ALLOC);
+    reader.limits(limits);
+    let decoder = reader
+        .into_decoder()
+        .map_err(|e| format!("cannot decode: {e}"))?;
+    let (w, h) = image::ImageDecoder::dimensions(&decoder);
+    fits(w, h)?;
+    image::DynamicImage::from_decoder(decoder).map_err(|e| format!("cannot decode: {e}"))
 }
 
 /// Packs one RGB8 pixel.
@@ -91,10 +141,7 @@ pub fn unpack(w: u32) -> [u8; 3] {
 /// Writes an 8-bit grey PNG (a mask: 255 floor, 0 obstacle).
 pub fn save_mask(path: &Path, width: u32, height: u32, mask: &[u8]) -> Result<()> {
     let img = image::GrayImage::from_raw(width, height, mask.to_vec()).expect("mask size");
-    img.save(path).map_err(|e| Error::Image {
-        path: path.to_path_buf(),
-        reason: e.to_string(),
-    })
+    crate::files::write_png(path, &img)
 }
 
 /// The thesis's picture of a segmentation: floor tinted green, obstacles red.
@@ -109,10 +156,7 @@ pub fn overlay(frame: &Frame, mask: &[u8]) -> image::RgbImage {
     img
 }
 
-/// Writes an RGB8 PNG.
+/// Writes an RGB8 PNG (whole or not at all: `files::write_png`).
 pub fn save_rgb(path: &Path, img: &image::RgbImage) -> Result<()> {
-    img.save(path).map_err(|e| Error::Image {
-        path: path.to_path_buf(),
-        reason: e.to_string(),
-    })
+    crate::files::write_png(path, img)
 }

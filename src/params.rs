@@ -255,9 +255,13 @@ fn unit_range(field: &str, v: f64, hi: f64) -> Result<()> {
 impl Params {
     /// Reads and checks a TOML parameter file; absent fields keep their defaults.
     pub fn load(path: &Path) -> Result<Params> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::ParamFile {
+        let text = crate::files::read_text(path).map_err(|e| Error::ParamFile {
             path: path.to_path_buf(),
-            reason: e.to_string(),
+            reason: match e {
+                Error::Io { source, .. } => source.to_string(),
+                Error::Dataset { reason, .. } => reason,
+                other => other.to_string(),
+            },
         })?;
         let params: Params = toml::from_str(&text).map_err(|e| Error::ParamFile {
             path: path.to_path_buf(),

@@ -6,9 +6,10 @@
 //! - bottom frames feed the bottom families the methods need, keeping the
 //!   last `bottom_history` (`observe_bottom`);
 //! - a front frame (`front`) first seeds Ulrich's trapezoid history with
-//!   itself when it is empty, is skipped while a needed bottom family has
-//!   no frame yet, is segmented by every method, and then joins the
-//!   trapezoid history (the previous front frames are the next reference).
+//!   itself when it is empty, is segmented by every method whose reference
+//!   is there (skipped while no method's is: a bottom method waits for its
+//!   first bottom frame, Ulrich's does not), and then joins the trapezoid
+//!   history (the previous front frames are the next reference).
 
 use crate::engine::{Engine, Output, Segmentation};
 use crate::error::Result;
@@ -34,7 +35,8 @@ pub struct MethodResult {
 pub enum FrontOutcome {
     /// Not segmented yet: why (the reference is not ready).
     Skipped(String),
-    /// Every method's result, in the session's order.
+    /// The result of every method whose reference is there, in the
+    /// session's order (the others are left out: `Session::ready`).
     Segmented(Vec<MethodResult>),
 }
 
@@ -116,17 +118,32 @@ impl Session {
             .then(|| "no bottom frame yet in this sequence".to_string())
     }
 
+    /// Whether one method's reference is there (its bottom families each
+    /// hold a frame; Ulrich's trapezoid is seeded by `front` itself).
+    pub fn ready(&self, method: Method) -> bool {
+        method.families().iter().all(|&f| self.reference.len(f) > 0)
+    }
+
     /// Runs every method on a front frame, by the policy above.
     pub fn front(&mut self, frame: &Frame, output: Output) -> Result<FrontOutcome> {
         if self.trapezoid && self.reference.front_len() == 0 {
             // The first frame of a sequence is its own trapezoid reference.
             self.engine.observe_front(&mut self.reference, frame)?;
         }
-        if let Some(why) = self.not_ready() {
+        let ready: Vec<Method> = self
+            .methods
+            .iter()
+            .copied()
+            .filter(|&m| self.ready(m))
+            .collect();
+        if ready.is_empty() {
+            let why = self
+                .not_ready()
+                .unwrap_or_else(|| "no method has its reference".into());
             return Ok(FrontOutcome::Skipped(why));
         }
-        let mut results = Vec::with_capacity(self.methods.len());
-        for &method in &self.methods {
+        let mut results = Vec::with_capacity(ready.len());
+        for method in ready {
             let start = Instant::now();
             let segmentation = self
                 .engine

@@ -6,7 +6,9 @@ use std::path::Path;
 
 /// The layers, lowest first.
 const LAYERS: &[&[&str]] = &[
-    &["error", "fixed", "uniform", "family", "score"],
+    &[
+        "error", "fixed", "uniform", "family", "score", "files", "html",
+    ],
     &["frame", "params", "cpu"],
     &[
         "kernels",

@@ -19,6 +19,10 @@ pub struct MethodMetrics {
     pub outcomes: [u64; 3],
     /// Frames segmented.
     pub frames: u64,
+    /// Frames this method could not segment for want of its reference
+    /// (a bottom method before the sequence's first bottom frame) while
+    /// another method of the run could.
+    pub unready: u64,
     /// Total milliseconds.
     pub ms: f64,
 }
@@ -32,6 +36,7 @@ impl MethodMetrics {
             errors: Vec::new(),
             outcomes: [0; 3],
             frames: 0,
+            unready: 0,
             ms: 0.0,
         }
     }
@@ -105,6 +110,8 @@ impl MethodMetrics {
             "error_mean": some(self.error_mean()),
             "error_variance": some(self.error_variance()),
             "navigation": {"ideal": some(ideal), "neutral": some(neutral), "wrong": some(wrong)},
+            "frames": self.frames,
+            "frames_without_reference": self.unready,
             "ms_per_frame": if timing { json!(self.ms_per_frame()) } else { Value::Null },
         })
     }

@@ -13,7 +13,7 @@ pub mod svg;
 
 use crate::dataset::Dataset;
 use crate::engine::Output;
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::frame::Frame;
 use crate::methods::Method;
 use crate::nav::{navigate, outcome, Decision, Outcome};
@@ -98,6 +98,84 @@ pub struct Evaluation {
     pub samples: Vec<Sample>,
     /// Frames not evaluated.
     pub skipped: Vec<Skipped>,
+    /// Frames of the dataset that have a label file.
+    pub labelled_frames: usize,
+    /// What makes the figures weaker than they look, in words (also in
+    /// the report): frames left out, methods that ran on nothing, labels
+    /// of one class only.
+    pub warnings: Vec<String>,
+}
+
+impl Evaluation {
+    /// Why the run scored nothing worth a number, if so: no frame
+    /// segmented, a method that segmented none, or labels in the dataset
+    /// of which none was scored. The command then exits non-zero.
+    pub fn scored_nothing(&self) -> Option<String> {
+        if self.frames == 0 {
+            return Some(format!(
+                "no frame was segmented ({} skipped)",
+                self.skipped.len()
+            ));
+        }
+        if let Some(m) = self.methods.iter().find(|m| m.frames == 0) {
+            return Some(format!(
+                "{} segmented no frame: it had no reference in any sequence",
+                m.method
+            ));
+        }
+        if self.labelled_frames > 0 && self.labelled_pixels == 0 {
+            return Some(format!(
+                "{} frame(s) have labels, but no labelled frame was segmented",
+                self.labelled_frames
+            ));
+        }
+        None
+    }
+
+    fn collect_warnings(&mut self) {
+        let mut w = Vec::new();
+        let failed = self.skipped.iter().filter(|s| s.failed).count();
+        if failed > 0 {
+            w.push(format!(
+                "{failed} frame(s) could not be used and were skipped (listed below)"
+            ));
+        }
+        let waiting = self.skipped.len() - failed;
+        if waiting > 0 {
+            w.push(format!(
+                "{waiting} frame(s) came before any bottom frame of their sequence and were not segmented"
+            ));
+        }
+        for m in &self.methods {
+            if m.unready > 0 && m.frames > 0 {
+                w.push(format!(
+                    "{}: {} frame(s) without its reference were not segmented",
+                    m.method, m.unready
+                ));
+            }
+        }
+        if let Some(why) = self.scored_nothing() {
+            w.push(why);
+        }
+        if self.labelled_pixels > 0 {
+            if let Some(m) = self.methods.first() {
+                let s = &m.score;
+                let (floor, obstacle) =
+                    (s.floor_hit + s.floor_miss, s.obstacle_hit + s.obstacle_miss);
+                if floor == 0 || obstacle == 0 {
+                    w.push(format!(
+                        "every labelled pixel is {}: balanced accuracy and floor IoU mean little",
+                        if floor == 0 {
+                            "obstacle (0)"
+                        } else {
+                            "floor (255)"
+                        }
+                    ));
+                }
+            }
+        }
+        self.warnings = w;
+    }
 }
 
 /// How many frames the report pictures.
@@ -125,6 +203,13 @@ pub fn evaluate(
         records: Vec::new(),
         samples: Vec::new(),
         skipped: Vec::new(),
+        labelled_frames: dataset
+            .sequences
+            .iter()
+            .flat_map(|s| &s.frames)
+            .filter(|f| f.label.is_some())
+            .count(),
+        warnings: Vec::new(),
     };
     let mut done = 0;
     for seq in &dataset.sequences {
@@ -132,9 +217,21 @@ pub fn evaluate(
         for i in 0..seq.frames.len() {
             done += 1;
             let what = format!("{}/{}", seq.name, seq.frames[i].name);
-            let f = match seq.load(i) {
-                Ok(f) => f,
-                Err(e) => {
+            // A frame that cannot be loaded or segmented (unreadable, not
+            // a regular file, over the size bounds, a bad label) is
+            // skipped and named; the run goes on.
+            let step = seq.load(i).and_then(|f| {
+                if let Some(b) = &f.bottom {
+                    session.observe_bottom(b)?;
+                }
+                let outcome = session.front(&f.front, Output::MASK)?;
+                Ok((f, outcome))
+            });
+            let (f, front_outcome) = match step {
+                Ok(x) => x,
+                Err(
+                    e @ (Error::Image { .. } | Error::Dataset { .. } | Error::FrameSize { .. }),
+                ) => {
                     ev.skipped.push(Skipped {
                         what,
                         reason: e.to_string(),
@@ -143,12 +240,13 @@ pub fn evaluate(
                     progress(done, total);
                     continue;
                 }
+                Err(e) => return Err(e),
             };
-            if let Some(b) = &f.bottom {
-                session.observe_bottom(b)?;
-            }
-            let results = match session.front(&f.front, Output::MASK)? {
+            let results = match front_outcome {
                 FrontOutcome::Skipped(reason) => {
+                    for m in &mut ev.methods {
+                        m.unready += 1;
+                    }
                     ev.skipped.push(Skipped {
                         what,
                         reason,
@@ -163,7 +261,16 @@ pub fn evaluate(
             let truth = f.label.as_ref().map(|l| navigate(l, w, h, &nav));
             let keep = (done - 1) % every == 0 && ev.samples.len() < SAMPLES;
             let mut sample_masks = Vec::new();
-            for (k, r) in results.into_iter().enumerate() {
+            for k in 0..methods.len() {
+                if !results.iter().any(|r| r.method == methods[k]) {
+                    ev.methods[k].unready += 1;
+                }
+            }
+            for r in results {
+                let k = methods
+                    .iter()
+                    .position(|&m| m == r.method)
+                    .expect("a session method");
                 let mask = r.segmentation.mask;
                 let n = navigate(&mask, w, h, &nav);
                 let record = FrameRecord {
@@ -199,5 +306,6 @@ pub fn evaluate(
             progress(done, total);
         }
     }
+    ev.collect_warnings();
     Ok(ev)
 }

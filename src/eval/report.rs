@@ -4,26 +4,14 @@
 
 use super::svg::{line_chart, stacked_bars, write_svg_and_png};
 use super::Evaluation;
-use crate::error::{Error, Result};
+use crate::error::Result;
+use crate::files::{make_dir, write_text as write};
 use crate::frame::{overlay, save_rgb};
+use crate::html::{csv_field, escape, url_path};
 use crate::nav::Decision;
 use serde_json::json;
 use std::fmt::Write as _;
 use std::path::Path;
-
-fn write(path: &Path, text: &str) -> Result<()> {
-    std::fs::write(path, text).map_err(|source| Error::Io {
-        path: path.to_path_buf(),
-        source,
-    })
-}
-
-fn make_dir(dir: &Path) -> Result<()> {
-    std::fs::create_dir_all(dir).map_err(|source| Error::Io {
-        path: dir.to_path_buf(),
-        source,
-    })
-}
 
 /// metrics.json as a value; `timing` false leaves out the machine-dependent
 /// fields (ms, backend), for comparing runs.
@@ -33,15 +21,16 @@ pub fn metrics_json(ev: &Evaluation, timing: bool) -> serde_json::Value {
         .iter()
         .map(|m| (m.method.to_string(), m.to_json(timing)))
         .collect();
-    let labelled = ev.labelled_pixels > 0;
     json!({
         "dataset": ev.dataset,
         "frames": ev.frames,
         "labelled_pixels": ev.labelled_pixels,
         "backend": if timing { json!(ev.backend.split(':').next().unwrap_or("").trim()) } else { serde_json::Value::Null },
         "adapter": if timing { json!(ev.backend) } else { serde_json::Value::Null },
+        "labelled_frames": ev.labelled_frames,
         "skipped_frames": ev.skipped.len(),
-        "note": if labelled { serde_json::Value::Null } else { json!("no labels: accuracy needs labels; timing and decisions only") },
+        "note": if ev.labelled_frames > 0 { serde_json::Value::Null } else { json!("no labels: accuracy needs labels; timing and decisions only") },
+        "warnings": ev.warnings,
         "methods": methods,
     })
 }
@@ -52,8 +41,8 @@ fn frames_csv(ev: &Evaluation, columns: u32) -> String {
         let _ = writeln!(
             s,
             "{},{},{},{},{},{},{},{:.3}",
-            r.sequence,
-            r.frame,
+            csv_field(&r.sequence),
+            csv_field(&r.frame),
             r.method,
             r.error().map_or(String::new(), |e| format!("{e:.6}")),
             r.decision.name(columns),
@@ -238,9 +227,16 @@ fn index_html(
         h,
         "<!doctype html><html><head><meta charset=\"utf-8\"><title>groundseg evaluation</title><style>body{{font-family:sans-serif;margin:2em;max-width:1400px}}table{{border-collapse:collapse}}td,th{{border:1px solid #ccc;padding:4px 8px;text-align:right}}th{{background:#f0f0f0}}td:first-child{{text-align:left}}img{{max-width:100%}}</style></head><body>"
     );
-    let _ = write!(h, "<h1>groundseg evaluation</h1><p>Dataset <code>{}</code>: {} frames, {} labelled pixels. Backend: {}.</p>", ev.dataset, ev.frames, ev.labelled_pixels, ev.backend);
-    if !labelled {
+    let _ = write!(h, "<h1>groundseg evaluation</h1><p>Dataset <code>{}</code>: {} frames, {} labelled pixels. Backend: {}.</p>", escape(&ev.dataset), ev.frames, ev.labelled_pixels, escape(&ev.backend));
+    if ev.labelled_frames == 0 {
         h.push_str("<p><b>This dataset has no labels: accuracy needs labels.</b> Timing and decisions only.</p>");
+    }
+    if !ev.warnings.is_empty() {
+        h.push_str("<h2>Warnings</h2><ul>");
+        for w in &ev.warnings {
+            let _ = write!(h, "<li><b>{}</b></li>", escape(w));
+        }
+        h.push_str("</ul>");
     }
     h.push_str("<h2>Pixels and navigation</h2><table><tr><th>method</th><th>pixel accuracy</th><th>balanced accuracy</th><th>floor IoU</th><th>floor TP</th><th>floor FP</th><th>obstacle TP</th><th>obstacle FP</th><th>error mean</th><th>error var</th><th>ideal</th><th>neutral</th><th>wrong</th><th>ms/frame</th></tr>");
     for m in &ev.methods {
@@ -268,28 +264,26 @@ fn index_html(
     if labelled {
         h.push_str("<h2>Per-frame error</h2><img src=\"plots/error.svg\" alt=\"normalised error per frame\"><h2>Navigation</h2><img src=\"plots/navigation.svg\" alt=\"navigation outcomes\">");
     }
-    let names: Vec<String> = pictures
-        .first()
-        .map(|(_, s)| s.masks.iter().map(|(m, _, _)| m.to_string()).collect())
-        .unwrap_or_default();
     let _ = write!(
         h,
-        "<h2>Examples</h2><p>Left to right: input{}, {}. Floor green, obstacle red; yellow arrow the chosen way, cyan the label's ({} columns; a bar is stop).</p>",
-        if pictures.first().is_some_and(|(_, s)| s.label.is_some()) { ", label" } else { "" },
-        names.join(", "),
+        "<h2>Examples</h2><p>Left to right: the input, the label when there is one, then each method named above the picture. Floor green, obstacle red; yellow arrow the chosen way, cyan the label's ({} columns; a bar is stop).</p>",
         columns
     );
     for (file, s) in pictures {
+        let names: Vec<String> = s.masks.iter().map(|(m, _, _)| m.to_string()).collect();
+        let what = escape(&format!("{}/{}", s.sequence, s.frame));
         let _ = write!(
             h,
-            "<p>{}/{}</p><img src=\"overlays/{file}\" alt=\"{}/{}\">",
-            s.sequence, s.frame, s.sequence, s.frame
+            "<p>{what}: input{}, {}</p><img src=\"{}\" alt=\"{what}\">",
+            if s.label.is_some() { ", label" } else { "" },
+            escape(&names.join(", ")),
+            escape(&url_path(&["overlays", file])),
         );
     }
     if !ev.skipped.is_empty() {
         h.push_str("<h2>Skipped frames</h2><ul>");
         for s in &ev.skipped {
-            let _ = write!(h, "<li>{}: {}</li>", s.what, s.reason.replace('<', "&lt;"));
+            let _ = write!(h, "<li>{}: {}</li>", escape(&s.what), escape(&s.reason));
         }
         h.push_str("</ul>");
     }

@@ -3,6 +3,7 @@
 //! always have it).
 
 use crate::error::{Error, Result};
+use crate::html::escape as esc;
 use std::fmt::Write;
 use std::path::Path;
 
@@ -11,14 +12,6 @@ pub const PALETTE: [&str; 10] = [
     "#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f",
     "#bcbd22", "#17becf",
 ];
-
-/// Escapes text for SVG and HTML (also quotes, for attributes).
-pub fn esc(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
-}
 
 /// The opening of a chart: the svg element, a white background, the title centred at `title_x`.
 fn open_svg(w: f64, h: f64, title_x: f64, title: &str) -> String {
@@ -165,10 +158,7 @@ pub fn stacked_bars(title: &str, parts: &[&str], rows: &[(String, Vec<f64>)]) ->
 
 /// Writes an SVG and its PNG rendering beside it.
 pub fn write_svg_and_png(svg: &str, svg_path: &Path, png_path: &Path) -> Result<()> {
-    std::fs::write(svg_path, svg).map_err(|source| Error::Io {
-        path: svg_path.to_path_buf(),
-        source,
-    })?;
+    crate::files::write_text(svg_path, svg)?;
     let mut opt = resvg::usvg::Options::default();
     opt.fontdb_mut().load_system_fonts();
     let err = |reason: String| Error::Image {
@@ -184,5 +174,6 @@ pub fn write_svg_and_png(svg: &str, svg_path: &Path, png_path: &Path) -> Result<
         resvg::tiny_skia::Transform::default(),
         &mut pixmap.as_mut(),
     );
-    pixmap.save_png(png_path).map_err(|e| err(e.to_string()))
+    let png = pixmap.encode_png().map_err(|e| err(e.to_string()))?;
+    crate::files::write_atomic(png_path, &png)
 }

@@ -3,25 +3,14 @@
 
 use super::log::FlightLog;
 use crate::error::{Error, Result};
-use crate::eval::svg::{esc, write_svg_and_png};
+use crate::eval::svg::write_svg_and_png;
+use crate::html::escape as esc;
 use crate::scene::room::{ObstacleKind, Room};
 use std::fmt::Write as _;
 use std::path::Path;
 
-fn write(path: &Path, text: &str) -> Result<()> {
-    std::fs::write(path, text).map_err(|source| Error::Io {
-        path: path.to_path_buf(),
-        source,
-    })
-}
-
-/// Creates a folder (and its parents).
-pub fn make_dir(dir: &Path) -> Result<()> {
-    std::fs::create_dir_all(dir).map_err(|source| Error::Io {
-        path: dir.to_path_buf(),
-        source,
-    })
-}
+pub use crate::files::make_dir;
+use crate::files::write_text as write;
 
 fn hex(c: [f64; 3]) -> String {
     let b = |v: f64| (v.clamp(0.0, 1.0).powf(1.0 / 2.2) * 255.0).round() as u8;

@@ -14,17 +14,13 @@ mod builder;
 
 pub use builder::Builder;
 
-use crate::error::{Error, Result};
 use crate::kernels::{Kernel, UNIFORM_WORDS};
 use crate::uniform::Uniform;
 
 /// Index of a buffer in a plan.
 pub type BufId = usize;
 
-/// Largest frame side the engine accepts.
-pub const MAX_SIDE: u32 = 4096;
-/// Largest frame area the engine accepts (1920x1080 fits): see docs/SPEC.md.
-pub const MAX_PIXELS: u32 = 1 << 21;
+pub use crate::frame::{check_size, MAX_PIXELS, MAX_SIDE};
 /// Rows or columns one thread of a sliding pass covers.
 pub const SEGMENT: u32 = 64;
 
@@ -162,27 +158,6 @@ impl Plan {
             .iter()
             .filter(|t| !self.features.iter().any(|f| f.buf == t.buf))
     }
-}
-
-/// Checks a frame size against the engine's bounds.
-pub fn check_size(width: u32, height: u32) -> Result<()> {
-    let fail = |reason: &str| {
-        Err(Error::FrameSize {
-            width,
-            height,
-            reason: reason.to_string(),
-        })
-    };
-    if width == 0 || height == 0 {
-        return fail("the image is empty");
-    }
-    if width > MAX_SIDE || height > MAX_SIDE {
-        return fail("a side is over 4096 pixels");
-    }
-    if width as u64 * height as u64 > MAX_PIXELS as u64 {
-        return fail("more than 2^21 pixels (1920x1080 is the largest common size that fits)");
-    }
-    Ok(())
 }
 
 /// Unpacks one plane of a feature buffer to one u32 per pixel.

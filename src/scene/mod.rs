@@ -63,19 +63,7 @@ pub struct SceneSpec {
     pub bottom_size: (u32, u32),
 }
 
-fn make_dir(dir: &Path) -> Result<()> {
-    std::fs::create_dir_all(dir).map_err(|source| Error::Io {
-        path: dir.to_path_buf(),
-        source,
-    })
-}
-
-fn write(path: &Path, text: &str) -> Result<()> {
-    std::fs::write(path, text).map_err(|source| Error::Io {
-        path: path.to_path_buf(),
-        source,
-    })
-}
+use crate::files::{make_dir, write_text as write};
 
 /// One rendered pair of the first built-in room (compiled in), at the
 /// given sizes, frame `k` of its walk: for benchmarks and tests that

@@ -143,6 +143,31 @@ pub struct CameraSpec {
     pub blur: u32,
 }
 
+impl CameraSpec {
+    /// Checks exposure, white balance, noise and blur (the error names the field).
+    pub fn validate(&self) -> std::result::Result<(), String> {
+        if !(self.exposure_target > 0.0 && self.exposure_target <= 1.0) {
+            return Err(format!(
+                "exposure_target {}: must be in (0, 1]",
+                self.exposure_target
+            ));
+        }
+        if !self.white_balance.iter().all(|g| *g > 0.0 && *g <= 10.0) {
+            return Err(format!(
+                "white_balance {:?}: gains in (0, 10]",
+                self.white_balance
+            ));
+        }
+        if !(self.noise.is_finite() && (0.0..=64.0).contains(&self.noise)) {
+            return Err(format!("noise {}: 0..64 steps", self.noise));
+        }
+        if self.blur > 1 {
+            return Err(format!("blur {}: 0 or 1", self.blur));
+        }
+        Ok(())
+    }
+}
+
 impl Default for CameraSpec {
     fn default() -> Self {
         CameraSpec {
@@ -203,10 +228,7 @@ fn bad(path: &Path, reason: impl Into<String>) -> Error {
 impl Room {
     /// Reads and checks a room file.
     pub fn load(path: &Path) -> Result<Room> {
-        let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let text = crate::files::read_text(path)?;
         let room: Room = toml::from_str(&text)
             .map_err(|e| bad(path, e.to_string().trim().replace('\n', " ")))?;
         room.validate().map_err(|r| bad(path, r))?;
@@ -257,8 +279,46 @@ impl Room {
                 return Err(format!("obstacles[{i}]: sizes 0..20 m and colours 0..1"));
             }
         }
-        if self.lights.is_empty() {
-            return Err("at least one light".into());
+        if self.lights.is_empty() || self.lights.len() > 64 {
+            return Err("lights: one to 64 lights".into());
+        }
+        for (i, l) in self.lights.iter().enumerate() {
+            if !l.at.iter().all(|v| v.is_finite()) {
+                return Err(format!("lights[{i}].at {:?}: finite metres", l.at));
+            }
+            if !(l.intensity > 0.0 && l.intensity <= 100.0) {
+                return Err(format!(
+                    "lights[{i}].intensity {}: must be in (0, 100]",
+                    l.intensity
+                ));
+            }
+        }
+        for (name, c) in [
+            ("front_camera", &self.front_camera),
+            ("bottom_camera", &self.bottom_camera),
+        ] {
+            c.validate().map_err(|reason| format!("{name}.{reason}"))?;
+        }
+        if self.obstacles.len() > 1000 || self.walls.doors.len() > 100 {
+            return Err("at most 1000 obstacles and 100 doors".into());
+        }
+        for (i, door) in self.walls.doors.iter().enumerate() {
+            let finite = [door.at, door.width, door.height]
+                .iter()
+                .all(|v| v.is_finite());
+            if !finite || door.width <= 0.0 || door.height <= 0.0 || !colour_ok(&door.colour) {
+                return Err(format!(
+                    "walls.doors[{i}]: at, width and height finite (sizes > 0), colour 0..1"
+                ));
+            }
+        }
+        if !(self.walls.skirting.is_finite() && (0.0..=1.0).contains(&self.walls.skirting))
+            || !colour_ok(&self.walls.skirting_colour)
+        {
+            return Err(format!(
+                "walls.skirting {}: 0..1 m, its colour 0..1",
+                self.walls.skirting
+            ));
         }
         Ok(())
     }

@@ -13,6 +13,7 @@ use super::net::Observer;
 use super::vision::{decision_name, Seen};
 use super::{Command, Pilot};
 use crate::frame::overlay;
+use crate::html::escape as esc;
 use crate::nav::Decision;
 use image::RgbImage;
 use serde::Serialize;
@@ -304,14 +305,6 @@ state();
 </script>
 </body></html>
 "#;
-
-/// HTML-escapes text.
-fn esc(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
-}
 
 fn respond(stream: &mut TcpStream, status: &str, kind: &str, body: &[u8]) -> std::io::Result<()> {
     write!(
