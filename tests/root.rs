@@ -1,6 +1,7 @@
 //! One integration-test crate, a module per area (one link, one binary).
 
 mod architecture;
+mod bad_input;
 mod by_hand;
 mod cli;
 mod drone;

@@ -68,6 +68,8 @@ pub struct Calibrated {
     pub score: Score,
     /// What was chosen, in words.
     pub summary: String,
+    /// Frames of the calibration set that could not be used (`Survey`).
+    pub skipped: Vec<String>,
 }
 
 /// One frame's per-pixel engine outputs, for host-side sweeps.
@@ -90,7 +92,8 @@ fn collect(session: &mut Session, data: &Dataset, planes: &[String]) -> Result<V
     for seq in &data.sequences {
         session.start_sequence();
         for i in 0..seq.frames.len() {
-            let f = seq.load(i)?;
+            // Frames that cannot be used were named by `survey`.
+            let Ok(f) = seq.load(i) else { continue };
             if let Some(b) = &f.bottom {
                 session.observe_bottom(b)?;
             }
@@ -181,7 +184,54 @@ fn combinations(axes: &[Vec<f64>]) -> Vec<Vec<f64>> {
     })
 }
 
-/// Calibrates `method` on `data`, starting from `base`.
+/// What a dataset offers calibration: labelled floor and obstacle pixels,
+/// and the frames that cannot be used (named, with the reason).
+#[derive(Clone, Debug, Default)]
+pub struct Survey {
+    /// Label pixels that are floor (255).
+    pub floor: u64,
+    /// Label pixels that are obstacle (0).
+    pub obstacle: u64,
+    /// `sequence/frame: reason` of every frame that failed to load.
+    pub skipped: Vec<String>,
+}
+
+/// Loads every frame once: counts the labels' classes and names the
+/// frames that cannot be used. A dataset whose labels lack either class
+/// is an error: thresholds chosen on it would be chosen on nothing.
+pub fn survey(data: &Dataset) -> Result<Survey> {
+    let mut s = Survey::default();
+    for seq in &data.sequences {
+        for i in 0..seq.frames.len() {
+            match seq.load(i) {
+                Ok(f) => {
+                    for &v in f.label.iter().flatten() {
+                        s.floor += (v == 255) as u64;
+                        s.obstacle += (v == 0) as u64;
+                    }
+                }
+                Err(e) => s
+                    .skipped
+                    .push(format!("{}/{}: {e}", seq.name, seq.frames[i].name)),
+            }
+        }
+    }
+    if s.floor == 0 || s.obstacle == 0 {
+        return Err(Error::Dataset {
+            path: data.root.clone(),
+            reason: format!(
+                "calibration needs labelled floor (255) and obstacle (0) pixels; the usable labels hold {} floor and {} obstacle pixels{}",
+                s.floor,
+                s.obstacle,
+                if s.skipped.is_empty() { String::new() } else { format!(" ({} frame(s) unusable, first: {})", s.skipped.len(), s.skipped[0]) }
+            ),
+        });
+    }
+    Ok(s)
+}
+
+/// Calibrates `method` on `data`, starting from `base` (`survey` first:
+/// it refuses labels that cannot choose anything).
 pub fn calibrate(
     engine: Engine,
     base: &Params,
@@ -189,6 +239,7 @@ pub fn calibrate(
     method: Method,
     metric: Metric,
 ) -> Result<(Engine, Calibrated)> {
+    let found = survey(data)?;
     let mut engine = engine.with_params(base.clone())?;
     let mut best: Option<Calibrated> = None;
     let mut consider = |params: Params, score: Score, summary: String| {
@@ -200,6 +251,7 @@ pub fn calibrate(
                 params,
                 score,
                 summary,
+                skipped: Vec::new(),
             });
         }
     };
@@ -282,6 +334,7 @@ pub fn calibrate(
             consider(p, s, format!("thresholds [{}]", shown.join(", ")));
         }
     }
-    let best = best.expect("at least one candidate");
+    let mut best = best.expect("at least one candidate");
+    best.skipped = found.skipped;
     Ok((engine, best))
 }

@@ -88,6 +88,8 @@ pub struct Evaluation {
     pub frames: usize,
     /// Labelled pixels over those frames.
     pub labelled_pixels: u64,
+    /// Of which floor (255).
+    pub floor_pixels: u64,
     /// The backend's description.
     pub backend: String,
     /// Per method, in the order asked.
@@ -137,7 +139,7 @@ impl Evaluation {
         let failed = self.skipped.iter().filter(|s| s.failed).count();
         if failed > 0 {
             w.push(format!(
-                "{failed} frame(s) could not be used and were skipped (listed below)"
+                "{failed} frame(s) could not be used and were skipped (each is named)"
             ));
         }
         let waiting = self.skipped.len() - failed;
@@ -157,22 +159,16 @@ impl Evaluation {
         if let Some(why) = self.scored_nothing() {
             w.push(why);
         }
-        if self.labelled_pixels > 0 {
-            if let Some(m) = self.methods.first() {
-                let s = &m.score;
-                let (floor, obstacle) =
-                    (s.floor_hit + s.floor_miss, s.obstacle_hit + s.obstacle_miss);
-                if floor == 0 || obstacle == 0 {
-                    w.push(format!(
-                        "every labelled pixel is {}: balanced accuracy and floor IoU mean little",
-                        if floor == 0 {
-                            "obstacle (0)"
-                        } else {
-                            "floor (255)"
-                        }
-                    ));
+        let (floor, all) = (self.floor_pixels, self.labelled_pixels);
+        if all > 0 && (floor == 0 || floor == all) {
+            w.push(format!(
+                "every labelled pixel scored is {}: balanced accuracy and floor IoU mean little",
+                if floor == 0 {
+                    "obstacle (0)"
+                } else {
+                    "floor (255)"
                 }
-            }
+            ));
         }
         self.warnings = w;
     }
@@ -198,6 +194,7 @@ pub fn evaluate(
         dataset: dataset.root.display().to_string(),
         frames: 0,
         labelled_pixels: 0,
+        floor_pixels: 0,
         backend: session.engine().backend_name(),
         methods: methods.iter().map(|&m| MethodMetrics::new(m)).collect(),
         records: Vec::new(),
@@ -291,6 +288,7 @@ pub fn evaluate(
             }
             if let Some(l) = &f.label {
                 ev.labelled_pixels += l.iter().filter(|&&v| v == 0 || v == 255).count() as u64;
+                ev.floor_pixels += l.iter().filter(|&&v| v == 255).count() as u64;
             }
             if keep {
                 ev.samples.push(Sample {

@@ -26,6 +26,8 @@ pub const DEFAULT_SCENES: [(&str, f64); 3] = [
 pub const DEFAULT_SEED: u64 = 2016;
 /// Frames per built-in default scene.
 pub const DEFAULT_FRAMES: u32 = 8;
+/// The most frames one sequence renders (an hour at 30 fps is 108000).
+pub const MAX_FRAMES: u32 = 100_000;
 /// Frame size of the built-in default scenes (half the AR.Drone 2's 640x360 streams, to keep the repository small).
 pub const DEFAULT_SIZE: (u32, u32) = (320, 180);
 
@@ -92,6 +94,16 @@ pub fn render_default(
 /// Renders a sequence into `out` (front/, bottom/, label/, frames.csv,
 /// room.toml), calling `progress` after each frame.
 pub fn write_sequence(spec: &SceneSpec, out: &Path, mut progress: impl FnMut(u32)) -> Result<()> {
+    if !(1..=MAX_FRAMES).contains(&spec.frames) {
+        return Err(Error::param(
+            "frames",
+            format!("{}: 1..={MAX_FRAMES} frames", spec.frames),
+        ));
+    }
+    for (w, h) in [spec.front_size, spec.bottom_size] {
+        crate::frame::check_size(w, h)?;
+    }
+    spec.room.validate().map_err(|r| Error::param("room", r))?;
     if !(0.1..=5.0).contains(&spec.height) || spec.height >= spec.room.size[2] - 0.1 {
         return Err(Error::param(
             "height",

@@ -186,6 +186,14 @@ impl Observer for Recorder {
 /// Reads a recording: its header and records, or an error naming the file
 /// and the offset of the first bad record.
 pub fn read(path: &Path) -> Result<(serde_json::Value, Vec<Record>)> {
+    const MAX_RECORDING: u64 = 2 << 30;
+    let len = crate::files::regular_file(path)?;
+    if len > MAX_RECORDING {
+        return Err(Error::Dataset {
+            path: path.to_path_buf(),
+            reason: format!("{len} bytes: over the 2 GiB a recording may hold"),
+        });
+    }
     let bytes = std::fs::read(path).map_err(|source| Error::Io {
         path: path.to_path_buf(),
         source,

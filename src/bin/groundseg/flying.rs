@@ -5,8 +5,9 @@ use super::{open_engine, EngineArgs};
 use groundseg::drone::Ports;
 use groundseg::emulator::net::{Faults, Server};
 use groundseg::emulator::EmulatorConfig;
+use groundseg::files::{check_not_input, make_dir, OutputDir, OutputKind};
 use groundseg::flight::live::{demo, DemoSpec, Printer};
-use groundseg::flight::report::{make_dir, write_flight};
+use groundseg::flight::report::write_flight;
 use groundseg::flight::{fly as fly_lockstep, start_pose, FlightLog, FlightSpec};
 use groundseg::frame::save_rgb;
 use groundseg::scene::room::Room;
@@ -65,10 +66,7 @@ fn load_pilot(path: &Option<PathBuf>) -> Result<PilotParams, Error> {
     let Some(p) = path else {
         return Ok(PilotParams::default());
     };
-    let text = std::fs::read_to_string(p).map_err(|source| Error::Io {
-        path: p.clone(),
-        source,
-    })?;
+    let text = groundseg::files::read_text(p)?;
     let params =
         PilotParams::deserialize(toml::Deserializer::new(&text)).map_err(|e| Error::Dataset {
             path: p.clone(),
@@ -79,6 +77,31 @@ fn load_pilot(path: &Option<PathBuf>) -> Result<PilotParams, Error> {
         reason,
     })?;
     Ok(params)
+}
+
+/// Stages a flight report folder (`files::OutputDir`), checked against
+/// the run's input files before the flight starts.
+fn stage_report(
+    out: &Path,
+    force: bool,
+    inputs: [&Option<PathBuf>; 3],
+    record: Option<&Path>,
+) -> Result<OutputDir, Error> {
+    let inputs: Vec<&Path> = inputs.into_iter().filter_map(|p| p.as_deref()).collect();
+    if let Some(rec) = record {
+        check_not_input("record", rec, &inputs)?;
+        let r = groundseg::files::resolve(rec);
+        if r.starts_with(groundseg::files::resolve(out)) {
+            return Err(Error::param(
+                "record",
+                format!(
+                    "{} is inside the report folder, which is replaced",
+                    rec.display()
+                ),
+            ));
+        }
+    }
+    OutputDir::stage("out", out, OutputKind::Flight, force, &inputs)
 }
 
 fn vision(engine: &EngineArgs, method: &str) -> Result<Vision, Error> {
@@ -232,7 +255,7 @@ pub fn run_demo(
     room: &RoomArgs,
     pilot: &PilotArgs,
     engine: &EngineArgs,
-    out: &Path,
+    (out, force): (&Path, bool),
     quiet: bool,
     faults: Faults,
     live: &LiveArgs,
@@ -240,6 +263,12 @@ pub fn run_demo(
     if !(1.0..=3600.0).contains(&seconds) {
         return Err(Error::param("seconds", format!("{seconds}: 1..3600")));
     }
+    let report = stage_report(
+        out,
+        force,
+        [&room.room, &pilot.pilot, &engine.params],
+        live.record.as_deref(),
+    )?;
     let (room_spec, seed) = load_room(room)?;
     let start = start_pose(&room_spec)
         .ok_or_else(|| Error::param("room", "no clear start near the south wall"))?;
@@ -266,14 +295,15 @@ pub fn run_demo(
         demo(&spec, vision, stop, o)
     })?;
     print_summary(&log);
-    let frames = write_frames(out, &printer.frames)?;
+    let frames = write_frames(report.path(), &printer.frames)?;
     write_flight(
         &log,
-        out,
+        report.path(),
         "groundseg demo: a closed-loop flight",
         columns,
         &frames,
     )?;
+    let out = report.commit()?;
     println!("report: {}", out.join("index.html").display());
     Ok(())
 }
@@ -287,7 +317,7 @@ pub fn run_sim(
     engine_ms: f64,
     pilot: &PilotArgs,
     engine: &EngineArgs,
-    out: &Path,
+    (out, force): (&Path, bool),
 ) -> Result<(), Error> {
     if !(1..=1000).contains(&rooms) {
         return Err(Error::param("rooms", format!("{rooms}: 1..1000")));
@@ -301,7 +331,8 @@ pub fn run_sim(
     let size = super::parse_size(size)?;
     let params = load_pilot(&pilot.pilot)?;
     let method = Method::parse(&pilot.method)?;
-    make_dir(out)?;
+    let report = stage_report(out, force, [&None, &pilot.pilot, &engine.params], None)?;
+    let out = report.path();
     let mut rows = Vec::new();
     let mut table = String::from(
         "| room | seed | floor | obstacles | in the air (s) | distance (m) | collisions | first collision (s) | mean speed (m/s) | refreshes | frames | latency p50 (ms) |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n",
@@ -381,15 +412,13 @@ pub fn run_sim(
         "rooms": rows,
         "total": {"flight_time": air, "distance": dist, "collisions": coll},
     });
-    let write = |name: &str, text: String| {
-        let p = out.join(name);
-        std::fs::write(&p, text).map_err(|source| Error::Io { path: p, source })
-    };
+    let write = |name: &str, text: String| groundseg::files::write_text(&out.join(name), &text);
     write(
         "sim.json",
         serde_json::to_string_pretty(&json).map_err(|e| Error::param("sim", e.to_string()))?,
     )?;
     write("sim.md", table)?;
+    let out = report.commit()?;
     println!(
         "report: {} and {}",
         out.join("sim.md").display(),

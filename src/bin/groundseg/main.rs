@@ -103,6 +103,10 @@ enum Command {
         /// Report folder.
         #[arg(long, default_value = "out/demo")]
         out: PathBuf,
+        /// Replace the output folder even when it holds files that are
+        /// not an earlier output of this command.
+        #[arg(long)]
+        force: bool,
         /// Print only the summary.
         #[arg(long)]
         quiet: bool,
@@ -135,6 +139,10 @@ enum Command {
         /// Report folder.
         #[arg(long, default_value = "out/sim")]
         out: PathBuf,
+        /// Replace the output folder even when it holds files that are
+        /// not an earlier output of this command.
+        #[arg(long)]
+        force: bool,
     },
     /// A fake AR.Drone 2 on the network (navdata, video, AT), flying in a
     /// room, until Ctrl-C or --seconds.
@@ -197,6 +205,10 @@ enum Command {
         /// Output folder.
         #[arg(long, default_value = "out/eval-demo")]
         out: PathBuf,
+        /// Replace the output folder even when it holds files that are
+        /// not an earlier output of this command.
+        #[arg(long)]
+        force: bool,
         #[command(flatten)]
         engine: EngineArgs,
     },
@@ -209,7 +221,7 @@ enum Command {
         /// Generate the room from this seed (also seeds textures and noise).
         #[arg(long)]
         seed: Option<u64>,
-        /// Frames to render.
+        /// Frames to render (1..=100000).
         #[arg(long, default_value_t = 20)]
         frames: u32,
         /// Flight height, metres.
@@ -227,6 +239,10 @@ enum Command {
         /// Output dataset folder.
         #[arg(long)]
         out: PathBuf,
+        /// Replace the output folder even when it holds files that are
+        /// not an earlier output of this command.
+        #[arg(long)]
+        force: bool,
     },
     /// Regenerates the fixtures (deterministic): the engine's scene pairs
     /// and the rendered default sequences of fixtures/rooms/*.toml.
@@ -252,6 +268,10 @@ enum Command {
         /// Report folder.
         #[arg(long)]
         out: PathBuf,
+        /// Replace the output folder even when it holds files that are
+        /// not an earlier output of this command.
+        #[arg(long)]
+        force: bool,
     },
     /// Searches a method's thresholds to maximise a metric on a labelled
     /// dataset and writes them as a parameter file; with --test, shows how
@@ -271,7 +291,7 @@ enum Command {
         test: Option<PathBuf>,
         #[command(flatten)]
         engine: EngineArgs,
-        /// Parameter file to write.
+        /// Parameter file to write (.toml; the report goes beside it as .md).
         #[arg(long)]
         out: PathBuf,
     },
@@ -346,19 +366,7 @@ fn open_engine(args: &EngineArgs) -> Result<Engine, Error> {
     }
 }
 
-fn make_dir(dir: &Path) -> Result<(), Error> {
-    std::fs::create_dir_all(dir).map_err(|source| Error::Io {
-        path: dir.to_path_buf(),
-        source,
-    })
-}
-
-fn parent_dir(file: &Path) -> Result<(), Error> {
-    match file.parent() {
-        Some(p) if !p.as_os_str().is_empty() => make_dir(p),
-        _ => Ok(()),
-    }
-}
+use groundseg::files::{check_not_input, check_png_name, make_dir, OutputDir, OutputKind};
 
 fn segment(
     front: &Path,
@@ -370,17 +378,36 @@ fn segment(
     features: Option<&Path>,
 ) -> Result<(), Error> {
     let method = Method::parse(method)?;
-    let front_frame = Frame::load(front)?;
-    let bottom_frames = bottoms
-        .iter()
-        .map(|b| Frame::load(b))
-        .collect::<Result<Vec<_>, _>>()?;
-    let engine = open_engine(engine_args)?;
-    eprintln!("backend: {}", engine.backend_name());
-    let mut session = Session::new(engine, &[method]);
-    for b in &bottom_frames {
-        session.observe_bottom(b)?;
+    // Every output is checked before any work: a PNG name, not an input.
+    let mut inputs: Vec<&Path> = vec![front];
+    inputs.extend(bottoms.iter().map(PathBuf::as_path));
+    inputs.extend(engine_args.params.as_deref());
+    check_png_name(out)?;
+    check_not_input("out", out, &inputs)?;
+    if let Some(o) = overlay_path {
+        check_png_name(o)?;
+        check_not_input("overlay", o, &inputs)?;
+        if groundseg::files::resolve(o) == groundseg::files::resolve(out) {
+            return Err(Error::param("overlay", "is the same file as --out"));
+        }
     }
+    if let Some(dir) = features {
+        check_not_input("features", dir, &inputs)?;
+    }
+    let front_frame = Frame::load(front)?;
+    let engine = open_engine(engine_args)?;
+    let mut session = Session::new(engine, &[method]);
+    // Only the bottom frames the reference keeps are read: the last
+    // `bottom_history`, and none for the Ulrich methods.
+    let keep = if session.families().is_empty() {
+        0
+    } else {
+        session.engine().params().bottom_history as usize
+    };
+    for b in &bottoms[bottoms.len().saturating_sub(keep)..] {
+        session.observe_bottom(&Frame::load(b)?)?;
+    }
+    eprintln!("backend: {}", session.engine().backend_name());
     let output = if features.is_some() {
         Output::ALL
     } else {
@@ -395,10 +422,8 @@ fn segment(
             ))
         }
     };
-    parent_dir(out)?;
     save_mask(out, seg.width, seg.height, &seg.mask)?;
     if let Some(o) = overlay_path {
-        parent_dir(o)?;
         save_rgb(o, &overlay(&front_frame, &seg.mask))?;
     }
     if let Some(dir) = features {
@@ -409,10 +434,7 @@ fn segment(
                 image::ImageBuffer::<image::Luma<u16>, _>::from_raw(seg.width, seg.height, data)
                     .expect("plane size");
             let path = dir.join(format!("{}.png", name.replace([' ', '+'], "_")));
-            img.save(&path).map_err(|e| Error::Image {
-                path: path.clone(),
-                reason: e.to_string(),
-            })?;
+            groundseg::files::write_png(&path, &img)?;
         }
     }
     let floor = seg.mask.iter().filter(|&&m| m == 255).count();
@@ -427,8 +449,20 @@ fn segment(
 }
 
 /// The evaluation demo: every method on the built-in scenes, as a report.
-fn eval_demo(fixtures: &Path, out: &Path, engine_args: &EngineArgs) -> Result<(), Error> {
-    eval(&fixtures.join("scenes"), "all", engine_args, None, out)
+fn eval_demo(
+    fixtures: &Path,
+    out: &Path,
+    engine_args: &EngineArgs,
+    force: bool,
+) -> Result<(), Error> {
+    eval(
+        &fixtures.join("scenes"),
+        "all",
+        engine_args,
+        None,
+        out,
+        force,
+    )
 }
 
 fn parse_methods(list: &str) -> Result<Vec<Method>, Error> {
@@ -444,9 +478,14 @@ fn eval(
     engine_args: &EngineArgs,
     history: Option<u32>,
     out: &Path,
+    force: bool,
 ) -> Result<(), Error> {
     let methods = parse_methods(methods)?;
     let data = Dataset::open(dataset)?;
+    let mut inputs = vec![dataset];
+    inputs.extend(engine_args.params.as_deref());
+    // The report is built beside --out and swapped in whole at the end.
+    let report = OutputDir::stage("out", out, OutputKind::Report, force, &inputs)?;
     let mut engine = open_engine(engine_args)?;
     if let Some(k) = history {
         let mut params = engine.params().clone();
@@ -465,41 +504,60 @@ fn eval(
     let ev =
         groundseg::eval::evaluate(&mut session, &data, |done, _| bar.set_position(done as u64))?;
     bar.finish_and_clear();
-    make_dir(out)?;
-    groundseg::eval::report::write_report(&ev, out, session.engine().params().navigation.columns)?;
+    groundseg::eval::report::write_report(
+        &ev,
+        report.path(),
+        session.engine().params().navigation.columns,
+    )?;
+    let out = report.commit()?;
     println!(
         "{:<15} {:>8} {:>8} {:>8} {:>7} {:>7} {:>7} {:>8}",
         "method", "pixel", "balanced", "floorIoU", "ideal", "wrong", "error", "ms/frame"
     );
     for m in &ev.methods {
-        let [ideal, _, wrong] = m.navigation();
+        // A figure over nothing is shown as a dash, never as a number.
+        let j = m.to_json(true);
+        let cell = |v: &serde_json::Value, width: usize, digits: usize| {
+            v.as_f64().map_or(format!("{:>width$}", "–"), |f| {
+                format!("{f:>width$.digits$}")
+            })
+        };
         println!(
-            "{:<15} {:>8.3} {:>8.3} {:>8.3} {:>7.2} {:>7.2} {:>7.3} {:>8.1}",
+            "{:<15} {} {} {} {} {} {} {:>8.1}",
             m.method.to_string(),
-            m.score.pixel_accuracy(),
-            m.score.balanced_accuracy(),
-            m.score.floor_iou(),
-            ideal,
-            wrong,
-            m.error_mean(),
+            cell(&j["pixel_accuracy"], 8, 3),
+            cell(&j["balanced_accuracy"], 8, 3),
+            cell(&j["floor_iou"], 8, 3),
+            cell(&j["navigation"]["ideal"], 7, 2),
+            cell(&j["navigation"]["wrong"], 7, 2),
+            cell(&j["error_mean"], 7, 3),
             m.ms_per_frame()
         );
     }
-    if ev.labelled_pixels == 0 {
+    if ev.labelled_frames == 0 {
         println!(
             "no labels in {}: accuracy needs labels (timing and decisions only)",
             dataset.display()
         );
     }
     println!("report: {}", out.join("index.html").display());
-    let failed: Vec<_> = ev.skipped.iter().filter(|s| s.failed).collect();
-    for s in &ev.skipped {
+    for s in ev.skipped.iter().filter(|s| s.failed) {
         eprintln!("skipped {}: {}", s.what, s.reason);
     }
-    if !failed.is_empty() {
+    for w in &ev.warnings {
+        eprintln!("warning: {w}");
+    }
+    if let Some(why) = ev.scored_nothing() {
         return Err(Error::Dataset {
             path: dataset.to_path_buf(),
-            reason: format!("{} frame(s) failed to load and were skipped", failed.len()),
+            reason: why,
+        });
+    }
+    let failed = ev.skipped.iter().filter(|s| s.failed).count();
+    if failed > 0 {
+        return Err(Error::Dataset {
+            path: dataset.to_path_buf(),
+            reason: format!("{failed} frame(s) could not be used and were skipped"),
         });
     }
     Ok(())
@@ -516,6 +574,26 @@ fn calibrate(
     use groundseg::eval::calibrate::{calibrate, Metric};
     let method = Method::parse(method)?;
     let metric = Metric::parse(metric)?;
+    // The parameter file and its report are checked before any work: a
+    // .toml name (the report takes .md beside it), neither an input.
+    if !out
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("toml"))
+    {
+        return Err(Error::param(
+            "out",
+            format!(
+                "{}: the parameter file is TOML; give it a .toml name (its report goes beside it as .md)",
+                out.display()
+            ),
+        ));
+    }
+    let md = out.with_extension("md");
+    let mut inputs = vec![dataset];
+    inputs.extend(test);
+    inputs.extend(engine_args.params.as_deref());
+    check_not_input("out", out, &inputs)?;
+    check_not_input("out", &md, &inputs)?;
     let data = Dataset::open(dataset)?;
     let test_data = test.map(Dataset::open).transpose()?;
     let base = load_params(&engine_args.params)?;
@@ -526,20 +604,18 @@ fn calibrate(
         dataset.display()
     );
     let (engine, best) = calibrate(engine, &base, &data, method, metric)?;
-    parent_dir(out)?;
+    for s in &best.skipped {
+        eprintln!("skipped {s}");
+    }
     let text = toml::to_string(&best.params).map_err(|e| Error::param("params", e.to_string()))?;
-    std::fs::write(
+    groundseg::files::write_text(
         out,
-        format!(
+        &format!(
             "# groundseg calibrate --dataset {} --method {method}: {}\n{text}",
-            dataset.display(),
+            dataset.display().to_string().replace('\n', " "),
             best.summary
         ),
-    )
-    .map_err(|source| Error::Io {
-        path: out.to_path_buf(),
-        source,
-    })?;
+    )?;
     println!("{method}: {}", best.summary);
     println!("wrote {}", out.display());
     // The report: given and calibrated thresholds on the calibration set and,
@@ -574,11 +650,16 @@ fn calibrate(
         row(&test_name, "given", &s0);
         row(&test_name, "calibrated on the other set", &s1);
     }
-    let md = out.with_extension("md");
-    std::fs::write(&md, report).map_err(|source| Error::Io {
-        path: md.clone(),
-        source,
-    })?;
+    if !best.skipped.is_empty() {
+        report += &format!(
+            "\n{} frame(s) of the calibration set could not be used:\n\n",
+            best.skipped.len()
+        );
+        for s in &best.skipped {
+            report += &format!("- {s}\n");
+        }
+    }
+    groundseg::files::write_text(&md, &report)?;
     println!("report: {}", md.display());
     Ok(())
 }
@@ -588,7 +669,9 @@ fn write_fixtures(out: &Path) -> Result<(), Error> {
     for (name, height) in DEFAULT_SCENES {
         let spec = SceneSpec::default_scene(&out.join("rooms"), name, height)?;
         let dir = out.join("scenes").join(name);
-        write_sequence(&spec, &dir, |_| {})?;
+        let staged = OutputDir::stage("out", &dir, OutputKind::Scene, false, &[])?;
+        write_sequence(&spec, staged.path(), |_| {})?;
+        staged.commit()?;
         println!("wrote {}", dir.display());
     }
     Ok(())
@@ -604,8 +687,15 @@ fn scene(
     front: &str,
     bottom: &str,
     out: &Path,
+    force: bool,
 ) -> Result<(), Error> {
-    use groundseg::scene::{path::PathKind, room::Room, write_sequence, SceneSpec};
+    use groundseg::scene::{path::PathKind, room::Room, write_sequence, SceneSpec, MAX_FRAMES};
+    if !(1..=MAX_FRAMES).contains(&frames) {
+        return Err(Error::param(
+            "frames",
+            format!("{frames}: 1..={MAX_FRAMES} frames"),
+        ));
+    }
     let room_spec = match (room, seed) {
         (Some(r), _) => Room::load(r)?,
         (None, Some(s)) => Room::from_seed(s),
@@ -620,12 +710,14 @@ fn scene(
         front_size: parse_size(front)?,
         bottom_size: parse_size(bottom)?,
     };
-    for (w, h) in [spec.front_size, spec.bottom_size] {
-        groundseg::plan::check_size(w, h)?;
-    }
+    let inputs: Vec<&Path> = room.into_iter().collect();
+    // Rendered beside --out and swapped in whole: no frame of an earlier,
+    // longer render survives.
+    let staged = OutputDir::stage("out", out, OutputKind::Scene, force, &inputs)?;
     let start = Instant::now();
-    write_sequence(&spec, out, |k| eprint!("\rrendered {k}/{frames}"))?;
+    write_sequence(&spec, staged.path(), |k| eprint!("\rrendered {k}/{frames}"))?;
     eprintln!();
+    staged.commit()?;
     let ms = start.elapsed().as_secs_f64() * 1e3 / frames.max(1) as f64;
     println!(
         "wrote {} ({frames} frames, {ms:.1} ms per frame pair including PNG encoding)",
@@ -634,10 +726,14 @@ fn scene(
     Ok(())
 }
 
+/// Parses WIDTHxHEIGHT and checks it against the engine's bounds
+/// (`check_size`) before anything is made at that size.
 fn parse_size(s: &str) -> Result<(u32, u32), Error> {
     let bad = || Error::param("size", format!("`{s}` is not WIDTHxHEIGHT"));
     let (w, h) = s.split_once('x').ok_or_else(bad)?;
-    Ok((w.parse().map_err(|_| bad())?, h.parse().map_err(|_| bad())?))
+    let (w, h) = (w.parse().map_err(|_| bad())?, h.parse().map_err(|_| bad())?);
+    groundseg::plan::check_size(w, h).map_err(|e| Error::param("size", e.to_string()))?;
+    Ok((w, h))
 }
 
 fn bench_backends(list: &str) -> Result<Vec<BenchBackend>, Error> {
@@ -692,11 +788,7 @@ fn bench(
 ) -> Result<(), Error> {
     let sizes = sizes
         .split(',')
-        .map(|s| {
-            let (w, h) = parse_size(s.trim())?;
-            groundseg::plan::check_size(w, h)?;
-            Ok((w, h))
-        })
+        .map(|s| parse_size(s.trim()))
         .collect::<Result<Vec<_>, Error>>()?;
     let methods = if methods == "all" {
         Method::all()
@@ -713,13 +805,17 @@ fn bench(
         ));
     }
     // The JSON's folder is checked before the runs, not after them.
-    if let Some(dir) = json.filter(|p| *p != Path::new("-")).and_then(Path::parent) {
-        if !dir.as_os_str().is_empty() && !dir.is_dir() {
-            return Err(Error::param(
-                "json",
-                format!("{}: no such folder", dir.display()),
-            ));
+    if let Some(file) = json.filter(|p| *p != Path::new("-")) {
+        if let Some(dir) = file.parent().filter(|d| !d.as_os_str().is_empty()) {
+            if !dir.is_dir() {
+                return Err(Error::param(
+                    "json",
+                    format!("{}: no such folder", dir.display()),
+                ));
+            }
         }
+        let inputs: Vec<&Path> = params.as_deref().into_iter().collect();
+        check_not_input("json", file, &inputs)?;
     }
     let spec = BenchSpec {
         sizes,
@@ -764,10 +860,7 @@ fn bench(
         if path == Path::new("-") {
             println!("{text}");
         } else {
-            std::fs::write(path, text + "\n").map_err(|source| Error::Io {
-                path: path.to_path_buf(),
-                source,
-            })?;
+            groundseg::files::write_text(path, &(text + "\n"))?;
         }
     }
     Ok(())
@@ -779,7 +872,7 @@ fn probe(file: &Path, frames: Option<&Path>) -> Result<(), Error> {
         path: file.to_path_buf(),
         source,
     };
-    let size = std::fs::metadata(file).map_err(io)?.len();
+    let size = groundseg::files::regular_file(file)?;
     if size > MAX_RECORDING {
         return Err(Error::Dataset {
             path: file.to_path_buf(),
@@ -831,6 +924,7 @@ fn main() -> ExitCode {
             params: None,
         },
         out: PathBuf::from("out/demo"),
+        force: false,
         quiet: false,
         live: LiveArgs {
             view: None,
@@ -859,7 +953,8 @@ fn main() -> ExitCode {
             fixtures,
             out,
             engine,
-        } => eval_demo(fixtures, out, engine),
+            force,
+        } => eval_demo(fixtures, out, engine, *force),
         Command::Demo {
             seconds,
             size,
@@ -867,6 +962,7 @@ fn main() -> ExitCode {
             pilot,
             engine,
             out,
+            force,
             quiet,
             live,
         } => flying::run_demo(
@@ -875,7 +971,7 @@ fn main() -> ExitCode {
             room,
             pilot,
             engine,
-            out,
+            (out, *force),
             *quiet,
             Default::default(),
             live,
@@ -889,8 +985,16 @@ fn main() -> ExitCode {
             pilot,
             engine,
             out,
+            force,
         } => flying::run_sim(
-            size, *rooms, *seconds, *seed, *engine_ms, pilot, engine, out,
+            size,
+            *rooms,
+            *seconds,
+            *seed,
+            *engine_ms,
+            pilot,
+            engine,
+            (out, *force),
         ),
         Command::Emulate {
             bind,
@@ -920,7 +1024,8 @@ fn main() -> ExitCode {
             engine,
             bottom_history,
             out,
-        } => eval(dataset, method, engine, *bottom_history, out),
+            force,
+        } => eval(dataset, method, engine, *bottom_history, out, *force),
         Command::Calibrate {
             dataset,
             method,
@@ -938,6 +1043,7 @@ fn main() -> ExitCode {
             front_size,
             bottom_size,
             out,
+            force,
         } => scene(
             room.as_deref(),
             *seed,
@@ -947,6 +1053,7 @@ fn main() -> ExitCode {
             front_size,
             bottom_size,
             out,
+            *force,
         ),
         Command::Probe { file, frames } => probe(file, frames.as_deref()),
         Command::Adapters => {
