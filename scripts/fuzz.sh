@@ -1,7 +1,10 @@
 #!/usr/bin/env bash
-# Fuzzes the protocol parsers with cargo-fuzz (nightly): pave, navdata, at,
-# video (PaVE + H.264 decode). Seeds each corpus from node-ar-drone's real
-# recordings (.cache/ar-drone, see tests/drone.rs) and runs each target for
+# Fuzzes the protocol parsers and the file loaders with cargo-fuzz
+# (nightly): pave, navdata, at, video (PaVE + H.264 decode), image (the
+# image loader: header bounds, bounded decoding, label values) and dataset
+# (frames.csv, room, parameter and pilot files). Seeds the protocol corpora
+# from node-ar-drone's real recordings (.cache/ar-drone, see
+# tests/drone.rs), the loaders' from fixtures/, and runs each target for
 # RUNS executions (default 10 million), printing libFuzzer's final stats.
 # Exits non-zero when a target crashes, leaks, hangs or runs out of memory.
 #
@@ -14,7 +17,7 @@ set -uo pipefail
 cd "$(dirname "$0")/../fuzz"
 RUNS="${1:-10000000}"
 shift || true
-if [ "$#" -gt 0 ]; then TARGETS=("$@"); else TARGETS=(pave navdata at video); fi
+if [ "$#" -gt 0 ]; then TARGETS=("$@"); else TARGETS=(pave navdata at video image dataset); fi
 FIX=../.cache/ar-drone/node_modules/ar-drone/test/fixtures
 failed=0
 mkdir -p logs
@@ -30,6 +33,16 @@ for t in "${TARGETS[@]}"; do
             at) printf 'AT*REF=1,290718208\rAT*PCMD=2,1,-1085485875,0,0,0\rAT*CONFIG=3,"video:video_channel","1"\rAT*COMWDG=4\r' > "corpus/$t/seed.txt" ;;
         esac
     fi
+    case "$t" in
+        image)
+            cp ../fixtures/scenes/dark-carpet/front/000001.png "corpus/$t/front.png"
+            cp ../fixtures/scenes/dark-carpet/label/000001.png "corpus/$t/label.png" ;;
+        dataset)
+            { printf '\000'; cat ../fixtures/scenes/dark-carpet/frames.csv; } > "corpus/$t/table"
+            { printf '\001'; cat ../fixtures/rooms/dark-carpet.toml; } > "corpus/$t/room"
+            { printf '\002'; printf 'window = 15\nbottom_history = 3\niqr_factor = 1.5\n'; } > "corpus/$t/params"
+            { printf '\003'; printf 'fresh = 0.2\n[refresh]\nframes = 3\n'; } > "corpus/$t/pilot" ;;
+    esac
     echo "== $t: $RUNS runs"
     start=$(date +%s)
     if ! cargo +nightly fuzz run "$t" -- -runs="$RUNS" -max_len=65536 -timeout=10 \

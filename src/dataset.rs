@@ -123,6 +123,15 @@ fn read_table(path: &Path) -> Result<Option<Table>> {
         return Ok(None);
     }
     let text = crate::files::read_text(path)?;
+    parse_table(&text).map_err(|reason| Error::Dataset {
+        path: path.to_path_buf(),
+        reason,
+    })
+}
+
+/// Parses the text of a frames.csv: a header and rows of as many
+/// comma-separated fields (no quoting); `None` when it has no header.
+pub fn parse_table(text: &str) -> std::result::Result<Option<Table>, String> {
     let mut lines = text.lines().filter(|l| !l.trim().is_empty());
     let Some(header) = lines.next() else {
         return Ok(None);
@@ -132,15 +141,12 @@ fn read_table(path: &Path) -> Result<Option<Table>> {
     for (i, line) in lines.enumerate() {
         let row: Vec<String> = line.split(',').map(|s| s.trim().to_string()).collect();
         if row.len() != header.len() {
-            return Err(Error::Dataset {
-                path: path.to_path_buf(),
-                reason: format!(
-                    "row {} has {} fields, the header {}",
-                    i + 2,
-                    row.len(),
-                    header.len()
-                ),
-            });
+            return Err(format!(
+                "row {} has {} fields, the header {}",
+                i + 2,
+                row.len(),
+                header.len()
+            ));
         }
         rows.push(row);
     }
@@ -232,7 +238,7 @@ pub fn load_label(path: &Path, width: u32, height: u32) -> Result<Vec<u8>> {
 }
 
 /// Refuses label values that cannot mean 255 floor, 0 obstacle.
-fn check_label_values(label: &[u8]) -> std::result::Result<(), String> {
+pub fn check_label_values(label: &[u8]) -> std::result::Result<(), String> {
     let mut counts = [0u64; 256];
     for &v in label {
         counts[v as usize] += 1;

@@ -113,8 +113,17 @@ pub fn decode_checked(
         Error::Dataset { reason, .. } => reason,
         other => other.to_string(),
     })?;
-    let mut reader = image::ImageReader::open(path)
-        .map_err(|e| e.to_string())?
+    let file = std::fs::File::open(path).map_err(|e| e.to_string())?;
+    decode_from(std::io::BufReader::new(file), fits)
+}
+
+/// `decode_checked` of bytes already open: the format guessed, the header's
+/// dimensions given to `fits`, then decoded with bounded allocations.
+pub fn decode_from(
+    input: impl std::io::BufRead + std::io::Seek,
+    fits: impl FnOnce(u32, u32) -> std::result::Result<(), String>,
+) -> std::result::Result<image::DynamicImage, String> {
+    let mut reader = image::ImageReader::new(input)
         .with_guessed_format()
         .map_err(|e| e.to_string())?;
     let mut limits = image::Limits::default();

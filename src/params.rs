@@ -263,8 +263,20 @@ impl Params {
                 other => other.to_string(),
             },
         })?;
-        let params: Params = toml::from_str(&text).map_err(|e| Error::ParamFile {
-            path: path.to_path_buf(),
+        Params::parse(&text).map_err(|e| match e {
+            Error::ParamFile { reason, .. } => Error::ParamFile {
+                path: path.to_path_buf(),
+                reason,
+            },
+            other => other,
+        })
+    }
+
+    /// Parses and checks the text of a parameter file (the error's path is
+    /// empty: `load` names the file).
+    pub fn parse(text: &str) -> Result<Params> {
+        let params: Params = toml::from_str(text).map_err(|e| Error::ParamFile {
+            path: Default::default(),
             reason: e.to_string().trim().replace('\n', " "),
         })?;
         params.validate()?;

@@ -229,9 +229,14 @@ impl Room {
     /// Reads and checks a room file.
     pub fn load(path: &Path) -> Result<Room> {
         let text = crate::files::read_text(path)?;
-        let room: Room = toml::from_str(&text)
-            .map_err(|e| bad(path, e.to_string().trim().replace('\n', " ")))?;
-        room.validate().map_err(|r| bad(path, r))?;
+        Room::parse(&text).map_err(|r| bad(path, r))
+    }
+
+    /// Parses and checks the text of a room file.
+    pub fn parse(text: &str) -> std::result::Result<Room, String> {
+        let room: Room =
+            toml::from_str(text).map_err(|e| e.to_string().trim().replace('\n', " "))?;
+        room.validate()?;
         Ok(room)
     }
 
