@@ -50,7 +50,7 @@ pub struct Frame {
 impl Frame {
     /// A frame from packed pixels.
     pub fn new(width: u32, height: u32, pixels: Vec<u32>) -> Frame {
-        assert_eq!(pixels.len(), (width * height) as usize, "frame size");
+        assert_eq!(pixels.len(), width as usize * height as usize, "frame size");
         Frame {
             width,
             height,

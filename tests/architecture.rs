@@ -6,9 +6,8 @@ use std::path::Path;
 
 /// The layers, lowest first.
 const LAYERS: &[&[&str]] = &[
-    &[
-        "error", "fixed", "uniform", "family", "score", "files", "html",
-    ],
+    &["error", "fixed", "uniform", "family", "score", "html"],
+    &["files"],
     &["frame", "params", "cpu"],
     &[
         "kernels",

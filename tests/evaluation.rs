@@ -210,7 +210,8 @@ fn unlabelled_and_broken_datasets() {
         &flat(w, h, |_, _| GREY),
         None,
     );
-    let out = dir.join("report");
+    // Beside the dataset: an output inside an input folder is refused.
+    let out = dir.with_extension("report");
     // `eval` on the CPU backend of this dataset into `out`.
     let eval = |methods: &str| {
         std::process::Command::new(env!("CARGO_BIN_EXE_groundseg"))
@@ -245,7 +246,9 @@ fn unlabelled_and_broken_datasets() {
     let o = eval("hsv-outlier");
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
-        !o.status.success() && err.contains("000002.png") && err.contains("1 frame(s) failed"),
+        !o.status.success()
+            && err.contains("000002.png")
+            && err.contains("1 frame(s) could not be used"),
         "{err}"
     );
     assert!(!err.contains("panicked"));

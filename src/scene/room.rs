@@ -509,3 +509,44 @@ impl Room {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn generated_and_built_in_rooms_pass_the_checks() {
+        for seed in 0..2000 {
+            let room = Room::from_seed(seed);
+            assert_eq!(room.validate(), Ok(()), "seed {seed}");
+        }
+        for text in [
+            include_str!("../../fixtures/rooms/dark-carpet.toml"),
+            include_str!("../../fixtures/rooms/patchwork.toml"),
+            include_str!("../../fixtures/rooms/tiled-corridor.toml"),
+            include_str!("../../fixtures/flight/demo-room.toml"),
+        ] {
+            Room::parse(text).unwrap();
+        }
+    }
+
+    #[test]
+    fn fields_that_mean_nothing_are_named() {
+        let base = include_str!("../../fixtures/rooms/dark-carpet.toml");
+        for (extra, field) in [
+            (
+                "[front_camera]\nexposure_target = nan\n",
+                "front_camera.exposure_target",
+            ),
+            ("[bottom_camera]\nnoise = -1.0\n", "bottom_camera.noise"),
+            (
+                "[[lights]]\nat = [1.0, 1.0, 2.0]\nintensity = 0.0\n",
+                "intensity",
+            ),
+            ("[[lights]]\nat = [nan, 1.0, 2.0]\nintensity = 1.0\n", ".at"),
+        ] {
+            let err = Room::parse(&format!("{base}\n{extra}")).unwrap_err();
+            assert!(err.contains(field), "{field}: {err}");
+        }
+    }
+}

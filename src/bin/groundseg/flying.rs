@@ -79,6 +79,17 @@ fn load_pilot(path: &Option<PathBuf>) -> Result<PilotParams, Error> {
     Ok(params)
 }
 
+/// Checks an optional `--seconds`: finite, more than 0, at most a day.
+fn check_seconds(seconds: Option<f64>) -> Result<(), Error> {
+    match seconds {
+        Some(s) if !(s > 0.0 && s <= 86400.0) => Err(Error::param(
+            "seconds",
+            format!("{s}: more than 0, at most 86400"),
+        )),
+        _ => Ok(()),
+    }
+}
+
 /// Stages a flight report folder (`files::OutputDir`), checked against
 /// the run's input files before the flight starts.
 fn stage_report(
@@ -435,6 +446,7 @@ pub fn run_emulate(
     size: &str,
     seconds: Option<f64>,
 ) -> Result<(), Error> {
+    check_seconds(seconds)?;
     let (room_spec, seed) = load_room(room)?;
     let start = start_pose(&room_spec)
         .ok_or_else(|| Error::param("room", "no clear start near the south wall"))?;
@@ -478,6 +490,7 @@ pub fn run_fly(
     engine: &EngineArgs,
     live: &LiveArgs,
 ) -> Result<(), Error> {
+    check_seconds(seconds)?;
     let params = load_pilot(&pilot.pilot)?;
     let vision = vision(engine, &pilot.method)?;
     let columns = vision.columns();
