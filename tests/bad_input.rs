@@ -581,6 +581,7 @@ fn output_folders_are_replaced_whole_and_foreign_ones_kept() {
     // A real dataset (no room.toml: not an earlier render) is not a scene to replace.
     let real = scene_copy(&d, "real");
     std::fs::remove_file(real.join("room.toml")).unwrap();
+    let _ = std::fs::remove_file(real.join(".groundseg-output"));
     let before = snapshot(&real);
     fails(
         &run(&[
