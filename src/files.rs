@@ -76,7 +76,7 @@ pub fn make_parent(file: &Path) -> Result<()> {
 
 /// A sibling of `target` named `.NAME.TAG-PID`, in the same folder (so a
 /// rename onto the target never crosses file systems).
-fn sibling(target: &Path, tag: &str) -> PathBuf {
+pub fn sibling(target: &Path, tag: &str) -> PathBuf {
     let name = target
         .file_name()
         .map_or_else(|| "out".into(), |n| n.to_string_lossy().to_string());

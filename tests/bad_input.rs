@@ -258,6 +258,27 @@ fn sizes_and_counts_are_bounded_before_any_work() {
         &run(&["sim", "--rooms", "0", "--out", s(&d.join("sim"))]),
         &["rooms"],
     );
+    for seconds in ["nan", "-1", "0", "1e9"] {
+        let arg = format!("--seconds={seconds}");
+        fails(&run(&["emulate", "--port", "0", &arg]), &["seconds"]);
+        fails(&run(&["fly", "--drone", "127.0.0.1", &arg]), &["seconds"]);
+        fails(
+            &run(&["demo", &arg, "--out", s(&d.join("demo"))]),
+            &["seconds"],
+        );
+    }
+    fails(
+        &run(&["sim", "--engine-ms", "nan", "--out", s(&d.join("sim"))]),
+        &["engine-ms"],
+    );
+    fails(
+        &run(&["emulate", "--port", "65535", "--seconds", "1"]),
+        &["port"],
+    );
+    fails(
+        &run(&["fly", "--port", "65534", "--seconds", "1"]),
+        &["port"],
+    );
     fails(
         &run(&[
             "eval",
@@ -530,6 +551,30 @@ fn outputs_that_are_inputs_or_the_wrong_format_are_refused_and_kept() {
             s(&fixtures().join("../rooms")),
         ]),
         &["out"],
+    );
+    fails(
+        &run(&[
+            "demo",
+            "--seconds",
+            "1",
+            "--record",
+            s(&photo),
+            "--out",
+            s(&d.join("demo")),
+        ]),
+        &["photo.jpg", "not a groundseg recording"],
+    );
+    fails(
+        &run(&[
+            "demo",
+            "--seconds",
+            "1",
+            "--record",
+            s(&d.join("demo/x.rec")),
+            "--out",
+            s(&d.join("demo")),
+        ]),
+        &["record", "inside the report folder"],
     );
     assert_eq!(snapshot(&d), before, "a refused output changed a file");
 }

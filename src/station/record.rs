@@ -98,23 +98,56 @@ pub struct Record {
     pub bytes: Vec<u8>,
 }
 
+/// Checks that a recording may be written at `path`: absent, or an
+/// earlier recording (never another file).
+pub fn check_target(path: &Path) -> Result<()> {
+    if !path.exists() {
+        return Ok(());
+    }
+    let mut head = [0u8; 8];
+    let is_recording = path.is_file()
+        && std::fs::File::open(path)
+            .and_then(|mut f| std::io::Read::read_exact(&mut f, &mut head))
+            .is_ok()
+        && head[..] == MAGIC[..];
+    if is_recording {
+        Ok(())
+    } else {
+        Err(Error::param(
+            "record",
+            format!(
+                "{} exists and is not a groundseg recording: choose another name",
+                path.display()
+            ),
+        ))
+    }
+}
+
 /// Writes a recording as the flight goes (an `Observer`).
 pub struct Recorder {
     path: PathBuf,
+    partial: PathBuf,
     out: BufWriter<std::fs::File>,
     error: Option<std::io::Error>,
 }
 
 impl Recorder {
-    /// Creates `path` and writes the header.
+    /// Starts a recording of `path` with its header. It is written beside
+    /// `path` and renamed onto it by `finish`, so an earlier recording
+    /// stays whole until the new one is; an existing file that is not a
+    /// recording is refused.
     pub fn create(path: &Path, header: &serde_json::Value) -> Result<Recorder> {
         let io = |source| Error::Io {
             path: path.to_path_buf(),
             source,
         };
-        let file = std::fs::File::create(path).map_err(io)?;
+        check_target(path)?;
+        crate::files::make_parent(path)?;
+        let partial = crate::files::sibling(path, "partial");
+        let file = std::fs::File::create(&partial).map_err(io)?;
         let mut r = Recorder {
             path: path.to_path_buf(),
+            partial,
             out: BufWriter::new(file),
             error: None,
         };
@@ -143,13 +176,18 @@ impl Recorder {
     /// Flushes the file; the first write error, naming the file.
     pub fn finish(mut self) -> Result<()> {
         let flushed = self.out.flush();
-        match self.error.take().map_or(flushed, Err) {
-            Ok(()) => Ok(()),
-            Err(source) => Err(Error::Io {
+        let written = self
+            .error
+            .take()
+            .map_or(flushed, Err)
+            .and_then(|()| std::fs::rename(&self.partial, &self.path));
+        written.map_err(|source| {
+            let _ = std::fs::remove_file(&self.partial);
+            Error::Io {
                 path: self.path,
                 source,
-            }),
-        }
+            }
+        })
     }
 }
 

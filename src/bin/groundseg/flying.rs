@@ -90,6 +90,18 @@ fn check_seconds(seconds: Option<f64>) -> Result<(), Error> {
     }
 }
 
+/// Checks a navdata port: video and AT take the next two, so at most 65533
+/// (0: free ports, for the emulator).
+fn check_port(port: u16) -> Result<(), Error> {
+    if port > u16::MAX - 2 {
+        return Err(Error::param(
+            "port",
+            format!("{port}: video and AT take the next two ports, so at most 65533"),
+        ));
+    }
+    Ok(())
+}
+
 /// Stages a flight report folder (`files::OutputDir`), checked against
 /// the run's input files before the flight starts.
 fn stage_report(
@@ -101,6 +113,7 @@ fn stage_report(
     let inputs: Vec<&Path> = inputs.into_iter().filter_map(|p| p.as_deref()).collect();
     if let Some(rec) = record {
         check_not_input("record", rec, &inputs)?;
+        groundseg::station::record::check_target(rec)?;
         let r = groundseg::files::resolve(rec);
         if r.starts_with(groundseg::files::resolve(out)) {
             return Err(Error::param(
@@ -447,6 +460,7 @@ pub fn run_emulate(
     seconds: Option<f64>,
 ) -> Result<(), Error> {
     check_seconds(seconds)?;
+    check_port(port)?;
     let (room_spec, seed) = load_room(room)?;
     let start = start_pose(&room_spec)
         .ok_or_else(|| Error::param("room", "no clear start near the south wall"))?;
@@ -491,6 +505,15 @@ pub fn run_fly(
     live: &LiveArgs,
 ) -> Result<(), Error> {
     check_seconds(seconds)?;
+    check_port(port)?;
+    if let Some(rec) = &live.record {
+        let inputs: Vec<&Path> = [&pilot.pilot, &engine.params]
+            .into_iter()
+            .filter_map(|p| p.as_deref())
+            .collect();
+        check_not_input("record", rec, &inputs)?;
+        groundseg::station::record::check_target(rec)?;
+    }
     let params = load_pilot(&pilot.pilot)?;
     let vision = vision(engine, &pilot.method)?;
     let columns = vision.columns();
