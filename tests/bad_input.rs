@@ -41,6 +41,15 @@ fn run(args: &[&str]) -> Output {
     child.wait_with_output().expect("output")
 }
 
+/// Prints how many bad inputs the suite has tried so far (with
+/// `--test-threads=1` the last line is the suite's total).
+fn tally(test: &str) {
+    println!(
+        "{test}: bad inputs tried so far {}",
+        TRIED.load(Ordering::SeqCst)
+    );
+}
+
 fn text(o: &Output) -> String {
     format!(
         "{}{}",
@@ -291,6 +300,7 @@ fn sizes_and_counts_are_bounded_before_any_work() {
         ]),
         &["bottom_history"],
     );
+    tally("sizes_and_counts_are_bounded_before_any_work");
 }
 
 #[test]
@@ -334,6 +344,7 @@ fn image_headers_are_checked_before_decoding() {
         fails(&o, &[s(input)]);
     }
     assert!(!mask.exists());
+    tally("image_headers_are_checked_before_decoding");
 }
 
 #[test]
@@ -423,6 +434,7 @@ fn unreadable_images_are_named_and_never_block() {
         s(&mask),
     ]);
     succeeds(&o);
+    tally("unreadable_images_are_named_and_never_block");
 }
 
 #[test]
@@ -577,6 +589,7 @@ fn outputs_that_are_inputs_or_the_wrong_format_are_refused_and_kept() {
         &["record", "inside the report folder"],
     );
     assert_eq!(snapshot(&d), before, "a refused output changed a file");
+    tally("outputs_that_are_inputs_or_the_wrong_format_are_refused_and_kept");
 }
 
 #[test]
@@ -682,6 +695,7 @@ fn output_folders_are_replaced_whole_and_foreign_ones_kept() {
         .filter(|n| n.starts_with('.'))
         .collect();
     assert!(left.is_empty(), "left behind: {left:?}");
+    tally("output_folders_are_replaced_whole_and_foreign_ones_kept");
 }
 
 #[test]
@@ -793,6 +807,7 @@ fn numbers_over_nothing_are_not_reported_as_numbers() {
         s(&d.join("c.toml")),
     ]);
     fails(&o, &["0 floor"]);
+    tally("numbers_over_nothing_are_not_reported_as_numbers");
 }
 
 #[test]
@@ -854,6 +869,7 @@ fn unusable_frames_are_skipped_and_named_never_the_end_of_the_run() {
         ]),
         &["frames.csv", "not a regular file"],
     );
+    tally("unusable_frames_are_skipped_and_named_never_the_end_of_the_run");
 }
 
 #[test]
@@ -993,6 +1009,7 @@ fn fields_are_validated_where_they_are_read() {
         ]),
         &["fresh"],
     );
+    tally("fields_are_validated_where_they_are_read");
 }
 
 #[test]
@@ -1048,4 +1065,5 @@ fn names_are_escaped_in_html_and_csv() {
         "bad inputs tried by this suite so far: {}",
         TRIED.load(Ordering::SeqCst)
     );
+    tally("names_are_escaped_in_html_and_csv");
 }
