@@ -1061,9 +1061,5 @@ fn names_are_escaped_in_html_and_csv() {
     // The CSV quotes a name with a comma: every row has the header's fields.
     let csv = std::fs::read_to_string(report.join("frames.csv")).unwrap();
     assert!(csv.contains("\"a#b?c%d,e\""), "{csv}");
-    println!(
-        "bad inputs tried by this suite so far: {}",
-        TRIED.load(Ordering::SeqCst)
-    );
     tally("names_are_escaped_in_html_and_csv");
 }
