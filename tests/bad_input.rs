@@ -194,6 +194,53 @@ fn mkfifo(path: &Path) {
     assert!(ok, "mkfifo {path:?}");
 }
 
+/// `segment` on the fast CPU path: front, bottom, mask, then more arguments.
+fn segment(front: &str, bottom: &str, out: &str, extra: &[&str]) -> Output {
+    let mut a = vec!["segment", "--front", front, "--bottom", bottom];
+    a.extend_from_slice(&["--backend", "cpu", "--out", out]);
+    a.extend_from_slice(extra);
+    run(&a)
+}
+
+/// `eval` of a dataset on the fast CPU path into a report, then more arguments.
+fn eval(dataset: &str, out: &str, extra: &[&str]) -> Output {
+    let mut a = vec![
+        "eval",
+        "--dataset",
+        dataset,
+        "--backend",
+        "cpu",
+        "--out",
+        out,
+    ];
+    a.extend_from_slice(extra);
+    run(&a)
+}
+
+/// `calibrate` of a dataset into a parameter file, then more arguments.
+fn calibrate(dataset: &str, out: &str, extra: &[&str]) -> Output {
+    let mut a = vec!["calibrate", "--dataset", dataset, "--out", out];
+    a.extend_from_slice(extra);
+    run(&a)
+}
+
+/// `scene` of a small generated room (seed 2, 32x18) into `out`.
+fn tiny_scene(out: &str, frames: &str) -> Output {
+    run(&[
+        "scene",
+        "--seed",
+        "2",
+        "--frames",
+        frames,
+        "--front-size",
+        "32x18",
+        "--bottom-size",
+        "32x18",
+        "--out",
+        out,
+    ])
+}
+
 fn front(scene: &Path) -> PathBuf {
     scene.join("front/000001.png")
 }
@@ -315,32 +362,12 @@ fn image_headers_are_checked_before_decoding() {
     let b = bottom(&scene);
     for (input, needle) in [(&bomb, "4096"), (&wide, "2^21")] {
         let start = Instant::now();
-        let o = run(&[
-            "segment",
-            "--front",
-            s(input),
-            "--bottom",
-            s(&b),
-            "--backend",
-            "cpu",
-            "--out",
-            s(&mask),
-        ]);
+        let o = segment(s(input), s(&b), s(&mask), &[]);
         fails(&o, &[s(input), needle]);
         // Not a timing assertion on the engine: a header check takes
         // milliseconds, decoding 23000x23000 took 13 s and 4 GB.
         assert!(start.elapsed() < Duration::from_secs(60));
-        let o = run(&[
-            "segment",
-            "--front",
-            s(&front(&scene)),
-            "--bottom",
-            s(input),
-            "--backend",
-            "cpu",
-            "--out",
-            s(&mask),
-        ]);
+        let o = segment(s(&front(&scene)), s(input), s(&mask), &[]);
         fails(&o, &[s(input)]);
     }
     assert!(!mask.exists());
@@ -370,29 +397,9 @@ fn unreadable_images_are_named_and_never_block() {
         (&empty, "decode"),
         (&text, "decode"),
     ] {
-        let o = run(&[
-            "segment",
-            "--front",
-            s(input),
-            "--bottom",
-            s(&bottom(&scene)),
-            "--backend",
-            "cpu",
-            "--out",
-            s(&mask),
-        ]);
+        let o = segment(s(input), s(&bottom(&scene)), s(&mask), &[]);
         fails(&o, &[s(input), needle]);
-        let o = run(&[
-            "segment",
-            "--front",
-            s(&front(&scene)),
-            "--bottom",
-            s(input),
-            "--backend",
-            "cpu",
-            "--out",
-            s(&mask),
-        ]);
+        let o = segment(s(&front(&scene)), s(input), s(&mask), &[]);
         fails(&o, &[s(input)]);
     }
     // Only the bottoms the reference keeps are read (bottom_history 3):
@@ -420,19 +427,12 @@ fn unreadable_images_are_named_and_never_block() {
     succeeds(&o);
     assert!(mask.is_file());
     // Ulrich reads no bottom at all.
-    let o = run(&[
-        "segment",
-        "--front",
+    let o = segment(
         s(&front(&scene)),
-        "--bottom",
         s(&fifo),
-        "--method",
-        "ulrich",
-        "--backend",
-        "cpu",
-        "--out",
         s(&mask),
-    ]);
+        &["--method", "ulrich"],
+    );
     succeeds(&o);
     tally("unreadable_images_are_named_and_never_block");
 }
@@ -487,56 +487,27 @@ fn outputs_that_are_inputs_or_the_wrong_format_are_refused_and_kept() {
         &["features", "input"],
     );
     fails(
-        &run(&[
-            "calibrate",
-            "--dataset",
-            s(&scene),
-            "--method",
-            "hsv-outlier",
-            "--out",
-            s(&report_md),
-        ]),
+        &calibrate(s(&scene), s(&report_md), &["--method", "hsv-outlier"]),
         &["P.md", ".toml"],
     );
     fails(
-        &run(&[
-            "calibrate",
-            "--dataset",
+        &calibrate(
             s(&scene),
-            "--method",
-            "hsv-outlier",
-            "--params",
             s(&params),
-            "--out",
-            s(&params),
-        ]),
+            &["--method", "hsv-outlier", "--params", s(&params)],
+        ),
         &["out", "input"],
     );
     fails(
-        &run(&[
-            "calibrate",
-            "--dataset",
+        &calibrate(
             s(&scene),
-            "--method",
-            "hsv-outlier",
-            "--out",
             s(&scene.join("frames.toml")),
-        ]),
+            &["--method", "hsv-outlier"],
+        ),
         &["out", "input"],
     );
     for out in [scene.clone(), scene.join("front"), d.clone(), photo.clone()] {
-        fails(
-            &run(&[
-                "eval",
-                "--dataset",
-                s(&scene),
-                "--backend",
-                "cpu",
-                "--out",
-                s(&out),
-            ]),
-            &["out"],
-        );
+        fails(&eval(s(&scene), s(&out), &[]), &["out"]);
     }
     fails(
         &run(&[
@@ -600,38 +571,13 @@ fn output_folders_are_replaced_whole_and_foreign_ones_kept() {
     let mine = d.join("mine");
     std::fs::create_dir(&mine).unwrap();
     std::fs::write(mine.join("thesis.tex"), "keep me").unwrap();
-    let eval = |out: &Path, extra: &[&str]| {
-        let mut a = vec![
-            "eval",
-            "--dataset",
-            s(&scene),
-            "--method",
-            "hsv-outlier",
-            "--backend",
-            "cpu",
-            "--out",
-            s(out),
-        ];
+    let hsv = |out: &Path, extra: &[&str]| {
+        let mut a = vec!["--method", "hsv-outlier"];
         a.extend_from_slice(extra);
-        run(&a)
+        eval(s(&scene), s(out), &a)
     };
-    fails(&eval(&mine, &[]), &["mine", "--force"]);
-    fails(
-        &run(&[
-            "scene",
-            "--seed",
-            "2",
-            "--frames",
-            "2",
-            "--front-size",
-            "32x18",
-            "--bottom-size",
-            "32x18",
-            "--out",
-            s(&mine),
-        ]),
-        &["mine", "--force"],
-    );
+    fails(&hsv(&mine, &[]), &["mine", "--force"]);
+    fails(&tiny_scene(s(&mine), "2"), &["mine", "--force"]);
     assert_eq!(
         std::fs::read_to_string(mine.join("thesis.tex")).unwrap(),
         "keep me"
@@ -641,51 +587,21 @@ fn output_folders_are_replaced_whole_and_foreign_ones_kept() {
     std::fs::remove_file(real.join("room.toml")).unwrap();
     let _ = std::fs::remove_file(real.join(".groundseg-output"));
     let before = snapshot(&real);
-    fails(
-        &run(&[
-            "scene",
-            "--seed",
-            "2",
-            "--frames",
-            "2",
-            "--front-size",
-            "32x18",
-            "--bottom-size",
-            "32x18",
-            "--out",
-            s(&real),
-        ]),
-        &["--force"],
-    );
+    fails(&tiny_scene(s(&real), "2"), &["--force"]);
     assert_eq!(snapshot(&real), before);
     // An earlier report is replaced whole: a stale file of it goes.
     let report = d.join("report");
-    succeeds(&eval(&report, &[]));
+    succeeds(&hsv(&report, &[]));
     std::fs::write(report.join("overlays/stale.png"), b"old").unwrap();
-    succeeds(&eval(&report, &[]));
+    succeeds(&hsv(&report, &[]));
     assert!(report.join("metrics.json").is_file());
     assert!(!report.join("overlays/stale.png").exists());
-    succeeds(&eval(&mine, &["--force"]));
+    succeeds(&hsv(&mine, &["--force"]));
     assert!(!mine.join("thesis.tex").exists());
     // An earlier, longer render leaves none of its frames behind.
     let render = d.join("render");
-    let scene_args = |frames: &'static str| {
-        vec![
-            "scene",
-            "--seed",
-            "2",
-            "--frames",
-            frames,
-            "--front-size",
-            "32x18",
-            "--bottom-size",
-            "32x18",
-            "--out",
-            s(&render),
-        ]
-    };
-    succeeds(&run(&scene_args("5")));
-    succeeds(&run(&scene_args("2")));
+    succeeds(&tiny_scene(s(&render), "5"));
+    succeeds(&tiny_scene(s(&render), "2"));
     assert_eq!(std::fs::read_dir(render.join("front")).unwrap().count(), 2);
     assert_eq!(std::fs::read_dir(render.join("label")).unwrap().count(), 2);
     // No staging folder is left beside the outputs.
@@ -706,17 +622,7 @@ fn numbers_over_nothing_are_not_reported_as_numbers() {
     let nob = scene_copy(&d, "nob");
     std::fs::remove_dir_all(nob.join("bottom")).unwrap();
     let report = d.join("r1");
-    let o = run(&[
-        "eval",
-        "--dataset",
-        s(&nob),
-        "--method",
-        "hsv-outlier,ulrich",
-        "--backend",
-        "cpu",
-        "--out",
-        s(&report),
-    ]);
+    let o = eval(s(&nob), s(&report), &["--method", "hsv-outlier, ulrich"]);
     fails(&o, &["hsv-outlier segmented no frame"]);
     assert!(!text(&o).contains("no labels"), "{}", text(&o));
     let m: serde_json::Value =
@@ -730,17 +636,7 @@ fn numbers_over_nothing_are_not_reported_as_numbers() {
             .unwrap()
             > 0.5
     );
-    succeeds(&run(&[
-        "eval",
-        "--dataset",
-        s(&nob),
-        "--method",
-        "ulrich",
-        "--backend",
-        "cpu",
-        "--out",
-        s(&d.join("r2")),
-    ]));
+    succeeds(&eval(s(&nob), s(&d.join("r2")), &["--method", "ulrich"]));
     // Labels drawn 0/1, or with no 0/255 pixel: each frame is refused by name.
     for (name, value, needle) in [
         ("zero-one", 1u8, "only 0 and 1"),
@@ -750,27 +646,13 @@ fn numbers_over_nothing_are_not_reported_as_numbers() {
         for e in std::fs::read_dir(seq.join("label")).unwrap() {
             grey_png(&e.unwrap().path(), 320, 180, value);
         }
-        let o = run(&[
-            "eval",
-            "--dataset",
-            s(&seq),
-            "--backend",
-            "cpu",
-            "--out",
-            s(&d.join(format!("r-{name}"))),
-        ]);
+        let o = eval(s(&seq), s(&d.join(format!("r-{name}"))), &[]);
         fails(&o, &[needle, "label/000001.png", "no frame was segmented"]);
-        let o = run(&[
-            "calibrate",
-            "--dataset",
+        let o = calibrate(
             s(&seq),
-            "--method",
-            "hsv-outlier",
-            "--backend",
-            "cpu",
-            "--out",
             s(&d.join("c.toml")),
-        ]);
+            &["--method", "hsv-outlier", "--backend", "cpu"],
+        );
         fails(&o, &["floor (255) and obstacle (0)"]);
         assert!(!d.join("c.toml").exists());
     }
@@ -780,32 +662,16 @@ fn numbers_over_nothing_are_not_reported_as_numbers() {
         grey_png(&e.unwrap().path(), 320, 180, 0);
     }
     let report = d.join("r-one");
-    let o = run(&[
-        "eval",
-        "--dataset",
-        s(&one),
-        "--method",
-        "hsv-outlier",
-        "--backend",
-        "cpu",
-        "--out",
-        s(&report),
-    ]);
+    let o = eval(s(&one), s(&report), &["--method", "hsv-outlier"]);
     let t = succeeds(&o);
     assert!(t.contains("every labelled pixel scored is obstacle"), "{t}");
     let m = std::fs::read_to_string(report.join("metrics.json")).unwrap();
     assert!(m.contains("every labelled pixel scored is obstacle"));
-    let o = run(&[
-        "calibrate",
-        "--dataset",
+    let o = calibrate(
         s(&one),
-        "--method",
-        "hsv-outlier",
-        "--backend",
-        "cpu",
-        "--out",
         s(&d.join("c.toml")),
-    ]);
+        &["--method", "hsv-outlier", "--backend", "cpu"],
+    );
     fails(&o, &["0 floor"]);
     tally("numbers_over_nothing_are_not_reported_as_numbers");
 }
@@ -821,17 +687,7 @@ fn unusable_frames_are_skipped_and_named_never_the_end_of_the_run() {
     grey_png(&seq.join("label/000012.png"), 160, 90, 255);
     bomb_png(&seq.join("front/000013.png"), 30000, 30000);
     let report = d.join("report");
-    let o = run(&[
-        "eval",
-        "--dataset",
-        s(&seq),
-        "--method",
-        "hsv-outlier",
-        "--backend",
-        "cpu",
-        "--out",
-        s(&report),
-    ]);
+    let o = eval(s(&seq), s(&report), &["--method", "hsv-outlier"]);
     fails(&o, &["5 frame(s) could not be used"]);
     let t = text(&o);
     for (frame, why) in [
@@ -858,15 +714,7 @@ fn unusable_frames_are_skipped_and_named_never_the_end_of_the_run() {
     std::fs::remove_file(t2.join("frames.csv")).unwrap();
     mkfifo(&t2.join("frames.csv"));
     fails(
-        &run(&[
-            "eval",
-            "--dataset",
-            s(&t2),
-            "--backend",
-            "cpu",
-            "--out",
-            s(&d.join("r2")),
-        ]),
+        &eval(s(&t2), s(&d.join("r2")), &[]),
         &["frames.csv", "not a regular file"],
     );
     tally("unusable_frames_are_skipped_and_named_never_the_end_of_the_run");
@@ -1022,17 +870,7 @@ fn names_are_escaped_in_html_and_csv() {
         copy_dir(&fixtures().join("dark-carpet"), &data.join(name));
     }
     let report = d.join("report");
-    succeeds(&run(&[
-        "eval",
-        "--dataset",
-        s(&data),
-        "--method",
-        "hsv-outlier",
-        "--backend",
-        "cpu",
-        "--out",
-        s(&report),
-    ]));
+    succeeds(&eval(s(&data), s(&report), &["--method", "hsv-outlier"]));
     let html = std::fs::read_to_string(report.join("index.html")).unwrap();
     assert!(!html.contains("<img src=x"), "unescaped name in index.html");
     assert!(html.contains("x&lt;img src=x onerror=alert(1)&gt;"));
