@@ -80,7 +80,21 @@ pub fn sibling(target: &Path, tag: &str) -> PathBuf {
     let name = target
         .file_name()
         .map_or_else(|| "out".into(), |n| n.to_string_lossy().to_string());
-    target.with_file_name(format!(".{name}.{tag}-{}", std::process::id()))
+    target.with_file_name(format!(
+        ".{}.{tag}-{}",
+        short_name(&name),
+        std::process::id()
+    ))
+}
+
+/// A name cut to at most 200 bytes (on a character boundary), so that a
+/// sibling's name stays within the 255 bytes file systems allow.
+fn short_name(name: &str) -> &str {
+    let mut end = name.len().min(200);
+    while !name.is_char_boundary(end) {
+        end -= 1;
+    }
+    &name[..end]
 }
 
 /// Writes `bytes` to `path` whole: to a temporary file beside it, then
@@ -98,6 +112,20 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
         let _ = std::fs::remove_file(&tmp);
     }
     result
+}
+
+/// Checks, before any work, that a file can be written at `path`: not a
+/// folder, its folder creatable and writable (a temporary file is made
+/// beside it and removed).
+pub fn check_writable(path: &Path) -> Result<()> {
+    if path.is_dir() {
+        return Err(bad(path, "is a folder: expected a file name"));
+    }
+    make_parent(path)?;
+    let tmp = sibling(path, "partial");
+    std::fs::write(&tmp, b"").map_err(io_error(path))?;
+    let _ = std::fs::remove_file(&tmp);
+    Ok(())
 }
 
 /// Writes a text file whole (`write_atomic`).
@@ -207,6 +235,8 @@ pub enum OutputKind {
     Flight,
     /// A rendered dataset (`scene`) or the fixtures (`fixtures`).
     Scene,
+    /// Feature planes (`segment --features`): only PNG files.
+    Features,
 }
 
 /// The file each output folder carries to say what wrote it.
@@ -218,63 +248,167 @@ impl OutputKind {
             OutputKind::Report => "report",
             OutputKind::Flight => "flight",
             OutputKind::Scene => "scene",
+            OutputKind::Features => "features",
         }
     }
 
-    /// Entries an earlier output of this kind holds, and the one of them
-    /// that identifies it when it predates the marker file.
-    fn entries(self) -> (&'static [&'static str], &'static str) {
+    /// What an earlier output of this kind holds: its entries (a file,
+    /// or a folder whose files all end in one of the extensions), and the
+    /// entries of which one identifies it when it predates the marker.
+    fn entries(self) -> (&'static [Entry], &'static [&'static str]) {
+        const IMAGES: &[&str] = &["png", "svg"];
         match self {
             OutputKind::Report => (
                 &[
-                    "metrics.json",
-                    "frames.csv",
-                    "plots",
-                    "overlays",
-                    "index.html",
+                    ("metrics.json", None),
+                    ("frames.csv", None),
+                    ("index.html", None),
+                    ("plots", Some(IMAGES)),
+                    ("overlays", Some(IMAGES)),
                 ],
-                "metrics.json",
+                &["metrics.json", "index.html"],
             ),
             OutputKind::Flight => (
                 &[
-                    "summary.json",
-                    "commands.csv",
-                    "trajectory.svg",
-                    "trajectory.png",
-                    "frames",
-                    "index.html",
-                    "sim.json",
-                    "sim.md",
+                    ("summary.json", None),
+                    ("commands.csv", None),
+                    ("trajectory.svg", None),
+                    ("trajectory.png", None),
+                    ("index.html", None),
+                    ("sim.json", None),
+                    ("sim.md", None),
+                    ("frames", Some(IMAGES)),
                 ],
-                "index.html",
+                &["summary.json", "sim.json"],
             ),
             OutputKind::Scene => (
-                &["front", "bottom", "label", "frames.csv", "room.toml"],
-                "room.toml",
+                &[
+                    ("frames.csv", None),
+                    ("room.toml", None),
+                    ("front", Some(IMAGES)),
+                    ("bottom", Some(IMAGES)),
+                    ("label", Some(IMAGES)),
+                ],
+                &["room.toml", "frames.csv"],
             ),
+            OutputKind::Features => (&[], &[]),
         }
     }
 }
 
-/// Whether folder `dir` holds an earlier output of `kind` (its marker, or
-/// only the entries that kind writes, including its identifying one).
-fn is_earlier_output(dir: &Path, kind: OutputKind) -> Result<bool> {
-    if let Ok(text) = std::fs::read_to_string(dir.join(MARKER)) {
-        return Ok(text.trim() == kind.name());
+/// An entry of an output folder: its name, and for a folder the
+/// extensions its files may have.
+type Entry = (&'static str, Option<&'static [&'static str]>);
+
+/// The marker's text, if `dir` holds a marker that is a small regular file.
+fn marker(dir: &Path) -> Option<String> {
+    let path = dir.join(MARKER);
+    match regular_file(&path) {
+        Ok(len) if len <= 64 => std::fs::read_to_string(path).ok(),
+        _ => None,
     }
-    let (known, identifying) = kind.entries();
-    let mut found = false;
+}
+
+/// Whether every file of `dir` (not recursing) ends in one of `exts`.
+fn only_files_with(dir: &Path, exts: &[&str]) -> Result<bool> {
     for entry in std::fs::read_dir(dir).map_err(io_error(dir))? {
-        let name = entry.map_err(io_error(dir))?.file_name();
-        let name = name.to_string_lossy();
-        let known_entry = known.contains(&name.as_ref())
-            || (kind == OutputKind::Flight && name.starts_with("room-"));
-        if !known_entry {
+        let p = entry.map_err(io_error(dir))?.path();
+        let ok_ext = p
+            .extension()
+            .and_then(|e| e.to_str())
+            .is_some_and(|e| exts.contains(&e));
+        if !(ok_ext && std::fs::symlink_metadata(&p).is_ok_and(|m| m.is_file())) {
             return Ok(false);
         }
-        found |= name == identifying;
     }
-    Ok(found)
+    Ok(true)
+}
+
+/// Whether folder `dir` holds an earlier output of `kind` and nothing
+/// else: every entry is one that kind writes (folders holding only its
+/// kinds of files; a flight set's `room-NNN` folders each a flight), and
+/// it carries the marker of that kind or, predating the marker, all of
+/// the identifying entries the kind always writes.
+fn is_earlier_output(dir: &Path, kind: OutputKind) -> Result<bool> {
+    if kind == OutputKind::Features {
+        let marked = marker(dir).is_some_and(|m| m.trim() == kind.name());
+        let planes = std::fs::read_dir(dir)
+            .map_err(io_error(dir))?
+            .flatten()
+            .all(|e| {
+                let n = e.file_name().to_string_lossy().to_string();
+                n == MARKER || (n.ends_with(".png") && e.path().is_file())
+            });
+        return Ok(marked && planes);
+    }
+    let (known, identifying) = kind.entries();
+    let mark = marker(dir);
+    if mark.as_deref().is_some_and(|m| m.trim() != kind.name()) {
+        return Ok(false);
+    }
+    let mut seen = Vec::new();
+    for entry in std::fs::read_dir(dir).map_err(io_error(dir))? {
+        let entry = entry.map_err(io_error(dir))?;
+        let name = entry.file_name().to_string_lossy().to_string();
+        let path = entry.path();
+        let meta = std::fs::symlink_metadata(&path).map_err(io_error(&path))?;
+        if name == MARKER && meta.is_file() {
+            continue;
+        }
+        let ok = match known.iter().find(|(n, _)| *n == name) {
+            Some((_, None)) => meta.is_file(),
+            Some((_, Some(exts))) => meta.is_dir() && only_files_with(&path, exts)?,
+            None => {
+                let room = name
+                    .strip_prefix("room-")
+                    .is_some_and(|n| !n.is_empty() && n.bytes().all(|b| b.is_ascii_digit()));
+                kind == OutputKind::Flight
+                    && room
+                    && meta.is_dir()
+                    && is_earlier_output(&path, kind)?
+            }
+        };
+        if !ok {
+            return Ok(false);
+        }
+        seen.push(name);
+    }
+    let identified = match kind {
+        // A sim set holds sim.json; a demo, summary.json.
+        OutputKind::Flight => identifying.iter().any(|n| seen.iter().any(|s| s == n)),
+        _ => identifying.iter().all(|n| seen.iter().any(|s| s == n)),
+    };
+    Ok(mark.is_some() || identified)
+}
+
+/// Removes staging folders of `target` left by runs that were killed
+/// (their process is gone; Linux only, where /proc tells).
+fn remove_stale_staging(target: &Path) {
+    let (Some(parent), Some(name)) = (target.parent(), target.file_name()) else {
+        return;
+    };
+    if !Path::new("/proc/self").exists() {
+        return;
+    }
+    let prefix = format!(".{}.", short_name(&name.to_string_lossy()));
+    let Ok(entries) = std::fs::read_dir(parent) else {
+        return;
+    };
+    for e in entries.flatten() {
+        let n = e.file_name().to_string_lossy().to_string();
+        let Some(rest) = n.strip_prefix(&prefix) else {
+            continue;
+        };
+        let pid = rest
+            .strip_prefix("partial-")
+            .or_else(|| rest.strip_prefix("old-"))
+            .and_then(|p| p.parse::<u32>().ok());
+        if let Some(pid) = pid {
+            if pid != std::process::id() && !Path::new(&format!("/proc/{pid}")).exists() {
+                let _ = std::fs::remove_dir_all(e.path());
+            }
+        }
+    }
 }
 
 /// A folder output under construction: written into a staging folder
@@ -329,6 +463,7 @@ impl OutputDir {
             }
         }
         make_parent(target)?;
+        remove_stale_staging(target);
         let staging = sibling(target, "partial");
         if staging.exists() {
             std::fs::remove_dir_all(&staging).map_err(io_error(&staging))?;
@@ -451,17 +586,20 @@ mod tests {
         let target = d.join("report");
         let out = OutputDir::stage("out", &target, OutputKind::Report, false, &[]).unwrap();
         std::fs::write(out.path().join("metrics.json"), "1").unwrap();
-        std::fs::write(out.path().join("extra-old.txt"), "1").unwrap();
+        std::fs::write(out.path().join("index.html"), "1").unwrap();
+        std::fs::create_dir(out.path().join("overlays")).unwrap();
+        std::fs::write(out.path().join("overlays/stale.png"), "1").unwrap();
         out.commit().unwrap();
         // A second run replaces the first whole: nothing of it stays.
         let out = OutputDir::stage("out", &target, OutputKind::Report, false, &[]).unwrap();
         std::fs::write(out.path().join("metrics.json"), "2").unwrap();
+        std::fs::write(out.path().join("index.html"), "2").unwrap();
         out.commit().unwrap();
         assert_eq!(
             std::fs::read_to_string(target.join("metrics.json")).unwrap(),
             "2"
         );
-        assert!(!target.join("extra-old.txt").exists());
+        assert!(!target.join("overlays/stale.png").exists());
         assert_eq!(std::fs::read_dir(&d).unwrap().count(), 1, "no staging left");
         // A run that fails before its commit leaves the earlier report.
         let out = OutputDir::stage("out", &target, OutputKind::Report, false, &[]).unwrap();
@@ -472,6 +610,10 @@ mod tests {
             "2"
         );
         assert_eq!(std::fs::read_dir(&d).unwrap().count(), 1);
+        // An earlier report with someone's notes added is not an earlier report.
+        std::fs::write(target.join("notes.txt"), "mine").unwrap();
+        assert!(OutputDir::stage("out", &target, OutputKind::Report, false, &[]).is_err());
+        std::fs::remove_file(target.join("notes.txt")).unwrap();
         // A folder of someone else's files is refused, unless forced.
         let mine = d.join("mine");
         std::fs::create_dir(&mine).unwrap();

@@ -901,3 +901,152 @@ fn names_are_escaped_in_html_and_csv() {
     assert!(csv.contains("\"a#b?c%d,e\""), "{csv}");
     tally("names_are_escaped_in_html_and_csv");
 }
+
+#[test]
+fn what_a_hunt_for_bad_inputs_found() {
+    let d = temp("hunt");
+    let scene = scene_copy(&d, "seq");
+    let (f, b) = (
+        s(&front(&scene)).to_string(),
+        s(&bottom(&scene)).to_string(),
+    );
+    // A marker that is a FIFO, or an earlier report with a user's file
+    // added, or a lone metrics.json: none is an earlier report.
+    let fifo_out = d.join("fifo-out");
+    std::fs::create_dir(&fifo_out).unwrap();
+    mkfifo(&fifo_out.join(".groundseg-output"));
+    fails(&eval(s(&scene), s(&fifo_out), &[]), &["--force"]);
+    let report = d.join("report");
+    succeeds(&eval(s(&scene), s(&report), &[]));
+    std::fs::write(report.join("notes.txt"), "mine").unwrap();
+    fails(&eval(s(&scene), s(&report), &[]), &["--force"]);
+    assert!(report.join("notes.txt").is_file());
+    let lone = d.join("lone");
+    std::fs::create_dir(&lone).unwrap();
+    std::fs::write(lone.join("metrics.json"), "{\"precious\": 1}").unwrap();
+    fails(&eval(s(&scene), s(&lone), &[]), &["--force"]);
+    // Feature planes: staged whole, never over the mask, never into a
+    // folder of other files.
+    let planes = d.join("planes");
+    let mask = d.join("mask.png");
+    succeeds(&segment(
+        &f,
+        &b,
+        s(&mask),
+        &["--method", "laws-outlier", "--features", s(&planes)],
+    ));
+    let laws = std::fs::read_dir(&planes).unwrap().count();
+    succeeds(&segment(
+        &f,
+        &b,
+        s(&mask),
+        &["--method", "edges-outlier", "--features", s(&planes)],
+    ));
+    assert!(
+        std::fs::read_dir(&planes).unwrap().count() < laws,
+        "stale planes stayed"
+    );
+    fails(
+        &segment(
+            &f,
+            &b,
+            s(&planes.join("edgeness.png")),
+            &["--method", "edges-outlier", "--features", s(&planes)],
+        ),
+        &["out"],
+    );
+    fails(
+        &segment(&f, &b, s(&mask), &["--features", s(&lone)]),
+        &["features"],
+    );
+    // A method listed twice is an error, not a false "segmented no frame".
+    fails(
+        &eval(
+            s(&scene),
+            s(&d.join("r2")),
+            &["--method", "hsv-outlier,hsv-outlier"],
+        ),
+        &["listed twice"],
+    );
+    // calibrate --test on a set that can show nothing.
+    let nolab = scene_copy(&d, "nolab");
+    std::fs::remove_dir_all(nolab.join("label")).unwrap();
+    fails(
+        &calibrate(
+            s(&scene),
+            s(&d.join("c.toml")),
+            &[
+                "--method",
+                "hsv-outlier",
+                "--backend",
+                "cpu",
+                "--test",
+                s(&nolab),
+            ],
+        ),
+        &["nolab", "floor (255) and obstacle (0)"],
+    );
+    assert!(!d.join("c.toml").exists());
+    // Broken fixtures leave every fixture scene as it was.
+    let fx = d.join("fx");
+    copy_dir(&fixtures().join("../rooms"), &fx.join("rooms"));
+    copy_dir(&fixtures(), &fx.join("scenes"));
+    std::fs::write(
+        fx.join("rooms/tiled-corridor.toml"),
+        "size = [nan, 1.0, 1.0]\n",
+    )
+    .unwrap();
+    let before = snapshot(&fx);
+    fails(
+        &run(&["fixtures", "--out", s(&fx)]),
+        &["tiled-corridor.toml"],
+    );
+    assert_eq!(snapshot(&fx), before);
+    // probe never writes its pictures over the recording.
+    let rec = d.join("pics/0000000009.png");
+    std::fs::create_dir_all(rec.parent().unwrap()).unwrap();
+    std::fs::write(&rec, b"a recording").unwrap();
+    fails(
+        &run(&["probe", s(&rec), "--frames", s(&d.join("pics"))]),
+        &["frames", "input"],
+    );
+    assert_eq!(std::fs::read(&rec).unwrap(), b"a recording");
+    // Seeds that wrap, doors and lights far outside the room.
+    fails(
+        &run(&[
+            "sim",
+            "--seed",
+            "18446744073709551615",
+            "--rooms",
+            "2",
+            "--out",
+            s(&d.join("sim")),
+        ]),
+        &["seed"],
+    );
+    let base = std::fs::read_to_string(fixtures().join("../rooms/dark-carpet.toml")).unwrap();
+    let room = d.join("far.toml");
+    assert!(base.contains("at = [3.0, 3.0, 2.75]"));
+    std::fs::write(
+        &room,
+        base.replacen("at = [3.0, 3.0, 2.75]", "at = [3.0, 3.0, -1e9]", 1),
+    )
+    .unwrap();
+    fails(
+        &run(&[
+            "scene",
+            "--room",
+            s(&room),
+            "--frames",
+            "1",
+            "--out",
+            s(&d.join("s")),
+        ]),
+        &["lights[0].at"],
+    );
+    // A long but legal output name still works (the temporary name is cut).
+    let long = d.join(format!("{}.png", "m".repeat(240)));
+    succeeds(&segment(&f, &b, s(&long), &[]));
+    assert!(long.is_file());
+    tally("what_a_hunt_for_bad_inputs_found");
+}

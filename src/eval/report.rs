@@ -198,8 +198,10 @@ pub fn write_report(ev: &Evaluation, out: &Path, columns: u32) -> Result<()> {
         )?;
     }
     let mut pictures = Vec::new();
-    for s in &ev.samples {
-        let name = format!("{}-{}.png", s.sequence, s.frame);
+    for (k, s) in ev.samples.iter().enumerate() {
+        // Numbered: sequence `a-b`, frame `c` and sequence `a`, frame `b-c`
+        // must not share a file.
+        let name = format!("{k:02}-{}-{}.png", s.sequence, s.frame);
         save_rgb(
             &out.join("overlays").join(&name),
             &overlay_strip(s, columns),

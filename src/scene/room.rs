@@ -288,8 +288,17 @@ impl Room {
             return Err("lights: one to 64 lights".into());
         }
         for (i, l) in self.lights.iter().enumerate() {
-            if !l.at.iter().all(|v| v.is_finite()) {
-                return Err(format!("lights[{i}].at {:?}: finite metres", l.at));
+            let inside = l.at[0] >= -1.0
+                && l.at[0] <= w + 1.0
+                && l.at[1] >= -1.0
+                && l.at[1] <= d + 1.0
+                && l.at[2] >= 0.0
+                && l.at[2] <= h + 1.0;
+            if !inside {
+                return Err(format!(
+                    "lights[{i}].at {:?}: within a metre of the room, not below the floor",
+                    l.at
+                ));
             }
             if !(l.intensity > 0.0 && l.intensity <= 100.0) {
                 return Err(format!(
@@ -308,12 +317,14 @@ impl Room {
             return Err("at most 1000 obstacles and 100 doors".into());
         }
         for (i, door) in self.walls.doors.iter().enumerate() {
-            let finite = [door.at, door.width, door.height]
-                .iter()
-                .all(|v| v.is_finite());
-            if !finite || door.width <= 0.0 || door.height <= 0.0 || !colour_ok(&door.colour) {
+            let sane = (0.0..=100.0).contains(&door.at)
+                && door.width > 0.0
+                && door.width <= 100.0
+                && door.height > 0.0
+                && door.height <= 20.0;
+            if !sane || !colour_ok(&door.colour) {
                 return Err(format!(
-                    "walls.doors[{i}]: at, width and height finite (sizes > 0), colour 0..1"
+                    "walls.doors[{i}]: at 0..100 m along its wall, width 0..100 m, height 0..20 m, colour 0..1"
                 ));
             }
         }

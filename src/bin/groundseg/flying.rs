@@ -329,6 +329,18 @@ pub fn run_demo(
     )?;
     let out = report.commit()?;
     println!("report: {}", out.join("index.html").display());
+    nothing_segmented(log.summary.processed, "the flight")
+}
+
+/// A flight that segmented no front frame measured nothing of the vision:
+/// said so, and the run exits non-zero (after its report is written).
+fn nothing_segmented(processed: u64, what: &str) -> Result<(), Error> {
+    if processed == 0 {
+        return Err(Error::param(
+            "seconds",
+            format!("{what} segmented no front frame (too short, or no bottom reference was taken): it measured nothing of the vision"),
+        ));
+    }
     Ok(())
 }
 
@@ -351,6 +363,12 @@ pub fn run_sim(
     }
     if !(0.0..=2000.0).contains(&engine_ms) {
         return Err(Error::param("engine-ms", format!("{engine_ms}: 0..2000")));
+    }
+    if seed.checked_add(rooms as u64 - 1).is_none() {
+        return Err(Error::param(
+            "seed",
+            format!("{seed}: seed + rooms - 1 must fit in 64 bits"),
+        ));
     }
     let size = super::parse_size(size)?;
     let params = load_pilot(&pilot.pilot)?;
@@ -428,6 +446,10 @@ pub fn run_sim(
         "total: {air:.1} s in the air, {dist:.2} m flown, {coll} collisions ({:.2} per minute)",
         coll as f64 / (air / 60.0).max(1e-9)
     );
+    let processed: u64 = rows
+        .iter()
+        .map(|r| r["summary"]["processed"].as_u64().unwrap_or(0))
+        .sum();
     let json = serde_json::json!({
         "method": method.name(),
         "seconds": seconds,
@@ -448,7 +470,7 @@ pub fn run_sim(
         out.join("sim.md").display(),
         out.join("room-NNN/index.html").display()
     );
-    Ok(())
+    nothing_segmented(processed, "no flight of the set")
 }
 
 /// `groundseg emulate`: the fake drone on the network until Ctrl-C.
@@ -573,6 +595,12 @@ pub fn run_replay(
         "replayed {} ticks: {} records equal; {} AT datagrams: {} equal; {} results: {} with the recorded decision",
         report.ticks, report.ticks_equal, report.at_datagrams, report.at_equal, report.results, report.results_equal
     );
+    if report.ticks == 0 {
+        return Err(Error::Dataset {
+            path: file.to_path_buf(),
+            reason: "the recording holds no tick: there is nothing to compare".into(),
+        });
+    }
     match &report.first_difference {
         None => println!("the replay equals the recording"),
         Some(d) => println!("first difference: {d}"),

@@ -391,8 +391,26 @@ fn segment(
             return Err(Error::param("overlay", "is the same file as --out"));
         }
     }
-    if let Some(dir) = features {
-        check_not_input("features", dir, &inputs)?;
+    let features_dir = match features {
+        Some(dir) => {
+            for (field, file) in [("out", Some(out)), ("overlay", overlay_path)] {
+                if let Some(f) = file {
+                    check_not_input(field, f, &[dir])?;
+                }
+            }
+            // Staged and swapped whole: no plane of an earlier method stays.
+            Some(OutputDir::stage(
+                "features",
+                dir,
+                OutputKind::Features,
+                false,
+                &inputs,
+            )?)
+        }
+        None => None,
+    };
+    for file in [Some(out), overlay_path].into_iter().flatten() {
+        groundseg::files::check_writable(file)?;
     }
     let front_frame = Frame::load(front)?;
     let engine = open_engine(engine_args)?;
@@ -426,8 +444,8 @@ fn segment(
     if let Some(o) = overlay_path {
         save_rgb(o, &overlay(&front_frame, &seg.mask))?;
     }
-    if let Some(dir) = features {
-        make_dir(dir)?;
+    if let Some(staged) = features_dir {
+        let dir = staged.path();
         for (name, plane) in &seg.features {
             let data: Vec<u16> = plane.iter().map(|&v| v.min(65535) as u16).collect();
             let img =
@@ -436,6 +454,7 @@ fn segment(
             let path = dir.join(format!("{}.png", name.replace([' ', '+'], "_")));
             groundseg::files::write_png(&path, &img)?;
         }
+        staged.commit()?;
     }
     let floor = seg.mask.iter().filter(|&&m| m == 255).count();
     println!(
@@ -469,7 +488,16 @@ fn parse_methods(list: &str) -> Result<Vec<Method>, Error> {
     if list == "all" {
         return Ok(Method::all());
     }
-    list.split(',').map(|m| Method::parse(m.trim())).collect()
+    let methods: Vec<Method> = list
+        .split(',')
+        .map(|m| Method::parse(m.trim()))
+        .collect::<Result<_, _>>()?;
+    for (k, m) in methods.iter().enumerate() {
+        if methods[..k].contains(m) {
+            return Err(Error::param("method", format!("{m} is listed twice")));
+        }
+    }
+    Ok(methods)
 }
 
 fn eval(
@@ -594,8 +622,14 @@ fn calibrate(
     inputs.extend(engine_args.params.as_deref());
     check_not_input("out", out, &inputs)?;
     check_not_input("out", &md, &inputs)?;
+    groundseg::files::check_writable(out)?;
+    groundseg::files::check_writable(&md)?;
     let data = Dataset::open(dataset)?;
     let test_data = test.map(Dataset::open).transpose()?;
+    // The test set must be able to show something too.
+    if let Some(td) = &test_data {
+        groundseg::eval::calibrate::survey(td)?;
+    }
     let base = load_params(&engine_args.params)?;
     let engine = open_engine(engine_args)?;
     eprintln!(
@@ -666,13 +700,19 @@ fn calibrate(
 
 fn write_fixtures(out: &Path) -> Result<(), Error> {
     use groundseg::scene::{write_sequence, SceneSpec, DEFAULT_SCENES};
+    // Every scene is rendered before any replaces its folder: a failure
+    // leaves the fixtures as they were.
+    let mut staged = Vec::new();
     for (name, height) in DEFAULT_SCENES {
         let spec = SceneSpec::default_scene(&out.join("rooms"), name, height)?;
         let dir = out.join("scenes").join(name);
-        let staged = OutputDir::stage("out", &dir, OutputKind::Scene, false, &[])?;
-        write_sequence(&spec, staged.path(), |_| {})?;
-        staged.commit()?;
-        println!("wrote {}", dir.display());
+        let rooms = out.join("rooms");
+        let s = OutputDir::stage("out", &dir, OutputKind::Scene, false, &[&rooms])?;
+        write_sequence(&spec, s.path(), |_| {})?;
+        staged.push(s);
+    }
+    for s in staged {
+        println!("wrote {}", s.commit()?.display());
     }
     Ok(())
 }
@@ -878,6 +918,9 @@ fn probe(file: &Path, frames: Option<&Path>) -> Result<(), Error> {
             path: file.to_path_buf(),
             reason: format!("{size} bytes, over the 1 GiB a probe reads"),
         });
+    }
+    if let Some(dir) = frames {
+        check_not_input("frames", dir, &[file])?;
     }
     let bytes = std::fs::read(file).map_err(io)?;
     let p = groundseg::drone::probe::probe(&bytes);
