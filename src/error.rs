@@ -80,6 +80,18 @@ pub enum Error {
 pub type Result<T> = std::result::Result<T, Error>;
 
 impl Error {
+    /// What is wrong, without the file's name (for a caller that names
+    /// the file itself).
+    pub fn reason(self) -> String {
+        match self {
+            Error::Io { source, .. } => source.to_string(),
+            Error::Dataset { reason, .. }
+            | Error::Image { reason, .. }
+            | Error::ParamFile { reason, .. } => reason,
+            other => other.to_string(),
+        }
+    }
+
     /// A parameter error.
     pub fn param(field: &str, reason: impl Into<String>) -> Self {
         Error::Param {

@@ -108,11 +108,7 @@ pub fn decode_checked(
     path: &Path,
     fits: impl FnOnce(u32, u32) -> std::result::Result<(), String>,
 ) -> std::result::Result<image::DynamicImage, String> {
-    crate::files::regular_file(path).map_err(|e| match e {
-        Error::Io { source, .. } => source.to_string(),
-        Error::Dataset { reason, .. } => reason,
-        other => other.to_string(),
-    })?;
+    crate::files::regular_file(path).map_err(Error::reason)?;
     let file = std::fs::File::open(path).map_err(|e| e.to_string())?;
     decode_from(std::io::BufReader::new(file), fits)
 }

@@ -257,11 +257,7 @@ impl Params {
     pub fn load(path: &Path) -> Result<Params> {
         let text = crate::files::read_text(path).map_err(|e| Error::ParamFile {
             path: path.to_path_buf(),
-            reason: match e {
-                Error::Io { source, .. } => source.to_string(),
-                Error::Dataset { reason, .. } => reason,
-                other => other.to_string(),
-            },
+            reason: e.reason(),
         })?;
         Params::parse(&text).map_err(|e| match e {
             Error::ParamFile { reason, .. } => Error::ParamFile {
