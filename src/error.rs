@@ -38,6 +38,14 @@ pub enum Error {
         /// What is wrong.
         reason: String,
     },
+    /// A model file (learned classifiers) could not be read, or breaks its format.
+    #[error("{path}: {reason}")]
+    Model {
+        /// The file (or `built-in` for the default model).
+        path: PathBuf,
+        /// What is wrong, naming the field.
+        reason: String,
+    },
     /// A frame's size is outside what the engine supports.
     #[error("frame size {width}x{height}: {reason}")]
     FrameSize {
@@ -87,7 +95,8 @@ impl Error {
             Error::Io { source, .. } => source.to_string(),
             Error::Dataset { reason, .. }
             | Error::Image { reason, .. }
-            | Error::ParamFile { reason, .. } => reason,
+            | Error::ParamFile { reason, .. }
+            | Error::Model { reason, .. } => reason,
             other => other.to_string(),
         }
     }

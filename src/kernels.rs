@@ -116,6 +116,10 @@ kernel_table! {
     OutlierCount = outlier_count(features, refdata) -> count;
     /// Outlier count to the 255/0 mask.
     Mask = mask(count) -> mask;
+    /// Feature planes into the per-pixel feature vector (learned classifiers).
+    GatherPlanes = gather_planes(features) -> vector;
+    /// A tree ensemble's score per pixel (learned classifiers).
+    TreeScore = tree_score(vector, model, refdata) -> count;
     /// Ulrich & Nourbakhsh: 5x5 binomial blur of RGB.
     UlrichBlur = ulrich_blur(rgb) -> blurred;
     /// Ulrich & Nourbakhsh: per-pixel test against the trapezoid histograms.

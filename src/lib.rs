@@ -42,6 +42,7 @@ pub mod fused;
 pub mod gpu;
 pub mod html;
 pub mod kernels;
+pub mod learn;
 pub mod methods;
 pub mod nav;
 pub mod params;

@@ -12,6 +12,7 @@ const LAYERS: &[&[&str]] = &[
     &[
         "kernels",
         "fused",
+        "learn",
         "nav",
         "dataset",
         "scene",

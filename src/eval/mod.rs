@@ -10,6 +10,7 @@ pub mod calibrate;
 pub mod metrics;
 pub mod report;
 pub mod svg;
+pub mod train;
 
 use crate::dataset::Dataset;
 use crate::engine::Output;

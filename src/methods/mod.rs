@@ -14,6 +14,7 @@
 pub mod colour;
 pub mod edges;
 pub mod laws;
+pub mod learned;
 pub mod ulrich;
 
 use crate::error::{Error, Result};
@@ -104,6 +105,7 @@ static REGISTRY: &[&dyn Recipe] = &[
     &laws::LAWS_DISTANCE,
     &ulrich::ULRICH,
     &ulrich::ULRICH_WINDOW,
+    &learned::LEARNED,
 ];
 
 /// A segmentation method: a handle on its recipe.

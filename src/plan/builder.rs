@@ -344,6 +344,13 @@ impl Builder {
             self.step(Kernel::OutlierCount, &po, &[f.buf, refdata, count], label);
             fence_base += 2 * f.planes;
         }
+        self.mask_of_count(max_outliers);
+    }
+
+    /// The mask of the count: floor where it is at most `max_outliers`.
+    pub fn mask_of_count(&mut self, max_outliers: u32) {
+        let n = self.n;
+        let count = self.count();
         let m = self.buffer("mask", n.div_ceil(4) as usize);
         let pm = mask::Params {
             n: n.div_ceil(4),

@@ -6,6 +6,8 @@ use groundseg::bench::{BenchBackend, BenchSpec};
 use groundseg::dataset::Dataset;
 use groundseg::engine::BackendChoice;
 use groundseg::frame::{overlay, save_mask, save_rgb};
+use groundseg::learn::model::Model;
+use groundseg::methods::learned::Learned;
 use groundseg::{Engine, Error, Frame, FrontOutcome, Method, Output, Params, Session};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -51,6 +53,10 @@ struct EngineArgs {
     /// Parameter file (TOML); absent fields keep their defaults.
     #[arg(long)]
     params: Option<PathBuf>,
+    /// Model file of the `learned` method (`groundseg train`); without
+    /// it, the built-in default model (docs/MODEL.md).
+    #[arg(long)]
+    model: Option<PathBuf>,
 }
 
 #[derive(Subcommand)]
@@ -273,6 +279,46 @@ enum Command {
         #[arg(long)]
         force: bool,
     },
+    /// Trains a learned floor classifier on labelled datasets and writes
+    /// its model file (use it with `--model FILE --method learned`).
+    Train {
+        /// Labelled datasets to train on, comma-separated.
+        #[arg(long)]
+        dataset: String,
+        /// The trainer: boosted (histogram gradient boosting) or rep-tree
+        /// (the thesis's REP tree, Weka's defaults).
+        #[arg(long, default_value = "boosted")]
+        model: String,
+        /// Model file to write (.json).
+        #[arg(long)]
+        out: PathBuf,
+        /// Labelled datasets to report held-out accuracy on, comma-separated.
+        #[arg(long)]
+        test: Option<String>,
+        /// Pixels sampled per labelled frame, half floor, half obstacle.
+        #[arg(long, default_value_t = 2000)]
+        samples: usize,
+        /// Seed of the sampling (and of the REP tree's folds).
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Boosted: trees.
+        #[arg(long, default_value_t = 60)]
+        trees: usize,
+        /// Boosted: leaves per tree.
+        #[arg(long, default_value_t = 15)]
+        leaves: usize,
+        /// Also write the sampled pixels as CSV (train.csv, test.csv) into
+        /// this folder, for the peers (tools/peers.py).
+        #[arg(long)]
+        export: Option<PathBuf>,
+        /// Backend that computes the features.
+        #[arg(long, value_enum, default_value = "cpu")]
+        backend: BackendArg,
+        /// Parameter file (TOML); the model records the parameters that
+        /// shape its features.
+        #[arg(long)]
+        params: Option<PathBuf>,
+    },
     /// Searches a method's thresholds to maximise a metric on a labelled
     /// dataset and writes them as a parameter file; with --test, shows how
     /// they do on another dataset.
@@ -349,6 +395,9 @@ fn load_params(path: &Option<PathBuf>) -> Result<Params, Error> {
 
 fn open_engine(args: &EngineArgs) -> Result<Engine, Error> {
     let params = load_params(&args.params)?;
+    if let Some(path) = &args.model {
+        Learned::use_model(Model::load(path)?)?;
+    }
     match args.backend {
         BackendArg::Cpu => Engine::open(&BackendChoice::Fast, params),
         BackendArg::Reference => Engine::open(&BackendChoice::Reference, params),
@@ -587,6 +636,156 @@ fn eval(
             path: dataset.to_path_buf(),
             reason: format!("{failed} frame(s) could not be used and were skipped"),
         });
+    }
+    Ok(())
+}
+
+struct TrainArgs<'a> {
+    dataset: &'a str,
+    kind: &'a str,
+    out: &'a Path,
+    test: Option<&'a str>,
+    samples: usize,
+    seed: u64,
+    trees: usize,
+    leaves: usize,
+    export: Option<&'a Path>,
+    engine: EngineArgs,
+}
+
+fn train(a: &TrainArgs) -> Result<(), Error> {
+    use groundseg::eval::train::{
+        feature_method, sample_accuracy, sample_dataset, write_csv, Trainer,
+    };
+    use groundseg::learn::samples::Samples;
+    let trainer = match a.kind {
+        "boosted" => {
+            if !(1..=1024).contains(&a.trees) || !(2..=256).contains(&a.leaves) {
+                return Err(Error::param("trees", "trees 1..=1024 and leaves 2..=256"));
+            }
+            Trainer::Boosted(groundseg::learn::boost::Settings {
+                trees: a.trees,
+                leaves: a.leaves,
+                ..Default::default()
+            })
+        }
+        "rep-tree" => Trainer::RepTree(groundseg::learn::rep_tree::Settings {
+            seed: a.seed,
+            ..Default::default()
+        }),
+        other => {
+            return Err(Error::param(
+                "model",
+                format!("`{other}`: boosted or rep-tree"),
+            ))
+        }
+    };
+    if !(2..=1_000_000).contains(&a.samples) {
+        return Err(Error::param(
+            "samples",
+            format!("{} (2 to 1000000 a frame)", a.samples),
+        ));
+    }
+    if a.out.extension().is_none_or(|e| e != "json") {
+        return Err(Error::param(
+            "out",
+            format!("{}: the model file must end in .json", a.out.display()),
+        ));
+    }
+    let split = |list: &str| -> Result<Vec<(PathBuf, Dataset)>, Error> {
+        list.split(',')
+            .map(|d| {
+                let p = PathBuf::from(d.trim());
+                Dataset::open(&p).map(|ds| (p, ds))
+            })
+            .collect()
+    };
+    let train_sets = split(a.dataset)?;
+    let test_sets = a.test.map(split).transpose()?.unwrap_or_default();
+    let mut inputs: Vec<&Path> = train_sets
+        .iter()
+        .chain(&test_sets)
+        .map(|(p, _)| p.as_path())
+        .collect();
+    inputs.extend(a.engine.params.as_deref());
+    check_not_input("out", a.out, &inputs)?;
+    groundseg::files::check_writable(a.out)?;
+    let engine = open_engine(&a.engine)?;
+    let params = engine.params().clone();
+    eprintln!("backend: {}", engine.backend_name());
+    let mut session = Session::new(engine, &[feature_method(&params)?]);
+    let mut sample = |sets: &[(PathBuf, Dataset)], what: &str| -> Result<Samples, Error> {
+        let mut all = Samples::default();
+        for (path, ds) in sets {
+            let bar = indicatif::ProgressBar::new(ds.frame_count() as u64);
+            bar.set_message(format!("{what}: {}", path.display()));
+            bar.set_style(
+                indicatif::ProgressStyle::with_template(
+                    "{bar:40} {pos}/{len} frames {msg} {elapsed}",
+                )
+                .expect("template"),
+            );
+            let name = path
+                .file_name()
+                .map_or("dataset".into(), |n| n.to_string_lossy().into_owned());
+            let s = sample_dataset(&mut session, ds, &name, a.samples, a.seed, |d, _| {
+                bar.set_position(d as u64)
+            })?;
+            bar.finish_and_clear();
+            eprintln!(
+                "{what}: {} — {} frames, {} floor and {} obstacle pixels",
+                path.display(),
+                s.frames.len(),
+                s.classes()[0],
+                s.classes()[1]
+            );
+            all.extend(s);
+        }
+        Ok(all)
+    };
+    let train_samples = sample(&train_sets, "train")?;
+    let test_samples = sample(&test_sets, "test")?;
+    if let Some(dir) = a.export {
+        make_dir(dir)?;
+        write_csv(&train_samples, &params, &dir.join("train.csv"))?;
+        if !test_samples.is_empty() {
+            write_csv(&test_samples, &params, &dir.join("test.csv"))?;
+        }
+        eprintln!("samples: {}", dir.display());
+    }
+    let provenance = groundseg::learn::model::Provenance {
+        datasets: train_sets
+            .iter()
+            .map(|(p, _)| p.display().to_string())
+            .collect(),
+        seed: a.seed,
+        ..Default::default()
+    };
+    let started = Instant::now();
+    let bar = indicatif::ProgressBar::new(match &trainer {
+        Trainer::Boosted(s) => s.trees as u64,
+        Trainer::RepTree(_) => 1,
+    });
+    let model =
+        groundseg::eval::train::train(&train_samples, &params, &trainer, provenance, |t| {
+            bar.set_position(t as u64)
+        })?;
+    bar.finish_and_clear();
+    groundseg::files::write_text(a.out, &model.to_json())?;
+    let (acc, bal) = sample_accuracy(&model, &train_samples);
+    println!(
+        "{}: {} trees, {} nodes, trained in {:.1} s on {} samples of {} frames",
+        a.out.display(),
+        model.trees(),
+        model.nodes(),
+        started.elapsed().as_secs_f64(),
+        train_samples.len(),
+        train_samples.frames.len()
+    );
+    println!("training samples: accuracy {acc:.3}, balanced {bal:.3} (seen in training)");
+    if !test_samples.is_empty() {
+        let (acc, bal) = sample_accuracy(&model, &test_samples);
+        println!("held-out samples: accuracy {acc:.3}, balanced {bal:.3}");
     }
     Ok(())
 }
@@ -965,6 +1164,7 @@ fn main() -> ExitCode {
             backend: BackendArg::Auto,
             adapter: None,
             params: None,
+            model: None,
         },
         out: PathBuf::from("out/demo"),
         force: false,
@@ -1069,6 +1269,35 @@ fn main() -> ExitCode {
             out,
             force,
         } => eval(dataset, method, engine, *bottom_history, out, *force),
+        Command::Train {
+            dataset,
+            model,
+            out,
+            test,
+            samples,
+            seed,
+            trees,
+            leaves,
+            export,
+            backend,
+            params,
+        } => train(&TrainArgs {
+            dataset,
+            kind: model,
+            out,
+            test: test.as_deref(),
+            samples: *samples,
+            seed: *seed,
+            trees: *trees,
+            leaves: *leaves,
+            export: export.as_deref(),
+            engine: EngineArgs {
+                backend: *backend,
+                adapter: None,
+                params: params.clone(),
+                model: None,
+            },
+        }),
         Command::Calibrate {
             dataset,
             method,

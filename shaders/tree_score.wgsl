@@ -1,0 +1,75 @@
+// tree_score.wgsl: the score of a tree ensemble (the learned classifiers)
+// at every pixel, from the per-pixel feature vector, written as the count
+// the mask kernel thresholds: OFFSET - score, floor where it is at most
+// OFFSET - threshold. Integer only: integer thresholds on integer
+// features, leaf values summed in fixed point (i32; the model file bounds
+// |score| < 2^30, so nothing wraps).
+//
+// The model buffer: the roots of the trees (params.trees words), then two
+// words per node, (feature, left child) for a split and (LEAF, value bits)
+// for a leaf; a split's right child is its left child + 1. A split sends
+// the pixel left when its value is below refdata[thr_base + node].
+// Features 0..planes are the vector's planes, planes..2*planes the same
+// planes (their thresholds transformed on the host from bottom-relative
+// units), 2*planes the row position 1024*y/height.
+// Twin: src/cpu/tree_score.rs. docs/SPEC.md, "Learned classifiers".
+
+struct Params {
+    n: u32,          // pixels
+    width: u32,
+    height: u32,
+    planes: u32,     // planes of the feature vector
+    trees: u32,
+    thr_base: u32,   // refdata index of node 0's threshold
+    bias: u32,       // i32 bits: the score before any tree
+    _p7: u32,
+}
+
+const LEAF: u32 = 0xffffffffu;
+const OFFSET: i32 = 1073741824;
+const MAX_DEPTH: u32 = 32u;
+
+@group(0) @binding(0) var<uniform> params: Params;
+@group(0) @binding(1) var<storage, read> vector: array<u32>;
+@group(0) @binding(2) var<storage, read> model: array<u32>;
+@group(0) @binding(3) var<storage, read> refdata: array<u32>;
+@group(0) @binding(4) var<storage, read_write> count: array<u32>;
+
+fn feature_value(f: u32, p: u32, y: u32) -> u32 {
+    if (f >= 2u * params.planes) {
+        return (y * 1024u) / params.height;
+    }
+    var plane = f;
+    if (f >= params.planes) {
+        plane = f - params.planes;
+    }
+    return vector[plane * params.n + p];
+}
+
+@compute @workgroup_size(WG)
+fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
+    let p = flat_index(gid, nwg);
+    if (p >= params.n) {
+        return;
+    }
+    let y = p / params.width;
+    var score = bitcast<i32>(params.bias);
+    for (var t = 0u; t < params.trees; t++) {
+        var node = model[t];
+        for (var step = 0u; step <= MAX_DEPTH; step++) {
+            let f = model[params.trees + 2u * node];
+            let next = model[params.trees + 2u * node + 1u];
+            if (f == LEAF) {
+                score = score + bitcast<i32>(next);
+                break;
+            }
+            let v = feature_value(f, p, y);
+            if (v < refdata[params.thr_base + node]) {
+                node = next;
+            } else {
+                node = next + 1u;
+            }
+        }
+    }
+    count[p] = bitcast<u32>(OFFSET - score);
+}

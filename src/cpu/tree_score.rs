@@ -1,0 +1,71 @@
+//! Twin of `shaders/tree_score.wgsl`: the score of a tree ensemble at every
+//! pixel, from the per-pixel feature vector, written as a count the mask
+//! kernel thresholds (`OFFSET - score`; floor where it is at most
+//! `OFFSET - threshold`).
+//!
+//! The model buffer holds the roots of the trees (`trees` words), then two
+//! words per node: (feature, left child) for a split, (`LEAF`, value as
+//! i32 bits) for a leaf; a split's right child is its left child + 1. A
+//! split sends a pixel left when its value is below the node's threshold,
+//! `refdata[thr_base + node]`. Features `0..planes` are the vector's
+//! planes, `planes..2·planes` the same planes against thresholds the host
+//! transformed from bottom-relative units (docs/SPEC.md), and `2·planes`
+//! the row position `1024·y / height`.
+
+crate::uniform::uniform! {
+    /// Uniform of the kernel; fields as in the shader.
+    pub struct Params {
+        n,
+        width,
+        height,
+        planes,
+        trees,
+        thr_base,
+        bias,
+        _p7,
+    }
+}
+
+/// The feature word of a leaf node.
+pub const LEAF: u32 = u32::MAX;
+
+/// Scores are offset by this to make the count non-negative (|score| < 2^30).
+pub const OFFSET: u32 = 1 << 30;
+
+/// Steps a walk down one tree may take (the model's depth bound).
+pub const MAX_DEPTH: u32 = 32;
+
+/// The value of feature `f` at pixel `q` (row `y`).
+pub fn feature_value(p: &Params, vector: &[u32], f: u32, q: u32, y: u32) -> u32 {
+    if f >= 2 * p.planes {
+        return (y * 1024) / p.height;
+    }
+    let plane = if f >= p.planes { f - p.planes } else { f };
+    vector[(plane * p.n + q) as usize]
+}
+
+/// Runs every thread of the kernel.
+pub fn run(p: &Params, vector: &[u32], model: &[u32], refdata: &[u32], count: &mut [u32]) {
+    for q in 0..p.n {
+        let y = q / p.width;
+        let mut score = p.bias as i32;
+        for t in 0..p.trees {
+            let mut node = model[t as usize];
+            for _ in 0..=MAX_DEPTH {
+                let f = model[(p.trees + 2 * node) as usize];
+                let next = model[(p.trees + 2 * node + 1) as usize];
+                if f == LEAF {
+                    score = score.wrapping_add(next as i32);
+                    break;
+                }
+                let v = feature_value(p, vector, f, q, y);
+                node = if v < refdata[(p.thr_base + node) as usize] {
+                    next
+                } else {
+                    next + 1
+                };
+            }
+        }
+        count[q as usize] = (OFFSET as i32).wrapping_sub(score) as u32;
+    }
+}

@@ -1,0 +1,242 @@
+//! `learned`: a trained tree ensemble (`learn::model`) on every feature
+//! family the engine has with a bottom reference (HSV window histograms
+//! and statistics, edgeness, the Laws maps), their bottom-relative forms
+//! and the row position. The front plan computes the families' features,
+//! gathers them into one per-pixel vector, scores every pixel with the
+//! trees (`tree_score`) and masks the score at the model's threshold.
+//! The reference data are the trees' thresholds, one word a node: a raw
+//! or position threshold as the model holds it, a relative one transformed
+//! to raw units from the bottom frames' quartiles (`learn::relative`).
+//!
+//! The default model is built in (`fixtures/models/default.json`, its card
+//! in docs/MODEL.md); `Learned::loaded` makes a method of a model file.
+
+use super::{colour, edges, laws, Recipe, Tunables};
+use crate::cpu::{gather_planes, tree_score};
+use crate::error::{Error, Result};
+use crate::family::Family;
+use crate::kernels::Kernel;
+use crate::learn::model::{FeatureKind, Model};
+use crate::learn::relative::raw_threshold;
+use crate::params::Params;
+use crate::plan::{Builder, FeatureBuf, RefLayout};
+use crate::reference::{quartiles_x4_of_hists, Reference, ValueHist};
+use std::path::Path;
+use std::sync::OnceLock;
+
+/// The default model's text, built in.
+pub const DEFAULT_MODEL: &str = include_str!("../../fixtures/models/default.json");
+
+/// The families the vector holds, in vector order.
+pub const FAMILIES: &[Family] = &[Family::Hsv, Family::Edges, Family::Laws];
+
+enum Source {
+    BuiltIn(OnceLock<std::result::Result<Model, String>>),
+    Loaded(Model),
+}
+
+/// A learned method: a name and its model.
+pub struct Learned {
+    name: &'static str,
+    source: Source,
+}
+
+/// `learned`, with the built-in default model.
+pub static LEARNED: Learned = Learned {
+    name: "learned",
+    source: Source::BuiltIn(OnceLock::new()),
+};
+
+impl Learned {
+    /// A method of a loaded model, named `learned:<file stem>`; it lives
+    /// as long as the process (methods are `'static` handles).
+    pub fn loaded(model: Model) -> &'static Learned {
+        let stem = model
+            .origin
+            .file_stem()
+            .map_or("model".into(), |s| s.to_string_lossy().into_owned());
+        Box::leak(Box::new(Learned {
+            name: Box::leak(format!("learned:{stem}").into_boxed_str()),
+            source: Source::Loaded(model),
+        }))
+    }
+
+    /// Makes `learned` use `model` in place of the built-in one, for the
+    /// whole process (`--model`). An error once `learned` has used its
+    /// model: plans made with one model must never meet another's data.
+    pub fn use_model(model: Model) -> Result<()> {
+        let Source::BuiltIn(cell) = &LEARNED.source else {
+            unreachable!("LEARNED is built in")
+        };
+        let origin = model.origin.clone();
+        cell.set(Ok(model)).map_err(|_| Error::Model {
+            path: origin,
+            reason: "the learned method already uses another model in this process".into(),
+        })
+    }
+
+    /// Its model; an error naming the file when the built-in one is broken.
+    pub fn model(&self) -> Result<&Model> {
+        match &self.source {
+            Source::Loaded(m) => Ok(m),
+            Source::BuiltIn(cell) => cell
+                .get_or_init(|| {
+                    Model::parse(DEFAULT_MODEL, Path::new("built-in default model"))
+                        .map_err(|e| e.to_string())
+                })
+                .as_ref()
+                .map_err(|reason| Error::Model {
+                    path: "fixtures/models/default.json".into(),
+                    reason: reason.clone(),
+                }),
+        }
+    }
+}
+
+/// The feature planes of the vector (the channel plane must be written).
+fn vector_features(b: &mut Builder, params: &Params) -> Vec<FeatureBuf> {
+    let mut all = colour::features(b, Family::Hsv, params).features;
+    all.push(edges::features(b, params));
+    all.push(laws::features(b, params));
+    all
+}
+
+/// The names of the vector's planes under `params`, in vector order.
+pub fn vector_names(params: &Params) -> Vec<String> {
+    let mut b = Builder::new(8, 8, RefLayout::new(0, 0)).expect("8x8 is a legal size");
+    b.colour(false);
+    vector_features(&mut b, params)
+        .into_iter()
+        .flat_map(|f| f.names)
+        .collect()
+}
+
+/// Plane k of the vector as (family, its index among the family's planes).
+pub fn plane_source(k: usize, params: &Params) -> (Family, usize) {
+    let hsv = colour::feature_count(params) as usize;
+    match k {
+        _ if k < hsv => (Family::Hsv, k),
+        _ if k == hsv => (Family::Edges, 0),
+        _ => (Family::Laws, k - hsv - 1),
+    }
+}
+
+/// Quartiles×4 of vector plane k over the reference's bottom frames.
+pub fn plane_quartiles(
+    reference: &Reference,
+    k: usize,
+    params: &Params,
+    method: &str,
+) -> Result<(i64, i64)> {
+    let (family, index) = plane_source(k, params);
+    let frames = reference.frames(family, method)?;
+    let hists: Vec<&ValueHist> = frames.iter().map(|f| &f.features[index]).collect();
+    Ok(quartiles_x4_of_hists(&hists))
+}
+
+impl Recipe for Learned {
+    fn name(&self) -> &'static str {
+        self.name
+    }
+
+    fn families(&self) -> &'static [Family] {
+        FAMILIES
+    }
+
+    /// No fences; one threshold word per node of the model.
+    fn layout(&self, _params: &Params) -> RefLayout {
+        RefLayout::new(0, self.model().map_or(0, Model::nodes))
+    }
+
+    fn build(&self, b: &mut Builder, params: &Params) -> (Vec<FeatureBuf>, Vec<FeatureBuf>) {
+        let (n, width, height) = (b.n, b.width, b.height);
+        b.colour(false);
+        let features = vector_features(b, params);
+        let planes: u32 = features.iter().map(|f| f.planes).sum();
+        let vector = b.buffer("feature vector", (planes * n) as usize);
+        let mut dst_plane = 0;
+        for f in &features {
+            let p = gather_planes::Params {
+                n,
+                width,
+                height,
+                pairs: width.div_ceil(2),
+                planes: f.planes,
+                packed: u32::from(f.packed),
+                dst_plane,
+                ..Default::default()
+            };
+            let label = format!("gather: {}", b.name(f.buf));
+            b.step(Kernel::GatherPlanes, &p, &[f.buf, vector], label);
+            dst_plane += f.planes;
+        }
+        let (flat, trees, bias, threshold) = match self.model() {
+            Ok(m) => (m.flat.clone(), m.trees(), m.file.bias, m.file.threshold),
+            // A broken built-in model: no trees (refdata reports the error
+            // before any frame is segmented).
+            Err(_) => (vec![0], 0, 0, 0),
+        };
+        let model = b.static_buffer("model", flat);
+        let count = b.count();
+        let p = tree_score::Params {
+            n,
+            width,
+            height,
+            planes,
+            trees,
+            thr_base: b.layout.q_base,
+            bias: bias as i32 as u32,
+            ..Default::default()
+        };
+        let refdata = b.refdata;
+        b.step(
+            Kernel::TreeScore,
+            &p,
+            &[vector, model, refdata, count],
+            "tree score",
+        );
+        b.mask_of_count((tree_score::OFFSET as i64 - threshold) as u32);
+        (features, Vec::new())
+    }
+
+    fn tunables(&self, _params: &Params) -> Tunables {
+        Tunables::Grid {
+            axes: vec![vec![0.0]],
+            set: |_, _| {},
+            describe: |_| {
+                "nothing to tune here: the threshold is the model's (groundseg train)".into()
+            },
+        }
+    }
+
+    fn refdata(
+        &self,
+        reference: &Reference,
+        params: &Params,
+        layout: &RefLayout,
+        data: &mut [u32],
+    ) -> Result<()> {
+        let model = self.model()?;
+        if let Some(why) = model.file.features.mismatch(params, &vector_names(params)) {
+            return Err(Error::Model {
+                path: model.origin.clone(),
+                reason: why,
+            });
+        }
+        let mut quartiles: Vec<Option<(i64, i64)>> = vec![None; model.file.planes()];
+        for (node, split) in model.splits.iter().enumerate() {
+            let Some((kind, t)) = *split else { continue };
+            data[layout.q_base as usize + node] = match kind {
+                FeatureKind::Raw(_) | FeatureKind::Position => t as u32,
+                FeatureKind::Relative(k) => {
+                    if quartiles[k].is_none() {
+                        quartiles[k] = Some(plane_quartiles(reference, k, params, self.name)?);
+                    }
+                    let (a, c) = quartiles[k].expect("just set");
+                    raw_threshold(t, a, c)
+                }
+            };
+        }
+        Ok(())
+    }
+}
