@@ -122,7 +122,8 @@ fn check_methods(case: &str, front: &Frame, bottom: &Frame, params: Params, meth
 }
 
 fn check(case: &str, front: &Frame, bottom: &Frame, params: Params) {
-    check_methods(case, front, bottom, params, &Method::all());
+    let methods = crate::support::methods_for(&params);
+    check_methods(case, front, bottom, params, &methods);
 }
 
 #[test]

@@ -217,3 +217,32 @@ pub fn random_frame(seed: u64, width: u32, height: u32, block: u32) -> groundseg
         .collect();
     groundseg::Frame::new(width, height, pixels)
 }
+
+/// Every method the tests hold to the oracle under `params`: the
+/// registered ones (the built-in `learned` where its model's features are
+/// these parameters' features) and a random tree ensemble on these
+/// parameters' features (`learned:random-…`), whose nodes test raw,
+/// relative and position features with thresholds at the ends of their
+/// ranges.
+pub fn methods_for(params: &Params) -> Vec<groundseg::Method> {
+    use groundseg::learn::model::{random_file, FeatureSpec, Model};
+    use groundseg::methods::learned::{vector_names, Learned, LEARNED};
+    let names = vector_names(params);
+    let mut methods: Vec<groundseg::Method> = groundseg::Method::all()
+        .into_iter()
+        .filter(|m| {
+            m.name() != "learned"
+                || LEARNED
+                    .model()
+                    .is_ok_and(|model| model.file.features.mismatch(params, &names).is_none())
+        })
+        .collect();
+    let file = random_file(FeatureSpec::of(params, names), 12, params.window as u64 * 64 + params.bins as u64);
+    let origin = format!(
+        "random-w{}-b{}-{}.json",
+        params.window, params.bins, params.laws_remove_mean
+    );
+    let model = Model::new(file, std::path::Path::new(&origin)).expect("a random model is valid");
+    methods.push(groundseg::Method::from_recipe(Learned::loaded(model)).expect("a fresh name"));
+    methods
+}

@@ -55,7 +55,7 @@ pub fn run(p: &Params, vector: &[u32], model: &[u32], refdata: &[u32], count: &m
                 let f = model[(p.trees + 2 * node) as usize];
                 let next = model[(p.trees + 2 * node + 1) as usize];
                 if f == LEAF {
-                    score = score.wrapping_add(next as i32);
+                    score += next as i32;
                     break;
                 }
                 let v = feature_value(p, vector, f, q, y);
@@ -66,6 +66,6 @@ pub fn run(p: &Params, vector: &[u32], model: &[u32], refdata: &[u32], count: &m
                 };
             }
         }
-        count[q as usize] = (OFFSET as i32).wrapping_sub(score) as u32;
+        count[q as usize] = (OFFSET as i32 - score) as u32;
     }
 }

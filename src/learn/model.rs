@@ -427,3 +427,276 @@ fn flatten(file: &ModelFile) -> (Vec<u32>, Vec<Option<(FeatureKind, i64)>>) {
     flat.extend(words);
     (flat, splits)
 }
+
+/// A random model over `spec` (for tests: every feature kind, thresholds
+/// at the ends of their ranges and between, leaves of both signs).
+pub fn random_file(spec: FeatureSpec, trees: usize, seed: u64) -> ModelFile {
+    let mut s = seed;
+    let mut next = move |m: u64| {
+        s = s
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (s >> 17) % m.max(1)
+    };
+    let p = spec.planes.len() as u64;
+    let trees = (0..trees)
+        .map(|_| {
+            let mut nodes = vec![Node::Leaf { v: 0 }];
+            let mut open = vec![(0usize, 0u32)];
+            while let Some((at, depth)) = open.pop() {
+                if depth >= 6 || next(4) == 0 {
+                    nodes[at] = Node::Leaf {
+                        v: next(4001) as i64 - 2000,
+                    };
+                    continue;
+                }
+                let f = next(2 * p + 1) as u32;
+                let t = match f as u64 {
+                    f if f < p => [0, 1, u32::MAX as i64, next(64) as i64, next(2000) as i64]
+                        [next(5) as usize],
+                    f if f < 2 * p => [
+                        i32::MIN as i64,
+                        i32::MAX as i64,
+                        next(64) as i64 - 32,
+                        next(400) as i64 - 200,
+                    ][next(4) as usize],
+                    _ => [0, POSITION_RANGE, next(1025) as i64][next(3) as usize],
+                };
+                let l = nodes.len();
+                nodes[at] = Node::Split {
+                    f,
+                    t,
+                    l: l as u32,
+                    r: l as u32 + 1,
+                };
+                nodes.extend([Node::Leaf { v: 0 }, Node::Leaf { v: 0 }]);
+                open.push((l, depth + 1));
+                open.push((l + 1, depth + 1));
+            }
+            nodes
+        })
+        .collect();
+    ModelFile {
+        format: FORMAT.into(),
+        version: VERSION,
+        kind: "boosted".into(),
+        features: spec,
+        scale: 1024,
+        bias: next(201) as i64 - 100,
+        threshold: next(101) as i64 - 50,
+        trees,
+        provenance: Provenance::default(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn spec() -> FeatureSpec {
+        FeatureSpec::of(&Params::default(), vec!["a".into(), "b".into()])
+    }
+
+    fn load(file: &ModelFile) -> std::result::Result<Model, String> {
+        let text = serde_json::to_string(file).unwrap();
+        Model::parse(&text, Path::new("m.json")).map_err(|e| e.to_string())
+    }
+
+    #[test]
+    fn a_model_round_trips_and_scores_as_its_file_says() {
+        for seed in 0..40 {
+            let file = random_file(spec(), 5, seed);
+            let model = load(&file).unwrap();
+            assert_eq!(
+                Model::parse(&model.to_json(), Path::new("x")).unwrap().file,
+                file
+            );
+            // The flat walk (the kernels' form) against a walk of the file.
+            for q in 0..200u64 {
+                let values = [
+                    q as u32 * 7919 % 3000,
+                    (q as u32).wrapping_mul(2654435761),
+                    (q * 5) as u32 % 1024,
+                ];
+                let thresholds: Vec<u32> = model
+                    .splits
+                    .iter()
+                    .map(|s| s.map_or(0, |(_, t)| t.clamp(0, u32::MAX as i64) as u32))
+                    .collect();
+                let flat = model.score(&thresholds, |k| match k {
+                    FeatureKind::Raw(i) | FeatureKind::Relative(i) => values[i],
+                    FeatureKind::Position => values[2],
+                });
+                let mut by_file = file.bias;
+                for nodes in &file.trees {
+                    let mut at = 0;
+                    loop {
+                        match &nodes[at] {
+                            Node::Leaf { v } => {
+                                by_file += v;
+                                break;
+                            }
+                            Node::Split { f, t, l, r } => {
+                                // Planes a, b raw (0, 1) and relative (2, 3); 4 the position.
+                                let v = values[match *f {
+                                    0 | 1 => *f as usize,
+                                    2 | 3 => *f as usize - 2,
+                                    _ => 2,
+                                }];
+                                let t = (*t).clamp(0, u32::MAX as i64);
+                                at = if (v as i64) < t { *l } else { *r } as usize;
+                            }
+                        }
+                    }
+                }
+                assert_eq!(flat, by_file, "seed {seed} q {q}");
+            }
+        }
+    }
+
+    #[test]
+    fn bad_files_are_refused_naming_the_field() {
+        let good = random_file(spec(), 2, 3);
+        let cases: Vec<(Box<dyn Fn(&mut ModelFile)>, &str)> = vec![
+            (Box::new(|m| m.format = "x".into()), "format"),
+            (Box::new(|m| m.version = 2), "version"),
+            (Box::new(|m| m.kind = "forest".into()), "kind"),
+            (Box::new(|m| m.scale = 0), "scale"),
+            (Box::new(|m| m.trees.clear()), "trees"),
+            (
+                Box::new(|m| {
+                    m.trees[0] = vec![Node::Split {
+                        f: 0,
+                        t: 1,
+                        l: 0,
+                        r: 0,
+                    }]
+                }),
+                "trees[0][0]",
+            ),
+            (
+                Box::new(|m| {
+                    m.trees[1] = vec![
+                        Node::Split {
+                            f: 0,
+                            t: 1,
+                            l: 1,
+                            r: 1,
+                        },
+                        Node::Leaf { v: 1 },
+                    ]
+                }),
+                "trees[1][0]",
+            ),
+            (
+                Box::new(|m| {
+                    m.trees[0] = vec![
+                        Node::Split {
+                            f: 0,
+                            t: 1,
+                            l: 1,
+                            r: 5,
+                        },
+                        Node::Leaf { v: 1 },
+                    ]
+                }),
+                "trees[0][0]",
+            ),
+            (
+                Box::new(|m| m.trees[0] = vec![Node::Leaf { v: 1 }, Node::Leaf { v: 1 }]),
+                "trees[0][1]: not reached",
+            ),
+            (
+                Box::new(|m| m.trees[0] = vec![Node::Leaf { v: MAX_LEAF + 1 }]),
+                "trees[0][0].v",
+            ),
+            (
+                Box::new(|m| {
+                    m.trees[0] = vec![
+                        Node::Split {
+                            f: 5,
+                            t: 1,
+                            l: 1,
+                            r: 2,
+                        },
+                        Node::Leaf { v: 1 },
+                        Node::Leaf { v: 1 },
+                    ]
+                }),
+                "trees[0][0].f",
+            ),
+            (
+                Box::new(|m| {
+                    m.trees[0] = vec![
+                        Node::Split {
+                            f: 0,
+                            t: -1,
+                            l: 1,
+                            r: 2,
+                        },
+                        Node::Leaf { v: 1 },
+                        Node::Leaf { v: 1 },
+                    ]
+                }),
+                "trees[0][0].t",
+            ),
+            (
+                Box::new(|m| {
+                    m.trees[0] = vec![
+                        Node::Split {
+                            f: 4,
+                            t: 1025,
+                            l: 1,
+                            r: 2,
+                        },
+                        Node::Leaf { v: 1 },
+                        Node::Leaf { v: 1 },
+                    ]
+                }),
+                "trees[0][0].t",
+            ),
+            (Box::new(|m| m.bias = 1 << 29), "bound"),
+            (Box::new(|m| m.threshold = 1 << 29), "threshold"),
+            (Box::new(|m| m.features.planes.clear()), "features.planes"),
+        ];
+        for (break_it, needle) in cases {
+            let mut m = good.clone();
+            break_it(&mut m);
+            let e = load(&m).unwrap_err();
+            assert!(
+                e.starts_with("m.json: ") && e.contains(needle),
+                "{needle}: {e}"
+            );
+        }
+        // A chain deeper than the bound.
+        let mut m = good.clone();
+        let mut nodes = Vec::new();
+        for d in 0..40u32 {
+            nodes.push(Node::Split {
+                f: 0,
+                t: 1,
+                l: 2 * d + 1,
+                r: 2 * d + 2,
+            });
+            nodes.push(Node::Leaf { v: 1 });
+        }
+        nodes.push(Node::Leaf { v: 1 });
+        // Renumber: split d at 2d, its leaf at 2d+1, the next split at 2d+2.
+        m.trees[0] = nodes;
+        let e = load(&m).unwrap_err();
+        assert!(e.contains("deeper than 32"), "{e}");
+        // Not JSON, unknown fields, missing fields.
+        for text in ["", "{", "[1]", r#"{"format":"groundseg-model"}"#] {
+            let e = Model::parse(text, Path::new("m.json"))
+                .unwrap_err()
+                .to_string();
+            assert!(e.starts_with("m.json: not a model file"), "{e}");
+        }
+        let mut v: serde_json::Value = serde_json::to_value(&good).unwrap();
+        v["extra"] = 1.into();
+        let e = Model::parse(&v.to_string(), Path::new("m.json"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("extra"), "{e}");
+    }
+}

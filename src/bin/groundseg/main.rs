@@ -72,7 +72,8 @@ enum Command {
         /// Method: hsv-outlier, rgb-outlier, edges-outlier, laws-outlier,
         /// hsv-distance, rgb-distance, edges-distance, laws-distance, ulrich,
         /// ulrich-window (the Ulrich methods take their reference from the
-        /// front image's own trapezoid; --bottom is then ignored).
+        /// front image's own trapezoid; --bottom is then ignored), learned
+        /// (a trained classifier: the built-in model, or --model FILE).
         #[arg(long, default_value = "hsv-outlier")]
         method: String,
         #[command(flatten)]
