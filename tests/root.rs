@@ -9,6 +9,7 @@ mod evaluation;
 mod exactness;
 mod fixtures;
 mod flight;
+mod learned;
 mod recipes;
 mod scenes;
 mod session;

@@ -237,7 +237,11 @@ pub fn methods_for(params: &Params) -> Vec<groundseg::Method> {
                     .is_ok_and(|model| model.file.features.mismatch(params, &names).is_none())
         })
         .collect();
-    let file = random_file(FeatureSpec::of(params, names), 12, params.window as u64 * 64 + params.bins as u64);
+    let file = random_file(
+        FeatureSpec::of(params, names),
+        12,
+        params.window as u64 * 64 + params.bins as u64,
+    );
     let origin = format!(
         "random-w{}-b{}-{}.json",
         params.window, params.bins, params.laws_remove_mean

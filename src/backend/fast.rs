@@ -5,12 +5,13 @@
 //! Results are the reference's, word for word (the exactness suite holds
 //! it to that); only the time differs.
 
-use super::scalar::ScalarBackend;
+use super::scalar::{run_step, ScalarBackend};
 use super::{Backend, PlanId, Trace};
 use crate::error::{Error, Result};
 use crate::fused::colour::{self, FeatureOut, Prepared, Workspace};
 use crate::fused::{pack_mask, ColourFusion, Fusion};
-use crate::plan::{BufId, Plan};
+use crate::kernels::Kernel;
+use crate::plan::{BufId, Plan, Step};
 use std::collections::HashMap;
 use std::sync::atomic::AtomicU32;
 
@@ -155,6 +156,28 @@ impl FastBackend {
     }
 }
 
+/// One step of a plan without a fused form: the learned classifiers'
+/// gathering and scoring in their fast forms (`fused::trees`), every other
+/// kernel by its twin.
+fn fast_step(step: &Step, buffers: &mut [Vec<u32>]) {
+    if !matches!(step.kernel, Kernel::TreeScore | Kernel::GatherPlanes) {
+        return run_step(step, buffers);
+    }
+    let out_id = step.output();
+    let mut out = std::mem::take(&mut buffers[out_id]);
+    let inputs: Vec<&[u32]> = step
+        .inputs()
+        .iter()
+        .map(|&b| buffers[b].as_slice())
+        .collect();
+    if step.kernel == Kernel::TreeScore {
+        crate::fused::trees::score(&step.typed(), inputs[0], inputs[1], inputs[2], &mut out);
+    } else {
+        crate::fused::trees::gather(&step.typed(), inputs[0], &mut out);
+    }
+    buffers[out_id] = out;
+}
+
 impl Backend for FastBackend {
     fn name(&self) -> String {
         format!(
@@ -179,7 +202,8 @@ impl Backend for FastBackend {
         self.pending = Some(match fused {
             Some(out) => out,
             None => {
-                self.reference.submit(id, plan, rgb, refdata, read)?;
+                self.reference
+                    .submit_with(id, plan, rgb, refdata, read, fast_step)?;
                 self.reference.collect()?
             }
         });

@@ -56,6 +56,29 @@ pub fn run_step(step: &Step, buffers: &mut [Vec<u32>]) {
     buffers[out_id] = out;
 }
 
+impl ScalarBackend {
+    /// Runs a plan's steps with `run` in place of `run_step` (the fast
+    /// path's faster forms of some kernels; `run` must compute exactly
+    /// what `run_step` does).
+    pub fn submit_with(
+        &mut self,
+        id: PlanId,
+        plan: &Plan,
+        rgb: &[u32],
+        refdata: &[u32],
+        read: &[BufId],
+        run: fn(&Step, &mut [Vec<u32>]),
+    ) -> Result<()> {
+        super::idle_for_submit(&self.pending)?;
+        let buffers = self.prepare(id, plan, rgb, refdata);
+        for step in &plan.steps {
+            run(step, buffers);
+        }
+        self.pending = Some(read.iter().map(|&b| buffers[b].clone()).collect());
+        Ok(())
+    }
+}
+
 impl Backend for ScalarBackend {
     fn name(&self) -> String {
         "cpu (scalar reference)".to_string()
@@ -69,13 +92,7 @@ impl Backend for ScalarBackend {
         refdata: &[u32],
         read: &[BufId],
     ) -> Result<()> {
-        super::idle_for_submit(&self.pending)?;
-        let buffers = self.prepare(id, plan, rgb, refdata);
-        for step in &plan.steps {
-            run_step(step, buffers);
-        }
-        self.pending = Some(read.iter().map(|&b| buffers[b].clone()).collect());
-        Ok(())
+        self.submit_with(id, plan, rgb, refdata, read, run_step)
     }
 
     fn collect(&mut self) -> Result<Vec<Vec<u32>>> {

@@ -13,6 +13,7 @@
 
 pub mod colour;
 pub mod fences;
+pub mod trees;
 
 use colour::ColourSpec;
 

@@ -240,3 +240,56 @@ impl Recipe for Learned {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::cpu::tree_score::Params;
+    use crate::fused::trees::score;
+    use crate::learn::model::{random_file, FeatureKind, FeatureSpec, Model};
+    use crate::params::Params as EngineParams;
+
+    #[test]
+    fn the_fast_scoring_equals_the_twin_on_random_models() {
+        for seed in 0..30u64 {
+            let planes: Vec<String> = (0..5).map(|k| format!("p{k}")).collect();
+            let file = random_file(FeatureSpec::of(&EngineParams::default(), planes), 7, seed);
+            let model = Model::new(file, std::path::Path::new("r")).unwrap();
+            let (width, height) = (37 + seed as u32 % 5, 23);
+            let n = width * height;
+            let mut s = seed;
+            let vector: Vec<u32> = (0..5 * n)
+                .map(|_| {
+                    s = s
+                        .wrapping_mul(6364136223846793005)
+                        .wrapping_add(1442695040888963407);
+                    [0, 1, u32::MAX, (s >> 40) as u32 % 2000, (s >> 20) as u32]
+                        [(s >> 61) as usize % 5]
+                })
+                .collect();
+            let refdata: Vec<u32> = model
+                .splits
+                .iter()
+                .map(|sp| match sp {
+                    Some((FeatureKind::Relative(_), t)) => (*t).clamp(0, 3000) as u32,
+                    Some((_, t)) => *t as u32,
+                    None => 0,
+                })
+                .collect();
+            let p = Params {
+                n,
+                width,
+                height,
+                planes: 5,
+                trees: model.trees(),
+                thr_base: 0,
+                bias: model.file.bias as i32 as u32,
+                _p7: 0,
+            };
+            let mut a = vec![0u32; n as usize];
+            let mut b = vec![0u32; n as usize];
+            crate::cpu::tree_score::run(&p, &vector, &model.flat, &refdata, &mut a);
+            score(&p, &vector, &model.flat, &refdata, &mut b);
+            assert_eq!(a, b, "seed {seed}");
+        }
+    }
+}
