@@ -1,5 +1,6 @@
 // tree_score.wgsl: the score of a tree ensemble (the learned classifiers)
-// at every pixel, from the per-pixel feature vector, written as the count
+// at every pixel of a band of rows (the n pixels from pixel first), from
+// the band's feature vector, written as the count
 // the mask kernel thresholds: OFFSET - score, floor where it is at most
 // OFFSET - threshold. Integer only: integer thresholds on integer
 // features, leaf values summed in fixed point (i32; the model file bounds
@@ -15,14 +16,14 @@
 // Twin: src/cpu/tree_score.rs. docs/SPEC.md, "Learned classifiers".
 
 struct Params {
-    n: u32,          // pixels
+    n: u32,          // pixels of the band
     width: u32,
     height: u32,
     planes: u32,     // planes of the feature vector
     trees: u32,
     thr_base: u32,   // refdata index of node 0's threshold
     bias: u32,       // i32 bits: the score before any tree
-    _p7: u32,
+    first: u32,      // the band's first pixel
 }
 
 const LEAF: u32 = 0xffffffffu;
@@ -35,7 +36,7 @@ const MAX_DEPTH: u32 = 32u;
 @group(0) @binding(3) var<storage, read> refdata: array<u32>;
 @group(0) @binding(4) var<storage, read_write> count: array<u32>;
 
-fn feature_value(f: u32, p: u32, y: u32) -> u32 {
+fn feature_value(f: u32, t: u32, y: u32) -> u32 {
     if (f >= 2u * params.planes) {
         return (y * 1024u) / params.height;
     }
@@ -43,19 +44,20 @@ fn feature_value(f: u32, p: u32, y: u32) -> u32 {
     if (f >= params.planes) {
         plane = f - params.planes;
     }
-    return vector[plane * params.n + p];
+    return vector[plane * params.n + t];
 }
 
 @compute @workgroup_size(WG)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
-    let p = flat_index(gid, nwg);
-    if (p >= params.n) {
+    let t = flat_index(gid, nwg);
+    if (t >= params.n) {
         return;
     }
+    let p = params.first + t;
     let y = p / params.width;
     var score = bitcast<i32>(params.bias);
-    for (var t = 0u; t < params.trees; t++) {
-        var node = model[t];
+    for (var tree = 0u; tree < params.trees; tree++) {
+        var node = model[tree];
         for (var step = 0u; step <= MAX_DEPTH; step++) {
             let f = model[params.trees + 2u * node];
             let next = model[params.trees + 2u * node + 1u];
@@ -63,7 +65,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
                 score = score + bitcast<i32>(next);
                 break;
             }
-            let v = feature_value(f, p, y);
+            let v = feature_value(f, t, y);
             if (v < refdata[params.thr_base + node]) {
                 node = next;
             } else {

@@ -10,19 +10,21 @@
 //! Layers, each using only those before it (docs/ARCHITECTURE.md;
 //! tests/architecture.rs checks it on the source):
 //!
-//! 0. leaves: `error`, `fixed`, `uniform`, `family`, `score`;
-//! 1. `frame`, `params`, `cpu` (the scalar twins of the kernels);
-//! 2. `kernels` (the kernel table), `fused` (the fused CPU passes),
+//! 0. leaves: `error`, `fixed`, `uniform`, `family`, `score`, `html`;
+//! 1. `files` (bounded inputs, outputs written whole);
+//! 2. `frame`, `params`, `cpu` (the scalar twins of the kernels);
+//! 3. `kernels` (the kernel table), `fused` (the fused CPU passes),
+//!    `learn` (the learned classifiers' model file and trainers),
 //!    `reference`, `nav`, `dataset`, `scene`, `drone` (the AR.Drone 2
 //!    protocol, I/O-free);
-//! 3. `plan`: plans and the builder's blocks; `emulator`: the fake AR.Drone 2;
-//! 4. `backend` (trait, `scalar`, `fast`) and `methods` (the recipes, the registry);
-//! 5. `gpu`;
-//! 6. `engine`: the plan cache and the runs;
-//! 7. `session`: the per-sequence policy over an engine;
-//! 8. `eval`; `station`: the ground station; `bench`: the benchmarks;
-//! 9. `flight`: closed-loop flights (lock-step and live); the binary parses
-//!    arguments and prints.
+//! 4. `plan`: plans and the builder's blocks; `emulator`: the fake AR.Drone 2;
+//! 5. `backend` (trait, `scalar`, `fast`) and `methods` (the recipes, the registry);
+//! 6. `gpu`;
+//! 7. `engine`: the plan cache and the runs;
+//! 8. `session`: the per-sequence policy over an engine;
+//! 9. `eval` (with training); `station`: the ground station; `bench`: the benchmarks;
+//! 10. `flight`: closed-loop flights (lock-step and live); the binary parses
+//!     arguments and prints.
 
 pub mod backend;
 pub mod bench;

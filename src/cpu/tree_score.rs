@@ -1,5 +1,6 @@
 //! Twin of `shaders/tree_score.wgsl`: the score of a tree ensemble at every
-//! pixel, from the per-pixel feature vector, written as a count the mask
+//! pixel of a band of rows (the `n` pixels from pixel `first`), from the
+//! band's feature vector, written as a count the mask
 //! kernel thresholds (`OFFSET - score`; floor where it is at most
 //! `OFFSET - threshold`).
 //!
@@ -22,7 +23,7 @@ crate::uniform::uniform! {
         trees,
         thr_base,
         bias,
-        _p7,
+        first,
     }
 }
 
@@ -35,22 +36,23 @@ pub const OFFSET: u32 = 1 << 30;
 /// Steps a walk down one tree may take (the model's depth bound).
 pub const MAX_DEPTH: u32 = 32;
 
-/// The value of feature `f` at pixel `q` (row `y`).
-pub fn feature_value(p: &Params, vector: &[u32], f: u32, q: u32, y: u32) -> u32 {
+/// The value of feature `f` at the band's pixel `t` (row `y`).
+pub fn feature_value(p: &Params, vector: &[u32], f: u32, t: u32, y: u32) -> u32 {
     if f >= 2 * p.planes {
         return (y * 1024) / p.height;
     }
     let plane = if f >= p.planes { f - p.planes } else { f };
-    vector[(plane * p.n + q) as usize]
+    vector[(plane * p.n + t) as usize]
 }
 
 /// Runs every thread of the kernel.
 pub fn run(p: &Params, vector: &[u32], model: &[u32], refdata: &[u32], count: &mut [u32]) {
-    for q in 0..p.n {
+    for t in 0..p.n {
+        let q = p.first + t;
         let y = q / p.width;
         let mut score = p.bias as i32;
-        for t in 0..p.trees {
-            let mut node = model[t as usize];
+        for tree in 0..p.trees {
+            let mut node = model[tree as usize];
             for _ in 0..=MAX_DEPTH {
                 let f = model[(p.trees + 2 * node) as usize];
                 let next = model[(p.trees + 2 * node + 1) as usize];
@@ -58,7 +60,7 @@ pub fn run(p: &Params, vector: &[u32], model: &[u32], refdata: &[u32], count: &m
                     score += next as i32;
                     break;
                 }
-                let v = feature_value(p, vector, f, q, y);
+                let v = feature_value(p, vector, f, t, y);
                 node = if v < refdata[(p.thr_base + node) as usize] {
                     next
                 } else {

@@ -82,9 +82,9 @@ fn walk(p: &Params, model: &[u32], refdata: &[u32]) -> Walk {
 /// Scores every pixel as `cpu::tree_score::run` does (same count words).
 pub fn score(p: &Params, vector: &[u32], model: &[u32], refdata: &[u32], count: &mut [u32]) {
     let w = walk(p, model, refdata);
-    let n = p.n as usize;
+    let (n, first) = (p.n as usize, p.first as usize);
     let rows = p.planes as usize + 1;
-    count[..n]
+    count[first..first + n]
         .par_chunks_mut(BLOCK * 16)
         .enumerate()
         .for_each(|(chunk, out)| {
@@ -98,7 +98,7 @@ pub fn score(p: &Params, vector: &[u32], model: &[u32], refdata: &[u32], count: 
                         .copy_from_slice(&vector[k * n + start..k * n + start + len]);
                 }
                 for j in 0..len {
-                    let y = ((start + j) as u32) / p.width;
+                    let y = ((first + start + j) as u32) / p.width;
                     table[p.planes as usize * BLOCK + j] = (y * 1024) / p.height;
                 }
                 let mut score = [p.bias as i32; BLOCK];
@@ -123,21 +123,24 @@ pub fn score(p: &Params, vector: &[u32], model: &[u32], refdata: &[u32], count: 
 }
 
 /// `gather_planes` in its fast form: the same words, a row at a time on
-/// every core.
+/// every core (a band starts at a row: `first` is a multiple of the width).
 pub fn gather(p: &crate::cpu::gather_planes::Params, features: &[u32], vector: &mut [u32]) {
     let (n, width) = (p.n as usize, p.width as usize);
+    let pixels = width * p.height as usize;
+    let (row0, band_rows) = (p.first as usize / width, n / width);
     let dst = &mut vector[p.dst_plane as usize * n..(p.dst_plane + p.planes) as usize * n];
     dst.par_chunks_mut(width)
         .enumerate()
         .for_each(|(row, out)| {
-            let (plane, y) = (row / p.height as usize, row % p.height as usize);
+            let (plane, y) = (row / band_rows, row0 + row % band_rows);
             if p.packed == 1 {
                 let base = (plane * p.height as usize + y) * p.pairs as usize;
                 for (x, o) in out.iter_mut().enumerate() {
                     *o = (features[base + x / 2] >> (16 * (x % 2))) & 65535;
                 }
             } else {
-                out.copy_from_slice(&features[plane * n + y * width..plane * n + (y + 1) * width]);
+                let at = plane * pixels + y * width;
+                out.copy_from_slice(&features[at..at + width]);
             }
         });
 }

@@ -101,6 +101,15 @@ fn vector_features(b: &mut Builder, params: &Params) -> Vec<FeatureBuf> {
     all
 }
 
+/// Words of the feature vector of one band at most: 2^24 (64 MiB, half the
+/// smallest storage-binding limit an adapter may have).
+pub const VECTOR_WORDS: u32 = 1 << 24;
+
+/// Rows of a band: as many as fit `VECTOR_WORDS` (at least one).
+pub fn band_rows(planes: u32, width: u32) -> u32 {
+    (VECTOR_WORDS / (planes * width).max(1)).max(1)
+}
+
 /// The names of the vector's planes under `params`, in vector order.
 pub fn vector_names(params: &Params) -> Vec<String> {
     let mut b = Builder::new(8, 8, RefLayout::new(0, 0)).expect("8x8 is a legal size");
@@ -149,27 +158,10 @@ impl Recipe for Learned {
     }
 
     fn build(&self, b: &mut Builder, params: &Params) -> (Vec<FeatureBuf>, Vec<FeatureBuf>) {
-        let (n, width, height) = (b.n, b.width, b.height);
+        let (width, height) = (b.width, b.height);
         b.colour(false);
         let features = vector_features(b, params);
         let planes: u32 = features.iter().map(|f| f.planes).sum();
-        let vector = b.buffer("feature vector", (planes * n) as usize);
-        let mut dst_plane = 0;
-        for f in &features {
-            let p = gather_planes::Params {
-                n,
-                width,
-                height,
-                pairs: width.div_ceil(2),
-                planes: f.planes,
-                packed: u32::from(f.packed),
-                dst_plane,
-                ..Default::default()
-            };
-            let label = format!("gather: {}", b.name(f.buf));
-            b.step(Kernel::GatherPlanes, &p, &[f.buf, vector], label);
-            dst_plane += f.planes;
-        }
         let (flat, trees, bias, threshold) = match self.model() {
             Ok(m) => (m.flat.clone(), m.trees(), m.file.bias, m.file.threshold),
             // A broken built-in model: no trees (refdata reports the error
@@ -178,23 +170,49 @@ impl Recipe for Learned {
         };
         let model = b.static_buffer("model", flat);
         let count = b.count();
-        let p = tree_score::Params {
-            n,
-            width,
-            height,
-            planes,
-            trees,
-            thr_base: b.layout.q_base,
-            bias: bias as i32 as u32,
-            ..Default::default()
-        };
         let refdata = b.refdata;
-        b.step(
-            Kernel::TreeScore,
-            &p,
-            &[vector, model, refdata, count],
-            "tree score",
-        );
+        // The vector holds one band of rows at a time, so that it stays
+        // under every adapter's storage-binding limit: gather a band's
+        // planes, score the band, go on to the next.
+        let band_rows = band_rows(planes, width).min(height);
+        let vector = b.buffer("feature vector", (planes * band_rows * width) as usize);
+        for row0 in (0..height).step_by(band_rows as usize) {
+            let rows = band_rows.min(height - row0);
+            let (first, band) = (row0 * width, rows * width);
+            let mut dst_plane = 0;
+            for f in &features {
+                let p = gather_planes::Params {
+                    n: band,
+                    width,
+                    height,
+                    pairs: width.div_ceil(2),
+                    planes: f.planes,
+                    packed: u32::from(f.packed),
+                    dst_plane,
+                    first,
+                };
+                let label = format!("gather rows {row0}..: {}", b.name(f.buf));
+                b.step(Kernel::GatherPlanes, &p, &[f.buf, vector], label);
+                dst_plane += f.planes;
+            }
+            let p = tree_score::Params {
+                n: band,
+                width,
+                height,
+                planes,
+                trees,
+                thr_base: b.layout.q_base,
+                bias: bias as i32 as u32,
+                first,
+            };
+            let label = format!("tree score rows {row0}..{}", row0 + rows);
+            b.step(
+                Kernel::TreeScore,
+                &p,
+                &[vector, model, refdata, count],
+                label,
+            );
+        }
         b.mask_of_count((tree_score::OFFSET as i64 - threshold) as u32);
         (features, Vec::new())
     }
@@ -255,7 +273,9 @@ mod tests {
             let file = random_file(FeatureSpec::of(&EngineParams::default(), planes), 7, seed);
             let model = Model::new(file, std::path::Path::new("r")).unwrap();
             let (width, height) = (37 + seed as u32 % 5, 23);
-            let n = width * height;
+            // A band: the rows from row0 on.
+            let row0 = seed as u32 % 3;
+            let n = width * (height - row0);
             let mut s = seed;
             let vector: Vec<u32> = (0..5 * n)
                 .map(|_| {
@@ -283,13 +303,45 @@ mod tests {
                 trees: model.trees(),
                 thr_base: 0,
                 bias: model.file.bias as i32 as u32,
-                _p7: 0,
+                first: row0 * width,
             };
-            let mut a = vec![0u32; n as usize];
-            let mut b = vec![0u32; n as usize];
+            let mut a = vec![7u32; (width * height) as usize];
+            let mut b = a.clone();
             crate::cpu::tree_score::run(&p, &vector, &model.flat, &refdata, &mut a);
             score(&p, &vector, &model.flat, &refdata, &mut b);
             assert_eq!(a, b, "seed {seed}");
+        }
+    }
+
+    #[test]
+    fn the_fast_gathering_equals_the_twin_on_every_band() {
+        use crate::cpu::gather_planes::{run, Params as G};
+        use crate::fused::trees::gather;
+        let (w, h) = (7u32, 5u32);
+        let pairs = w.div_ceil(2);
+        let packed: Vec<u32> = (0..3 * h * pairs).map(|i| i * 65537 + 1).collect();
+        let plain: Vec<u32> = (0..3 * h * w).map(|i| i * 7919).collect();
+        for (features, is_packed) in [(&packed, 1), (&plain, 0)] {
+            for first_row in 0..h {
+                for dst_plane in [0, 2] {
+                    let n = (h - first_row).min(3) * w;
+                    let p = G {
+                        n,
+                        width: w,
+                        height: h,
+                        pairs,
+                        planes: 3,
+                        packed: is_packed,
+                        dst_plane,
+                        first: first_row * w,
+                    };
+                    let mut a = vec![9u32; (5 * n) as usize];
+                    let mut b = a.clone();
+                    run(&p, features, &mut a);
+                    gather(&p, features, &mut b);
+                    assert_eq!(a, b, "packed {is_packed} row {first_row} plane {dst_plane}");
+                }
+            }
         }
     }
 }
