@@ -38,6 +38,7 @@ fn bench(c: &mut Criterion) {
             "edges-outlier",
             "laws-outlier",
             "hsv-distance",
+            "learned",
         ] {
             let method = Method::parse(method).unwrap();
             let mut reference = Reference::new(3);

@@ -1,7 +1,7 @@
 //! The model file of the learned classifiers: a tree ensemble on the
-//! engine's integer feature vector, as JSON (docs/SPEC.md, "The model
-//! file"), validated on load with an error naming the field, and its flat
-//! form for the kernels.
+//! engine's integer feature vector, as JSON, validated on load with an
+//! error naming the field, and its flat form for the kernels. The format:
+//! docs/SPEC.md, "Learned classifiers".
 //!
 //! Features are numbered over the vector of `planes` raw planes: `f <
 //! planes` is raw plane f, `planes ≤ f < 2·planes` the bottom-relative form

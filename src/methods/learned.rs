@@ -62,13 +62,20 @@ impl Learned {
     }
 
     /// Makes `learned` use `model` in place of the built-in one, for the
-    /// whole process (`--model`). An error once `learned` has used its
-    /// model: plans made with one model must never meet another's data.
+    /// whole process (`--model`). An error once `learned` has used another
+    /// model (the same one again is fine): plans made with one model must
+    /// never meet another's data.
     pub fn use_model(model: Model) -> Result<()> {
         let Source::BuiltIn(cell) = &LEARNED.source else {
             unreachable!("LEARNED is built in")
         };
         let origin = model.origin.clone();
+        if let Some(Ok(held)) = cell.get() {
+            // The same model again (an engine opened per flight): nothing changes.
+            if held.file == model.file {
+                return Ok(());
+            }
+        }
         cell.set(Ok(model)).map_err(|_| Error::Model {
             path: origin,
             reason: "the learned method already uses another model in this process".into(),
