@@ -150,8 +150,7 @@ pub fn sample_dataset(
                 .collect::<Result<Vec<_>>>()?;
             let frame_no = out.frames.len() as u32;
             let seed = mix(seed ^ mix(frame_no as u64 + 1));
-            let (w, h) = (f.front.width, f.front.height);
-            let _ = w;
+            let h = f.front.height;
             let mut picked = Vec::new();
             for (class, value) in [(1u8, 255u8), (0, 0)] {
                 let mut of: Vec<u32> = (0..label.len() as u32)
@@ -179,8 +178,10 @@ pub fn sample_dataset(
     Ok(out)
 }
 
-/// Trains a model on samples.
+/// Trains a model on samples; `origin` (the file it will be written to)
+/// names it in errors.
 pub fn train(
+    origin: &Path,
     samples: &Samples,
     params: &Params,
     trainer: &Trainer,
@@ -206,20 +207,17 @@ pub fn train(
     provenance.frames = samples.frames.len();
     provenance.samples = samples.classes();
     let file = model_file(params, trainer.kind(), trainer.scale(), trees, provenance);
-    Model::new(file, Path::new("trained model"))
+    Model::new(file, origin)
 }
 
 /// Accuracy of a model on samples: (right / all, balanced accuracy).
 pub fn sample_accuracy(model: &Model, samples: &Samples) -> (f64, f64) {
-    let planes = model.file.planes();
     let mut right = [0usize; 2];
     let mut all = [0usize; 2];
-    // Thresholds in the samples' own units: relative features are stored
-    // relative, so no transform is needed here.
-    let thresholds: Vec<u32> = Vec::new();
-    let _ = thresholds;
+    // The samples hold relative features in relative units, so the file's
+    // thresholds apply as they are.
     for i in 0..samples.len() {
-        let score = score_sample(model, samples, i, planes);
+        let score = score_sample(model, samples, i);
         let class = samples.labels[i] as usize;
         all[class] += 1;
         right[class] += usize::from((score >= model.file.threshold) == (class == 1));
@@ -231,8 +229,7 @@ pub fn sample_accuracy(model: &Model, samples: &Samples) -> (f64, f64) {
 }
 
 /// A sample's score, walking the file's trees on its stored values.
-fn score_sample(model: &Model, samples: &Samples, i: usize, planes: usize) -> i64 {
-    let _ = planes;
+fn score_sample(model: &Model, samples: &Samples, i: usize) -> i64 {
     let mut score = model.file.bias;
     for nodes in &model.file.trees {
         let mut at = 0usize;

@@ -9,6 +9,7 @@
 
 use super::model::{Node, MAX_LEAF};
 use super::samples::{Binned, MAX_BINS};
+use crate::cpu::tree_score::MAX_DEPTH;
 use rayon::prelude::*;
 
 /// The trainer's settings.
@@ -55,6 +56,7 @@ type Hist = Vec<[f64; 3]>;
 
 struct Leaf {
     node: usize,
+    depth: u32,
     rows: Vec<u32>,
     hist: Vec<Hist>,
     best: Option<(f64, usize, usize)>,
@@ -86,6 +88,7 @@ pub fn train(
         let hist = histograms(binned, &rows, &g, &h);
         let mut leaves = vec![Leaf {
             node: 0,
+            depth: 0,
             best: best_split(binned, &hist, s),
             rows,
             hist,
@@ -125,10 +128,18 @@ pub fn train(
                 r: l as u32 + 1,
             };
             nodes.extend([Node::Leaf { v: 0 }, Node::Leaf { v: 0 }]);
+            let depth = leaf.depth + 1;
             for (node, rows, hist) in [(l, left, lh), (l + 1, right, rh)] {
+                // A leaf at the format's depth bound is never split.
+                let best = if depth < MAX_DEPTH {
+                    best_split(binned, &hist, s)
+                } else {
+                    None
+                };
                 leaves.push(Leaf {
                     node,
-                    best: best_split(binned, &hist, s),
+                    depth,
+                    best,
                     rows,
                     hist,
                 });
@@ -273,5 +284,51 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn no_tree_is_deeper_than_the_format_allows() {
+        // One feature whose every cut gains: leaf-wise growth with many
+        // leaves would peel one value at a time into a chain.
+        let mut s = Samples::new(1);
+        for i in 0..3000i32 {
+            s.columns[0].push(i % 200);
+            s.labels.push(u8::from((i % 200) % 2 == 0));
+            s.frame.push(0);
+        }
+        let b = Binned::of(&s);
+        let settings = Settings {
+            trees: 2,
+            leaves: 200,
+            min_leaf: 1,
+            ..Settings::default()
+        };
+        let trees = train(&b, &s.labels, &settings, |_| {});
+        let file = crate::learn::model::random_file(
+            crate::learn::model::FeatureSpec::of(
+                &crate::params::Params::default(),
+                vec!["x".into()],
+            ),
+            1,
+            1,
+        );
+        // The chain reaches the bound (so the bound is what stopped it).
+        let depth = |nodes: &[Node]| {
+            let mut deepest = 0;
+            let mut stack = vec![(0usize, 0u32)];
+            while let Some((i, d)) = stack.pop() {
+                match &nodes[i] {
+                    Node::Leaf { .. } => deepest = deepest.max(d),
+                    Node::Split { l, r, .. } => {
+                        stack.push((*l as usize, d + 1));
+                        stack.push((*r as usize, d + 1));
+                    }
+                }
+            }
+            deepest
+        };
+        assert_eq!(trees.iter().map(|t| depth(t)).max(), Some(MAX_DEPTH));
+        let file = crate::learn::model::ModelFile { trees, ..file };
+        file.validate().unwrap();
     }
 }

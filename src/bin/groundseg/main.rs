@@ -397,7 +397,14 @@ fn load_params(path: &Option<PathBuf>) -> Result<Params, Error> {
 fn open_engine(args: &EngineArgs) -> Result<Engine, Error> {
     let params = load_params(&args.params)?;
     if let Some(path) = &args.model {
-        Learned::use_model(Model::load(path)?)?;
+        let model = Model::load(path)?;
+        eprintln!(
+            "learned: model {} ({}, {} trees)",
+            path.display(),
+            model.file.kind,
+            model.trees()
+        );
+        Learned::use_model(model)?;
     }
     match args.backend {
         BackendArg::Cpu => Engine::open(&BackendChoice::Fast, params),
@@ -661,8 +668,11 @@ fn train(a: &TrainArgs) -> Result<(), Error> {
     use groundseg::learn::samples::Samples;
     let trainer = match a.kind {
         "boosted" => {
-            if !(1..=1024).contains(&a.trees) || !(2..=256).contains(&a.leaves) {
-                return Err(Error::param("trees", "trees 1..=1024 and leaves 2..=256"));
+            if !(1..=1024).contains(&a.trees) {
+                return Err(Error::param("trees", format!("{} (1 to 1024)", a.trees)));
+            }
+            if !(2..=256).contains(&a.leaves) {
+                return Err(Error::param("leaves", format!("{} (2 to 256)", a.leaves)));
             }
             Trainer::Boosted(groundseg::learn::boost::Settings {
                 trees: a.trees,
@@ -677,7 +687,7 @@ fn train(a: &TrainArgs) -> Result<(), Error> {
         other => {
             return Err(Error::param(
                 "model",
-                format!("`{other}`: boosted or rep-tree"),
+                format!("`{other}`: the trainer, boosted or rep-tree (the model file is --out)"),
             ))
         }
     };
@@ -768,7 +778,7 @@ fn train(a: &TrainArgs) -> Result<(), Error> {
         Trainer::RepTree(_) => 1,
     });
     let model =
-        groundseg::eval::train::train(&train_samples, &params, &trainer, provenance, |t| {
+        groundseg::eval::train::train(a.out, &train_samples, &params, &trainer, provenance, |t| {
             bar.set_position(t as u64)
         })?;
     bar.finish_and_clear();
