@@ -41,8 +41,8 @@ impl Settings {
     /// The settings in words.
     pub fn describe(&self) -> String {
         format!(
-            "rep-tree: min {} a side, {} folds (1 for pruning), scale {}",
-            self.min_num, self.folds, self.scale
+            "rep-tree: min {} a side, {} folds (1 for pruning, fold seed {}), scale {}",
+            self.min_num, self.folds, self.seed, self.scale
         )
     }
 }

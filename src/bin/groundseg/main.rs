@@ -302,6 +302,10 @@ enum Command {
         /// Seed of the sampling (and of the REP tree's folds).
         #[arg(long, default_value_t = 1)]
         seed: u64,
+        /// REP tree: seed of the folds alone (default: --seed), to see how
+        /// the tree varies with the fold it prunes on, on the same samples.
+        #[arg(long)]
+        fold_seed: Option<u64>,
         /// Boosted: trees.
         #[arg(long, default_value_t = 60)]
         trees: usize,
@@ -655,6 +659,7 @@ struct TrainArgs<'a> {
     test: Option<&'a str>,
     samples: usize,
     seed: u64,
+    fold_seed: u64,
     trees: usize,
     leaves: usize,
     export: Option<&'a Path>,
@@ -681,7 +686,7 @@ fn train(a: &TrainArgs) -> Result<(), Error> {
             })
         }
         "rep-tree" => Trainer::RepTree(groundseg::learn::rep_tree::Settings {
-            seed: a.seed,
+            seed: a.fold_seed,
             ..Default::default()
         }),
         other => {
@@ -1287,6 +1292,7 @@ fn main() -> ExitCode {
             test,
             samples,
             seed,
+            fold_seed,
             trees,
             leaves,
             export,
@@ -1299,6 +1305,7 @@ fn main() -> ExitCode {
             test: test.as_deref(),
             samples: *samples,
             seed: *seed,
+            fold_seed: fold_seed.unwrap_or(*seed),
             trees: *trees,
             leaves: *leaves,
             export: export.as_deref(),
