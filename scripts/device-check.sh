@@ -38,6 +38,6 @@ echo "== bit-exactness (GPU vs CPU, every step of every method)"
 ./device/root-tests --test-threads 2 exactness evaluation::gpu cli::gpu --show-output 2>&1 | tee "$OUT/exactness.txt" | grep -E "GPU tests run on|test result|panicked" | sort | uniq -c
 # Every backend side by side (GPU adapters, the fast CPU path, the reference).
 ./device/groundseg bench --size 640x360,1280x720 \
-    --method hsv-outlier,hsv-distance,edges-outlier,laws-outlier,ulrich \
+    --method hsv-outlier,hsv-distance,edges-outlier,laws-outlier,ulrich,learned \
     --backends all --frames 200 --seconds 2 --json "$OUT/bench.json" 2>&1 | grep -v XDG | tee "$OUT/bench.txt"
 ./device/groundseg bench --size 640x360 --method hsv-outlier --frames 5 --steps --backends gpu:0 2>&1 | tee "$OUT/steps.txt" | tail -3
