@@ -47,6 +47,39 @@ impl FastBackend {
         &self.prepared[&id]
     }
 
+    /// The colour family's histogram and statistics buffers, by the fused
+    /// features pass (what the family's feature steps would write).
+    fn colour_features(
+        &mut self,
+        id: PlanId,
+        plan: &Plan,
+        f: &ColourFusion,
+        rgb: &[u32],
+        refdata: &[u32],
+    ) -> Vec<(BufId, Vec<u32>)> {
+        let (w, h) = (plan.width as usize, plan.height as usize);
+        self.prepared(id, f, refdata);
+        let prepared = &self.prepared[&id];
+        let words = |ids: &[BufId]| -> Vec<Vec<AtomicU32>> {
+            ids.iter()
+                .map(|&b| colour::zeroed(plan.buffers[b].words))
+                .collect()
+        };
+        let (hists, stats) = (words(&f.hists), words(&f.stats));
+        let out = FeatureOut {
+            hists: hists.iter().map(|b| b.as_slice()).collect(),
+            stats: stats.iter().map(|b| b.as_slice()).collect(),
+            distances: Vec::new(),
+        };
+        colour::features(prepared, rgb, w, h, &mut self.workspace, out, None);
+        f.hists
+            .iter()
+            .chain(&f.stats)
+            .copied()
+            .zip(hists.into_iter().chain(stats).map(colour::into_words))
+            .collect()
+    }
+
     /// Runs the fused colour pass for `read`, or None when `read` asks for
     /// a buffer the pass does not produce.
     fn colour(
@@ -195,15 +228,23 @@ impl Backend for FastBackend {
         read: &[BufId],
     ) -> Result<()> {
         super::idle_for_submit(&self.pending)?;
-        let fused = match &plan.fusion {
-            Some(Fusion::Colour(f)) => self.colour(id, plan, f, rgb, refdata, read),
-            None => None,
+        let (fused, skip, fill) = match &plan.fusion {
+            Some(Fusion::Colour(f)) => (
+                self.colour(id, plan, f, rgb, refdata, read),
+                0..0,
+                Vec::new(),
+            ),
+            Some(Fusion::Features { colour, steps }) => {
+                let fill = self.colour_features(id, plan, colour, rgb, refdata);
+                (None, steps.clone(), fill)
+            }
+            None => (None, 0..0, Vec::new()),
         };
         self.pending = Some(match fused {
             Some(out) => out,
             None => {
                 self.reference
-                    .submit_with(id, plan, rgb, refdata, read, fast_step)?;
+                    .submit_with(id, plan, rgb, refdata, read, fast_step, skip, fill)?;
                 self.reference.collect()?
             }
         });

@@ -59,7 +59,9 @@ pub fn run_step(step: &Step, buffers: &mut [Vec<u32>]) {
 impl ScalarBackend {
     /// Runs a plan's steps with `run` in place of `run_step` (the fast
     /// path's faster forms of some kernels; `run` must compute exactly
-    /// what `run_step` does).
+    /// what `run_step` does), leaving out the steps `skip`, whose outputs
+    /// `fill` gives (what those steps would have written).
+    #[allow(clippy::too_many_arguments)]
     pub fn submit_with(
         &mut self,
         id: PlanId,
@@ -68,10 +70,21 @@ impl ScalarBackend {
         refdata: &[u32],
         read: &[BufId],
         run: fn(&Step, &mut [Vec<u32>]),
+        skip: std::ops::Range<usize>,
+        fill: Vec<(BufId, Vec<u32>)>,
     ) -> Result<()> {
         super::idle_for_submit(&self.pending)?;
         let buffers = self.prepare(id, plan, rgb, refdata);
-        for step in &plan.steps {
+        let mut fill = Some(fill);
+        for (i, step) in plan.steps.iter().enumerate() {
+            if skip.contains(&i) {
+                if let Some(fill) = fill.take() {
+                    for (b, words) in fill {
+                        buffers[b] = words;
+                    }
+                }
+                continue;
+            }
             run(step, buffers);
         }
         self.pending = Some(read.iter().map(|&b| buffers[b].clone()).collect());
@@ -92,7 +105,7 @@ impl Backend for ScalarBackend {
         refdata: &[u32],
         read: &[BufId],
     ) -> Result<()> {
-        self.submit_with(id, plan, rgb, refdata, read, run_step)
+        self.submit_with(id, plan, rgb, refdata, read, run_step, 0..0, Vec::new())
     }
 
     fn collect(&mut self) -> Result<Vec<Vec<u32>>> {

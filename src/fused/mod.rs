@@ -25,6 +25,15 @@ pub type BufId = usize;
 pub enum Fusion {
     /// A colour family's features and, on a front plan, its tests.
     Colour(ColourFusion),
+    /// A colour family's features inside a longer plan: the fused features
+    /// pass writes the family's histogram and statistics buffers in place
+    /// of the plan's steps `steps`, and every other step runs as planned.
+    Features {
+        /// The family's pass (its test is `ColourTest::None`).
+        colour: ColourFusion,
+        /// The steps it replaces (the family's feature steps, in order).
+        steps: std::ops::Range<usize>,
+    },
 }
 
 /// The fused form of a colour plan: what it computes and into which of the

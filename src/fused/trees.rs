@@ -2,9 +2,9 @@
 //! same scores as the twin (`cpu::tree_score`), computed over row blocks
 //! on every core and without a branch per node.
 //!
-//! The trees are rewritten once per run into a walk of fixed length: each
-//! tree is walked exactly its depth times, and a leaf becomes a node that
-//! leads to itself (its `next` is its own index − 1 and its threshold 0,
+//! The trees are rewritten once per run into a walk of bounded length: each
+//! tree is walked at most its depth times (a block stops when all of its
+//! pixels are at leaves), and a leaf becomes a node that leads to itself (its `next` is its own index − 1 and its threshold 0,
 //! so `next + (v ≥ 0)` is the leaf again). A step is then
 //! `node = next[node] + (value ≥ threshold[node])` for a block of pixels at
 //! once, which has no data-dependent branch and no dependence between the
@@ -105,10 +105,18 @@ pub fn score(p: &Params, vector: &[u32], model: &[u32], refdata: &[u32], count: 
                 for &(root, depth) in &w.trees {
                     node[..len].fill(root);
                     for _ in 0..depth {
+                        // A split's children differ from it and a leaf leads
+                        // to itself: once no pixel moved, all are at leaves.
+                        let mut moved = 0u32;
                         for j in 0..len {
                             let at = node[j] as usize;
                             let v = table[w.feature[at] as usize * BLOCK + j];
-                            node[j] = w.next[at].wrapping_add(u32::from(v >= w.threshold[at]));
+                            let next = w.next[at].wrapping_add(u32::from(v >= w.threshold[at]));
+                            moved |= next ^ node[j];
+                            node[j] = next;
+                        }
+                        if moved == 0 {
+                            break;
                         }
                     }
                     for j in 0..len {

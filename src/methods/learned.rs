@@ -102,7 +102,21 @@ impl Learned {
 
 /// The feature planes of the vector (the channel plane must be written).
 fn vector_features(b: &mut Builder, params: &Params) -> Vec<FeatureBuf> {
-    let mut all = colour::features(b, Family::Hsv, params).features;
+    let start = b.step_count();
+    let hsv = colour::features(b, Family::Hsv, params);
+    // The fast CPU path computes the HSV planes in its fused features pass
+    // in place of these steps.
+    let test = crate::fused::colour::ColourTest::None;
+    let crate::fused::Fusion::Colour(pass) =
+        colour::fusion(Family::Hsv, params, &hsv, test, 0, Vec::new())
+    else {
+        unreachable!("a colour fusion")
+    };
+    b.fuse(crate::fused::Fusion::Features {
+        colour: pass,
+        steps: start..b.step_count(),
+    });
+    let mut all = hsv.features;
     all.push(edges::features(b, params));
     all.push(laws::features(b, params));
     all

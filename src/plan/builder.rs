@@ -85,6 +85,11 @@ impl Builder {
         &self.buffers[id].name
     }
 
+    /// Steps added so far.
+    pub fn step_count(&self) -> usize {
+        self.steps.len()
+    }
+
     /// Adds a dispatch of `kernel` with its uniform and buffers (inputs, then output).
     pub fn step<P: Uniform>(
         &mut self,
