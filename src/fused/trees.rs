@@ -1,6 +1,7 @@
 //! The fast form of `tree_score` (the learned classifiers' scoring): the
-//! same scores as the twin (`cpu::tree_score`), computed over row blocks
-//! on every core and without a branch per node.
+//! same scores as the twin (`cpu::tree_score`), on every core. Ensembles of
+//! trees of at most 64 leaves are scored by QuickScorer (below); others by
+//! walks without a branch per node:
 //!
 //! The trees are rewritten once per run into a walk of bounded length: each
 //! tree is walked at most its depth times (a block stops when all of its
@@ -79,8 +80,139 @@ fn walk(p: &Params, model: &[u32], refdata: &[u32]) -> Walk {
     w
 }
 
-/// Scores every pixel as `cpu::tree_score::run` does (same count words).
+/// The trees in QuickScorer's form (Lucchese et al., SIGIR 2015), for
+/// ensembles of trees of at most 64 leaves: per tree a 64-bit set of the
+/// leaves still possible, numbered left to right; per feature row, every
+/// split testing it, by ascending threshold, with the set of leaves its
+/// left subtree holds. A split whose test fails (value ≥ threshold: the
+/// pixel goes right) rules its left subtree's leaves out; the pixel's leaf
+/// is then the leftmost one left, as a walk from the root would find: at
+/// every split on its path it took the side the test said, and every leaf
+/// left of its leaf lies in the left subtree of a split whose test failed.
+struct Quick {
+    /// Per feature row, where its splits start in the arrays below.
+    offsets: Vec<usize>,
+    threshold: Vec<u32>,
+    tree: Vec<u32>,
+    keep: Vec<u64>,
+    /// Per tree, where its leaves start in `value`.
+    leaf_base: Vec<usize>,
+    value: Vec<i32>,
+}
+
+fn quick(p: &Params, model: &[u32], refdata: &[u32]) -> Option<Quick> {
+    let trees = p.trees as usize;
+    let word = |n: usize, k: usize| model[trees + 2 * n + k];
+    let mut splits: Vec<(u32, u32, u32, u64)> = Vec::new(); // row, threshold, tree, keep
+    let mut leaf_base = Vec::with_capacity(trees);
+    let mut value = Vec::new();
+    for t in 0..trees {
+        leaf_base.push(value.len());
+        let base = value.len();
+        // Depth first, left before right: leaves get their left-to-right numbers.
+        fn visit(
+            n: usize,
+            word: &dyn Fn(usize, usize) -> u32,
+            value: &mut Vec<i32>,
+            out: &mut Vec<(usize, usize, usize)>,
+        ) -> (usize, usize) {
+            if word(n, 0) == LEAF {
+                value.push(word(n, 1) as i32);
+                return (value.len() - 1, value.len());
+            }
+            let l = word(n, 1) as usize;
+            let (lo, mid) = visit(l, word, value, out);
+            let (_, hi) = visit(l + 1, word, value, out);
+            out.push((n, lo, mid));
+            (lo, hi)
+        }
+        let mut left = Vec::new();
+        visit(model[t] as usize, &word, &mut value, &mut left);
+        if value.len() - base > 64 {
+            return None;
+        }
+        for (n, lo, mid) in left {
+            let (lo, width) = (lo - base, mid - lo);
+            let bits = if width == 64 {
+                u64::MAX
+            } else {
+                ((1u64 << width) - 1) << lo
+            };
+            let f = word(n, 0);
+            let row = if f >= 2 * p.planes {
+                p.planes
+            } else if f >= p.planes {
+                f - p.planes
+            } else {
+                f
+            };
+            splits.push((row, refdata[p.thr_base as usize + n], t as u32, !bits));
+        }
+    }
+    splits.sort_unstable_by_key(|&(row, thr, tree, _)| (row, thr, tree));
+    let rows = p.planes as usize + 1;
+    let mut offsets = vec![0; rows + 1];
+    for &(row, ..) in &splits {
+        offsets[row as usize + 1] += 1;
+    }
+    for r in 0..rows {
+        offsets[r + 1] += offsets[r];
+    }
+    Some(Quick {
+        offsets,
+        threshold: splits.iter().map(|s| s.1).collect(),
+        tree: splits.iter().map(|s| s.2).collect(),
+        keep: splits.iter().map(|s| s.3).collect(),
+        leaf_base,
+        value,
+    })
+}
+
+/// Scores every pixel as `cpu::tree_score::run` does (same count words):
+/// by QuickScorer when every tree has at most 64 leaves, else by walks.
 pub fn score(p: &Params, vector: &[u32], model: &[u32], refdata: &[u32], count: &mut [u32]) {
+    match quick(p, model, refdata) {
+        Some(q) => score_quick(p, &q, vector, count),
+        None => score_walk(p, vector, model, refdata, count),
+    }
+}
+
+fn score_quick(p: &Params, q: &Quick, vector: &[u32], count: &mut [u32]) {
+    let (n, first) = (p.n as usize, p.first as usize);
+    let (planes, trees) = (p.planes as usize, p.trees as usize);
+    count[first..first + n]
+        .par_chunks_mut(BLOCK * 16)
+        .enumerate()
+        .for_each(|(chunk, out)| {
+            let mut live = vec![u64::MAX; trees];
+            for (j, out) in out.iter_mut().enumerate() {
+                let t = chunk * BLOCK * 16 + j;
+                live.fill(u64::MAX);
+                for row in 0..=planes {
+                    let x = if row == planes {
+                        (((first + t) as u32 / p.width) * 1024) / p.height
+                    } else {
+                        vector[row * n + t]
+                    };
+                    for k in q.offsets[row]..q.offsets[row + 1] {
+                        if x < q.threshold[k] {
+                            break;
+                        }
+                        live[q.tree[k] as usize] &= q.keep[k];
+                    }
+                }
+                let mut score = p.bias as i32;
+                for (tree, &set) in live.iter().enumerate() {
+                    score += q.value[q.leaf_base[tree] + set.trailing_zeros() as usize];
+                }
+                *out = (OFFSET as i32 - score) as u32;
+            }
+        });
+}
+
+/// Scores every pixel by walks (any ensemble; `score` uses it for trees
+/// of more than 64 leaves).
+pub fn score_walk(p: &Params, vector: &[u32], model: &[u32], refdata: &[u32], count: &mut [u32]) {
     let w = walk(p, model, refdata);
     let (n, first) = (p.n as usize, p.first as usize);
     let rows = p.planes as usize + 1;

@@ -330,7 +330,10 @@ mod tests {
             let mut b = a.clone();
             crate::cpu::tree_score::run(&p, &vector, &model.flat, &refdata, &mut a);
             score(&p, &vector, &model.flat, &refdata, &mut b);
-            assert_eq!(a, b, "seed {seed}");
+            assert_eq!(a, b, "seed {seed}: quick");
+            let mut c = vec![7u32; (width * height) as usize];
+            crate::fused::trees::score_walk(&p, &vector, &model.flat, &refdata, &mut c);
+            assert_eq!(a, c, "seed {seed}: walks");
         }
     }
 
