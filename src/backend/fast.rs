@@ -5,7 +5,7 @@
 //! Results are the reference's, word for word (the exactness suite holds
 //! it to that); only the time differs.
 
-use super::scalar::{run_step, ScalarBackend};
+use super::scalar::{bind, run_step, ScalarBackend};
 use super::{Backend, PlanId, Trace};
 use crate::error::{Error, Result};
 use crate::fused::colour::{self, FeatureOut, Prepared, Workspace};
@@ -193,22 +193,15 @@ impl FastBackend {
 /// gathering and scoring in their fast forms (`fused::trees`), every other
 /// kernel by its twin.
 fn fast_step(step: &Step, buffers: &mut [Vec<u32>]) {
-    if !matches!(step.kernel, Kernel::TreeScore | Kernel::GatherPlanes) {
-        return run_step(step, buffers);
+    match step.kernel {
+        Kernel::TreeScore => bind(step, buffers, |i, out| {
+            crate::fused::trees::score(&step.typed(), i[0], i[1], i[2], out)
+        }),
+        Kernel::GatherPlanes => bind(step, buffers, |i, out| {
+            crate::fused::trees::gather(&step.typed(), i[0], out)
+        }),
+        _ => run_step(step, buffers),
     }
-    let out_id = step.output();
-    let mut out = std::mem::take(&mut buffers[out_id]);
-    let inputs: Vec<&[u32]> = step
-        .inputs()
-        .iter()
-        .map(|&b| buffers[b].as_slice())
-        .collect();
-    if step.kernel == Kernel::TreeScore {
-        crate::fused::trees::score(&step.typed(), inputs[0], inputs[1], inputs[2], &mut out);
-    } else {
-        crate::fused::trees::gather(&step.typed(), inputs[0], &mut out);
-    }
-    buffers[out_id] = out;
 }
 
 impl Backend for FastBackend {

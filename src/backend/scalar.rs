@@ -45,6 +45,14 @@ impl ScalarBackend {
 /// Runs one step on CPU buffers: the output is taken out of the pool while
 /// the inputs are borrowed, as a dispatch binds them.
 pub fn run_step(step: &Step, buffers: &mut [Vec<u32>]) {
+    bind(step, buffers, |inputs, out| {
+        step.kernel.run_twin(&step.params, inputs, out)
+    });
+}
+
+/// Calls `run` with a step's inputs (in binding order) borrowed and its
+/// output taken out of the pool, then puts the output back.
+pub fn bind(step: &Step, buffers: &mut [Vec<u32>], run: impl FnOnce(&[&[u32]], &mut [u32])) {
     let out_id = step.output();
     let mut out = std::mem::take(&mut buffers[out_id]);
     let inputs: Vec<&[u32]> = step
@@ -52,7 +60,7 @@ pub fn run_step(step: &Step, buffers: &mut [Vec<u32>]) {
         .iter()
         .map(|&b| buffers[b].as_slice())
         .collect();
-    step.kernel.run_twin(&step.params, &inputs, &mut out);
+    run(&inputs, &mut out);
     buffers[out_id] = out;
 }
 
