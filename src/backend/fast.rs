@@ -60,12 +60,7 @@ impl FastBackend {
         let (w, h) = (plan.width as usize, plan.height as usize);
         self.prepared(id, f, refdata);
         let prepared = &self.prepared[&id];
-        let words = |ids: &[BufId]| -> Vec<Vec<AtomicU32>> {
-            ids.iter()
-                .map(|&b| colour::zeroed(plan.buffers[b].words))
-                .collect()
-        };
-        let (hists, stats) = (words(&f.hists), words(&f.stats));
+        let (hists, stats) = (zeroed(plan, &f.hists), zeroed(plan, &f.stats));
         let out = FeatureOut {
             hists: hists.iter().map(|b| b.as_slice()).collect(),
             stats: stats.iter().map(|b| b.as_slice()).collect(),
@@ -117,12 +112,11 @@ impl FastBackend {
         self.mask.clear();
         self.mask.resize(n, 0);
         if read.iter().any(features) || plan.mask.is_none() {
-            let words = |ids: &[BufId]| -> Vec<Vec<AtomicU32>> {
-                ids.iter()
-                    .map(|&b| colour::zeroed(plan.buffers[b].words))
-                    .collect()
-            };
-            let (hists, stats, distances) = (words(&f.hists), words(&f.stats), words(&f.distances));
+            let (hists, stats, distances) = (
+                zeroed(plan, &f.hists),
+                zeroed(plan, &f.stats),
+                zeroed(plan, &f.distances),
+            );
             fn slices(v: &[Vec<AtomicU32>]) -> Vec<&[AtomicU32]> {
                 v.iter().map(|b| b.as_slice()).collect()
             }
@@ -187,6 +181,13 @@ impl FastBackend {
                 .collect(),
         )
     }
+}
+
+/// Zeroed buffers, the sizes of the plan's buffers `ids`, for a features run.
+fn zeroed(plan: &Plan, ids: &[BufId]) -> Vec<Vec<AtomicU32>> {
+    ids.iter()
+        .map(|&b| colour::zeroed(plan.buffers[b].words))
+        .collect()
 }
 
 /// One step of a plan without a fused form: the learned classifiers'

@@ -54,20 +54,6 @@ impl Samples {
         self.frame.extend(other.frame.iter().map(|f| f + base));
         self.frames.extend(other.frames);
     }
-
-    /// The samples at `rows`, in that order.
-    pub fn select(&self, rows: &[usize]) -> Samples {
-        Samples {
-            columns: self
-                .columns
-                .iter()
-                .map(|c| rows.iter().map(|&i| c[i]).collect())
-                .collect(),
-            labels: rows.iter().map(|&i| self.labels[i]).collect(),
-            frame: rows.iter().map(|&i| self.frame[i]).collect(),
-            frames: self.frames.clone(),
-        }
-    }
 }
 
 /// Most bins a feature is cut into.
@@ -101,24 +87,6 @@ impl Binned {
             })
             .unzip();
         Binned { bins, cuts }
-    }
-
-    /// Bins samples with cuts made elsewhere (a held-out set).
-    pub fn with_cuts(samples: &Samples, cuts: &[Vec<i64>]) -> Binned {
-        let bins = samples
-            .columns
-            .iter()
-            .zip(cuts)
-            .map(|(col, cuts)| {
-                col.iter()
-                    .map(|&v| cuts.partition_point(|&c| c <= v as i64) as u8)
-                    .collect()
-            })
-            .collect();
-        Binned {
-            bins,
-            cuts: cuts.to_vec(),
-        }
     }
 }
 
