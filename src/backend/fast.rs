@@ -5,11 +5,12 @@
 //! Results are the reference's, word for word (the exactness suite holds
 //! it to that); only the time differs.
 
-use super::scalar::{bind, run_step, ScalarBackend};
+use super::scalar::{bind, run_step, Fill, ScalarBackend};
 use super::{Backend, PlanId, Trace};
 use crate::error::{Error, Result};
 use crate::fused::colour::{self, FeatureOut, Prepared, Workspace};
-use crate::fused::{pack_mask, ColourFusion, Fusion};
+use crate::fused::laws::{self, Tested};
+use crate::fused::{pack_mask, ColourFusion, FeaturePass, Fusion, LawsFusion};
 use crate::kernels::Kernel;
 use crate::plan::{BufId, Plan, Step};
 use std::collections::HashMap;
@@ -21,6 +22,7 @@ pub struct FastBackend {
     reference: ScalarBackend,
     prepared: HashMap<PlanId, Prepared>,
     workspace: Workspace,
+    laws: laws::Workspace,
     mask: Vec<u8>,
     pending: Option<Vec<Vec<u32>>>,
 }
@@ -33,7 +35,7 @@ impl FastBackend {
 
     /// Bytes the fused pass keeps between frames.
     pub fn workspace_bytes(&self) -> usize {
-        self.workspace.bytes() + self.mask.capacity()
+        self.workspace.bytes() + self.laws.bytes() + self.mask.capacity()
     }
 
     fn prepared(&mut self, id: PlanId, f: &ColourFusion, refdata: &[u32]) -> &Prepared {
@@ -160,27 +162,103 @@ impl FastBackend {
         if let Some(c) = plan.count {
             buffers.insert(c, counts);
         }
-        if read.contains(&plan.channels) {
-            let mut ch = vec![0u32; 2 * n];
-            for (d, &px) in ch.chunks_exact_mut(2).zip(rgb) {
-                d.copy_from_slice(&crate::cpu::colour::channel_words(px));
-            }
-            buffers.insert(plan.channels, ch);
-        }
-        // A buffer read twice is cloned; the others are moved out.
-        Some(
-            read.iter()
-                .enumerate()
-                .map(|(i, b)| {
-                    if read[i + 1..].contains(b) {
-                        buffers[b].clone()
-                    } else {
-                        buffers.remove(b).expect("made above")
-                    }
-                })
-                .collect(),
-        )
+        Some(read_out(plan, rgb, read, buffers))
     }
+
+    /// The Laws maps by the fused Laws pass (what the family's steps write).
+    fn laws_maps(&mut self, plan: &Plan, f: &LawsFusion, rgb: &[u32]) -> Vec<u32> {
+        let (w, h) = (plan.width as usize, plan.height as usize);
+        let maps = colour::zeroed(plan.buffers[f.maps].words);
+        laws::run(&f.spec, rgb, w, h, &mut self.laws, Some(&maps), None, false);
+        colour::into_words(maps)
+    }
+
+    /// Runs the fused Laws pass for `read`, or None when `read` asks for a
+    /// buffer the pass does not produce.
+    fn laws(
+        &mut self,
+        plan: &Plan,
+        f: &LawsFusion,
+        rgb: &[u32],
+        refdata: &[u32],
+        read: &[BufId],
+    ) -> Option<Vec<Vec<u32>>> {
+        let (w, h) = (plan.width as usize, plan.height as usize);
+        let n = w * h;
+        let tail = |b: &BufId| Some(*b) == plan.mask || Some(*b) == plan.count;
+        let made = |b: &BufId| *b == f.maps || *b == plan.channels || tail(b);
+        if !read.iter().all(made) || (f.max_outliers.is_none() && read.iter().any(tail)) {
+            return None;
+        }
+        let mut buffers: HashMap<BufId, Vec<u32>> = HashMap::new();
+        let maps = read
+            .contains(&f.maps)
+            .then(|| colour::zeroed(plan.buffers[f.maps].words));
+        let mut counts = vec![
+            0u32;
+            if read.iter().any(|b| Some(*b) == plan.count) {
+                n
+            } else {
+                0
+            }
+        ];
+        self.mask.clear();
+        self.mask.resize(n, 0);
+        let tested = f.max_outliers.map(|max| Tested {
+            fences: laws::fences(refdata),
+            max_outliers: max,
+            mask: &mut self.mask,
+            counts: (!counts.is_empty()).then_some(counts.as_mut_slice()),
+        });
+        laws::run(
+            &f.spec,
+            rgb,
+            w,
+            h,
+            &mut self.laws,
+            maps.as_deref(),
+            tested,
+            false,
+        );
+        if let Some(maps) = maps {
+            buffers.insert(f.maps, colour::into_words(maps));
+        }
+        if let (Some(m), Some(_)) = (plan.mask, f.max_outliers) {
+            buffers.insert(m, pack_mask(&self.mask));
+        }
+        if let (Some(c), false) = (plan.count, counts.is_empty()) {
+            buffers.insert(c, counts);
+        }
+        Some(read_out(plan, rgb, read, buffers))
+    }
+}
+
+/// The buffers `read` asks for, in its order, from those a fused pass made
+/// (the channel plane computed here when asked): a buffer read twice is
+/// cloned, the others are moved out.
+fn read_out(
+    plan: &Plan,
+    rgb: &[u32],
+    read: &[BufId],
+    mut buffers: HashMap<BufId, Vec<u32>>,
+) -> Vec<Vec<u32>> {
+    if read.contains(&plan.channels) {
+        let mut ch = vec![0u32; 2 * rgb.len()];
+        for (d, &px) in ch.chunks_exact_mut(2).zip(rgb) {
+            d.copy_from_slice(&crate::cpu::colour::channel_words(px));
+        }
+        buffers.insert(plan.channels, ch);
+    }
+    read.iter()
+        .enumerate()
+        .map(|(i, b)| {
+            if read[i + 1..].contains(b) {
+                buffers[b].clone()
+            } else {
+                buffers.remove(b).expect("made by the pass")
+            }
+        })
+        .collect()
 }
 
 /// Zeroed buffers, the sizes of the plan's buffers `ids`, for a features run.
@@ -222,23 +300,31 @@ impl Backend for FastBackend {
         read: &[BufId],
     ) -> Result<()> {
         super::idle_for_submit(&self.pending)?;
-        let (fused, skip, fill) = match &plan.fusion {
-            Some(Fusion::Colour(f)) => (
-                self.colour(id, plan, f, rgb, refdata, read),
-                0..0,
-                Vec::new(),
-            ),
-            Some(Fusion::Features { colour, steps }) => {
-                let fill = self.colour_features(id, plan, colour, rgb, refdata);
-                (None, steps.clone(), fill)
+        let (fused, fills) = match &plan.fusion {
+            Some(Fusion::Colour(f)) => (self.colour(id, plan, f, rgb, refdata, read), Vec::new()),
+            Some(Fusion::Laws(f)) => (self.laws(plan, f, rgb, refdata, read), Vec::new()),
+            Some(Fusion::Features(passes)) => {
+                let fills = passes
+                    .iter()
+                    .map(|p| Fill {
+                        steps: p.steps.clone(),
+                        buffers: match &p.pass {
+                            FeaturePass::Colour(c) => {
+                                self.colour_features(id, plan, c, rgb, refdata)
+                            }
+                            FeaturePass::Laws(l) => vec![(l.maps, self.laws_maps(plan, l, rgb))],
+                        },
+                    })
+                    .collect();
+                (None, fills)
             }
-            None => (None, 0..0, Vec::new()),
+            None => (None, Vec::new()),
         };
         self.pending = Some(match fused {
             Some(out) => out,
             None => {
                 self.reference
-                    .submit_with(id, plan, rgb, refdata, read, fast_step, skip, fill)?;
+                    .submit_with(id, plan, rgb, refdata, read, fast_step, fills)?;
                 self.reference.collect()?
             }
         });

@@ -42,6 +42,14 @@ impl ScalarBackend {
     }
 }
 
+/// Buffers a fast pass computed in place of a range of a plan's steps.
+pub struct Fill {
+    /// The steps left out.
+    pub steps: std::ops::Range<usize>,
+    /// What they would have written.
+    pub buffers: Vec<(BufId, Vec<u32>)>,
+}
+
 /// Runs one step on CPU buffers: the output is taken out of the pool while
 /// the inputs are borrowed, as a dispatch binds them.
 pub fn run_step(step: &Step, buffers: &mut [Vec<u32>]) {
@@ -67,8 +75,8 @@ pub fn bind(step: &Step, buffers: &mut [Vec<u32>], run: impl FnOnce(&[&[u32]], &
 impl ScalarBackend {
     /// Runs a plan's steps with `run` in place of `run_step` (the fast
     /// path's faster forms of some kernels; `run` must compute exactly
-    /// what `run_step` does), leaving out the steps `skip`, whose outputs
-    /// `fill` gives (what those steps would have written).
+    /// what `run_step` does), leaving out the steps of each fill, whose
+    /// buffers the fill gives (what those steps would have written).
     #[allow(clippy::too_many_arguments)]
     pub fn submit_with(
         &mut self,
@@ -78,18 +86,16 @@ impl ScalarBackend {
         refdata: &[u32],
         read: &[BufId],
         run: fn(&Step, &mut [Vec<u32>]),
-        skip: std::ops::Range<usize>,
-        fill: Vec<(BufId, Vec<u32>)>,
+        mut fills: Vec<Fill>,
     ) -> Result<()> {
         super::idle_for_submit(&self.pending)?;
         let buffers = self.prepare(id, plan, rgb, refdata);
-        let mut fill = Some(fill);
         for (i, step) in plan.steps.iter().enumerate() {
-            if skip.contains(&i) {
-                if let Some(fill) = fill.take() {
-                    for (b, words) in fill {
-                        buffers[b] = words;
-                    }
+            if let Some(fill) = fills.iter_mut().find(|f| f.steps.contains(&i)) {
+                // At the fill's first step its buffers go in; the rest of
+                // its steps are skipped.
+                for (b, words) in fill.buffers.drain(..) {
+                    buffers[b] = words;
                 }
                 continue;
             }
@@ -113,7 +119,7 @@ impl Backend for ScalarBackend {
         refdata: &[u32],
         read: &[BufId],
     ) -> Result<()> {
-        self.submit_with(id, plan, rgb, refdata, read, run_step, 0..0, Vec::new())
+        self.submit_with(id, plan, rgb, refdata, read, run_step, Vec::new())
     }
 
     fn collect(&mut self) -> Result<Vec<Vec<u32>>> {

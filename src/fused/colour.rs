@@ -81,11 +81,11 @@ pub struct Prepared {
 /// Set to 0 to keep the fused passes on their portable build.
 pub const SIMD_ENV: &str = "GROUNDSEG_SIMD";
 
-fn simd_allowed() -> bool {
+pub(crate) fn simd_allowed() -> bool {
     std::env::var(SIMD_ENV).as_deref() != Ok("0")
 }
 
-fn avx2_detected() -> bool {
+pub(crate) fn avx2_detected() -> bool {
     #[cfg(target_arch = "x86_64")]
     {
         std::arch::is_x86_feature_detected!("avx2")

@@ -13,6 +13,7 @@
 
 pub mod colour;
 pub mod fences;
+pub mod laws;
 pub mod trees;
 
 use colour::ColourSpec;
@@ -25,15 +26,42 @@ pub type BufId = usize;
 pub enum Fusion {
     /// A colour family's features and, on a front plan, its tests.
     Colour(ColourFusion),
-    /// A colour family's features inside a longer plan: the fused features
-    /// pass writes the family's histogram and statistics buffers in place
-    /// of the plan's steps `steps`, and every other step runs as planned.
-    Features {
-        /// The family's pass (its test is `ColourTest::None`).
-        colour: ColourFusion,
-        /// The steps it replaces (the family's feature steps, in order).
-        steps: std::ops::Range<usize>,
-    },
+    /// The Laws family's maps and, on a front plan, its tests.
+    Laws(LawsFusion),
+    /// Families' features inside a longer plan: each fused pass writes its
+    /// family's feature buffers in place of the plan's steps it names, and
+    /// every other step runs as planned.
+    Features(Vec<FusedFeatures>),
+}
+
+/// One family's fused pass inside a longer plan.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct FusedFeatures {
+    /// The pass (with no tests).
+    pub pass: FeaturePass,
+    /// The steps it replaces (the family's feature steps, in order).
+    pub steps: std::ops::Range<usize>,
+}
+
+/// A fused features pass.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum FeaturePass {
+    /// A colour family's histograms and statistics (`ColourTest::None`).
+    Colour(ColourFusion),
+    /// The Laws maps (`max_outliers` None).
+    Laws(LawsFusion),
+}
+
+/// The fused form of a Laws plan.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct LawsFusion {
+    /// What the pass computes.
+    pub spec: laws::LawsSpec,
+    /// The maps buffer (9 planes of W·H).
+    pub maps: BufId,
+    /// On a front plan, floor where at most this many maps fail their
+    /// fences (the reference data's first 9 pairs); None on a features run.
+    pub max_outliers: Option<u32>,
 }
 
 /// The fused form of a colour plan: what it computes and into which of the

@@ -9,9 +9,11 @@ use super::{Recipe, Tunables, OPEN};
 use crate::cpu::{box_columns, laws_combine, laws_filter};
 use crate::error::Result;
 use crate::family::Family;
+use crate::fused::laws::LawsSpec;
+use crate::fused::{Fusion, LawsFusion};
 use crate::kernels::Kernel;
 use crate::params::{to_q16, Params};
-use crate::plan::{Builder, FeatureBuf, RefLayout};
+use crate::plan::{BufId, Builder, FeatureBuf, RefLayout};
 use crate::reference::{ceil_div, clamp_u32, Reference};
 
 /// The 9 Laws maps (the channel plane must be written).
@@ -79,6 +81,21 @@ pub fn features(b: &mut Builder, params: &Params) -> FeatureBuf {
     }
 }
 
+/// The fused form of the Laws stage writing `maps` (with its tests on a
+/// front plan, `max_outliers` Some).
+pub fn fusion(params: &Params, maps: BufId, max_outliers: Option<u32>) -> LawsFusion {
+    LawsFusion {
+        spec: LawsSpec {
+            remove_mean: params.laws_remove_mean,
+            mean_window: params.laws_mean_window,
+            window: params.laws_window,
+            normalise: params.laws_normalise,
+        },
+        maps,
+        max_outliers,
+    }
+}
+
 /// `laws-outlier` (`distance` false) and `laws-distance` (true).
 pub struct Laws {
     name: &'static str,
@@ -119,6 +136,7 @@ impl Recipe for Laws {
             params.max_outliers.laws
         };
         b.count_and_mask(&f, max);
+        b.fuse(Fusion::Laws(fusion(params, f[0].buf, Some(max))));
         (f.clone(), f)
     }
 

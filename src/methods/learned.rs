@@ -15,6 +15,7 @@ use super::{colour, edges, laws, Recipe, Tunables};
 use crate::cpu::{gather_planes, tree_score};
 use crate::error::{Error, Result};
 use crate::family::Family;
+use crate::fused::{FeaturePass, FusedFeatures, Fusion};
 use crate::kernels::Kernel;
 use crate::learn::model::{FeatureKind, Model};
 use crate::learn::relative::raw_threshold;
@@ -107,18 +108,27 @@ fn vector_features(b: &mut Builder, params: &Params) -> Vec<FeatureBuf> {
     // The fast CPU path computes the HSV planes in its fused features pass
     // in place of these steps.
     let test = crate::fused::colour::ColourTest::None;
-    let crate::fused::Fusion::Colour(pass) =
-        colour::fusion(Family::Hsv, params, &hsv, test, 0, Vec::new())
+    let Fusion::Colour(pass) = colour::fusion(Family::Hsv, params, &hsv, test, 0, Vec::new())
     else {
         unreachable!("a colour fusion")
     };
-    b.fuse(crate::fused::Fusion::Features {
-        colour: pass,
-        steps: start..b.step_count(),
-    });
+    let colour_steps = start..b.step_count();
     let mut all = hsv.features;
     all.push(edges::features(b, params));
-    all.push(laws::features(b, params));
+    // And the Laws maps in its fused Laws pass.
+    let start = b.step_count();
+    let maps = laws::features(b, params);
+    b.fuse(Fusion::Features(vec![
+        FusedFeatures {
+            pass: FeaturePass::Colour(pass),
+            steps: colour_steps,
+        },
+        FusedFeatures {
+            pass: FeaturePass::Laws(laws::fusion(params, maps.buf, None)),
+            steps: start..b.step_count(),
+        },
+    ]));
+    all.push(maps);
     all
 }
 

@@ -269,7 +269,11 @@ fn family_features(b: &mut Builder, family: Family, params: &Params) -> Vec<Feat
         }
         Family::Laws => {
             b.colour(false);
-            vec![laws::features(b, params)]
+            let f = laws::features(b, params);
+            b.fuse(crate::fused::Fusion::Laws(laws::fusion(
+                params, f.buf, None,
+            )));
+            vec![f]
         }
         Family::Ulrich => {
             b.colour(true);
