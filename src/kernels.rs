@@ -120,6 +120,12 @@ kernel_table! {
     GatherPlanes = gather_planes(features) -> vector;
     /// A tree ensemble's score per pixel (learned classifiers).
     TreeScore = tree_score(vector, model, refdata) -> count;
+    /// The convolutional classifier's input grid of 4x4 cells.
+    CnnInput = cnn_input(rgb, refdata) -> grid;
+    /// One layer of the convolutional classifier.
+    Conv = conv(a, b, weights) -> out;
+    /// The convolutional classifier's cell logits to per-pixel counts.
+    CnnExpand = cnn_expand(logits) -> count;
     /// Ulrich & Nourbakhsh: 5x5 binomial blur of RGB.
     UlrichBlur = ulrich_blur(rgb) -> blurred;
     /// Ulrich & Nourbakhsh: per-pixel test against the trapezoid histograms.

@@ -6,8 +6,11 @@
 
 pub mod box_columns;
 pub mod box_rows;
+pub mod cnn_expand;
+pub mod cnn_input;
 pub mod colour;
 pub mod common;
+pub mod conv;
 pub mod gather_planes;
 pub mod hist_columns;
 pub mod hist_distance;

@@ -7,6 +7,7 @@
 //! frame. `report` writes it out; `calibrate` searches thresholds.
 
 pub mod calibrate;
+pub mod cnn_data;
 pub mod metrics;
 pub mod report;
 pub mod svg;

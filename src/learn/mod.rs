@@ -7,6 +7,7 @@
 //! `eval::train`. docs/SPEC.md, "Learned classifiers".
 
 pub mod boost;
+pub mod cnn;
 pub mod model;
 pub mod relative;
 pub mod rep_tree;

@@ -11,6 +11,7 @@
 //! rgb-*), `edges`, `laws`, `ulrich`. A new method is a new recipe (in its
 //! family's file or a file of its own) and one line in `REGISTRY`.
 
+pub mod cnn;
 pub mod colour;
 pub mod edges;
 pub mod laws;
@@ -106,6 +107,7 @@ static REGISTRY: &[&dyn Recipe] = &[
     &ulrich::ULRICH,
     &ulrich::ULRICH_WINDOW,
     &learned::LEARNED,
+    &cnn::CNN,
 ];
 
 /// A segmentation method: a handle on its recipe.

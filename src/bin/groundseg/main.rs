@@ -6,7 +6,9 @@ use groundseg::bench::{BenchBackend, BenchSpec};
 use groundseg::dataset::Dataset;
 use groundseg::engine::BackendChoice;
 use groundseg::frame::{overlay, save_mask, save_rgb};
+use groundseg::learn::cnn::Cnn;
 use groundseg::learn::model::Model;
+use groundseg::methods::cnn::CNN;
 use groundseg::methods::learned::Learned;
 use groundseg::{Engine, Error, Frame, FrontOutcome, Method, Output, Params, Session};
 use std::path::{Path, PathBuf};
@@ -53,8 +55,9 @@ struct EngineArgs {
     /// Parameter file (TOML); absent fields keep their defaults.
     #[arg(long)]
     params: Option<PathBuf>,
-    /// Model file of the `learned` method (`groundseg train`); without
-    /// it, the built-in default model (docs/MODEL.md).
+    /// Model file of the `learned` method (`groundseg train`) or network
+    /// file of the `cnn` method (tools/train_cnn.py), told apart by their
+    /// `format`; without it, the built-in ones (docs/MODEL.md).
     #[arg(long)]
     model: Option<PathBuf>,
 }
@@ -324,6 +327,20 @@ enum Command {
         #[arg(long)]
         params: Option<PathBuf>,
     },
+    /// Writes the `cnn` method's training data: per labelled frame of
+    /// each dataset, the input grid the engine computes and the label, into
+    /// OUT/<dataset name>/ (for tools/train_cnn.py).
+    CnnData {
+        /// Labelled datasets, comma-separated.
+        #[arg(long)]
+        dataset: String,
+        /// Folder to write into (one subfolder a dataset).
+        #[arg(long)]
+        out: PathBuf,
+        /// Parameter file (TOML).
+        #[arg(long)]
+        params: Option<PathBuf>,
+    },
     /// Searches a method's thresholds to maximise a metric on a labelled
     /// dataset and writes them as a parameter file; with --test, shows how
     /// they do on another dataset.
@@ -401,14 +418,29 @@ fn load_params(path: &Option<PathBuf>) -> Result<Params, Error> {
 fn open_engine(args: &EngineArgs) -> Result<Engine, Error> {
     let params = load_params(&args.params)?;
     if let Some(path) = &args.model {
-        let model = Model::load(path)?;
-        eprintln!(
-            "learned: model {} ({}, {} trees)",
-            path.display(),
-            model.file.kind,
-            model.trees()
-        );
-        Learned::use_model(model)?;
+        let text = groundseg::files::read_text(path)?;
+        let format = serde_json::from_str::<serde_json::Value>(&text)
+            .ok()
+            .and_then(|v| v.get("format").and_then(|f| f.as_str()).map(str::to_owned));
+        if format.as_deref() == Some(groundseg::learn::cnn::FORMAT) {
+            let network = Cnn::parse(&text, path)?;
+            eprintln!(
+                "cnn: network {} ({} layers, {} weights)",
+                path.display(),
+                network.file.layers.len(),
+                network.parameters()
+            );
+            CNN.use_network(network)?;
+        } else {
+            let model = Model::parse(&text, path)?;
+            eprintln!(
+                "learned: model {} ({}, {} trees)",
+                path.display(),
+                model.file.kind,
+                model.trees()
+            );
+            Learned::use_model(model)?;
+        }
     }
     match args.backend {
         BackendArg::Cpu => Engine::open(&BackendChoice::Fast, params),
@@ -648,6 +680,44 @@ fn eval(
             path: dataset.to_path_buf(),
             reason: format!("{failed} frame(s) could not be used and were skipped"),
         });
+    }
+    Ok(())
+}
+
+fn cnn_data(list: &str, out: &Path, params: &Option<PathBuf>) -> Result<(), Error> {
+    let sets: Vec<(PathBuf, Dataset)> = list
+        .split(',')
+        .map(|d| {
+            let p = PathBuf::from(d.trim());
+            Dataset::open(&p).map(|ds| (p, ds))
+        })
+        .collect::<Result<_, _>>()?;
+    let mut inputs: Vec<&Path> = sets.iter().map(|(p, _)| p.as_path()).collect();
+    inputs.extend(params.as_deref());
+    check_not_input("out", out, &inputs)?;
+    let engine = Engine::open(&BackendChoice::Fast, load_params(params)?)?;
+    let method = Method::parse("cnn")?;
+    let mut session = Session::new(engine, &[method]);
+    for (path, ds) in &sets {
+        let name = path
+            .file_name()
+            .map_or("dataset".into(), |n| n.to_string_lossy().into_owned());
+        let dir = out.join(&name);
+        let bar = indicatif::ProgressBar::new(ds.frame_count() as u64);
+        let (written, left_out) =
+            groundseg::eval::cnn_data::export(&mut session, ds, &name, &dir, |d, _| {
+                bar.set_position(d as u64)
+            })?;
+        bar.finish_and_clear();
+        println!(
+            "{}: {written} labelled frames{}",
+            dir.display(),
+            if left_out > 0 {
+                format!(", {left_out} left out (no bottom frame yet)")
+            } else {
+                String::new()
+            }
+        );
     }
     Ok(())
 }
@@ -1316,6 +1386,11 @@ fn main() -> ExitCode {
                 model: None,
             },
         }),
+        Command::CnnData {
+            dataset,
+            out,
+            params,
+        } => cnn_data(dataset, out, params),
         Command::Calibrate {
             dataset,
             method,

@@ -1,0 +1,204 @@
+//! `cnn`: a small integer convolutional network (`learn::cnn`) over the
+//! front frame's 4x4 cells. The input grid holds each cell's mean R, G, B
+//! and the same relative to the bottom frames' typical colour (the centre
+//! of the quartiles of the RGB family's window means over the held bottom
+//! frames), so the network compares the front image with the floor the
+//! bottom camera sees, as the thesis's methods do. The front plan computes
+//! the grid (`cnn_input`), runs the layers (`conv`, int8 weights, i32 sums,
+//! u8 activations), expands each cell's logit to its pixels (`cnn_expand`)
+//! and masks at the network's threshold. The reference data are the three
+//! bottom values.
+//!
+//! The built-in network is `fixtures/models/cnn.json` (its card in
+//! docs/MODEL.md); `--model FILE` with a `groundseg-cnn` file replaces it.
+
+use super::{Recipe, Tunables};
+use crate::cpu::{cnn_expand, cnn_input, conv};
+use crate::error::{Error, Result};
+use crate::family::Family;
+use crate::kernels::Kernel;
+use crate::learn::cnn::{grid, level_side, Cnn};
+use crate::params::Params;
+use crate::plan::{Builder, FeatureBuf, RefLayout};
+use crate::reference::{quartiles_x4_of_hists, Reference, ValueHist};
+use std::path::Path;
+use std::sync::OnceLock;
+
+/// The built-in network's text.
+pub const DEFAULT_NETWORK: &str = include_str!("../../fixtures/models/cnn.json");
+
+/// The `cnn` method.
+pub struct CnnMethod {
+    network: OnceLock<std::result::Result<Cnn, String>>,
+}
+
+/// `cnn`, with the built-in network unless `use_network` replaced it.
+pub static CNN: CnnMethod = CnnMethod {
+    network: OnceLock::new(),
+};
+
+impl CnnMethod {
+    /// Makes `cnn` use `network` for the whole process (`--model FILE`);
+    /// an error once it has used another one (the same again is fine).
+    pub fn use_network(&self, network: Cnn) -> Result<()> {
+        if let Some(Ok(held)) = self.network.get() {
+            if held.file == network.file {
+                return Ok(());
+            }
+        }
+        let origin = network.origin.clone();
+        self.network.set(Ok(network)).map_err(|_| Error::Model {
+            path: origin,
+            reason: "the cnn method already uses another network in this process".into(),
+        })
+    }
+
+    /// Its network; an error naming the file when the built-in one is broken.
+    pub fn network(&self) -> Result<&Cnn> {
+        self.network
+            .get_or_init(|| {
+                Cnn::parse(DEFAULT_NETWORK, Path::new("built-in network"))
+                    .map_err(|e| e.to_string())
+            })
+            .as_ref()
+            .map_err(|reason| Error::Model {
+                path: "fixtures/models/cnn.json".into(),
+                reason: reason.clone(),
+            })
+    }
+}
+
+/// The bottom frames' value of R, G and B: the centre of the quartiles of
+/// the RGB family's window means (1/16 units), in channel units,
+/// ⌊(4·Q1 + 4·Q3)/128⌋ clamped to 0..=255.
+pub fn bottom_values(reference: &Reference, params: &Params, method: &str) -> Result<[u32; 3]> {
+    let frames = reference.frames(Family::Rgb, method)?;
+    let per_channel = params.bins + 3;
+    let mut out = [0u32; 3];
+    for (c, v) in out.iter_mut().enumerate() {
+        let index = (c as u32 * per_channel + params.bins) as usize;
+        let hists: Vec<&ValueHist> = frames.iter().map(|f| &f.features[index]).collect();
+        let (a, b) = quartiles_x4_of_hists(&hists);
+        *v = ((a + b).div_euclid(128)).clamp(0, 255) as u32;
+    }
+    Ok(out)
+}
+
+impl Recipe for CnnMethod {
+    fn name(&self) -> &'static str {
+        "cnn"
+    }
+
+    fn families(&self) -> &'static [Family] {
+        &[Family::Rgb]
+    }
+
+    /// No fences; the three bottom values.
+    fn layout(&self, _params: &Params) -> RefLayout {
+        RefLayout::new(0, 3)
+    }
+
+    fn build(&self, b: &mut Builder, _params: &Params) -> (Vec<FeatureBuf>, Vec<FeatureBuf>) {
+        let (width, height) = (b.width, b.height);
+        let (gw, gh) = (grid(width), grid(height));
+        let count = b.count();
+        let Ok(network) = self.network() else {
+            // A broken built-in network: refdata reports the error before
+            // any frame is segmented.
+            b.mask_of_count(0);
+            return (Vec::new(), Vec::new());
+        };
+        let refdata = b.refdata;
+        let input = b.buffer("cnn input", (6 * gw * gh) as usize);
+        let p = cnn_input::Params {
+            n: gw * gh,
+            width,
+            height,
+            grid_width: gw,
+            ref_base: b.layout.q_base,
+            ..Default::default()
+        };
+        let rgb = b.rgb;
+        b.step(Kernel::CnnInput, &p, &[rgb, refdata, input], "cnn input");
+        let weights = b.static_buffer("cnn weights", network.flat.clone());
+        // (buffer, level, channels) of the input and each layer's output.
+        let mut outputs = vec![(input, 0u32, 6u32)];
+        for (i, (layer, geo)) in network
+            .file
+            .layers
+            .iter()
+            .zip(&network.geometry)
+            .enumerate()
+        {
+            let side = |level: u32| (level_side(gw, level), level_side(gh, level));
+            let (iw, ih) = side(geo.in_level);
+            let (ow, oh) = side(geo.out_level);
+            let out = b.buffer(
+                format!("cnn layer {}", i + 1),
+                (layer.out * ow * oh) as usize,
+            );
+            let a = outputs[layer.inputs[0].from as usize];
+            let second = layer
+                .inputs
+                .get(1)
+                .map(|s| (outputs[s.from as usize], s.up));
+            let p = conv::Params {
+                n: layer.out * ow * oh,
+                out_width: ow,
+                out_height: oh,
+                in_width: iw,
+                in_height: ih,
+                stride: layer.stride,
+                kernel: layer.kernel,
+                relu: u32::from(layer.relu),
+                shift: layer.shift,
+                out_channels: layer.out,
+                a_channels: a.2,
+                a_up: u32::from(layer.inputs[0].up),
+                b_channels: second.map_or(0, |(s, _)| s.2),
+                b_up: second.map_or(0, |(_, up)| u32::from(up)),
+                base: geo.base,
+                ..Default::default()
+            };
+            // A one-source layer binds its source twice (b has no channels).
+            let bsrc = second.map_or(a.0, |(s, _)| s.0);
+            let label = format!("cnn layer {}", i + 1);
+            b.step(Kernel::Conv, &p, &[a.0, bsrc, weights, out], label);
+            outputs.push((out, geo.out_level, layer.out));
+        }
+        let logits = outputs.last().expect("at least one layer").0;
+        let p = cnn_expand::Params {
+            n: width * height,
+            width,
+            grid_width: gw,
+            ..Default::default()
+        };
+        b.step(Kernel::CnnExpand, &p, &[logits, count], "cnn expand");
+        b.mask_of_count((cnn_expand::OFFSET as i64 - network.file.threshold) as u32);
+        (Vec::new(), Vec::new())
+    }
+
+    fn tunables(&self, _params: &Params) -> Tunables {
+        Tunables::Grid {
+            axes: vec![vec![0.0]],
+            set: |_, _| {},
+            describe: |_| {
+                "nothing to tune here: the threshold is the network's (tools/train_cnn.py)".into()
+            },
+        }
+    }
+
+    fn refdata(
+        &self,
+        reference: &Reference,
+        params: &Params,
+        layout: &RefLayout,
+        data: &mut [u32],
+    ) -> Result<()> {
+        self.network()?;
+        let values = bottom_values(reference, params, self.name())?;
+        let base = layout.q_base as usize;
+        data[base..base + 3].copy_from_slice(&values);
+        Ok(())
+    }
+}
