@@ -181,3 +181,97 @@ fn bad_models_and_flags_are_refused_naming_them() {
     fails_with(&o, &["out"]);
     assert!(!Path::new(&inside).exists());
 }
+
+/// A network file of the trainer's shape with seeded random weights.
+fn network(dir: &Path, name: &str, edit: impl Fn(&mut serde_json::Value)) -> PathBuf {
+    let file = groundseg::learn::cnn::Cnn::random(11).file;
+    let mut v = serde_json::to_value(&file).unwrap();
+    edit(&mut v);
+    let path = dir.join(name);
+    std::fs::write(&path, serde_json::to_string(&v).unwrap()).unwrap();
+    path
+}
+
+#[test]
+fn cnn_data_writes_the_engines_grid_and_model_runs_a_network_file() {
+    let dir = temp("cnn");
+    let data = dir.join("data");
+    let o = groundseg(&[
+        "cnn-data",
+        "--dataset",
+        &scenes("patchwork"),
+        "--out",
+        data.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let set = data.join("patchwork");
+    let index: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(set.join("index.json")).unwrap()).unwrap();
+    assert_eq!(index["format"], "groundseg-cnn-data");
+    let frames = index["frames"].as_array().unwrap();
+    assert!(!frames.is_empty());
+    for f in frames {
+        let n = |k: &str| f[k].as_u64().unwrap() as usize;
+        let (w, h, gw, gh) = (n("width"), n("height"), n("grid_width"), n("grid_height"));
+        assert_eq!((gw, gh), (w.div_ceil(4), h.div_ceil(4)));
+        let grid = std::fs::read(set.join(f["input"].as_str().unwrap())).unwrap();
+        assert_eq!(grid.len(), 6 * gw * gh);
+        let label = std::fs::read(set.join(f["label"].as_str().unwrap())).unwrap();
+        assert_eq!(label.len(), w * h);
+        // Channels 0..3 of cell (0, 0): the floored means of its pixels.
+        let name = f["name"]
+            .as_str()
+            .unwrap()
+            .rsplit('/')
+            .next()
+            .unwrap()
+            .to_string();
+        let png = Path::new(&scenes("patchwork")).join(format!("front/{name}.png"));
+        let img = image::open(&png).unwrap().to_rgb8();
+        for c in 0..3 {
+            let sum: u32 = (0..4)
+                .flat_map(|y| (0..4).map(move |x| (x, y)))
+                .map(|(x, y)| img.get_pixel(x, y)[c] as u32)
+                .sum();
+            assert_eq!(grid[c * gw * gh] as u32, sum / 16, "{name}: channel {c}");
+        }
+    }
+    // A network file runs with --model; eval reports the method.
+    let net = network(&dir, "net.json", |_| {});
+    let report = dir.join("report");
+    let eval_with = |model: &Path| {
+        groundseg(&[
+            "eval",
+            "--dataset",
+            &scenes("patchwork"),
+            "--method",
+            "cnn",
+            "--model",
+            model.to_str().unwrap(),
+            "--backend",
+            "cpu",
+            "--out",
+            report.to_str().unwrap(),
+            "--force",
+        ])
+    };
+    let o = eval_with(&net);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(text(&o).contains("cnn: network"), "{}", text(&o));
+    assert!(
+        text(&o).lines().any(|l| l.starts_with("cnn ")),
+        "{}",
+        text(&o)
+    );
+    // Bad network files are refused, naming the file and the field.
+    let bad = network(&dir, "bad-weight.json", |v| {
+        v["layers"][2]["w"][5] = 300.into()
+    });
+    fails_with(&eval_with(&bad), &["bad-weight.json", "layers[2].w[5]"]);
+    let bad = network(&dir, "bad-up.json", |v| {
+        v["layers"][5]["inputs"][0]["up"] = false.into()
+    });
+    fails_with(&eval_with(&bad), &["bad-up.json", "layers[5].inputs[1]"]);
+    let bad = network(&dir, "bad-version.json", |v| v["version"] = 9.into());
+    fails_with(&eval_with(&bad), &["bad-version.json", "version: 9"]);
+}
