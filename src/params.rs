@@ -212,6 +212,10 @@ pub struct Params {
     pub navigation: NavParams,
     /// Post-processing of the mask: `all`, `bottom-connected` or `bottom-columns`.
     pub floor_region: FloorRegion,
+    /// Temporal smoothing: a pixel is floor when more than half of the
+    /// method's last `temporal_frames` masks of the sequence (this frame's
+    /// among them) say floor (odd, 1..=9; 1: off).
+    pub temporal_frames: u32,
 }
 
 impl Default for Params {
@@ -231,6 +235,7 @@ impl Default for Params {
             ulrich: UlrichParams::default(),
             navigation: NavParams::default(),
             floor_region: FloorRegion::All,
+            temporal_frames: 1,
         }
     }
 }
@@ -297,6 +302,12 @@ impl Params {
             ));
         }
         unit_range("iqr_factor", self.iqr_factor, 16.0)?;
+        if !(1..=9).contains(&self.temporal_frames) || self.temporal_frames.is_multiple_of(2) {
+            return Err(Error::param(
+                "temporal_frames",
+                format!("{} is not odd in 1..=9", self.temporal_frames),
+            ));
+        }
         if self.laws_maps.is_empty() {
             return Err(Error::param(
                 "laws_maps",

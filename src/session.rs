@@ -17,6 +17,7 @@ use crate::family::Family;
 use crate::frame::Frame;
 use crate::methods::Method;
 use crate::reference::Reference;
+use std::collections::VecDeque;
 use std::time::Instant;
 
 /// One method's result on one front frame.
@@ -47,6 +48,8 @@ pub struct Session {
     families: Vec<Family>,
     trapezoid: bool,
     reference: Reference,
+    /// Per method (session order), its last masks of the sequence.
+    masks: Vec<VecDeque<Vec<u8>>>,
 }
 
 impl Session {
@@ -62,6 +65,7 @@ impl Session {
         Session {
             trapezoid: methods.iter().any(|m| m.needs_trapezoid()),
             methods: methods.to_vec(),
+            masks: vec![VecDeque::new(); methods.len()],
             families,
             reference,
             engine,
@@ -101,6 +105,7 @@ impl Session {
     /// Forgets the reference: a new sequence (or flight) starts.
     pub fn start_sequence(&mut self) {
         self.reference.clear();
+        self.masks.iter_mut().for_each(VecDeque::clear);
     }
 
     /// Adds a bottom frame to the reference of every family the methods need.
@@ -143,11 +148,20 @@ impl Session {
             return Ok(FrontOutcome::Skipped(why));
         }
         let mut results = Vec::with_capacity(ready.len());
+        let keep = self.engine.params().temporal_frames as usize;
         for method in ready {
             let start = Instant::now();
-            let segmentation = self
+            let mut segmentation = self
                 .engine
                 .segment(frame, &self.reference, method, output)?;
+            if keep > 1 {
+                let slot = self
+                    .methods
+                    .iter()
+                    .position(|m| *m == method)
+                    .expect("a session method");
+                segmentation.mask = vote(&mut self.masks[slot], segmentation.mask, keep);
+            }
             results.push(MethodResult {
                 method,
                 segmentation,
@@ -158,5 +172,49 @@ impl Session {
             self.engine.observe_front(&mut self.reference, frame)?;
         }
         Ok(FrontOutcome::Segmented(results))
+    }
+}
+
+/// Adds `mask` to a method's recent masks (at most `keep`; a mask of
+/// another size starts them again) and returns the vote: floor (255) where
+/// more than half of them say floor, obstacle on a tie.
+fn vote(recent: &mut VecDeque<Vec<u8>>, mask: Vec<u8>, keep: usize) -> Vec<u8> {
+    if recent.front().is_some_and(|m| m.len() != mask.len()) {
+        recent.clear();
+    }
+    recent.push_back(mask);
+    while recent.len() > keep {
+        recent.pop_front();
+    }
+    let n = recent.len();
+    (0..recent[0].len())
+        .map(|q| {
+            let floor = recent.iter().filter(|m| m[q] == 255).count();
+            if 2 * floor > n {
+                255
+            } else {
+                0
+            }
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::vote;
+    use std::collections::VecDeque;
+
+    #[test]
+    fn the_vote_is_a_majority_of_the_last_masks_and_ties_are_obstacle() {
+        let mut recent = VecDeque::new();
+        assert_eq!(vote(&mut recent, vec![255, 0, 255], 3), vec![255, 0, 255]);
+        // Two masks: floor only where both say so.
+        assert_eq!(vote(&mut recent, vec![255, 255, 0], 3), vec![255, 0, 0]);
+        assert_eq!(vote(&mut recent, vec![0, 255, 0], 3), vec![255, 255, 0]);
+        // The first mask has left: [255,255,0], [0,255,0], [0,0,255].
+        assert_eq!(vote(&mut recent, vec![0, 0, 255], 3), vec![0, 255, 0]);
+        // Another size starts again.
+        assert_eq!(vote(&mut recent, vec![0, 255], 3), vec![0, 255]);
+        assert_eq!(recent.len(), 1);
     }
 }

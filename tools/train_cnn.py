@@ -36,6 +36,11 @@ import time
 
 import numpy as np
 
+# OpenMP threads that spin while they wait make a run many times slower
+# when another process holds a core (the development machine's 2 cores are
+# shared); waiting passively costs little when they are free.
+os.environ.setdefault('OMP_WAIT_POLICY', 'PASSIVE')
+
 # The fixed architecture: (inputs as [(from, upsampled)], out, kernel,
 # stride, relu). `from` 0 is the input grid, l the output of layer l.
 ARCH = [
@@ -224,7 +229,7 @@ def validate(model):
     def need(ok, what):
         if not ok:
             raise ValueError(what)
-    need(model.get('format') == 'groundseg-cnn' and model.get('version') == 1,
+    need(isinstance(model, dict) and model.get('format') == 'groundseg-cnn' and model.get('version') == 1,
          'not a groundseg-cnn version 1 model')
     need(model.get('cell') == CELL, f'cell must be {CELL}')
     need(model.get('input') == 'rgb+bottom-relative', 'input must be "rgb+bottom-relative"')
@@ -235,10 +240,11 @@ def validate(model):
     channels = [CHANNELS]
     for l, layer in enumerate(layers, 1):
         where = f'layer {l}: '
+        need(isinstance(layer, dict), where + 'not an object')
         inputs = layer.get('inputs')
         need(isinstance(inputs, list) and inputs, where + 'no inputs')
         for s in inputs:
-            need(is_int(s.get('from')) and 0 <= s['from'] < l and isinstance(s.get('up'), bool),
+            need(isinstance(s, dict) and is_int(s.get('from')) and 0 <= s['from'] < l and isinstance(s.get('up'), bool),
                  where + 'an input must be {"from": an earlier layer or 0, "up": bool}')
         out, k, stride, relu, shift = (layer.get(n) for n in ('out', 'kernel', 'stride', 'relu', 'shift'))
         need(is_int(out) and out >= 1, where + 'out must be >= 1')
@@ -480,12 +486,12 @@ def calibrate(net, frames, arch):
             p = np.maximum(p, max(p.max(), 1e-6) / 8)
             alpha = 255.0 / p
             g = np.abs(v).max((2, 3)) * alpha[:, None] / a_in[None, :]  # |gain| (o, c)
-            shift = int(np.clip(math.floor(math.log2(127.0 / g.max())), 0, 24))
+            shift = int(np.clip(math.floor(math.log2(127.0 / max(g.max(), 1e-30))), 0, 24))
             over = g.max(1) * 2 ** shift
             alpha = alpha * np.minimum(1.0, 127.0 / over)  # only where shift 0 is too large
         else:
             g = np.abs(v).max((0, 2, 3)) / a_in
-            logit_scale = 127.0 / g.max()
+            logit_scale = 127.0 / max(g.max(), 1e-30)
             alpha, shift = np.array([logit_scale]), 0
         alphas.append(alpha)
         shifts.append(shift)
