@@ -409,6 +409,17 @@ pub fn to_q16(t: f64) -> u64 {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn the_readme_parameter_file_parses_and_shows_the_defaults() {
+        let readme = include_str!("../README.md");
+        let start = readme
+            .find("```toml\nwindow = 15")
+            .expect("the README's parameter block")
+            + 8;
+        let block = &readme[start..start + readme[start..].find("```").expect("its end")];
+        assert_eq!(Params::parse(block).unwrap(), Params::default());
+    }
+
     use super::*;
 
     #[test]
