@@ -57,10 +57,12 @@ CELL = 4
 ACC_LIMIT = 1 << 29     # the engine's bound on |b| + 255·Σ|w| (per output)
 EXACT_LIMIT = 1 << 24   # this trainer's tighter bound: float32 stays exact
 BIAS_LIMIT = 1 << 24    # |b| < 2^24
+THRESHOLD_LIMIT = 1 << 29  # |threshold| < 2^29 (the engine's mask counts 2^30 − logit)
+MAX_LAYERS, MAX_OUT, MAX_LEVEL = 16, 64, 8  # the engine's limits
 CALIB_PERCENTILE = 99.9  # of a channel's activations, mapped to 255
 CALIB_FRAMES = 24
 BATCH = 4
-DEFAULT_EPOCHS = 24
+DEFAULT_EPOCHS = 100
 QAT_SHARE = 1 / 3        # of the epochs, the last ones, are quantisation-aware
 FLOAT_LR = 3e-3
 QAT_LR = 5e-4
@@ -225,7 +227,12 @@ def is_int(v):
 
 
 def validate(model):
-    """Refuses (ValueError) a model file the engine would refuse."""
+    """Refuses (ValueError) a model file the engine would refuse: the bounds
+    of the trainer's brief and the engine's own limits (src/learn/cnn.rs:
+    1..=16 layers, 1 or 2 sources, out 1..=64, kernel 1 or 3, |threshold| <
+    2^29, and the geometry by levels: a layer's plain sources share its
+    input level L, its upsampled ones are at L + 1, stride 2 outputs at
+    L + 1, the logit at level 0)."""
     def need(ok, what):
         if not ok:
             raise ValueError(what)
@@ -233,32 +240,42 @@ def validate(model):
          'not a groundseg-cnn version 1 model')
     need(model.get('cell') == CELL, f'cell must be {CELL}')
     need(model.get('input') == 'rgb+bottom-relative', 'input must be "rgb+bottom-relative"')
-    need(is_int(model.get('threshold')) and -2 ** 31 <= model['threshold'] < 2 ** 31,
-         'threshold must be an i32')
+    need(is_int(model.get('threshold')) and abs(model['threshold']) < THRESHOLD_LIMIT,
+         'threshold must be an int with |threshold| < 2^29')
     layers = model.get('layers')
-    need(isinstance(layers, list) and layers, 'no layers')
-    channels = [CHANNELS]
+    need(isinstance(layers, list) and 1 <= len(layers) <= MAX_LAYERS, f'layers: 1..={MAX_LAYERS} expected')
+    outputs = [(0, CHANNELS)]  # (level, channels) of the input and each layer
     for l, layer in enumerate(layers, 1):
         where = f'layer {l}: '
         need(isinstance(layer, dict), where + 'not an object')
         inputs = layer.get('inputs')
-        need(isinstance(inputs, list) and inputs, where + 'no inputs')
+        need(isinstance(inputs, list) and 1 <= len(inputs) <= 2, where + '1 or 2 inputs expected')
         for s in inputs:
-            need(isinstance(s, dict) and is_int(s.get('from')) and 0 <= s['from'] < l and isinstance(s.get('up'), bool),
-                 where + 'an input must be {"from": an earlier layer or 0, "up": bool}')
+            need(isinstance(s, dict) and is_int(s.get('from')) and 0 <= s['from'] < l
+                 and isinstance(s.get('up'), bool),
+                 where + 'an input must be {"from": 0 or an earlier layer, "up": bool}')
+        plain = [outputs[s['from']][0] for s in inputs if not s['up']]
+        need(plain, where + 'no input without "up"')
+        level = plain[0]
+        for s in inputs:
+            lv = outputs[s['from']][0]
+            need(lv == level + s['up'], where + f'input from {s["from"]} (level {lv}'
+                 + (', upsampled' if s['up'] else '') + f') does not meet the input level {level}')
         out, k, stride, relu, shift = (layer.get(n) for n in ('out', 'kernel', 'stride', 'relu', 'shift'))
-        need(is_int(out) and out >= 1, where + 'out must be >= 1')
-        need(is_int(k) and k >= 1 and k % 2 == 1, where + 'kernel must be odd')
-        need(stride in (1, 2) and is_int(stride), where + 'stride must be 1 or 2')
+        need(is_int(out) and 1 <= out <= MAX_OUT, where + f'out must be 1..={MAX_OUT}')
+        need(is_int(k) and k in (1, 3), where + 'kernel must be 1 or 3')
+        need(is_int(stride) and stride in (1, 2), where + 'stride must be 1 or 2')
         need(isinstance(relu, bool), where + 'relu must be a bool')
+        out_level = level + (stride == 2)
+        need(out_level <= MAX_LEVEL, where + f'level {out_level} is past {MAX_LEVEL}')
         last = l == len(layers)
         need(relu != last, where + ('the last layer is the logit (relu false)' if last
                                     else 'only the last layer may have relu false'))
         need(is_int(shift) and (0 <= shift <= 24 if relu else shift == 0),
              where + 'shift must be 0..=24 (0 without relu)')
         if last:
-            need(out == 1, where + 'the last layer must have one output')
-        cin = sum(channels[s['from']] for s in inputs)
+            need(out == 1 and out_level == 0, where + 'the logit layer must have one output at the grid\'s level')
+        cin = sum(outputs[s['from']][1] for s in inputs)
         w, b = layer.get('w'), layer.get('b')
         need(isinstance(w, list) and len(w) == out * cin * k * k, where + f'w must have {out * cin * k * k} ints')
         need(isinstance(b, list) and len(b) == out, where + f'b must have {out} ints')
@@ -267,7 +284,7 @@ def validate(model):
         wa = np.abs(np.asarray(w, np.int64)).reshape(out, -1).sum(1)
         bound = np.abs(np.asarray(b, np.int64)) + 255 * wa
         need(bound.max() < ACC_LIMIT, where + f'|b| + 255·Σ|w| = {bound.max()} >= 2^29')
-        channels.append(out)
+        outputs.append((out_level, out))
 
 
 def check(args):
@@ -523,7 +540,7 @@ def batches(frames, rng):
 def augment(frames, idx, rng):
     """A batch with horizontal flips and an exposure gain g in [0.7, 1.3]:
     rgb' = clamp(round(g·rgb)), rel' = clamp(round(128 + g·(rel − 128)))."""
-    xs, fs, os_ = [], [], []
+    xs, fs, obs = [], [], []
     for i in idx:
         fr = frames[i]
         x, f, o = fr.x.astype(np.float64), fr.floor, fr.obstacle
@@ -533,10 +550,10 @@ def augment(frames, idx, rng):
         x = np.concatenate([np.floor(g * x[:3] + 0.5), np.floor(128 + g * (x[3:] - 128) + 0.5)])
         xs.append(np.clip(x, 0, 255))
         fs.append(f)
-        os_.append(o)
+        obs.append(o)
     torch, _ = torch_modules()
     t = lambda a: torch.from_numpy(np.ascontiguousarray(np.stack(a), np.float32))
-    return t(xs), t(fs), t(os_)
+    return t(xs), t(fs), t(obs)
 
 
 def run_phase(name, net, frames, epochs, lr, pos_weight, rng, first_epoch, total_epochs, after_step=None):
@@ -610,11 +627,20 @@ def train(args):
     run_phase('quantised', qnet, frames, qat_epochs, QAT_LR, pos_weight, rng,
               float_epochs + 1, args.epochs, after_step=qnet.clamp_)
 
-    # The integer logits of the (unaugmented) training frames, the threshold.
+    # The integer logits of the (unaugmented) training frames by the numpy
+    # forward, which the float32 forward of training must equal exactly.
+    model = qnet.export(0, {})
+    validate(model)
     qnet.eval()
+    logits = []
     with torch.no_grad():
-        logits = [qnet.logits(torch.from_numpy(fr.x[None].astype(np.float32)))[0].numpy().astype(np.int64)
-                  for fr in frames]
+        for fr in frames:
+            z = int_forward(model, fr.x)
+            zt = qnet.logits(torch.from_numpy(fr.x[None].astype(np.float32)))[0].numpy()
+            if not np.array_equal(z, zt):
+                sys.exit(f'the training forward differs from the integer forward on {fr.name} '
+                         f'({int((z != zt).sum())} cells); no model written')
+            logits.append(z)
     threshold = best_threshold(frames, logits)
     m = scores(frames, logits, threshold)
     provenance = {
@@ -627,12 +653,6 @@ def train(args):
     }
     model = qnet.export(threshold, provenance)
     validate(model)
-    # The float32 forward must be the integer one: compare with numpy.
-    for fr, z in list(zip(frames, logits))[:3]:
-        ref = int_forward(model, fr.x)
-        if not np.array_equal(ref, z):
-            sys.exit(f'the torch forward differs from the integer forward on {fr.name} '
-                     f'({int((ref != z).sum())} cells); no model written')
     write_model(model, args.out)
     report('train (integer network)', m, len(frames))
     print(f'threshold {threshold}; {time.time() - t_start:.0f} s; written to {args.out}')

@@ -13,7 +13,6 @@ use crate::fused::laws::{self, Tested};
 use crate::fused::{pack_mask, ColourFusion, FeaturePass, Fusion, LawsFusion};
 use crate::kernels::Kernel;
 use crate::plan::{BufId, Plan, Step};
-use rayon::prelude::*;
 use std::collections::HashMap;
 use std::sync::atomic::AtomicU32;
 
@@ -271,7 +270,7 @@ fn zeroed(plan: &Plan, ids: &[BufId]) -> Vec<Vec<AtomicU32>> {
 
 /// One step of a plan without a fused form: the learned classifiers'
 /// gathering and scoring in their fast forms (`fused::trees`), the
-/// network's layers on every core, every other kernel by its twin.
+/// network's kernels (`fused::cnn`), every other kernel by its twin.
 fn fast_step(step: &Step, buffers: &mut [Vec<u32>]) {
     match step.kernel {
         Kernel::TreeScore => bind(step, buffers, |i, out| {
@@ -280,16 +279,14 @@ fn fast_step(step: &Step, buffers: &mut [Vec<u32>]) {
         Kernel::GatherPlanes => bind(step, buffers, |i, out| {
             crate::fused::trees::gather(&step.typed(), i[0], out)
         }),
-        // The network's layers: the twin's own channels, on every core.
         Kernel::Conv => bind(step, buffers, |i, out| {
-            let p: crate::cpu::conv::Params = step.typed();
-            let cells = (p.out_width * p.out_height) as usize;
-            out[..p.n as usize]
-                .par_chunks_mut(cells)
-                .enumerate()
-                .for_each(|(o, chunk)| {
-                    crate::cpu::conv::channel(&p, i[0], i[1], i[2], o as u32, chunk)
-                });
+            crate::fused::cnn::run(&step.typed(), i[0], i[1], i[2], out)
+        }),
+        Kernel::CnnInput => bind(step, buffers, |i, out| {
+            crate::fused::cnn::input(&step.typed(), i[0], i[1], out)
+        }),
+        Kernel::CnnExpand => bind(step, buffers, |i, out| {
+            crate::fused::cnn::expand(&step.typed(), i[0], out)
         }),
         _ => run_step(step, buffers),
     }

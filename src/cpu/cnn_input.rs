@@ -21,28 +21,36 @@ crate::uniform::uniform! {
 /// Side of a cell, pixels.
 pub const CELL: u32 = 4;
 
+/// The six values of cell (cx, cy): the means of R, G, B, then each relative.
+pub fn cell(p: &Params, rgb: &[u32], refdata: &[u32], cx: u32, cy: u32) -> [u32; 6] {
+    let (x0, y0) = (CELL * cx, CELL * cy);
+    let (x1, y1) = ((x0 + CELL).min(p.width), (y0 + CELL).min(p.height));
+    let mut sums = [0u32; 3];
+    for y in y0..y1 {
+        for x in x0..x1 {
+            let px = rgb[(y * p.width + x) as usize];
+            for (c, s) in sums.iter_mut().enumerate() {
+                *s += (px >> (8 * c)) & 255;
+            }
+        }
+    }
+    let count = (x1 - x0) * (y1 - y0);
+    let mut out = [0u32; 6];
+    for (c, s) in sums.iter().enumerate() {
+        let mean = s / count;
+        let bottom = refdata[p.ref_base as usize + c] as i32;
+        out[c] = mean;
+        out[3 + c] = (128 + mean as i32 - bottom).clamp(0, 255) as u32;
+    }
+    out
+}
+
 /// Runs every thread of the kernel.
 pub fn run(p: &Params, rgb: &[u32], refdata: &[u32], grid: &mut [u32]) {
     for t in 0..p.n {
-        let (cx, cy) = (t % p.grid_width, t / p.grid_width);
-        let (x0, y0) = (CELL * cx, CELL * cy);
-        let (x1, y1) = ((x0 + CELL).min(p.width), (y0 + CELL).min(p.height));
-        let mut sums = [0u32; 3];
-        for y in y0..y1 {
-            for x in x0..x1 {
-                let px = rgb[(y * p.width + x) as usize];
-                for (c, s) in sums.iter_mut().enumerate() {
-                    *s += (px >> (8 * c)) & 255;
-                }
-            }
-        }
-        let count = (x1 - x0) * (y1 - y0);
-        for (c, s) in sums.iter().enumerate() {
-            let mean = s / count;
-            let bottom = refdata[p.ref_base as usize + c] as i32;
-            grid[c * p.n as usize + t as usize] = mean;
-            grid[(3 + c) * p.n as usize + t as usize] =
-                (128 + mean as i32 - bottom).clamp(0, 255) as u32;
+        let v = cell(p, rgb, refdata, t % p.grid_width, t / p.grid_width);
+        for (c, &v) in v.iter().enumerate() {
+            grid[c * p.n as usize + t as usize] = v;
         }
     }
 }

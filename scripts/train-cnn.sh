@@ -1,0 +1,20 @@
+#!/usr/bin/env bash
+# Trains the built-in network of the `cnn` method (fixtures/models/cnn.json;
+# its card is docs/MODEL.md) on the same data as the trees' default model:
+# hypersim and the 96 rendered frames of scripts/train-default.sh (made
+# here if absent). hospital is left out, so that `eval --dataset hospital
+# --method cnn` measures a network that never saw it. Needs python3 with
+# torch (CPU) and numpy.
+#   scripts/train-cnn.sh [DATASETS_DIR] [WORK_DIR]
+set -euo pipefail
+data=${1:-../shared/datasets}
+work=${2:-target/learned}
+bin=target/release/groundseg
+cargo build --release --quiet
+mkdir -p "$work/scenes"
+for s in $(seq 1 16); do
+  [ -d "$work/scenes/s$s" ] || "$bin" scene --seed $((s * 7919)) --frames 6 --path walk --out "$work/scenes/s$s" >/dev/null
+done
+"$bin" cnn-data --dataset "$data/hospital,$data/hypersim,$work/scenes" --out "$work/cnn-data"
+python3 tools/train_cnn.py --data "$work/cnn-data/hypersim,$work/cnn-data/scenes" \
+  --test "$work/cnn-data/hospital" --seed 1 --out fixtures/models/cnn.json

@@ -1,0 +1,326 @@
+//! The fast forms of the convolutional classifier's kernels: `cnn_input`
+//! and `cnn_expand` by rows on every core, and `conv` (a layer): the
+//! same i32 sums as the twin (`cpu::conv`), tap by tap over whole rows
+//! instead of value by value, so the inner loop is a multiply-add along a
+//! row that the compiler vectorises (plain sources at stride 1). The order
+//! of an integer sum does not change it, and every sum stays below 2^26
+//! (`learn::cnn`), so the results are the twin's, word for word.
+
+use crate::cpu::conv::Params;
+use crate::cpu::{cnn_expand, cnn_input};
+use rayon::prelude::*;
+
+/// `cnn_input`, a row of cells a task (each cell as the twin computes it).
+pub fn input(p: &cnn_input::Params, rgb: &[u32], refdata: &[u32], grid: &mut [u32]) {
+    let (n, gw) = (p.n as usize, p.grid_width as usize);
+    let rows = n / gw;
+    let mut planes: Vec<&mut [u32]> = grid[..6 * n].chunks_mut(n).collect();
+    let mut by_row: Vec<Vec<&mut [u32]>> = (0..rows).map(|_| Vec::with_capacity(6)).collect();
+    for plane in planes.iter_mut() {
+        for (r, chunk) in plane.chunks_mut(gw).enumerate() {
+            by_row[r].push(chunk);
+        }
+    }
+    by_row
+        .into_par_iter()
+        .enumerate()
+        .for_each(|(cy, mut out)| {
+            for cx in 0..gw {
+                let v = cnn_input::cell(p, rgb, refdata, cx as u32, cy as u32);
+                for (c, plane) in out.iter_mut().enumerate() {
+                    plane[cx] = v[c];
+                }
+            }
+        });
+}
+
+/// `cnn_expand`, a row of pixels a task.
+pub fn expand(p: &cnn_expand::Params, logits: &[u32], count: &mut [u32]) {
+    let w = p.width as usize;
+    count[..p.n as usize]
+        .par_chunks_mut(w)
+        .enumerate()
+        .for_each(|(y, row)| {
+            let cells = &logits[(y / 4) * p.grid_width as usize..];
+            for (x, c) in row.iter_mut().enumerate() {
+                *c = (cnn_expand::OFFSET - cells[x / 4] as i32) as u32;
+            }
+        });
+}
+
+/// Runs the layer, its output channels on every core. An upsampled source
+/// is first expanded to the input's size (value at (X, Y) = src[Y>>1][X>>1],
+/// what the twin reads there), so every source is read as a plain one.
+pub fn run(p: &Params, a: &[u32], b: &[u32], weights: &[u32], out: &mut [u32]) {
+    let simd = super::colour::simd_allowed() && super::colour::avx2_detected();
+    run_build(p, a, b, weights, out, simd)
+}
+
+/// `run` on the AVX2 build (`simd`, where the CPU has it) or the portable one.
+pub fn run_build(p: &Params, a: &[u32], b: &[u32], weights: &[u32], out: &mut [u32], simd: bool) {
+    let expand = |src: &[u32], channels: u32| -> Vec<u32> {
+        let (iw, ih) = (p.in_width as usize, p.in_height as usize);
+        let (sw, sh) = (iw.div_ceil(2), ih.div_ceil(2));
+        let mut e = Vec::with_capacity(channels as usize * iw * ih);
+        for c in 0..channels as usize {
+            for y in 0..ih {
+                let row = &src[(c * sh + (y >> 1)) * sw..][..sw];
+                e.extend((0..iw).map(|x| row[x >> 1]));
+            }
+        }
+        e
+    };
+    let ea = (p.a_up == 1).then(|| expand(a, p.a_channels));
+    let eb = (p.b_up == 1 && p.b_channels > 0).then(|| expand(b, p.b_channels));
+    let plain = Params {
+        a_up: 0,
+        b_up: 0,
+        ..*p
+    };
+    let (a, b) = (ea.as_deref().unwrap_or(a), eb.as_deref().unwrap_or(b));
+    // At stride 2, each row split into its even and odd columns, so that a
+    // tap reads a contiguous run (column 2x + dx is x + (dx − par)/2 of
+    // parity par = dx mod 2).
+    let split = p.stride == 2;
+    let halve = |src: &[u32], channels: u32| -> Vec<u32> {
+        let (iw, ih) = (p.in_width as usize, p.in_height as usize);
+        let half = iw.div_ceil(2);
+        let mut e = vec![0u32; channels as usize * ih * 2 * half];
+        for (r, row) in src[..channels as usize * ih * iw].chunks(iw).enumerate() {
+            let out = &mut e[r * 2 * half..(r + 1) * 2 * half];
+            for (x, &v) in row.iter().enumerate() {
+                out[(x & 1) * half + (x >> 1)] = v;
+            }
+        }
+        e
+    };
+    let (sa, sb) = if split {
+        (halve(a, p.a_channels), halve(b, p.b_channels))
+    } else {
+        (Vec::new(), Vec::new())
+    };
+    let (a, b) = if split { (&sa[..], &sb[..]) } else { (a, b) };
+    let cells = (p.out_width * p.out_height) as usize;
+    let avx2 = simd && super::colour::avx2_detected();
+    out[..p.n as usize]
+        .par_chunks_mut(cells)
+        .enumerate()
+        .for_each(|(o, chunk)| {
+            #[cfg(target_arch = "x86_64")]
+            if avx2 {
+                // SAFETY: the CPU has AVX2 (checked at run time above).
+                unsafe { channel_avx2(&plain, a, b, weights, o as u32, chunk, split) };
+                return;
+            }
+            let _ = avx2;
+            channel(&plain, a, b, weights, o as u32, chunk, split)
+        });
+}
+
+/// `channel` compiled for AVX2 (8 i32 lanes a multiply), chosen at run time.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn channel_avx2(
+    p: &Params,
+    a: &[u32],
+    b: &[u32],
+    weights: &[u32],
+    o: u32,
+    out: &mut [u32],
+    split: bool,
+) {
+    channel(p, a, b, weights, o, out, split)
+}
+
+/// The output columns x whose sample s·x + d (d = kx − pad) lies in 0..side.
+fn columns(stride: i32, d: i32, side: i32, outs: i32) -> std::ops::Range<usize> {
+    // s·x + d ≥ 0  ⟺  x ≥ ⌈−d/s⌉;  s·x + d < side  ⟺  x ≤ ⌊(side − 1 − d)/s⌋.
+    let lo = (-d).max(0).div_euclid(stride) + i32::from((-d).max(0) % stride != 0);
+    let hi = (side - 1 - d).div_euclid(stride) + 1;
+    let (lo, hi) = (lo.clamp(0, outs), hi.clamp(0, outs));
+    lo as usize..hi.max(lo) as usize
+}
+
+/// Output channel o, as `cpu::conv::channel` computes it; with `split`
+/// (stride 2) the sources' rows are split into even and odd columns.
+#[inline(always)]
+fn channel(
+    p: &Params,
+    a: &[u32],
+    b: &[u32],
+    weights: &[u32],
+    o: u32,
+    out: &mut [u32],
+    split: bool,
+) {
+    let (ow, oh) = (p.out_width as usize, p.out_height as usize);
+    let (k, cin) = (p.kernel, p.a_channels + p.b_channels);
+    let taps = cin * k * k;
+    let pad = ((k - 1) / 2) as i32;
+    let stride = p.stride as i32;
+    let bias = weights[(p.base + p.out_channels * taps + o) as usize] as i32;
+    let mut acc = vec![bias; ow * oh];
+    for c in 0..cin {
+        let (src, ch, up) = if c < p.a_channels {
+            (a, c, p.a_up == 1)
+        } else {
+            (b, c - p.a_channels, p.b_up == 1)
+        };
+        let (sw, sh) = if up {
+            (p.in_width.div_ceil(2), p.in_height.div_ceil(2))
+        } else {
+            (p.in_width, p.in_height)
+        };
+        let size = if split {
+            sh * 2 * sw.div_ceil(2)
+        } else {
+            sh * sw
+        } as usize;
+        let plane = &src[ch as usize * size..(ch as usize + 1) * size];
+        for ky in 0..k {
+            let dy = ky as i32 - pad;
+            let rows = columns(stride, dy, p.in_height as i32, oh as i32);
+            for kx in 0..k {
+                let w = weights[(p.base + ((o * cin + c) * k + ky) * k + kx) as usize] as i32;
+                if w == 0 {
+                    continue;
+                }
+                let dx = kx as i32 - pad;
+                let xs = columns(stride, dx, p.in_width as i32, ow as i32);
+                for y in rows.clone() {
+                    let sy = stride * y as i32 + dy;
+                    let ry = if up { sy >> 1 } else { sy } as usize;
+                    let accs = &mut acc[y * ow..(y + 1) * ow];
+                    if split && !up {
+                        let half = (sw as usize).div_ceil(2);
+                        let par = dx.rem_euclid(2);
+                        let start = (xs.start as i32 + (dx - par) / 2) as usize;
+                        let row = &plane[(2 * ry + par as usize) * half..][..half];
+                        for (s, &v) in accs[xs.clone()]
+                            .iter_mut()
+                            .zip(&row[start..start + xs.len()])
+                        {
+                            *s += w * v as i32;
+                        }
+                        continue;
+                    }
+                    let row = &plane[ry * sw as usize..(ry + 1) * sw as usize];
+                    if stride == 1 && !up {
+                        // Contiguous: acc[x] += w·row[x + dx].
+                        let start = (xs.start as i32 + dx) as usize;
+                        let len = xs.len();
+                        for (s, &v) in accs[xs.clone()].iter_mut().zip(&row[start..start + len]) {
+                            *s += w * v as i32;
+                        }
+                    } else {
+                        for x in xs.clone() {
+                            let sx = stride * x as i32 + dx;
+                            let rx = if up { sx >> 1 } else { sx } as usize;
+                            accs[x] += w * row[rx] as i32;
+                        }
+                    }
+                }
+            }
+        }
+    }
+    for (v, &s) in out.iter_mut().zip(&acc) {
+        *v = if p.relu == 1 {
+            let s = if p.shift > 0 {
+                (s + (1 << (p.shift - 1))) >> p.shift
+            } else {
+                s
+            };
+            s.clamp(0, 255) as u32
+        } else {
+            s as u32
+        };
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::learn::cnn::{grid, level_side, Cnn};
+
+    #[test]
+    fn columns_are_the_samples_inside() {
+        for stride in 1..=2 {
+            for d in -1..=1 {
+                for side in 1..9 {
+                    let outs = if stride == 2 { (side + 1) / 2 } else { side };
+                    let want: Vec<usize> = (0..outs)
+                        .filter(|&x| (0..side).contains(&(stride * x + d)))
+                        .map(|x| x as usize)
+                        .collect();
+                    let got: Vec<usize> = columns(stride, d, side, outs).collect();
+                    assert_eq!(got, want, "stride {stride} d {d} side {side}");
+                }
+            }
+        }
+    }
+
+    /// Every layer of random networks on random inputs of odd sizes, fast
+    /// form against the twin, word for word.
+    #[test]
+    fn every_layer_equals_the_twin() {
+        for (seed, (w, h)) in [
+            (1u64, (1u32, 1u32)),
+            (2, (7, 5)),
+            (3, (37, 23)),
+            (4, (64, 9)),
+        ] {
+            let cnn = Cnn::random(seed);
+            let (gw, gh) = (grid(w * 4 - 1), grid(h * 4 - 2));
+            let mut s = seed;
+            let mut acts: Vec<Vec<u32>> = vec![(0..6 * gw * gh)
+                .map(|_| {
+                    s = s
+                        .wrapping_mul(6364136223846793005)
+                        .wrapping_add(1442695040888963407);
+                    (s >> 56) as u32
+                })
+                .collect()];
+            for (layer, geo) in cnn.file.layers.iter().zip(&cnn.geometry) {
+                let side = |l| (level_side(gw, l), level_side(gh, l));
+                let ((iw, ih), (ow, oh)) = (side(geo.in_level), side(geo.out_level));
+                let first = layer.inputs[0].from as usize;
+                let second = layer.inputs.get(1);
+                let ch = |from: usize| {
+                    if from == 0 {
+                        6
+                    } else {
+                        cnn.file.layers[from - 1].out
+                    }
+                };
+                let p = Params {
+                    n: layer.out * ow * oh,
+                    out_width: ow,
+                    out_height: oh,
+                    in_width: iw,
+                    in_height: ih,
+                    stride: layer.stride,
+                    kernel: layer.kernel,
+                    relu: u32::from(layer.relu),
+                    shift: layer.shift,
+                    out_channels: layer.out,
+                    a_channels: ch(first),
+                    a_up: u32::from(layer.inputs[0].up),
+                    b_channels: second.map_or(0, |s| ch(s.from as usize)),
+                    b_up: second.map_or(0, |s| u32::from(s.up)),
+                    base: geo.base,
+                    ..Default::default()
+                };
+                let bsrc = second.map_or(first, |s| s.from as usize);
+                let (sa, sb) = (&acts[first], &acts[bsrc]);
+                let mut want = vec![0u32; p.n as usize];
+                crate::cpu::conv::run(&p, sa, sb, &cnn.flat, &mut want);
+                for simd in [false, true] {
+                    let mut got = vec![0u32; p.n as usize];
+                    run_build(&p, sa, sb, &cnn.flat, &mut got, simd);
+                    assert_eq!(got, want, "seed {seed} {w}x{h} simd {simd} layer {geo:?}");
+                }
+                acts.push(want);
+            }
+        }
+    }
+}
