@@ -223,7 +223,8 @@ pub fn random_frame(seed: u64, width: u32, height: u32, block: u32) -> groundseg
 /// these parameters' features) and a random tree ensemble on these
 /// parameters' features (`learned:random-…`), whose nodes test raw,
 /// relative and position features with thresholds at the ends of their
-/// ranges.
+/// ranges; and a network of random int8 weights (`cnn:random-…`), whose
+/// activations saturate at both ends.
 pub fn methods_for(params: &Params) -> Vec<groundseg::Method> {
     use groundseg::learn::model::{random_file, FeatureSpec, Model};
     use groundseg::methods::learned::{vector_names, Learned, LEARNED};
@@ -248,5 +249,11 @@ pub fn methods_for(params: &Params) -> Vec<groundseg::Method> {
     );
     let model = Model::new(file, std::path::Path::new(&origin)).expect("a random model is valid");
     methods.push(groundseg::Method::from_recipe(Learned::loaded(model)).expect("a fresh name"));
+    // And a network of random weights (saturating activations, large sums).
+    let seed = params.window as u64 * 64 + params.bins as u64 + params.laws_remove_mean as u64;
+    let mut network = groundseg::learn::cnn::Cnn::random(seed);
+    network.origin = format!("random-{}", origin).into();
+    let cnn = groundseg::methods::cnn::CnnMethod::loaded(network);
+    methods.push(groundseg::Method::from_recipe(cnn).expect("a fresh name"));
     methods
 }

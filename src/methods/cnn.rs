@@ -29,15 +29,32 @@ pub const DEFAULT_NETWORK: &str = include_str!("../../fixtures/models/cnn.json")
 
 /// The `cnn` method.
 pub struct CnnMethod {
+    name: &'static str,
     network: OnceLock<std::result::Result<Cnn, String>>,
 }
 
 /// `cnn`, with the built-in network unless `use_network` replaced it.
 pub static CNN: CnnMethod = CnnMethod {
+    name: "cnn",
     network: OnceLock::new(),
 };
 
 impl CnnMethod {
+    /// A method of a loaded network, named `cnn:<file stem>`; it lives as
+    /// long as the process (methods are `'static` handles).
+    pub fn loaded(network: Cnn) -> &'static CnnMethod {
+        let stem = network
+            .origin
+            .file_stem()
+            .map_or("network".into(), |s| s.to_string_lossy().into_owned());
+        let method = CnnMethod {
+            name: Box::leak(format!("cnn:{stem}").into_boxed_str()),
+            network: OnceLock::new(),
+        };
+        method.network.set(Ok(network)).expect("a fresh cell");
+        Box::leak(Box::new(method))
+    }
+
     /// Makes `cnn` use `network` for the whole process (`--model FILE`);
     /// an error once it has used another one (the same again is fine).
     pub fn use_network(&self, network: Cnn) -> Result<()> {
@@ -86,7 +103,7 @@ pub fn bottom_values(reference: &Reference, params: &Params, method: &str) -> Re
 
 impl Recipe for CnnMethod {
     fn name(&self) -> &'static str {
-        "cnn"
+        self.name
     }
 
     fn families(&self) -> &'static [Family] {
