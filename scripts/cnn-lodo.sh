@@ -7,7 +7,7 @@
 set -euo pipefail
 data=${1:-../shared/datasets}
 work=${2:-target/learned}
-shift 2 || true
+shift $(( $# < 2 ? $# : 2 ))
 bin=target/release/groundseg
 declare -A sets=([hospital]="$data/hospital" [hypersim]="$data/hypersim" [scenes]="$work/scenes")
 for out in "${@:-hospital hypersim scenes}"; do

@@ -12,9 +12,13 @@ work=${2:-target/learned}
 bin=target/release/groundseg
 cargo build --release --quiet
 mkdir -p "$work/scenes"
+mkdir -p "$work/wide"
 for s in $(seq 1 16); do
   [ -d "$work/scenes/s$s" ] || "$bin" scene --seed $((s * 7919)) --frames 6 --path walk --out "$work/scenes/s$s" >/dev/null
+  [ -d "$work/wide/w$s" ] || "$bin" scene --seed $((s * 7919)) --wide --frames 6 --path walk --out "$work/wide/w$s" >/dev/null
 done
-"$bin" cnn-data --dataset "$data/hospital,$data/hypersim,$work/scenes" --out "$work/cnn-data"
-python3 tools/train_cnn.py --data "$work/cnn-data/hypersim,$work/cnn-data/scenes" \
-  --test "$work/cnn-data/hospital" --seed 1 --out fixtures/models/cnn.json
+"$bin" cnn-data --dataset "$data/hospital,$data/hypersim,$work/scenes" --out "$work/cnn-data" --force
+"$bin" cnn-data --dataset "$work/wide" --out "$work/cnn-wide" --force
+# One thread: the run is deterministic for a given seed, thread count and machine.
+python3 tools/train_cnn.py --data "$work/cnn-data/hypersim,$work/cnn-data/scenes,$work/cnn-wide/wide" \
+  --test "$work/cnn-data/hospital" --seed 1 --threads 1 --out fixtures/models/cnn.json

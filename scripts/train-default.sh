@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Trains the built-in default model of the `learned` method
 # (fixtures/models/default.json; its card is docs/MODEL.md): histogram
-# boosting on hypersim (photorealistic renders) and 96 frames of rendered
-# scenes (16 generated rooms, 6 frames each). hospital is left out, so
+# boosting on hypersim (photorealistic renders), 96 frames of rendered
+# scenes (16 generated rooms, 6 frames each) and the same 16 rooms widened
+# (`scene --wide`: lights, cameras, floor tint, clutter). hospital is left out, so
 # that `eval --dataset hospital --method learned` measures a model that
 # never saw it.
 #   scripts/train-default.sh [DATASETS_DIR] [WORK_DIR]
@@ -12,8 +13,11 @@ work=${2:-target/learned}
 bin=target/release/groundseg
 cargo build --release --quiet
 mkdir -p "$work/scenes"
+mkdir -p "$work/wide"
 for s in $(seq 1 16); do
   [ -d "$work/scenes/s$s" ] || "$bin" scene --seed $((s * 7919)) --frames 6 --path walk --out "$work/scenes/s$s" >/dev/null
+  # The same rooms with wider light, camera, floor-tint and clutter variety.
+  [ -d "$work/wide/w$s" ] || "$bin" scene --seed $((s * 7919)) --wide --frames 6 --path walk --out "$work/wide/w$s" >/dev/null
 done
-"$bin" train --dataset "$data/hypersim,$work/scenes" --model boosted --seed 1 \
+"$bin" train --dataset "$data/hypersim,$work/scenes,$work/wide" --model boosted --seed 1 \
   --test "$data/hospital" --out fixtures/models/default.json

@@ -237,6 +237,8 @@ pub enum OutputKind {
     Scene,
     /// Feature planes (`segment --features`): only PNG files.
     Features,
+    /// The network's training data of one dataset (`cnn-data`).
+    CnnData,
 }
 
 /// The file each output folder carries to say what wrote it.
@@ -249,6 +251,7 @@ impl OutputKind {
             OutputKind::Flight => "flight",
             OutputKind::Scene => "scene",
             OutputKind::Features => "features",
+            OutputKind::CnnData => "cnn-data",
         }
     }
 
@@ -292,6 +295,10 @@ impl OutputKind {
                 &["room.toml", "frames.csv"],
             ),
             OutputKind::Features => (&[], &[]),
+            OutputKind::CnnData => (
+                &[("index.json", None), ("frames", Some(&["in", "label"]))],
+                &["index.json"],
+            ),
         }
     }
 }

@@ -49,7 +49,7 @@ pub struct Session {
     trapezoid: bool,
     reference: Reference,
     /// Per method (session order), its last masks of the sequence.
-    masks: Vec<VecDeque<Vec<u8>>>,
+    masks: Vec<VecDeque<Mask>>,
 }
 
 impl Session {
@@ -160,7 +160,9 @@ impl Session {
                     .iter()
                     .position(|m| *m == method)
                     .expect("a session method");
-                segmentation.mask = vote(&mut self.masks[slot], segmentation.mask, keep);
+                let size = (segmentation.width, segmentation.height);
+                let mask = std::mem::take(&mut segmentation.mask);
+                segmentation.mask = vote(&mut self.masks[slot], size, mask, keep);
             }
             results.push(MethodResult {
                 method,
@@ -175,21 +177,24 @@ impl Session {
     }
 }
 
-/// Adds `mask` to a method's recent masks (at most `keep`; a mask of
-/// another size starts them again) and returns the vote: floor (255) where
-/// more than half of them say floor, obstacle on a tie.
-fn vote(recent: &mut VecDeque<Vec<u8>>, mask: Vec<u8>, keep: usize) -> Vec<u8> {
-    if recent.front().is_some_and(|m| m.len() != mask.len()) {
+/// A kept mask: its frame size and its bytes.
+type Mask = ((u32, u32), Vec<u8>);
+
+/// Adds `mask` of a frame of `size` to a method's recent masks (at most
+/// `keep`; a mask of another size starts them again) and returns the vote:
+/// floor (255) where more than half of them say floor, obstacle on a tie.
+fn vote(recent: &mut VecDeque<Mask>, size: (u32, u32), mask: Vec<u8>, keep: usize) -> Vec<u8> {
+    if recent.front().is_some_and(|(s, _)| *s != size) {
         recent.clear();
     }
-    recent.push_back(mask);
+    recent.push_back((size, mask));
     while recent.len() > keep {
         recent.pop_front();
     }
     let n = recent.len();
-    (0..recent[0].len())
+    (0..recent[0].1.len())
         .map(|q| {
-            let floor = recent.iter().filter(|m| m[q] == 255).count();
+            let floor = recent.iter().filter(|(_, m)| m[q] == 255).count();
             if 2 * floor > n {
                 255
             } else {
@@ -207,14 +212,23 @@ mod tests {
     #[test]
     fn the_vote_is_a_majority_of_the_last_masks_and_ties_are_obstacle() {
         let mut recent = VecDeque::new();
-        assert_eq!(vote(&mut recent, vec![255, 0, 255], 3), vec![255, 0, 255]);
+        let s = (3, 1);
+        assert_eq!(
+            vote(&mut recent, s, vec![255, 0, 255], 3),
+            vec![255, 0, 255]
+        );
         // Two masks: floor only where both say so.
-        assert_eq!(vote(&mut recent, vec![255, 255, 0], 3), vec![255, 0, 0]);
-        assert_eq!(vote(&mut recent, vec![0, 255, 0], 3), vec![255, 255, 0]);
+        assert_eq!(vote(&mut recent, s, vec![255, 255, 0], 3), vec![255, 0, 0]);
+        assert_eq!(vote(&mut recent, s, vec![0, 255, 0], 3), vec![255, 255, 0]);
         // The first mask has left: [255,255,0], [0,255,0], [0,0,255].
-        assert_eq!(vote(&mut recent, vec![0, 0, 255], 3), vec![0, 255, 0]);
-        // Another size starts again.
-        assert_eq!(vote(&mut recent, vec![0, 255], 3), vec![0, 255]);
+        assert_eq!(vote(&mut recent, s, vec![0, 0, 255], 3), vec![0, 255, 0]);
+        // Another size starts again, also one of the same area.
+        assert_eq!(
+            vote(&mut recent, (1, 3), vec![0, 255, 0], 3),
+            vec![0, 255, 0]
+        );
+        assert_eq!(recent.len(), 1);
+        assert_eq!(vote(&mut recent, (2, 1), vec![0, 255], 3), vec![0, 255]);
         assert_eq!(recent.len(), 1);
     }
 }

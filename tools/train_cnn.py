@@ -54,7 +54,7 @@ ARCH = [
 ]
 CHANNELS = 6        # R, G, B cell means; the same relative to the bottom camera
 CELL = 4
-ACC_LIMIT = 1 << 29     # the engine's bound on |b| + 255·Σ|w| (per output)
+ACC_LIMIT = 1 << 29     # a sanity bound on |b| + 255·Σ|w| (the engine's limits keep it below 2^26)
 EXACT_LIMIT = 1 << 24   # this trainer's tighter bound: float32 stays exact
 BIAS_LIMIT = 1 << 24    # |b| < 2^24
 THRESHOLD_LIMIT = 1 << 29  # |threshold| < 2^29 (the engine's mask counts 2^30 − logit)

@@ -261,6 +261,19 @@ fn read_out(
         .collect()
 }
 
+/// Whether a fused pass inside a longer plan writes every buffer of `read`
+/// that the steps it replaces write.
+fn fills_read(plan: &Plan, pass: &crate::fused::FusedFeatures, read: &[BufId]) -> bool {
+    let made: Vec<BufId> = match &pass.pass {
+        FeaturePass::Colour(c) => c.hists.iter().chain(&c.stats).copied().collect(),
+        FeaturePass::Laws(l) => vec![l.maps],
+    };
+    plan.steps[pass.steps.clone()]
+        .iter()
+        .map(|s| s.output())
+        .all(|b| made.contains(&b) || !read.contains(&b))
+}
+
 /// Zeroed buffers, the sizes of the plan's buffers `ids`, for a features run.
 fn zeroed(plan: &Plan, ids: &[BufId]) -> Vec<Vec<AtomicU32>> {
     ids.iter()
@@ -312,7 +325,9 @@ impl Backend for FastBackend {
         let (fused, fills) = match &plan.fusion {
             Some(Fusion::Colour(f)) => (self.colour(id, plan, f, rgb, refdata, read), Vec::new()),
             Some(Fusion::Laws(f)) => (self.laws(plan, f, rgb, refdata, read), Vec::new()),
-            Some(Fusion::Features(passes)) => {
+            // Fills only when `read` asks for nothing a fill leaves unwritten
+            // (the scratch buffers of the steps it replaces).
+            Some(Fusion::Features(passes)) if passes.iter().all(|p| fills_read(plan, p, read)) => {
                 let fills = passes
                     .iter()
                     .map(|p| Fill {
@@ -327,7 +342,7 @@ impl Backend for FastBackend {
                     .collect();
                 (None, fills)
             }
-            None => (None, Vec::new()),
+            Some(Fusion::Features(_)) | None => (None, Vec::new()),
         };
         self.pending = Some(match fused {
             Some(out) => out,

@@ -5,8 +5,8 @@
 //!
 //! ```text
 //!     DIR/index.json          format groundseg-cnn-data, version 1, the frames
-//!     DIR/fNNNNN.in           u8, 6 planes of grid_height x grid_width
-//!     DIR/fNNNNN.label        u8, height x width: 255 floor, 0 obstacle, else ignored
+//!     DIR/frames/fNNNNN.in    u8, 6 planes of grid_height x grid_width
+//!     DIR/frames/fNNNNN.label u8, height x width: 255 floor, 0 obstacle, else ignored
 //! ```
 
 use crate::cpu::cnn_input;
@@ -55,7 +55,7 @@ pub fn input_grid(front: &crate::Frame, bottom: [u32; 3]) -> Vec<u32> {
 }
 
 /// Writes every labelled frame of `dataset` that has a bottom reference
-/// into `dir` (made if absent); `session` holds the `cnn` method. Returns
+/// into `dir` (a staged output folder); `session` holds the `cnn` method. Returns
 /// (frames written, labelled frames left out for want of a bottom frame).
 pub fn export(
     session: &mut Session,
@@ -64,7 +64,7 @@ pub fn export(
     dir: &Path,
     mut progress: impl FnMut(usize, usize),
 ) -> Result<(usize, usize)> {
-    crate::files::make_dir(dir)?;
+    crate::files::make_dir(&dir.join("frames"))?;
     let params = session.engine().params().clone();
     let mut index = Index {
         format: "groundseg-cnn-data",
@@ -91,7 +91,7 @@ pub fn export(
                 progress(done, total);
                 continue;
             };
-            let stem = format!("f{:05}", index.frames.len());
+            let stem = format!("frames/f{:05}", index.frames.len());
             let grid_words = input_grid(&f.front, bottom);
             let bytes: Vec<u8> = grid_words.iter().map(|&v| v as u8).collect();
             crate::files::write_atomic(&dir.join(format!("{stem}.in")), &bytes)?;

@@ -52,8 +52,7 @@ pub fn expand(p: &cnn_expand::Params, logits: &[u32], count: &mut [u32]) {
 /// is first expanded to the input's size (value at (X, Y) = src[Y>>1][X>>1],
 /// what the twin reads there), so every source is read as a plain one.
 pub fn run(p: &Params, a: &[u32], b: &[u32], weights: &[u32], out: &mut [u32]) {
-    let simd = super::colour::simd_allowed() && super::colour::avx2_detected();
-    run_build(p, a, b, weights, out, simd)
+    run_build(p, a, b, weights, out, super::avx2_enabled())
 }
 
 /// `run` on the AVX2 build (`simd`, where the CPU has it) or the portable one.
@@ -101,7 +100,7 @@ pub fn run_build(p: &Params, a: &[u32], b: &[u32], weights: &[u32], out: &mut [u
     };
     let (a, b) = if split { (&sa[..], &sb[..]) } else { (a, b) };
     let cells = (p.out_width * p.out_height) as usize;
-    let avx2 = simd && super::colour::avx2_detected();
+    let avx2 = simd && super::avx2_enabled();
     out[..p.n as usize]
         .par_chunks_mut(cells)
         .enumerate()
@@ -160,64 +159,51 @@ fn channel(
     let stride = p.stride as i32;
     let bias = weights[(p.base + p.out_channels * taps + o) as usize] as i32;
     let mut acc = vec![bias; ow * oh];
+    // `run_build` made every source plain (upsampled ones expanded), and
+    // split the rows by parity at stride 2.
+    debug_assert!(p.a_up == 0 && p.b_up == 0 && (p.stride == 2) == split);
+    let (sw, sh) = (p.in_width as usize, p.in_height as usize);
+    let (row_words, half) = if split {
+        (2 * sw.div_ceil(2), sw.div_ceil(2))
+    } else {
+        (sw, sw)
+    };
     for c in 0..cin {
-        let (src, ch, up) = if c < p.a_channels {
-            (a, c, p.a_up == 1)
+        let (src, ch) = if c < p.a_channels {
+            (a, c)
         } else {
-            (b, c - p.a_channels, p.b_up == 1)
+            (b, c - p.a_channels)
         };
-        let (sw, sh) = if up {
-            (p.in_width.div_ceil(2), p.in_height.div_ceil(2))
-        } else {
-            (p.in_width, p.in_height)
-        };
-        let size = if split {
-            sh * 2 * sw.div_ceil(2)
-        } else {
-            sh * sw
-        } as usize;
+        let size = sh * row_words;
         let plane = &src[ch as usize * size..(ch as usize + 1) * size];
         for ky in 0..k {
             let dy = ky as i32 - pad;
-            let rows = columns(stride, dy, p.in_height as i32, oh as i32);
+            let rows = columns(stride, dy, sh as i32, oh as i32);
             for kx in 0..k {
                 let w = weights[(p.base + ((o * cin + c) * k + ky) * k + kx) as usize] as i32;
                 if w == 0 {
                     continue;
                 }
                 let dx = kx as i32 - pad;
-                let xs = columns(stride, dx, p.in_width as i32, ow as i32);
+                let xs = columns(stride, dx, sw as i32, ow as i32);
+                // Column s·x + dx of a row: at stride 1, x + dx; at stride 2,
+                // x + (dx − par)/2 of the row's parity par = dx mod 2.
+                let (par, shift) = if split {
+                    let par = dx.rem_euclid(2);
+                    (par as usize, (dx - par) / 2)
+                } else {
+                    (0, dx)
+                };
+                let start = (xs.start as i32 + shift) as usize;
                 for y in rows.clone() {
-                    let sy = stride * y as i32 + dy;
-                    let ry = if up { sy >> 1 } else { sy } as usize;
+                    let ry = (stride * y as i32 + dy) as usize;
+                    let row = &plane[ry * row_words + par * half..][..half];
                     let accs = &mut acc[y * ow..(y + 1) * ow];
-                    if split && !up {
-                        let half = (sw as usize).div_ceil(2);
-                        let par = dx.rem_euclid(2);
-                        let start = (xs.start as i32 + (dx - par) / 2) as usize;
-                        let row = &plane[(2 * ry + par as usize) * half..][..half];
-                        for (s, &v) in accs[xs.clone()]
-                            .iter_mut()
-                            .zip(&row[start..start + xs.len()])
-                        {
-                            *s += w * v as i32;
-                        }
-                        continue;
-                    }
-                    let row = &plane[ry * sw as usize..(ry + 1) * sw as usize];
-                    if stride == 1 && !up {
-                        // Contiguous: acc[x] += w·row[x + dx].
-                        let start = (xs.start as i32 + dx) as usize;
-                        let len = xs.len();
-                        for (s, &v) in accs[xs.clone()].iter_mut().zip(&row[start..start + len]) {
-                            *s += w * v as i32;
-                        }
-                    } else {
-                        for x in xs.clone() {
-                            let sx = stride * x as i32 + dx;
-                            let rx = if up { sx >> 1 } else { sx } as usize;
-                            accs[x] += w * row[rx] as i32;
-                        }
+                    for (s, &v) in accs[xs.clone()]
+                        .iter_mut()
+                        .zip(&row[start..start + xs.len()])
+                    {
+                        *s += w * v as i32;
                     }
                 }
             }

@@ -93,11 +93,6 @@ impl Workspace {
     }
 }
 
-/// Whether the AVX2 build may run (`GROUNDSEG_SIMD=0` keeps the portable one).
-fn avx2_allowed() -> bool {
-    super::colour::simd_allowed() && super::colour::avx2_detected()
-}
-
 /// Runs the pass over a frame (packed RGB): the 9 maps into `maps` (9
 /// planes of W·H, when given) and the tests into `tested` (when given).
 /// `portable` keeps the portable build where the CPU has AVX2.
@@ -131,7 +126,7 @@ pub fn run(
     ws.strips
         .resize_with(strips.max(ws.strips.len()), Scratch::default);
     let grey = &ws.grey;
-    let avx2 = !portable && avx2_allowed();
+    let avx2 = !portable && super::avx2_enabled();
     let (fences, max, counts, mask) = match tested {
         Some(t) => (Some(t.fences), t.max_outliers, t.counts, Some(t.mask)),
         None => (None, 0, None, None),

@@ -19,6 +19,12 @@ pub mod trees;
 
 use colour::ColourSpec;
 
+/// Whether the fused passes run their AVX2 builds: the CPU has AVX2 and
+/// `GROUNDSEG_SIMD=0` does not keep them portable.
+pub fn avx2_enabled() -> bool {
+    colour::simd_allowed() && colour::avx2_detected()
+}
+
 /// Index of a buffer in a plan (as `plan::BufId`).
 pub type BufId = usize;
 

@@ -140,7 +140,7 @@ impl CnnFile {
         if self.input != INPUT {
             return Err(format!("input: `{}`, expected `{INPUT}`", self.input));
         }
-        if self.threshold.abs() >= ACC_BOUND {
+        if self.threshold.unsigned_abs() >= ACC_BOUND as u64 {
             return Err(format!(
                 "threshold: {} is not below 2^29 in magnitude",
                 self.threshold
@@ -279,7 +279,11 @@ impl CnnFile {
                     layer.out
                 ));
             }
-            if let Some(o) = layer.b.iter().position(|b| b.abs() >= MAX_BIAS) {
+            if let Some(o) = layer
+                .b
+                .iter()
+                .position(|b| b.unsigned_abs() >= MAX_BIAS as u64)
+            {
                 return Err(format!(
                     "{}: {} is not below 2^24 in magnitude",
                     at(&format!("b[{o}]")),
@@ -342,7 +346,8 @@ impl Cnn {
         self.file.layers.iter().map(|l| l.w.len() + l.b.len()).sum()
     }
 
-    /// A random valid network of the trainer's shape, for tests: weights
+    /// A random valid network, for tests (the trainer's shape for odd
+    /// seeds, another for even ones): weights
     /// from a seeded generator, shifts that keep activations in range.
     pub fn random(seed: u64) -> Cnn {
         let mut s = seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1;
@@ -354,7 +359,7 @@ impl Cnn {
         };
         // (sources (from, up), out, kernel, stride) of each layer.
         type Shape = (&'static [(u32, bool)], u32, u32, u32);
-        let shape: [Shape; 7] = [
+        let trainer: &[Shape] = &[
             (&[(0, false)], 16, 3, 1),
             (&[(1, false)], 24, 3, 2),
             (&[(2, false)], 32, 3, 2),
@@ -363,6 +368,17 @@ impl Cnn {
             (&[(5, true), (1, false)], 16, 3, 1),
             (&[(6, false)], 1, 1, 1),
         ];
+        // Odd seeds: the trainer's shape. Even seeds: one that tries what
+        // it does not (a 1x1 kernel at stride 2, an upsampled second
+        // source, at stride 2 and at the logit).
+        let other: &[Shape] = &[
+            (&[(0, false)], 8, 3, 2),
+            (&[(1, false)], 8, 1, 2),
+            (&[(1, false), (2, true)], 8, 3, 2),
+            (&[(1, false), (3, true)], 8, 3, 1),
+            (&[(0, false), (4, true)], 1, 1, 1),
+        ];
+        let shape = if seed % 2 == 1 { trainer } else { other };
         let mut channels = vec![INPUT_CHANNELS];
         let mut layers = Vec::new();
         for (i, &(inputs, out, kernel, stride)) in shape.iter().enumerate() {
@@ -466,6 +482,8 @@ mod tests {
             (Box::new(|f| f.layers[0].w[7] = 128), "layers[0].w[7]"),
             (Box::new(|f| f.layers[0].b.push(0)), "layers[0].b"),
             (Box::new(|f| f.layers[0].b[1] = 1 << 24), "layers[0].b[1]"),
+            (Box::new(|f| f.layers[0].b[2] = i64::MIN), "layers[0].b[2]"),
+            (Box::new(|f| f.threshold = i64::MIN), "threshold"),
         ];
         for (edit, field) in cases {
             let mut f = good.clone();

@@ -521,6 +521,52 @@ impl Room {
     }
 }
 
+impl Room {
+    /// The same room with its light, cameras, floor colour and clutter
+    /// drawn over wider ranges from a second stream of `seed` (`scene
+    /// --wide`), so that a classifier trained on the renders sees what a
+    /// real building varies: 1 to 4 lights of intensity 0.6 to 3.5, the
+    /// front camera's exposure target 0.12 to 0.38, its white balance
+    /// ±15 %, its noise 0.5 to 4 steps and blur on or off, the bottom
+    /// camera's exposure 0.18 to 0.42, the floor's colours tinted by up to
+    /// ±25 % a channel, and 0 to 4 more obstacles (copies of its own moved
+    /// elsewhere). Rooms made without it are unchanged.
+    pub fn widen(mut self, seed: u64) -> Room {
+        let mut rng = Rng::new(seed ^ 0x0057_1DE5_EED5);
+        let [w, d, h] = self.size;
+        let lights = 1 + (rng.next_u64() % 4) as usize;
+        self.lights = (0..lights)
+            .map(|_| Light {
+                at: [w * rng.range(0.2, 0.8), d * rng.range(0.15, 0.85), h - 0.05],
+                intensity: rng.range(0.6, 3.5),
+            })
+            .collect();
+        self.front_camera = CameraSpec {
+            exposure_target: rng.range(0.12, 0.38),
+            white_balance: [rng.range(0.85, 1.15), 1.0, rng.range(0.85, 1.15)],
+            noise: rng.range(0.5, 4.0),
+            blur: (rng.next_u64() % 2) as u32,
+        };
+        self.bottom_camera.exposure_target = rng.range(0.18, 0.42);
+        let tint: [f64; 3] = [
+            rng.range(0.75, 1.25),
+            rng.range(0.75, 1.25),
+            rng.range(0.75, 1.25),
+        ];
+        for c in 0..3 {
+            self.floor.colour[c] = (self.floor.colour[c] * tint[c]).clamp(0.02, 1.0);
+            self.floor.colour2[c] = (self.floor.colour2[c] * tint[c]).clamp(0.02, 1.0);
+        }
+        let more = (rng.next_u64() % 5) as usize;
+        for k in 0..more.min(self.obstacles.len()) {
+            let mut o = self.obstacles[k].clone();
+            o.at = [rng.range(0.6, w - 0.6), rng.range(2.0, d - 0.6)];
+            self.obstacles.push(o);
+        }
+        self
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -530,6 +576,9 @@ mod tests {
         for seed in 0..2000 {
             let room = Room::from_seed(seed);
             assert_eq!(room.validate(), Ok(()), "seed {seed}");
+            let wide = room.clone().widen(seed);
+            assert_eq!(wide.validate(), Ok(()), "seed {seed}, widened");
+            assert_eq!((wide.size, &wide.walls), (room.size, &room.walls));
         }
         for text in [
             include_str!("../../fixtures/rooms/dark-carpet.toml"),

@@ -231,6 +231,11 @@ enum Command {
         /// Generate the room from this seed (also seeds textures and noise).
         #[arg(long)]
         seed: Option<u64>,
+        /// With --seed: draw the room's lights, cameras (exposure, white
+        /// balance, noise, blur), floor tint and clutter over wider ranges
+        /// (training data that varies as real buildings do).
+        #[arg(long, requires = "seed")]
+        wide: bool,
         /// Frames to render (1..=100000).
         #[arg(long, default_value_t = 20)]
         frames: u32,
@@ -340,6 +345,10 @@ enum Command {
         /// Parameter file (TOML).
         #[arg(long)]
         params: Option<PathBuf>,
+        /// Replace an OUT/<dataset> folder even when it holds files that
+        /// are not an earlier output of this command.
+        #[arg(long)]
+        force: bool,
     },
     /// Searches a method's thresholds to maximise a metric on a labelled
     /// dataset and writes them as a parameter file; with --test, shows how
@@ -684,7 +693,7 @@ fn eval(
     Ok(())
 }
 
-fn cnn_data(list: &str, out: &Path, params: &Option<PathBuf>) -> Result<(), Error> {
+fn cnn_data(list: &str, out: &Path, params: &Option<PathBuf>, force: bool) -> Result<(), Error> {
     let sets: Vec<(PathBuf, Dataset)> = list
         .split(',')
         .map(|d| {
@@ -698,17 +707,36 @@ fn cnn_data(list: &str, out: &Path, params: &Option<PathBuf>) -> Result<(), Erro
     let engine = Engine::open(&BackendChoice::Fast, load_params(params)?)?;
     let method = Method::parse("cnn")?;
     let mut session = Session::new(engine, &[method]);
-    for (path, ds) in &sets {
-        let name = path
-            .file_name()
-            .map_or("dataset".into(), |n| n.to_string_lossy().into_owned());
-        let dir = out.join(&name);
+    let names: Vec<String> = sets
+        .iter()
+        .map(|(p, _)| {
+            p.file_name()
+                .map_or("dataset".into(), |n| n.to_string_lossy().into_owned())
+        })
+        .collect();
+    for (i, n) in names.iter().enumerate() {
+        if names[..i].contains(n) {
+            return Err(Error::param(
+                "dataset",
+                format!("two datasets are named `{n}`: each is written to OUT/<its folder name>"),
+            ));
+        }
+    }
+    for ((_, ds), name) in sets.iter().zip(&names) {
+        let staged = groundseg::files::OutputDir::stage(
+            "out",
+            &out.join(name),
+            groundseg::files::OutputKind::CnnData,
+            force,
+            &inputs,
+        )?;
         let bar = indicatif::ProgressBar::new(ds.frame_count() as u64);
         let (written, left_out) =
-            groundseg::eval::cnn_data::export(&mut session, ds, &name, &dir, |d, _| {
+            groundseg::eval::cnn_data::export(&mut session, ds, name, staged.path(), |d, _| {
                 bar.set_position(d as u64)
             })?;
         bar.finish_and_clear();
+        let dir = staged.commit()?;
         println!(
             "{}: {written} labelled frames{}",
             dir.display(),
@@ -1005,7 +1033,7 @@ fn write_fixtures(out: &Path) -> Result<(), Error> {
 #[allow(clippy::too_many_arguments)]
 fn scene(
     room: Option<&Path>,
-    seed: Option<u64>,
+    (seed, wide): (Option<u64>, bool),
     frames: u32,
     height: f64,
     path: &str,
@@ -1023,6 +1051,7 @@ fn scene(
     }
     let room_spec = match (room, seed) {
         (Some(r), _) => Room::load(r)?,
+        (None, Some(s)) if wide => Room::from_seed(s).widen(s),
         (None, Some(s)) => Room::from_seed(s),
         (None, None) => return Err(Error::param("room", "give --room ROOM.toml or --seed N")),
     };
@@ -1390,7 +1419,8 @@ fn main() -> ExitCode {
             dataset,
             out,
             params,
-        } => cnn_data(dataset, out, params),
+            force,
+        } => cnn_data(dataset, out, params, *force),
         Command::Calibrate {
             dataset,
             method,
@@ -1402,6 +1432,7 @@ fn main() -> ExitCode {
         Command::Scene {
             room,
             seed,
+            wide,
             frames,
             height,
             path,
@@ -1411,7 +1442,7 @@ fn main() -> ExitCode {
             force,
         } => scene(
             room.as_deref(),
-            *seed,
+            (*seed, *wide),
             *frames,
             *height,
             path,
