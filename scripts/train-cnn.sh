@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Trains the built-in network of the `cnn` method (fixtures/models/cnn.json;
 # its card is docs/MODEL.md) on the same data as the trees' default model:
-# hypersim and the 96 rendered frames of scripts/train-default.sh (made
-# here if absent). hospital is left out, so that `eval --dataset hospital
+# hypersim, the 96 rendered frames of scripts/training-scenes.sh and their
+# 96 widened twins (rendered here if absent). hospital is left out, so that `eval --dataset hospital
 # --method cnn` measures a network that never saw it. Needs python3 with
 # torch (CPU) and numpy.
 #   scripts/train-cnn.sh [DATASETS_DIR] [WORK_DIR]
@@ -11,12 +11,8 @@ data=${1:-../shared/datasets}
 work=${2:-target/learned}
 bin=target/release/groundseg
 cargo build --release --quiet
-mkdir -p "$work/scenes"
-mkdir -p "$work/wide"
-for s in $(seq 1 16); do
-  [ -d "$work/scenes/s$s" ] || "$bin" scene --seed $((s * 7919)) --frames 6 --path walk --out "$work/scenes/s$s" >/dev/null
-  [ -d "$work/wide/w$s" ] || "$bin" scene --seed $((s * 7919)) --wide --frames 6 --path walk --out "$work/wide/w$s" >/dev/null
-done
+source "$(dirname "$0")/training-scenes.sh"
+training_scenes "$bin" "$work"
 "$bin" cnn-data --dataset "$data/hospital,$data/hypersim,$work/scenes" --out "$work/cnn-data" --force
 "$bin" cnn-data --dataset "$work/wide" --out "$work/cnn-wide" --force
 # One thread: the run is deterministic for a given seed, thread count and machine.

@@ -12,12 +12,7 @@ data=${1:-../shared/datasets}
 work=${2:-target/learned}
 bin=target/release/groundseg
 cargo build --release --quiet
-mkdir -p "$work/scenes"
-mkdir -p "$work/wide"
-for s in $(seq 1 16); do
-  [ -d "$work/scenes/s$s" ] || "$bin" scene --seed $((s * 7919)) --frames 6 --path walk --out "$work/scenes/s$s" >/dev/null
-  # The same rooms with wider light, camera, floor-tint and clutter variety.
-  [ -d "$work/wide/w$s" ] || "$bin" scene --seed $((s * 7919)) --wide --frames 6 --path walk --out "$work/wide/w$s" >/dev/null
-done
+source "$(dirname "$0")/training-scenes.sh"
+training_scenes "$bin" "$work"
 "$bin" train --dataset "$data/hypersim,$work/scenes,$work/wide" --model boosted --seed 1 \
   --test "$data/hospital" --out fixtures/models/default.json

@@ -103,14 +103,7 @@ impl FastBackend {
         self.prepared(id, f, refdata);
         let prepared = &self.prepared[&id];
         let mut buffers: HashMap<BufId, Vec<u32>> = HashMap::new();
-        let mut counts = vec![
-            0u32;
-            if read.iter().any(|b| Some(*b) == plan.count) {
-                n
-            } else {
-                0
-            }
-        ];
+        let mut counts = counts_buffer(plan, read);
         self.mask.clear();
         self.mask.resize(n, 0);
         if read.iter().any(features) || plan.mask.is_none() {
@@ -194,14 +187,7 @@ impl FastBackend {
         let maps = read
             .contains(&f.maps)
             .then(|| colour::zeroed(plan.buffers[f.maps].words));
-        let mut counts = vec![
-            0u32;
-            if read.iter().any(|b| Some(*b) == plan.count) {
-                n
-            } else {
-                0
-            }
-        ];
+        let mut counts = counts_buffer(plan, read);
         self.mask.clear();
         self.mask.resize(n, 0);
         let tested = f.max_outliers.map(|max| Tested {
@@ -272,6 +258,20 @@ fn fills_read(plan: &Plan, pass: &crate::fused::FusedFeatures, read: &[BufId]) -
         .iter()
         .map(|s| s.output())
         .all(|b| made.contains(&b) || !read.contains(&b))
+}
+
+/// The counts a fused pass fills: one a pixel when `read` asks for the
+/// plan's counts, else none.
+fn counts_buffer(plan: &Plan, read: &[BufId]) -> Vec<u32> {
+    let asked = read.iter().any(|b| Some(*b) == plan.count);
+    vec![
+        0u32;
+        if asked {
+            (plan.width * plan.height) as usize
+        } else {
+            0
+        }
+    ]
 }
 
 /// Zeroed buffers, the sizes of the plan's buffers `ids`, for a features run.

@@ -196,13 +196,9 @@ impl Recipe for CnnMethod {
     }
 
     fn tunables(&self, _params: &Params) -> Tunables {
-        Tunables::Grid {
-            axes: vec![vec![0.0]],
-            set: |_, _| {},
-            describe: |_| {
-                "nothing to tune here: the threshold is the network's (tools/train_cnn.py)".into()
-            },
-        }
+        Tunables::trained(|_| {
+            "nothing to tune here: the threshold is the network's (tools/train_cnn.py)".into()
+        })
     }
 
     fn refdata(

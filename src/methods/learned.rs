@@ -249,13 +249,9 @@ impl Recipe for Learned {
     }
 
     fn tunables(&self, _params: &Params) -> Tunables {
-        Tunables::Grid {
-            axes: vec![vec![0.0]],
-            set: |_, _| {},
-            describe: |_| {
-                "nothing to tune here: the threshold is the model's (groundseg train)".into()
-            },
-        }
+        Tunables::trained(|_| {
+            "nothing to tune here: the threshold is the model's (groundseg train)".into()
+        })
     }
 
     fn refdata(

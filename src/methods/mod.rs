@@ -94,6 +94,18 @@ pub enum Tunables {
     },
 }
 
+impl Tunables {
+    /// Nothing to search: a trained classifier's threshold is its file's
+    /// (`describe` says where it comes from).
+    pub fn trained(describe: fn(&[f64]) -> String) -> Tunables {
+        Tunables::Grid {
+            axes: vec![vec![0.0]],
+            set: |_, _| {},
+            describe,
+        }
+    }
+}
+
 /// Every method, in the order the CLI lists them.
 static REGISTRY: &[&dyn Recipe] = &[
     &colour::HSV_OUTLIER,
