@@ -1,5 +1,5 @@
 // cnn_input.wgsl: the convolutional classifier's input grid, one thread a
-// 4x4 cell: the floored means of R, G, B over the cell's pixels inside the
+// cell of cell x cell pixels: the floored means of R, G, B over the cell's pixels inside the
 // frame, then each relative to the bottom frames' value of its channel,
 // clamp(128 + mean - bottom, 0, 255). Planes of the grid, channel-major.
 // Twin: src/cpu/cnn_input.rs. docs/SPEC.md, "The convolutional classifier".
@@ -10,7 +10,7 @@ struct Params {
     height: u32,
     grid_width: u32,
     ref_base: u32,    // the bottom values of R, G, B in refdata
-    _p5: u32,
+    cell: u32,        // side of a cell, pixels
     _p6: u32,
     _p7: u32,
 }
@@ -26,10 +26,10 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
     if (t >= params.n) {
         return;
     }
-    let x0 = 4u * (t % params.grid_width);
-    let y0 = 4u * (t / params.grid_width);
-    let x1 = min(x0 + 4u, params.width);
-    let y1 = min(y0 + 4u, params.height);
+    let x0 = params.cell * (t % params.grid_width);
+    let y0 = params.cell * (t / params.grid_width);
+    let x1 = min(x0 + params.cell, params.width);
+    let y1 = min(y0 + params.cell, params.height);
     var sums = vec3<u32>(0u, 0u, 0u);
     for (var y = y0; y < y1; y++) {
         for (var x = x0; x < x1; x++) {

@@ -213,7 +213,10 @@ fn cnn_data_writes_the_engines_grid_and_model_runs_a_network_file() {
     for f in frames {
         let n = |k: &str| f[k].as_u64().unwrap() as usize;
         let (w, h, gw, gh) = (n("width"), n("height"), n("grid_width"), n("grid_height"));
-        assert_eq!((gw, gh), (w.div_ceil(4), h.div_ceil(4)));
+        // Cells of ⌊W/160⌋ pixels (4 at 640 wide), at least 1.
+        let cell = n("cell");
+        assert_eq!(cell, (w / 160).max(1));
+        assert_eq!((gw, gh), (w.div_ceil(cell), h.div_ceil(cell)));
         let grid = std::fs::read(set.join(f["input"].as_str().unwrap())).unwrap();
         assert_eq!(grid.len(), 6 * gw * gh);
         let label = std::fs::read(set.join(f["label"].as_str().unwrap())).unwrap();
@@ -229,11 +232,16 @@ fn cnn_data_writes_the_engines_grid_and_model_runs_a_network_file() {
         let png = Path::new(&scenes("patchwork")).join(format!("front/{name}.png"));
         let img = image::open(&png).unwrap().to_rgb8();
         for c in 0..3 {
-            let sum: u32 = (0..4)
-                .flat_map(|y| (0..4).map(move |x| (x, y)))
+            let side = cell as u32;
+            let sum: u32 = (0..side)
+                .flat_map(|y| (0..side).map(move |x| (x, y)))
                 .map(|(x, y)| img.get_pixel(x, y)[c] as u32)
                 .sum();
-            assert_eq!(grid[c * gw * gh] as u32, sum / 16, "{name}: channel {c}");
+            assert_eq!(
+                grid[c * gw * gh] as u32,
+                sum / (side * side),
+                "{name}: channel {c}"
+            );
         }
     }
     // A network file runs with --model; eval reports the method.

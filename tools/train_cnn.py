@@ -82,14 +82,14 @@ class Frame:
         self.obstacle = obstacle    # float64 (gh, gw): pixels labelled 0
 
 
-def cell_counts(label, gh, gw):
+def cell_counts(label, gh, gw, cell=4):
     """Labelled floor (255) and obstacle (0) pixels of each cell; cells at
     the right and bottom edges may be partial (pixels outside count as
     neither)."""
     h, w = label.shape
-    full = np.ones((gh * CELL, gw * CELL), np.uint8)  # 1: ignored
+    full = np.ones((gh * cell, gw * cell), np.uint8)  # 1: ignored
     full[:h, :w] = label
-    cells = full.reshape(gh, CELL, gw, CELL)
+    cells = full.reshape(gh, cell, gw, cell)
     return ((cells == 255).sum((1, 3)).astype(np.float64),
             (cells == 0).sum((1, 3)).astype(np.float64))
 
@@ -105,13 +105,15 @@ def load_dir(d):
     frames = []
     for fr in index['frames']:
         w, h, gw, gh = fr['width'], fr['height'], fr['grid_width'], fr['grid_height']
-        if gw != -(-w // CELL) or gh != -(-h // CELL):
+        # The engine's cell side: 4 at 640 wide, max(1, w // 160) elsewhere.
+        cell = fr.get('cell', CELL)
+        if cell != max(1, w // 160) or gw != -(-w // cell) or gh != -(-h // cell):
             sys.exit(f'{d}: {fr["name"]}: grid {gw}x{gh} for a {w}x{h} frame')
         x = np.fromfile(os.path.join(d, fr['input']), np.uint8)
         label = np.fromfile(os.path.join(d, fr['label']), np.uint8)
         if x.size != CHANNELS * gh * gw or label.size != h * w:
             sys.exit(f'{d}: {fr["name"]}: input or label of the wrong size')
-        floor, obstacle = cell_counts(label.reshape(h, w), gh, gw)
+        floor, obstacle = cell_counts(label.reshape(h, w), gh, gw, cell)
         frames.append(Frame(fr['name'], x.reshape(CHANNELS, gh, gw), floor, obstacle))
     if not frames:
         sys.exit(f'{d}: no frames')

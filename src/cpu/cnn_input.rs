@@ -1,5 +1,5 @@
 //! Twin of `shaders/cnn_input.wgsl`: the convolutional classifier's input
-//! grid, one thread a 4x4 cell: the floored means of R, G, B over the
+//! grid, one thread a cell of `cell` x `cell` pixels: the floored means of R, G, B over the
 //! cell's pixels inside the frame, then each relative to the bottom
 //! frames' value of its channel, clamp(128 + mean − bottom, 0, 255).
 //! Planes of the grid, channel-major.
@@ -12,19 +12,16 @@ crate::uniform::uniform! {
         height,
         grid_width,
         ref_base,
-        _p5,
+        cell,
         _p6,
         _p7,
     }
 }
 
-/// Side of a cell, pixels.
-pub const CELL: u32 = 4;
-
 /// The six values of cell (cx, cy): the means of R, G, B, then each relative.
 pub fn cell(p: &Params, rgb: &[u32], refdata: &[u32], cx: u32, cy: u32) -> [u32; 6] {
-    let (x0, y0) = (CELL * cx, CELL * cy);
-    let (x1, y1) = ((x0 + CELL).min(p.width), (y0 + CELL).min(p.height));
+    let (x0, y0) = (p.cell * cx, p.cell * cy);
+    let (x1, y1) = ((x0 + p.cell).min(p.width), (y0 + p.cell).min(p.height));
     let mut sums = [0u32; 3];
     for y in y0..y1 {
         for x in x0..x1 {

@@ -4,7 +4,8 @@
 //! tools/train_cnn.py. So the network trains on exactly what it will see.
 //!
 //! ```text
-//!     DIR/index.json          format groundseg-cnn-data, version 1, the frames
+//!     DIR/index.json          format groundseg-cnn-data, version 1, cell 4 (the
+//!                             side at 640 wide), the frames (each with its cell side)
 //!     DIR/frames/fNNNNN.in    u8, 6 planes of grid_height x grid_width
 //!     DIR/frames/fNNNNN.label u8, height x width: 255 floor, 0 obstacle, else ignored
 //! ```
@@ -12,7 +13,7 @@
 use crate::cpu::cnn_input;
 use crate::dataset::Dataset;
 use crate::error::Result;
-use crate::learn::cnn::grid;
+use crate::learn::cnn::{cell_side, grid};
 use crate::methods::cnn::bottom_values;
 use crate::session::Session;
 use serde::Serialize;
@@ -25,6 +26,7 @@ struct Entry {
     height: u32,
     grid_width: u32,
     grid_height: u32,
+    cell: u32,
     input: String,
     label: String,
 }
@@ -40,13 +42,15 @@ struct Index {
 
 /// The input grid of a front frame with the bottom values `bottom`.
 pub fn input_grid(front: &crate::Frame, bottom: [u32; 3]) -> Vec<u32> {
-    let (gw, gh) = (grid(front.width), grid(front.height));
+    let cell = cell_side(front.width);
+    let (gw, gh) = (grid(front.width, cell), grid(front.height, cell));
     let p = cnn_input::Params {
         n: gw * gh,
         width: front.width,
         height: front.height,
         grid_width: gw,
         ref_base: 0,
+        cell,
         ..Default::default()
     };
     let mut out = vec![0u32; (6 * gw * gh) as usize];
@@ -69,7 +73,7 @@ pub fn export(
     let mut index = Index {
         format: "groundseg-cnn-data",
         version: 1,
-        cell: cnn_input::CELL,
+        cell: 4,
         channels: 6,
         frames: Vec::new(),
     };
@@ -100,8 +104,9 @@ pub fn export(
                 name: format!("{name}/{}/{}", seq.name, f.name),
                 width: f.front.width,
                 height: f.front.height,
-                grid_width: grid(f.front.width),
-                grid_height: grid(f.front.height),
+                grid_width: grid(f.front.width, cell_side(f.front.width)),
+                grid_height: grid(f.front.height, cell_side(f.front.width)),
+                cell: cell_side(f.front.width),
                 input: format!("{stem}.in"),
                 label: format!("{stem}.label"),
             });

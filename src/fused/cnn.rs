@@ -41,9 +41,10 @@ pub fn expand(p: &cnn_expand::Params, logits: &[u32], count: &mut [u32]) {
         .par_chunks_mut(w)
         .enumerate()
         .for_each(|(y, row)| {
-            let cells = &logits[(y / 4) * p.grid_width as usize..];
+            let cell = p.cell as usize;
+            let cells = &logits[(y / cell) * p.grid_width as usize..];
             for (x, c) in row.iter_mut().enumerate() {
-                *c = (cnn_expand::OFFSET - cells[x / 4] as i32) as u32;
+                *c = (cnn_expand::OFFSET - cells[x / cell] as i32) as u32;
             }
         });
 }
@@ -256,7 +257,7 @@ mod tests {
             (4, (64, 9)),
         ] {
             let cnn = Cnn::random(seed);
-            let (gw, gh) = (grid(w * 4 - 1), grid(h * 4 - 2));
+            let (gw, gh) = (grid(w * 4 - 1, 4), grid(h * 4 - 2, 4));
             let mut s = seed;
             let mut acts: Vec<Vec<u32>> = vec![(0..6 * gw * gh)
                 .map(|_| {

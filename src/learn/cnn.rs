@@ -83,7 +83,7 @@ pub struct CnnFile {
     pub format: String,
     /// 1.
     pub version: u32,
-    /// Side of a cell in pixels: 4.
+    /// Side of a cell in pixels at 640 pixels wide: 4 (`cell_side`).
     pub cell: u32,
     /// `rgb+bottom-relative`.
     pub input: String,
@@ -413,9 +413,16 @@ impl Cnn {
     }
 }
 
-/// Cells of a grid side: ⌈n/4⌉.
-pub fn grid(n: u32) -> u32 {
-    n.div_ceil(4)
+/// The side of a cell at a frame width: 4 pixels at 640, in proportion
+/// elsewhere, ⌊W/160⌋ and at least 1, so that the network sees the same
+/// field of view per cell (and about the same grid) at every stream size.
+pub fn cell_side(width: u32) -> u32 {
+    (width / 160).max(1)
+}
+
+/// Cells along a side of n pixels: ⌈n/cell⌉.
+pub fn grid(n: u32, cell: u32) -> u32 {
+    n.div_ceil(cell)
 }
 
 /// The side of level k of a grid side g: ⌈g/2^k⌉.

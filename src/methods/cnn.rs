@@ -17,7 +17,7 @@ use crate::cpu::{cnn_expand, cnn_input, conv};
 use crate::error::{Error, Result};
 use crate::family::Family;
 use crate::kernels::Kernel;
-use crate::learn::cnn::{grid, level_side, Cnn};
+use crate::learn::cnn::{cell_side, grid, level_side, Cnn};
 use crate::params::Params;
 use crate::plan::{Builder, FeatureBuf, RefLayout};
 use crate::reference::{quartiles_x4_of_hists, Reference, ValueHist};
@@ -117,7 +117,8 @@ impl Recipe for CnnMethod {
 
     fn build(&self, b: &mut Builder, _params: &Params) -> (Vec<FeatureBuf>, Vec<FeatureBuf>) {
         let (width, height) = (b.width, b.height);
-        let (gw, gh) = (grid(width), grid(height));
+        let cell = cell_side(width);
+        let (gw, gh) = (grid(width, cell), grid(height, cell));
         let count = b.count();
         let Ok(network) = self.network() else {
             // A broken built-in network: refdata reports the error before
@@ -133,6 +134,7 @@ impl Recipe for CnnMethod {
             height,
             grid_width: gw,
             ref_base: b.layout.q_base,
+            cell,
             ..Default::default()
         };
         let rgb = b.rgb;
@@ -188,7 +190,7 @@ impl Recipe for CnnMethod {
             n: width * height,
             width,
             grid_width: gw,
-            ..Default::default()
+            cell,
         };
         b.step(Kernel::CnnExpand, &p, &[logits, count], "cnn expand");
         b.mask_of_count((cnn_expand::OFFSET as i64 - network.file.threshold) as u32);
