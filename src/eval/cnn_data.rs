@@ -41,7 +41,7 @@ struct Index {
 }
 
 /// The input grid of a front frame with the bottom values `bottom`.
-pub fn input_grid(front: &crate::Frame, bottom: [u32; 3]) -> Vec<u32> {
+pub fn input_grid(front: &crate::frame::Frame, bottom: [u32; 3]) -> Vec<u32> {
     let cell = cell_side(front.width);
     let (gw, gh) = (grid(front.width, cell), grid(front.height, cell));
     let p = cnn_input::Params {

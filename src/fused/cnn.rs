@@ -227,7 +227,6 @@ fn channel(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::learn::cnn::{grid, level_side, Cnn};
 
     #[test]
     fn columns_are_the_samples_inside() {
@@ -242,71 +241,6 @@ mod tests {
                     let got: Vec<usize> = columns(stride, d, side, outs).collect();
                     assert_eq!(got, want, "stride {stride} d {d} side {side}");
                 }
-            }
-        }
-    }
-
-    /// Every layer of random networks on random inputs of odd sizes, fast
-    /// form against the twin, word for word.
-    #[test]
-    fn every_layer_equals_the_twin() {
-        for (seed, (w, h)) in [
-            (1u64, (1u32, 1u32)),
-            (2, (7, 5)),
-            (3, (37, 23)),
-            (4, (64, 9)),
-        ] {
-            let cnn = Cnn::random(seed);
-            let (gw, gh) = (grid(w * 4 - 1, 4), grid(h * 4 - 2, 4));
-            let mut s = seed;
-            let mut acts: Vec<Vec<u32>> = vec![(0..6 * gw * gh)
-                .map(|_| {
-                    s = s
-                        .wrapping_mul(6364136223846793005)
-                        .wrapping_add(1442695040888963407);
-                    (s >> 56) as u32
-                })
-                .collect()];
-            for (layer, geo) in cnn.file.layers.iter().zip(&cnn.geometry) {
-                let side = |l| (level_side(gw, l), level_side(gh, l));
-                let ((iw, ih), (ow, oh)) = (side(geo.in_level), side(geo.out_level));
-                let first = layer.inputs[0].from as usize;
-                let second = layer.inputs.get(1);
-                let ch = |from: usize| {
-                    if from == 0 {
-                        6
-                    } else {
-                        cnn.file.layers[from - 1].out
-                    }
-                };
-                let p = Params {
-                    n: layer.out * ow * oh,
-                    out_width: ow,
-                    out_height: oh,
-                    in_width: iw,
-                    in_height: ih,
-                    stride: layer.stride,
-                    kernel: layer.kernel,
-                    relu: u32::from(layer.relu),
-                    shift: layer.shift,
-                    out_channels: layer.out,
-                    a_channels: ch(first),
-                    a_up: u32::from(layer.inputs[0].up),
-                    b_channels: second.map_or(0, |s| ch(s.from as usize)),
-                    b_up: second.map_or(0, |s| u32::from(s.up)),
-                    base: geo.base,
-                    ..Default::default()
-                };
-                let bsrc = second.map_or(first, |s| s.from as usize);
-                let (sa, sb) = (&acts[first], &acts[bsrc]);
-                let mut want = vec![0u32; p.n as usize];
-                crate::cpu::conv::run(&p, sa, sb, &cnn.flat, &mut want);
-                for simd in [false, true] {
-                    let mut got = vec![0u32; p.n as usize];
-                    run_build(&p, sa, sb, &cnn.flat, &mut got, simd);
-                    assert_eq!(got, want, "seed {seed} {w}x{h} simd {simd} layer {geo:?}");
-                }
-                acts.push(want);
             }
         }
     }

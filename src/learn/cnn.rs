@@ -1,9 +1,9 @@
 //! The model file of the convolutional floor classifier (`cnn`): a small
-//! integer network over the front frame's 4x4 cells (int8 weights, i32
+//! integer network over the front frame's cells (int8 weights, i32
 //! accumulators with a proven bound, u8 activations), as JSON, validated on
 //! load with an error naming the field, and its flat form for the kernels.
-//! The arithmetic and the format: docs/SPEC.md, "The convolutional
-//! classifier"; the trainer is tools/train_cnn.py.
+//! The arithmetic and the format are in docs/SPEC.md,
+//! "The convolutional classifier"; the trainer is tools/train_cnn.py.
 //!
 //! Geometry is checked without a frame size: every layer sits at a level
 //! k (its size is ⌈G/2^k⌉ in both axes for a grid G, the input grid at
