@@ -119,7 +119,7 @@ pub fn run_build(p: &Params, a: &[u32], b: &[u32], weights: &[u32], out: &mut [u
 
 /// `channel` compiled for AVX2 (8 i32 lanes a multiply), chosen at run time.
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,bmi1,bmi2,fma,lzcnt,popcnt")]
 unsafe fn channel_avx2(
     p: &Params,
     a: &[u32],

@@ -88,7 +88,13 @@ pub(crate) fn simd_allowed() -> bool {
 pub(crate) fn avx2_detected() -> bool {
     #[cfg(target_arch = "x86_64")]
     {
-        std::arch::is_x86_feature_detected!("avx2")
+        use std::arch::is_x86_feature_detected as has;
+        has!("avx2")
+            && has!("bmi1")
+            && has!("bmi2")
+            && has!("fma")
+            && has!("lzcnt")
+            && has!("popcnt")
     }
     #[cfg(not(target_arch = "x86_64"))]
     {
@@ -435,7 +441,7 @@ fn lanes_dispatch(
 mod avx2 {
     use super::*;
 
-    #[target_feature(enable = "avx2")]
+    #[target_feature(enable = "avx2,bmi1,bmi2,fma,lzcnt,popcnt")]
     #[allow(clippy::too_many_arguments)]
     pub(super) unsafe fn dispatch(
         p: &Prepared,
@@ -448,6 +454,53 @@ mod avx2 {
         sink: &mut Sink,
     ) {
         by_lanes!(p, planes, width, height, y0, y1, scratch, sink)
+    }
+
+    /// `super::bins_and_entropy` over windows of `lanes` u16 lanes (8, 16
+    /// or 32), 8 lanes at a time: a lane is inside its fence when both
+    /// saturating differences `lo − c` and `c − hi` are 0; the entropy terms
+    /// are gathered from the table. Lanes past the bins hold count 0 and
+    /// the fence [0, 65535], so chunks past them are skipped.
+    #[target_feature(enable = "avx2,bmi1,bmi2,fma,lzcnt,popcnt")]
+    pub(super) unsafe fn bins_and_entropy(
+        wins: &[u16],
+        lanes: usize,
+        bins: usize,
+        (lo, hi): (&[u16; MAX_LANES], &[u16; MAX_LANES]),
+        entropy: QFence,
+        nlogn: &[u32; 1024],
+        count: &mut [u32],
+    ) {
+        use std::arch::x86_64::*;
+        let chunks = bins.div_ceil(8);
+        assert!(chunks * 8 <= lanes && lanes <= MAX_LANES && wins.len() >= count.len() * lanes);
+        let load = |a: &[u16], j: usize| _mm_loadu_si128(a.as_ptr().add(8 * j) as *const __m128i);
+        let (los, his) = (
+            [0, 1, 2, 3].map(|j| load(lo, j)),
+            [0, 1, 2, 3].map(|j| load(hi, j)),
+        );
+        let zero = _mm_setzero_si128();
+        let table = nlogn.as_ptr() as *const i32;
+        let top = _mm256_set1_epi32(1023);
+        for (x, k) in count.iter_mut().enumerate() {
+            let win = &wins[x * lanes..][..lanes];
+            let (mut inside, mut acc) = (0u32, _mm256_setzero_si256());
+            for j in 0..chunks {
+                let v = load(win, j);
+                let off = _mm_or_si128(_mm_subs_epu16(los[j], v), _mm_subs_epu16(v, his[j]));
+                inside += (_mm_movemask_epi8(_mm_cmpeq_epi16(off, zero)) as u32).count_ones();
+                let idx = _mm256_and_si256(_mm256_cvtepu16_epi32(v), top);
+                acc = _mm256_add_epi32(acc, _mm256_i32gather_epi32::<4>(table, idx));
+            }
+            let s = _mm_add_epi32(
+                _mm256_castsi256_si128(acc),
+                _mm256_extracti128_si256::<1>(acc),
+            );
+            let s = _mm_add_epi32(s, _mm_shuffle_epi32::<0b01_00_11_10>(s));
+            let s = _mm_add_epi32(s, _mm_shuffle_epi32::<0b10_11_00_01>(s));
+            let sum = _mm_cvtsi128_si32(s) as u32;
+            *k += (8 * chunks as u32 - inside / 2) + u32::from(entropy.fails(sum));
+        }
     }
 }
 
@@ -678,6 +731,54 @@ fn lanes_outside<const L: usize>(win: &[u16; L], lo: &[u16; L], hi: &[u16; L]) -
     out.count_ones()
 }
 
+/// Adds to each pixel's count its bins outside their fences and whether
+/// its entropy sum fails its fence: on AVX2 by 8 lanes at a time (the
+/// table lookups by gathers), else lane by lane; both give the same counts
+/// (the exactness suite runs both builds).
+#[inline(always)]
+fn bins_and_entropy<const L: usize>(
+    p: &Prepared,
+    wins: &[[u16; L]],
+    (lo, hi): (&[u16; MAX_LANES], &[u16; MAX_LANES]),
+    entropy: QFence,
+    count: &mut [u32],
+) {
+    let bins = p.spec.bins as usize;
+    #[cfg(target_arch = "x86_64")]
+    if p.avx2 {
+        // SAFETY: the CPU has AVX2 (checked at run time when `p` was made).
+        unsafe {
+            avx2::bins_and_entropy(
+                wins.as_flattened(),
+                L,
+                bins,
+                (lo, hi),
+                entropy,
+                &p.nlogn,
+                count,
+            )
+        };
+        return;
+    }
+    portable_bins_and_entropy(wins, bins, (lo, hi), entropy, &p.nlogn, count);
+}
+
+#[inline(always)]
+fn portable_bins_and_entropy<const L: usize>(
+    wins: &[[u16; L]],
+    bins: usize,
+    (lo, hi): (&[u16; MAX_LANES], &[u16; MAX_LANES]),
+    entropy: QFence,
+    nlogn: &[u32; 1024],
+    count: &mut [u32],
+) {
+    let lo: &[u16; L] = lo[..L].try_into().expect("L <= MAX_LANES");
+    let hi: &[u16; L] = hi[..L].try_into().expect("L <= MAX_LANES");
+    for (k, win) in count.iter_mut().zip(wins) {
+        *k += lanes_outside(win, lo, hi) + u32::from(entropy.fails(entropy_sum(nlogn, win, bins)));
+    }
+}
+
 #[inline(always)]
 fn distance<const L: usize>(win: &[u16; L], scaled: &[u32; MAX_LANES]) -> u32 {
     let mut d = 0u32;
@@ -692,20 +793,13 @@ fn count_row<const L: usize>(p: &Prepared, c: usize, row: &Windows<L>, count: &m
     match p.tests[c] {
         ChannelTest::None => {}
         ChannelTest::Outlier { lo, hi, stats } => {
-            let lo: [u16; L] = lo[..L].try_into().expect("L <= MAX_LANES");
-            let hi: [u16; L] = hi[..L].try_into().expect("L <= MAX_LANES");
-            let nlogn = &*p.nlogn;
-            let bins = p.spec.bins as usize;
             // The statistics over the row's sums (a loop without lookups,
             // which vectorises), then the bins and the entropy.
             for ((k, &s1), &s2) in count.iter_mut().zip(row.sums).zip(row.squares) {
                 *k += u32::from(stats.mean.fails(s1))
                     + u32::from(stats.std.fails(centred(p, s1, s2)));
             }
-            for (k, win) in count.iter_mut().zip(row.counts) {
-                *k += lanes_outside(win, &lo, &hi)
-                    + u32::from(stats.entropy.fails(entropy_sum(nlogn, win, bins)));
-            }
+            bins_and_entropy(p, row.counts, (&lo, &hi), stats.entropy, count);
         }
         ChannelTest::Distance { scaled, fence } => {
             row.slide(|x, win, _, _| {
@@ -768,6 +862,91 @@ fn feature_row<const L: usize>(
 
 #[cfg(test)]
 mod tests {
+    use super::*;
+
+    /// The AVX2 bin and entropy tests against the portable ones, on random
+    /// windows at every bin count, with fences at the windows' own values
+    /// (a test one off at a boundary shows) and the empty and open fences.
+    #[test]
+    fn avx2_bin_and_entropy_tests_equal_the_portable_ones() {
+        if !avx2_detected() {
+            eprintln!("no AVX2 on this CPU: the portable build is the one that runs");
+            return;
+        }
+        fn case<const L: usize>(bins: usize, seed: u64) {
+            let table = nlogn_table(961);
+            let mut nlogn = Box::new([0u32; 1024]);
+            nlogn[..table.len()].copy_from_slice(&table);
+            let mut rng = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
+            let mut next = |m: u32| {
+                rng ^= rng << 13;
+                rng ^= rng >> 7;
+                rng ^= rng << 17;
+                (rng % m as u64) as u32
+            };
+            let area = [9, 225, 961][next(3) as usize];
+            let wins: Vec<[u16; L]> = (0..200)
+                .map(|_| {
+                    let mut w = [0u16; L];
+                    for _ in 0..area {
+                        let spread = 1 + next(bins as u32);
+                        w[next(spread) as usize] += 1;
+                    }
+                    w
+                })
+                .collect();
+            let sums: Vec<u32> = wins.iter().map(|w| entropy_sum(&nlogn, w, bins)).collect();
+            let (mut lo, mut hi) = ([0u16; MAX_LANES], [u16::MAX; MAX_LANES]);
+            for b in 0..bins {
+                let (a, c) = (wins[0][b], wins[1][b]);
+                (lo[b], hi[b]) = (a.min(c), a.max(c));
+            }
+            let (a, c) = (sums[2], sums[3]);
+            let fences = [
+                QFence {
+                    lo: a.min(c),
+                    hi: a.max(c),
+                },
+                QFence {
+                    lo: sums[4],
+                    hi: sums[4],
+                },
+                QFence::EMPTY,
+                QFence {
+                    lo: 0,
+                    hi: u32::MAX,
+                },
+            ];
+            for fence in fences {
+                let mut want = vec![0u32; wins.len()];
+                portable_bins_and_entropy(&wins, bins, (&lo, &hi), fence, &nlogn, &mut want);
+                let mut got = vec![0u32; wins.len()];
+                // SAFETY: AVX2 was detected above.
+                unsafe {
+                    avx2::bins_and_entropy(
+                        wins.as_flattened(),
+                        L,
+                        bins,
+                        (&lo, &hi),
+                        fence,
+                        &nlogn,
+                        &mut got,
+                    )
+                };
+                assert_eq!(got, want, "{bins} bins, {L} lanes, fence {fence:?}");
+            }
+        }
+        for bins in 2..=32 {
+            for seed in 0..4 {
+                match bins {
+                    0..=8 => case::<8>(bins, seed),
+                    9..=16 => case::<16>(bins, seed),
+                    _ => case::<32>(bins, seed),
+                }
+            }
+        }
+    }
+
     #[test]
     fn hsv_in_f32_equals_the_reference_for_every_colour() {
         for r in 0..256u32 {

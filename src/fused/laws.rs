@@ -185,7 +185,7 @@ struct StripOut<'a, 'b> {
 }
 
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,bmi1,bmi2,fma,lzcnt,popcnt")]
 unsafe fn strip_avx2(
     spec: &LawsSpec,
     frame: &Frame,
