@@ -218,8 +218,24 @@ pub fn hsv_f32(r: u32, g: u32, b: u32) -> [u32; 3] {
     [if d > 0 { h } else { 0 }, s, v]
 }
 
+/// H, S, V of each pixel in bytes 0, 1, 2 (a loop without branches on
+/// the data but selects, which the compiler vectorises).
+#[inline(always)]
+fn hsv_bytes(dst: &mut [[u8; 4]], src: &[u32]) {
+    for (d, &px) in dst.iter_mut().zip(src) {
+        let [h, s, v] = hsv_f32(px & 255, (px >> 8) & 255, (px >> 16) & 255);
+        *d = [h as u8, s as u8, v as u8, 0];
+    }
+}
+
 /// The frame's channel values, four bytes a pixel (channel k of the spec in byte k).
-fn channel_planes(spec: &ColourSpec, rgb: &[u32], width: usize, out: &mut Vec<[u8; 4]>) {
+fn channel_planes(
+    spec: &ColourSpec,
+    rgb: &[u32],
+    width: usize,
+    avx2: bool,
+    out: &mut Vec<[u8; 4]>,
+) {
     out.resize(rgb.len(), [0; 4]);
     let hsv = spec.channels.iter().any(|&(c, _)| c < 4);
     let rgbw = spec.channels.iter().any(|&(c, _)| c >= 4);
@@ -228,10 +244,13 @@ fn channel_planes(spec: &ColourSpec, rgb: &[u32], width: usize, out: &mut Vec<[u
         .zip(rgb.par_chunks(width * 16))
         .for_each(|(dst, src)| {
             if hsv_only {
-                for (d, &px) in dst.iter_mut().zip(src) {
-                    let [h, s, v] = hsv_f32(px & 255, (px >> 8) & 255, (px >> 16) & 255);
-                    *d = [h as u8, s as u8, v as u8, 0];
+                #[cfg(target_arch = "x86_64")]
+                if avx2 {
+                    // SAFETY: the CPU has AVX2 (checked at run time when the spec was prepared).
+                    unsafe { avx2::hsv_bytes(dst, src) };
+                    return;
                 }
+                hsv_bytes(dst, src);
                 return;
             }
             for (d, &px) in dst.iter_mut().zip(src) {
@@ -320,7 +339,7 @@ pub fn run(
     mask: &mut [u8],
     counts: Option<&mut [u32]>,
 ) {
-    channel_planes(&prepared.spec, rgb, width, &mut ws.planes);
+    channel_planes(&prepared.spec, rgb, width, prepared.avx2, &mut ws.planes);
     let rows = strip_rows(prepared, height);
     let strips = height.div_ceil(rows);
     ws.strips
@@ -360,7 +379,7 @@ pub fn features(
     out: FeatureOut<'_>,
     tested: Option<(&mut [u8], &mut [u32], u32)>,
 ) {
-    channel_planes(&prepared.spec, rgb, width, &mut ws.planes);
+    channel_planes(&prepared.spec, rgb, width, prepared.avx2, &mut ws.planes);
     let rows = strip_rows(prepared, height);
     let strips = height.div_ceil(rows);
     ws.strips
@@ -454,6 +473,12 @@ mod avx2 {
         sink: &mut Sink,
     ) {
         by_lanes!(p, planes, width, height, y0, y1, scratch, sink)
+    }
+
+    /// `super::hsv_bytes` in AVX2 code.
+    #[target_feature(enable = "avx2,bmi1,bmi2,fma,lzcnt,popcnt")]
+    pub(super) unsafe fn hsv_bytes(dst: &mut [[u8; 4]], src: &[u32]) {
+        super::hsv_bytes(dst, src)
     }
 
     /// `super::bins_and_entropy` over windows of `lanes` u16 lanes (8, 16
