@@ -67,6 +67,15 @@ impl ValueHist {
         ValueHist { counts }
     }
 
+    /// The distribution with `dense[v]` occurrences of each value v.
+    pub fn from_dense(dense: &[u32]) -> ValueHist {
+        let counts = (0u32..)
+            .zip(dense.iter().copied())
+            .filter(|&(_, c)| c > 0)
+            .collect();
+        ValueHist { counts }
+    }
+
     /// Values counted.
     pub fn len(&self) -> u64 {
         self.counts.iter().map(|&(_, c)| c as u64).sum()

@@ -6,13 +6,14 @@
 //! it to that); only the time differs.
 
 use super::scalar::{bind, run_step, Fill, ScalarBackend};
-use super::{Backend, PlanId, Trace};
+use super::{Backend, Distributions, PlanId, Trace};
 use crate::error::{Error, Result};
-use crate::fused::colour::{self, FeatureOut, Prepared, Workspace};
+use crate::fused::colour::{self, ColourTest, FeatureOut, Prepared, Workspace};
 use crate::fused::laws::{self, Tested};
 use crate::fused::{pack_mask, ColourFusion, FeaturePass, Fusion, LawsFusion};
 use crate::kernels::Kernel;
 use crate::plan::{BufId, Plan, Step};
+use crate::reference::ValueHist;
 use std::collections::HashMap;
 use std::sync::atomic::AtomicU32;
 
@@ -311,6 +312,31 @@ impl Backend for FastBackend {
             "cpu (fused fast path, {} threads)",
             rayon::current_num_threads()
         )
+    }
+
+    fn distributions(
+        &mut self,
+        id: PlanId,
+        plan: &Plan,
+        rgb: &[u32],
+    ) -> Result<Option<Distributions>> {
+        let Some(Fusion::Colour(f)) = &plan.fusion else {
+            return Ok(None);
+        };
+        if f.spec.test != ColourTest::None {
+            return Ok(None);
+        }
+        let (w, h) = (plan.width as usize, plan.height as usize);
+        self.prepared(id, f, &[]);
+        let d = colour::distributions(&self.prepared[&id], rgb, w, h, &mut self.workspace);
+        Ok(Some(Distributions {
+            features: d
+                .features
+                .iter()
+                .map(|c| ValueHist::from_dense(c))
+                .collect(),
+            whole_hist: d.whole,
+        }))
     }
 
     fn submit(

@@ -14,6 +14,7 @@ pub mod scalar;
 
 use crate::error::Result;
 use crate::plan::{BufId, Plan};
+use crate::reference::ValueHist;
 
 /// One buffer's contents after one step, recorded when tracing.
 #[derive(Clone, Debug)]
@@ -85,6 +86,30 @@ pub trait Backend: Send {
         refdata: &[u32],
     ) -> Result<Vec<(String, f64)>>;
 
+    /// The value distributions of a bottom plan's features and its
+    /// channels' whole-frame bin counts, where the backend makes them
+    /// without writing the feature planes (the fast path's colour
+    /// families); None where the engine is to read the planes and count.
+    fn distributions(
+        &mut self,
+        _id: PlanId,
+        _plan: &Plan,
+        _rgb: &[u32],
+    ) -> Result<Option<Distributions>> {
+        Ok(None)
+    }
+
     /// Frees what the backend keeps for a plan.
     fn release(&mut self, id: PlanId);
+}
+
+/// What `Backend::distributions` gives: per feature of the plan, in its
+/// order, how often each value occurs; per channel, the frame's pixels in
+/// each bin.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Distributions {
+    /// Per feature, its values' distribution.
+    pub features: Vec<ValueHist>,
+    /// Per channel, the whole frame's bin counts.
+    pub whole_hist: Vec<Vec<u64>>,
 }

@@ -4,12 +4,13 @@
 //! of a front frame for Ulrich's methods.
 
 use super::Engine;
+use crate::backend::Distributions;
 use crate::cpu::common::channel_value;
 use crate::cpu::hist_columns::bin_of;
 use crate::error::Result;
 use crate::family::Family;
 use crate::frame::Frame;
-use crate::methods::Role;
+use crate::methods::{PlanKey, Role};
 use crate::plan::unpack_plane;
 use crate::reference::{BottomFrame, Reference, ValueHist};
 use rayon::prelude::*;
@@ -19,6 +20,17 @@ impl Engine {
     pub fn bottom_features(&mut self, frame: &Frame, family: Family) -> Result<BottomFrame> {
         let key = Engine::key(frame, Role::Bottom(family));
         let pixels = frame.pixels.len() as u64;
+        if let Some(d) = self.distributions(frame, key)? {
+            return Ok(BottomFrame {
+                family,
+                pixels,
+                features: d.features,
+                whole_hist: d.whole_hist,
+                gradient_sum: 0,
+                edge_pixels: 0,
+                map_sums: Vec::new(),
+            });
+        }
         let mut refdata = None;
         let (mut gradient_sum, mut edge_pixels) = (0, 0);
         if family == Family::Edges {
@@ -88,6 +100,15 @@ impl Engine {
             edge_pixels,
             map_sums,
         })
+    }
+
+    /// The backend's distributions of a bottom plan's features, where it
+    /// makes them without the planes.
+    fn distributions(&mut self, frame: &Frame, key: PlanKey) -> Result<Option<Distributions>> {
+        self.idle()?;
+        self.cache.get(key, &self.params, self.backend.as_mut())?;
+        let c = &self.cache.plans[&key];
+        self.backend.distributions(c.id, &c.plan, &frame.pixels)
     }
 
     /// Adds a front frame's trapezoid to the reference of Ulrich's methods

@@ -402,6 +402,90 @@ pub fn features(
     });
 }
 
+/// How often each value of each feature occurs over a frame, and each
+/// channel's whole-frame bin counts: what the reference keeps of a bottom
+/// frame (`reference::BottomFrame`), made without writing a feature plane.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct Distributions {
+    /// Per feature, in the plan's order (per channel: its bins, then mean,
+    /// deviation and entropy): `features[f][v]` pixels have value v (the
+    /// vector ends at the largest value seen).
+    pub features: Vec<Vec<u32>>,
+    /// Per channel, the frame's pixels in each bin.
+    pub whole: Vec<Vec<u64>>,
+}
+
+impl Distributions {
+    fn new(spec: &ColourSpec) -> Distributions {
+        let (channels, bins) = (spec.channels.len(), spec.bins as usize);
+        Distributions {
+            features: vec![Vec::new(); channels * (bins + 3)],
+            whole: vec![vec![0; bins]; channels],
+        }
+    }
+
+    fn merge(mut self, other: Distributions) -> Distributions {
+        for (a, b) in self.features.iter_mut().zip(other.features) {
+            if a.len() < b.len() {
+                a.resize(b.len(), 0);
+            }
+            for (x, y) in a.iter_mut().zip(b) {
+                *x += y;
+            }
+        }
+        for (a, b) in self.whole.iter_mut().zip(other.whole) {
+            for (x, y) in a.iter_mut().zip(b) {
+                *x += y;
+            }
+        }
+        self
+    }
+}
+
+/// Counts one more pixel with value `v`.
+#[inline(always)]
+fn bump(counts: &mut Vec<u32>, v: u32) {
+    let v = v as usize;
+    if v >= counts.len() {
+        counts.resize(v + 1, 0);
+    }
+    counts[v] += 1;
+}
+
+/// Runs the pass over a bottom frame (a spec without a test) for the
+/// distributions of its features; strips as in `run`, each counting its
+/// own rows, merged at the end.
+pub fn distributions(
+    prepared: &Prepared,
+    rgb: &[u32],
+    width: usize,
+    height: usize,
+    ws: &mut Workspace,
+) -> Distributions {
+    channel_planes(&prepared.spec, rgb, width, prepared.avx2, &mut ws.planes);
+    let rows = strip_rows(prepared, height);
+    let strips = height.div_ceil(rows);
+    ws.strips
+        .resize_with(strips.max(ws.strips.len()), Scratch::default);
+    let planes = &ws.planes;
+    let jobs: Vec<(usize, &mut Scratch)> = ws
+        .strips
+        .iter_mut()
+        .take(strips)
+        .enumerate()
+        .map(|(i, s)| (i * rows, s))
+        .collect();
+    jobs.into_par_iter()
+        .map(|(y0, scratch)| {
+            let y1 = (y0 + rows).min(height);
+            let mut d = Distributions::new(&prepared.spec);
+            let mut sink = Sink::Distributions(&mut d);
+            lanes_dispatch(prepared, planes, width, height, y0, y1, scratch, &mut sink);
+            d
+        })
+        .reduce(|| Distributions::new(&prepared.spec), Distributions::merge)
+}
+
 /// Rows of each strip: one strip a thread, each at least four windows high.
 fn strip_rows(prepared: &Prepared, height: usize) -> usize {
     let strips = rayon::current_num_threads()
@@ -420,6 +504,7 @@ enum Sink<'a, 'b> {
         out: &'b FeatureOut<'b>,
         tested: Option<(&'a mut [u8], &'a mut [u32], u32)>,
     },
+    Distributions(&'a mut Distributions),
 }
 
 /// The strip pass at the lane count the bins need (8, 16 or 32).
@@ -630,6 +715,9 @@ fn strip<const L: usize>(
                 Sink::Features { out, .. } => {
                     feature_row(p, c, &row, y, height, out, &mut scratch.row_count)
                 }
+                Sink::Distributions(d) => {
+                    distribution_row(p, c, &row, &planes[y * width..][..width], d)
+                }
             }
         }
         let counts = &scratch.row_count;
@@ -652,7 +740,7 @@ fn strip<const L: usize>(
                 Some(&mut dst[(y - y0) * width..][..width]),
                 *max,
             ),
-            Sink::Features { tested: None, .. } => continue,
+            Sink::Features { tested: None, .. } | Sink::Distributions(_) => continue,
         };
         for (m, &k) in mask.iter_mut().zip(counts) {
             *m = if k <= max { 255 } else { 0 };
@@ -831,6 +919,34 @@ fn count_row<const L: usize>(p: &Prepared, c: usize, row: &Windows<L>, count: &m
                 count[x] += u32::from(fence.fails(distance(win, &scaled)));
             });
         }
+    }
+}
+
+/// Counts one row's feature values of channel `c` into `d`, and the
+/// row's own samples into the channel's whole-frame bins.
+#[inline(always)]
+fn distribution_row<const L: usize>(
+    p: &Prepared,
+    c: usize,
+    row: &Windows<L>,
+    samples: &[[u8; 4]],
+    d: &mut Distributions,
+) {
+    let bins = p.spec.bins as usize;
+    let features = &mut d.features[c * (bins + 3)..][..bins + 3];
+    row.slide(|_, win, s1, s2| {
+        for (counts, &k) in features.iter_mut().zip(&win[..bins]) {
+            bump(counts, k as u32);
+        }
+        let counts = win.iter().take(bins).map(|&k| k as u32);
+        let [mean16, std16, ent] = window_stats::stats(p.area, s1, s2, counts, &p.nlogn[..]);
+        bump(&mut features[bins], mean16);
+        bump(&mut features[bins + 1], std16);
+        bump(&mut features[bins + 2], ent);
+    });
+    let (lut, whole) = (&p.luts[c], &mut d.whole[c]);
+    for px in samples {
+        whole[lut[px[c] as usize] as usize] += 1;
     }
 }
 
