@@ -360,5 +360,31 @@ fn fused_colour_pass_portable_and_simd_equal_the_reference() {
                 }
             }
         }
+        // The bottom pass: the distributions it counts are the reference's.
+        for family in [Family::Hsv, Family::Rgb] {
+            let want = engine.bottom_features(&bottom, family).unwrap();
+            let plan = engine
+                .plan(bottom.width, bottom.height, Role::Bottom(family))
+                .unwrap()
+                .clone();
+            let Some(Fusion::Colour(f)) = plan.fusion.clone() else {
+                panic!("{} bottom plan has no fused form", family.name());
+            };
+            let builds = [
+                ("simd", Prepared::new(&f.spec, &[])),
+                ("portable", Prepared::new(&f.spec, &[]).portable()),
+            ];
+            for (build, p) in builds {
+                let case = format!("{w}x{h} w{window} b{bins} {} bottom {build}", family.name());
+                let (bw, bh) = (bottom.width as usize, bottom.height as usize);
+                let d = fc::distributions(&p, &bottom.pixels, bw, bh, &mut Workspace::default());
+                assert_eq!(d.whole, want.whole_hist, "{case}: whole-frame bins");
+                assert_eq!(d.features.len(), want.features.len(), "{case}: features");
+                for (k, (dense, hist)) in d.features.iter().zip(&want.features).enumerate() {
+                    let got = groundseg::reference::ValueHist::from_dense(dense);
+                    assert_eq!(&got, hist, "{case}: feature {k}'s distribution");
+                }
+            }
+        }
     }
 }
