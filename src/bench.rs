@@ -2,7 +2,8 @@
 //! per method, frame size and backend, frames per second, the time of a
 //! frame from submission to mask (p50, p99), the ratio to the scalar
 //! reference, the bottom refresh (features of `bottom_history` bottom
-//! frames and the fences made from them), the threads used and the peak
+//! frames and the fences made from them), the station's refresh (one new
+//! bottom frame into the full history, and the fences), the threads used and the peak
 //! memory the case added. Frames are the built-in scenes' renders; the
 //! front frame cycles through four of them so that no cache sees one frame.
 
@@ -80,6 +81,9 @@ pub struct BenchRow {
     pub vs_reference: Option<f64>,
     /// Bottom refresh: features of `bottom_history` frames and the fences, ms.
     pub refresh_ms: f64,
+    /// The station's refresh: one new bottom frame into a full history
+    /// (the others' distributions are kept) and the fences, ms (median of 5).
+    pub new_bottom_ms: f64,
     /// Worker threads the backend's CPU side uses.
     pub threads: usize,
     /// Peak resident memory the case added over what the process held
@@ -124,20 +128,20 @@ fn frames(size: (u32, u32), history: u32) -> Result<(Vec<Frame>, Vec<Frame>)> {
     Ok((fronts, bottoms))
 }
 
-/// The reference from the bottom frames, and the time it took with the
+/// `held` with the bottom frames added, and the time it took with the
 /// method's fences (its reference data).
 fn refresh(
     engine: &mut Engine,
     method: Method,
+    held: &Reference,
     bottoms: &[Frame],
     front: &Frame,
 ) -> Result<(Reference, f64)> {
-    let history = engine.params().bottom_history as usize;
     let layout = engine
         .plan(front.width, front.height, Role::Front(method))?
         .layout;
     let start = Instant::now();
-    let mut reference = Reference::new(history);
+    let mut reference = held.clone();
     for b in bottoms {
         engine.observe_bottom(&mut reference, b, method.families())?;
     }
@@ -168,8 +172,16 @@ pub fn run(spec: &BenchSpec, mut progress: impl FnMut(&BenchRow)) -> Result<Vec<
                 let before = rss().map(|r| r.0);
                 reset_peak();
                 // Warm-up: plans, buffers, pipelines and the reference data.
-                refresh(&mut engine, method, bottoms, &fronts[0])?;
-                let (reference, refresh_ms) = refresh(&mut engine, method, bottoms, &fronts[0])?;
+                let empty = Reference::new(history as usize);
+                refresh(&mut engine, method, &empty, bottoms, &fronts[0])?;
+                let (reference, refresh_ms) =
+                    refresh(&mut engine, method, &empty, bottoms, &fronts[0])?;
+                let mut news = (0..5)
+                    .map(|_| {
+                        Ok(refresh(&mut engine, method, &reference, &bottoms[..1], &fronts[0])?.1)
+                    })
+                    .collect::<Result<Vec<f64>>>()?;
+                news.sort_by(f64::total_cmp);
                 engine.segment(&fronts[0], &reference, method, Output::MASK)?;
                 let mut times = Vec::new();
                 let start = Instant::now();
@@ -199,6 +211,7 @@ pub fn run(spec: &BenchSpec, mut progress: impl FnMut(&BenchRow)) -> Result<Vec<
                     p99_ms: percentile(&sorted, 0.99),
                     vs_reference: None,
                     refresh_ms,
+                    new_bottom_ms: news[2],
                     threads,
                     peak_mb,
                 };
@@ -229,14 +242,14 @@ pub fn run(spec: &BenchSpec, mut progress: impl FnMut(&BenchRow)) -> Result<Vec<
 /// The rows as a Markdown table.
 pub fn table(rows: &[BenchRow]) -> String {
     let mut s = String::from(
-        "| method | size | backend | frames/s | p50 ms | p99 ms | × reference | refresh ms | threads | peak MB |\n\
-         |---|---|---|---:|---:|---:|---:|---:|---:|---:|\n",
+        "| method | size | backend | frames/s | p50 ms | p99 ms | × reference | refresh ms | new bottom ms | threads | peak MB |\n\
+         |---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n",
     );
     for r in rows {
         let ratio = r.vs_reference.map_or("–".into(), |x| format!("{x:.1}"));
         let peak = r.peak_mb.map_or("–".into(), |x| format!("{x:.0}"));
         s += &format!(
-            "| {} | {}x{} | {} | {:.1} | {:.2} | {:.2} | {} | {:.1} | {} | {} |\n",
+            "| {} | {}x{} | {} | {:.1} | {:.2} | {:.2} | {} | {:.1} | {:.1} | {} | {} |\n",
             r.method,
             r.width,
             r.height,
@@ -246,6 +259,7 @@ pub fn table(rows: &[BenchRow]) -> String {
             r.p99_ms,
             ratio,
             r.refresh_ms,
+            r.new_bottom_ms,
             r.threads,
             peak
         );

@@ -1182,8 +1182,16 @@ fn bench(
     eprintln!("{}", groundseg::bench::machine());
     let rows = groundseg::bench::run(&spec, |r| {
         eprintln!(
-            "{} {}x{} on {}: {:.1} frames/s, p50 {:.2} ms, p99 {:.2} ms, refresh {:.1} ms",
-            r.method, r.width, r.height, r.backend, r.fps, r.p50_ms, r.p99_ms, r.refresh_ms
+            "{} {}x{} on {}: {:.1} frames/s, p50 {:.2} ms, p99 {:.2} ms, refresh {:.1} ms, new bottom {:.1} ms",
+            r.method,
+            r.width,
+            r.height,
+            r.backend,
+            r.fps,
+            r.p50_ms,
+            r.p99_ms,
+            r.refresh_ms,
+            r.new_bottom_ms
         )
     })?;
     print!("{}", groundseg::bench::table(&rows));
