@@ -114,6 +114,8 @@ kernel_table! {
     HistDistance = hist_distance(hist, refdata) -> distance;
     /// Per-pixel count of features outside their interval.
     OutlierCount = outlier_count(features, refdata) -> count;
+    /// The fused front test of one colour channel (count and mask runs on a GPU).
+    ColourOutliers = colour_outliers(channels, refdata, nlogn) -> count;
     /// Outlier count to the 255/0 mask.
     Mask = mask(count) -> mask;
     /// Feature planes into the per-pixel feature vector (learned classifiers).

@@ -388,3 +388,63 @@ fn fused_colour_pass_portable_and_simd_equal_the_reference() {
         }
     }
 }
+
+/// The shorter list a GPU runs for count-and-mask runs of a colour outlier
+/// plan (`Plan::mask_steps`, the fused `colour_outliers` kernels), on the
+/// kernels' CPU twins, writes the count and the mask the full list writes:
+/// random frames, odd sizes, the smallest and largest windows and bin
+/// counts, fences from the bottom frames and at the edges of their ranges.
+/// (The GPU's own run of it is held to the reference by every case above.)
+#[test]
+fn fused_gpu_list_on_the_twins_equals_the_full_plan() {
+    use groundseg::backend::scalar::run_step;
+    let cases = [
+        (1, 1, 1, 3, 2),
+        (37, 23, 1, 3, 2),
+        (64, 48, 4, 15, 10),
+        (101, 67, 7, 31, 32),
+        (9, 130, 3, 15, 16),
+    ];
+    for (k, &(w, h, block, window, bins)) in cases.iter().enumerate() {
+        let front = random_frame(60 + k as u64, w, h, block);
+        let bottom = random_frame(70 + k as u64, w.max(8), h.max(8), block.max(3));
+        let params = params(window, bins);
+        let mut engine = oracle(&params);
+        for name in ["hsv-outlier", "rgb-outlier"] {
+            let method = Method::parse(name).unwrap();
+            let mut reference = Reference::new(3);
+            engine
+                .observe_bottom(&mut reference, &bottom, method.families())
+                .unwrap();
+            let plan = engine.plan(w, h, Role::Front(method)).unwrap().clone();
+            let short = plan
+                .mask_steps
+                .clone()
+                .expect("a colour outlier plan has a fused GPU list");
+            let base = method.refdata(&reference, &params, &plan.layout).unwrap();
+            let mut edges = base.clone();
+            edge_fences(&mut edges, plan.layout.fences);
+            for (which, refdata) in [("bottom fences", &base), ("edge fences", &edges)] {
+                let run = |steps: &[groundseg::plan::Step]| {
+                    let mut buffers: Vec<Vec<u32>> =
+                        plan.buffers.iter().map(|b| vec![0; b.words]).collect();
+                    for (id, data) in &plan.statics {
+                        buffers[*id] = data.clone();
+                    }
+                    buffers[plan.rgb] = front.pixels.clone();
+                    buffers[plan.refdata] = refdata.clone();
+                    for step in steps {
+                        run_step(step, &mut buffers);
+                    }
+                    let (c, m) = (plan.count.unwrap(), plan.mask.unwrap());
+                    (buffers[c].clone(), buffers[m].clone())
+                };
+                let case = format!("{w}x{h} w{window} b{bins} {name} {which}");
+                let (want_counts, want_mask) = run(&plan.steps);
+                let (counts, mask) = run(&short);
+                assert_planes_equal(&format!("{case}: counts"), w, &want_counts, &counts);
+                assert_eq!(mask, want_mask, "{case}: mask");
+            }
+        }
+    }
+}

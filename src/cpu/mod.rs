@@ -9,6 +9,7 @@ pub mod box_rows;
 pub mod cnn_expand;
 pub mod cnn_input;
 pub mod colour;
+pub mod colour_outliers;
 pub mod common;
 pub mod conv;
 pub mod gather_planes;

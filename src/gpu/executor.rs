@@ -38,6 +38,12 @@ struct Pending {
     mapped: mpsc::Receiver<(usize, std::result::Result<(), wgpu::BufferAsyncError>)>,
 }
 
+/// Every step a backend keeps resources for: the plan's steps, then its
+/// shorter list for count-and-mask runs.
+fn all_steps(plan: &Plan) -> impl Iterator<Item = &crate::plan::Step> {
+    plan.steps.iter().chain(plan.mask_steps.iter().flatten())
+}
+
 /// The GPU backend.
 pub struct GpuBackend {
     ctx: GpuContext,
@@ -168,12 +174,12 @@ impl GpuBackend {
         let slot = (limits.min_uniform_buffer_offset_alignment as u64).max(UNIFORM_BYTES);
         let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("uniforms"),
-            size: slot * plan.steps.len().max(1) as u64,
+            size: slot * all_steps(plan).count().max(1) as u64,
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        let mut bind_groups = Vec::with_capacity(plan.steps.len());
-        for (i, step) in plan.steps.iter().enumerate() {
+        let mut bind_groups = Vec::with_capacity(all_steps(plan).count());
+        for (i, step) in all_steps(plan).enumerate() {
             self.ctx.queue.write_buffer(
                 &uniforms,
                 i as u64 * slot,
@@ -235,7 +241,8 @@ impl GpuBackend {
             })
     }
 
-    /// Records the dispatches of steps `range` of a prepared plan.
+    /// Records the dispatches of steps `range` of a prepared plan, indices
+    /// into `all_steps` (`plan.steps`, then `plan.mask_steps`).
     fn dispatch(
         &self,
         id: PlanId,
@@ -248,8 +255,9 @@ impl GpuBackend {
             label: Some("groundseg"),
             timestamp_writes: None,
         });
+        let steps: Vec<&crate::plan::Step> = all_steps(plan).collect();
         for i in range {
-            let step = &plan.steps[i];
+            let step = steps[i];
             pass.set_pipeline(&self.pipelines[&step.kernel].pipeline);
             pass.set_bind_group(0, &gp.bind_groups[i], &[]);
             let (x, y) = grid(step.threads());
@@ -354,7 +362,15 @@ impl Backend for GpuBackend {
             .push_error_scope(wgpu::ErrorFilter::Validation);
         self.write_inputs(id, plan, rgb, refdata);
         let mut encoder = self.new_encoder();
-        self.dispatch(id, plan, &mut encoder, 0..plan.steps.len());
+        // The fused tests when only the count and the mask are read.
+        let tail = |b: &BufId| Some(*b) == plan.mask || Some(*b) == plan.count;
+        let steps = match &plan.mask_steps {
+            Some(short) if read.iter().all(tail) => {
+                plan.steps.len()..plan.steps.len() + short.len()
+            }
+            _ => 0..plan.steps.len(),
+        };
+        self.dispatch(id, plan, &mut encoder, steps);
         let pending = self.submit_with_reads(id, encoder, read);
         if let Some(e) = pollster::block_on(scope.pop()) {
             // Its read-back buffers may yet be mapped: drop the plan's

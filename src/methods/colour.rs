@@ -25,6 +25,8 @@ pub struct ColourFeatures {
     pub hists: Vec<BufId>,
     /// Per channel: the statistics buffer (mean, std, entropy).
     pub stats: Vec<BufId>,
+    /// The n·log2 n table.
+    pub nlogn: BufId,
 }
 
 /// The features of a colour family (the channel plane must be written).
@@ -41,6 +43,7 @@ pub fn features(b: &mut Builder, family: Family, params: &Params) -> ColourFeatu
         features: Vec::new(),
         hists: Vec::new(),
         stats: Vec::new(),
+        nlogn,
     };
     for &(channel, range, cname) in family.channels() {
         let hist = b.buffer(format!("{cname} hist"), hist_words);
@@ -165,6 +168,8 @@ impl Recipe for ColourOutlier {
         let cf = features(b, family, params);
         let max = params.max_outliers.of(family);
         b.count_and_mask(&cf.features, max);
+        let channels: Vec<(u32, u32)> = family.channels().iter().map(|&(c, r, _)| (c, r)).collect();
+        b.fused_colour_outliers(&channels, params.bins, params.window, cf.nlogn);
         b.fuse(fusion(
             family,
             params,

@@ -4,8 +4,8 @@
 
 use super::{check_size, BufId, BufferSpec, FeatureBuf, Plan, RefLayout, Step, SEGMENT};
 use crate::cpu::{
-    box_columns, box_rows, colour, hist_columns, hist_distance, hist_rows, mask, outlier_count,
-    ulrich_blur,
+    box_columns, box_rows, colour, colour_outliers, hist_columns, hist_distance, hist_rows, mask,
+    outlier_count, ulrich_blur,
 };
 use crate::error::Result;
 use crate::kernels::{words, Kernel};
@@ -35,7 +35,12 @@ pub struct Builder {
     count: Option<BufId>,
     mask: Option<BufId>,
     fusion: Option<crate::fused::Fusion>,
+    mask_steps: Option<Vec<Step>>,
 }
+
+/// Rows each thread of a fused GPU test slides down (its first window costs
+/// (2r+1)² samples, each further row 2·(2r+1)).
+pub const FUSED_ROWS: u32 = 32;
 
 impl Builder {
     /// A plan for a frame size (checked) and refdata layout, with its inputs
@@ -57,6 +62,7 @@ impl Builder {
             count: None,
             mask: None,
             fusion: None,
+            mask_steps: None,
         };
         b.rgb = b.buffer("rgb", b.n as usize);
         b.refdata = b.buffer("refdata", layout.len as usize);
@@ -116,6 +122,54 @@ impl Builder {
             buffers: buffers.to_vec(),
             label: label.into(),
         });
+    }
+
+    /// The shorter list of steps a GPU runs when only the count and the
+    /// mask of a colour outlier plan are read (`Plan::mask_steps`): the
+    /// plan's colour step, the fused test of each channel
+    /// (`colour_outliers`), the plan's mask step. `channels` as in
+    /// `Family::channels` (index into the channel plane, range), in fence
+    /// order; `nlogn` the plan's n·log2 n table.
+    pub fn fused_colour_outliers(
+        &mut self,
+        channels: &[(u32, u32)],
+        bins: u32,
+        window: u32,
+        nlogn: BufId,
+    ) {
+        let (width, height) = (self.width, self.height);
+        let segments = height.div_ceil(FUSED_ROWS);
+        let count = self.count();
+        let first = |k: Kernel| self.steps.iter().find(|s| s.kernel == k).cloned();
+        let (Some(colour), Some(mask)) = (first(Kernel::Colour), first(Kernel::Mask)) else {
+            panic!("a colour outlier plan has its colour and mask steps before its fused list");
+        };
+        let mut steps = vec![colour];
+        for (c, &(channel, range)) in channels.iter().enumerate() {
+            let p = colour_outliers::Params {
+                n: width * segments,
+                width,
+                height,
+                radius: (window - 1) / 2,
+                bins,
+                seg_rows: FUSED_ROWS,
+                segments,
+                channel,
+                range,
+                area: window * window,
+                fence_base: 2 * c as u32 * (bins + 3),
+                accumulate: u32::from(c > 0),
+                bin_mul: colour_outliers::bin_mul(range),
+            };
+            steps.push(Step {
+                kernel: Kernel::ColourOutliers,
+                params: words(&p),
+                buffers: vec![self.channels, self.refdata, nlogn, count],
+                label: format!("fused test of channel {c}"),
+            });
+        }
+        steps.push(mask);
+        self.mask_steps = Some(steps);
     }
 
     /// The colour stage: RGB (or, with `blur`, its 5x5 binomial blur, the
@@ -391,6 +445,7 @@ impl Builder {
             mask: self.mask,
             layout: self.layout,
             fusion: self.fusion,
+            mask_steps: self.mask_steps,
         }
     }
 }

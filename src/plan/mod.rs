@@ -144,6 +144,12 @@ pub struct Plan {
     pub layout: RefLayout,
     /// The plan's fused form, when its recipe has one (`fused`).
     pub fusion: Option<crate::fused::Fusion>,
+    /// A shorter list of steps that writes the same count and mask as
+    /// `steps` without any feature plane (the fused GPU tests): a backend
+    /// that runs steps may run it instead when only the count and the mask
+    /// are read. Its uniforms and bindings follow `steps`' in every array a
+    /// backend keeps per step.
+    pub mask_steps: Option<Vec<Step>>,
 }
 
 impl Plan {

@@ -1,0 +1,122 @@
+//! Twin of `shaders/colour_outliers.wgsl`: per pixel, the bins and the
+//! three statistics of one colour channel's window that fall outside their
+//! fences, from the channel plane alone (each thread's column and run of
+//! rows slid as the shader slides them).
+
+use super::common::{channel_value, clamp_coord, isqrt};
+
+crate::uniform::uniform! {
+    /// Uniform of the kernel; fields as in the shader.
+    pub struct Params {
+        n,
+        width,
+        height,
+        radius,
+        bins,
+        seg_rows,
+        segments,
+        channel,
+        range,
+        area,
+        fence_base,
+        accumulate,
+        bin_mul,
+    }
+}
+
+/// The multiplier of `bin_of`: ceil(2^21 / range).
+pub fn bin_mul(range: u32) -> u32 {
+    (1u32 << 21).div_ceil(range)
+}
+
+/// floor(v · bins / range) as the shader computes it, (v · bins · M) >> 21
+/// with M = `bin_mul(range)`: with e = M·range − 2^21 < range, the product
+/// is v·bins·2^21/range + v·bins·e/range, and v·bins·e < 8160·255 < 2^21,
+/// so the floor does not move (the test below checks every case).
+pub fn bin_of(v: u32, bins: u32, mul: u32) -> u32 {
+    (v * bins * mul) >> 21
+}
+
+fn sample(p: &Params, channels: &[u32], x: i32, y: i32) -> u32 {
+    let q = clamp_coord(y, p.height) * p.width + clamp_coord(x, p.width);
+    channel_value(channels[(2 * q + p.channel / 4) as usize], p.channel)
+}
+
+fn outside(p: &Params, refdata: &[u32], v: u32, fence: u32) -> u32 {
+    let f = (p.fence_base + 2 * fence) as usize;
+    u32::from(v < refdata[f] || v > refdata[f + 1])
+}
+
+/// Runs every thread of the kernel.
+pub fn run(p: &Params, channels: &[u32], refdata: &[u32], nlogn: &[u32], count: &mut [u32]) {
+    let r = p.radius as i32;
+    for t in 0..p.n {
+        let x = (t % p.width) as i32;
+        let y_start = (t / p.width) * p.seg_rows;
+        let y_end = p.height.min(y_start + p.seg_rows);
+        let mut hist = [0u32; 32];
+        let (mut s1, mut s2) = (0u32, 0u32);
+        for j in y_start as i32 - r..=y_start as i32 + r {
+            for i in x - r..=x + r {
+                let v = sample(p, channels, i, j);
+                hist[bin_of(v, p.bins, p.bin_mul) as usize] += 1;
+                s1 += v;
+                s2 += v * v;
+            }
+        }
+        let (area, total) = (p.area, nlogn[p.area as usize]);
+        for y in y_start..y_end {
+            let q = (y * p.width) as usize + x as usize;
+            let mut c = if p.accumulate == 1 { count[q] } else { 0 };
+            let mut acc = 0u32;
+            for b in 0..p.bins {
+                let k = hist[b as usize];
+                c += outside(p, refdata, k, b);
+                acc += nlogn[k as usize];
+            }
+            let entropy = total.saturating_sub(acc) / area;
+            let mean16 = (16 * s1) / area;
+            let m = s1 / area;
+            let centred = (s2 + area * m * m) - 2 * m * s1;
+            let std16 = isqrt((256 * centred) / area);
+            c += outside(p, refdata, mean16, p.bins)
+                + outside(p, refdata, std16, p.bins + 1)
+                + outside(p, refdata, entropy, p.bins + 2);
+            count[q] = c;
+            if y + 1 < y_end {
+                let (enter, leave) = (y as i32 + r + 1, y as i32 - r);
+                for i in x - r..=x + r {
+                    let ve = sample(p, channels, i, enter);
+                    hist[bin_of(ve, p.bins, p.bin_mul) as usize] += 1;
+                    s1 += ve;
+                    s2 += ve * ve;
+                }
+                for i in x - r..=x + r {
+                    let vl = sample(p, channels, i, leave);
+                    hist[bin_of(vl, p.bins, p.bin_mul) as usize] -= 1;
+                    s1 -= vl;
+                    s2 -= vl * vl;
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn the_multiplied_bin_is_the_divided_one() {
+        for range in [180, 256] {
+            for bins in 2..=32 {
+                for v in 0..range {
+                    let want = crate::cpu::hist_columns::bin_of(v, bins, range);
+                    assert_eq!(
+                        super::bin_of(v, bins, super::bin_mul(range)),
+                        want,
+                        "v {v}, bins {bins}, range {range}"
+                    );
+                }
+            }
+        }
+    }
+}
