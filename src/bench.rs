@@ -52,6 +52,9 @@ pub struct BenchSpec {
     pub backends: Vec<BenchBackend>,
     /// Frames to time per case (at least 3, fewer when `budget` runs out first).
     pub frames: u32,
+    /// Frames segmented together in one run (`Engine::segment_batch`); 1
+    /// for one frame a run.
+    pub batch: u32,
     /// Time budget per case.
     pub budget: Duration,
     /// The engine's parameters.
@@ -71,6 +74,8 @@ pub struct BenchRow {
     pub backend: String,
     /// Frames timed.
     pub frames: u32,
+    /// Frames a run segments together; p50 and p99 are a run's time.
+    pub batch: u32,
     /// Frames per second (frames / their total time).
     pub fps: f64,
     /// Median frame time, submission to mask, ms.
@@ -183,14 +188,21 @@ pub fn run(spec: &BenchSpec, mut progress: impl FnMut(&BenchRow)) -> Result<Vec<
                     .collect::<Result<Vec<f64>>>()?;
                 news.sort_by(f64::total_cmp);
                 engine.segment(&fronts[0], &reference, method, Output::MASK)?;
+                let batch = spec.batch.max(1) as usize;
+                let runs = (spec.frames.max(3) as usize).div_ceil(batch).max(3);
                 let mut times = Vec::new();
                 let start = Instant::now();
-                while times.len() < spec.frames.max(3) as usize
-                    && (times.len() < 3 || start.elapsed() < spec.budget)
-                {
-                    let f = &fronts[times.len() % fronts.len()];
+                while times.len() < runs && (times.len() < 3 || start.elapsed() < spec.budget) {
                     let t = Instant::now();
-                    engine.segment(f, &reference, method, Output::MASK)?;
+                    if batch == 1 {
+                        let f = &fronts[times.len() % fronts.len()];
+                        engine.segment(f, &reference, method, Output::MASK)?;
+                    } else {
+                        let group: Vec<&Frame> = (0..batch)
+                            .map(|i| &fronts[(times.len() * batch + i) % fronts.len()])
+                            .collect();
+                        engine.segment_batch(&group, &reference, method, Output::MASK)?;
+                    }
                     times.push(t.elapsed().as_secs_f64() * 1e3);
                 }
                 let total: f64 = times.iter().sum();
@@ -205,8 +217,9 @@ pub fn run(spec: &BenchSpec, mut progress: impl FnMut(&BenchRow)) -> Result<Vec<
                     width: size.0,
                     height: size.1,
                     backend: engine.backend_name(),
-                    frames: times.len() as u32,
-                    fps: 1e3 * times.len() as f64 / total,
+                    frames: (times.len() * batch) as u32,
+                    batch: batch as u32,
+                    fps: 1e3 * (times.len() * batch) as f64 / total,
                     p50_ms: percentile(&sorted, 0.5),
                     p99_ms: percentile(&sorted, 0.99),
                     vs_reference: None,
@@ -242,18 +255,19 @@ pub fn run(spec: &BenchSpec, mut progress: impl FnMut(&BenchRow)) -> Result<Vec<
 /// The rows as a Markdown table.
 pub fn table(rows: &[BenchRow]) -> String {
     let mut s = String::from(
-        "| method | size | backend | frames/s | p50 ms | p99 ms | × reference | refresh ms | new bottom ms | threads | peak MB |\n\
-         |---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n",
+        "| method | size | backend | batch | frames/s | p50 ms | p99 ms | × reference | refresh ms | new bottom ms | threads | peak MB |\n\
+         |---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
     );
     for r in rows {
         let ratio = r.vs_reference.map_or("–".into(), |x| format!("{x:.1}"));
         let peak = r.peak_mb.map_or("–".into(), |x| format!("{x:.0}"));
         s += &format!(
-            "| {} | {}x{} | {} | {:.1} | {:.2} | {:.2} | {} | {:.1} | {:.1} | {} | {} |\n",
+            "| {} | {}x{} | {} | {} | {:.1} | {:.2} | {:.2} | {} | {:.1} | {:.1} | {} | {} |\n",
             r.method,
             r.width,
             r.height,
             r.backend,
+            r.batch,
             r.fps,
             r.p50_ms,
             r.p99_ms,

@@ -448,3 +448,50 @@ fn fused_gpu_list_on_the_twins_equals_the_full_plan() {
         }
     }
 }
+
+/// A batch (`Engine::segment_batch`: on a GPU, every frame in one
+/// submission) segments each frame as `segment` does one by one, on every
+/// backend, for the fused count-and-mask runs and the full ones; frames of
+/// two sizes in one batch are refused with an error.
+#[test]
+fn a_batch_equals_its_frames_one_by_one() {
+    let params = Params::default();
+    let (w, h) = (67, 45);
+    let frames: Vec<Frame> = (0..3).map(|k| random_frame(80 + k, w, h, 3)).collect();
+    let bottom = random_frame(90, w, h, 5);
+    for mut engine in crate::support::every_backend(&params) {
+        let name = engine.backend_name();
+        for method in ["hsv-outlier", "laws-outlier", "learned"] {
+            let method = Method::parse(method).unwrap();
+            let mut reference = Reference::new(3);
+            engine
+                .observe_bottom(&mut reference, &bottom, method.families())
+                .unwrap();
+            for output in [Output::MASK, Output::COUNTS, Output::ALL] {
+                let case = format!("[{name}] {method} {output:?}");
+                let group: Vec<&Frame> = frames.iter().collect();
+                let batch = engine
+                    .segment_batch(&group, &reference, method, output)
+                    .unwrap();
+                assert_eq!(batch.len(), frames.len(), "{case}: results");
+                for (k, (b, f)) in batch.iter().zip(&frames).enumerate() {
+                    let one = engine.segment(f, &reference, method, output).unwrap();
+                    assert_segmentations_equal(&format!("{case} frame {k}"), &one, b);
+                }
+            }
+        }
+        let odd = random_frame(91, w + 1, h, 3);
+        let err = engine
+            .segment_batch(
+                &[&frames[0], &odd],
+                &Reference::new(3),
+                Method::parse("hsv-outlier").unwrap(),
+                Output::MASK,
+            )
+            .unwrap_err();
+        assert!(
+            err.to_string().contains("share one size"),
+            "[{name}]: {err}"
+        );
+    }
+}

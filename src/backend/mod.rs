@@ -86,6 +86,27 @@ pub trait Backend: Send {
         refdata: &[u32],
     ) -> Result<Vec<(String, f64)>>;
 
+    /// Runs the plan on several frames of its size with the same reference
+    /// data and returns, frame by frame, the `read` buffers. By default one
+    /// run after another; a GPU records every frame in one command buffer
+    /// and submits it once. An error if a run is in flight.
+    fn run_batch(
+        &mut self,
+        id: PlanId,
+        plan: &Plan,
+        frames: &[&[u32]],
+        refdata: &[u32],
+        read: &[BufId],
+    ) -> Result<Vec<Vec<Vec<u32>>>> {
+        frames
+            .iter()
+            .map(|rgb| {
+                self.submit(id, plan, rgb, refdata, read)?;
+                self.collect()
+            })
+            .collect()
+    }
+
     /// The value distributions of a bottom plan's features and its
     /// channels' whole-frame bin counts, where the backend makes them
     /// without writing the feature planes (the fast path's colour

@@ -10,7 +10,7 @@
 use crate::backend::fast::FastBackend;
 use crate::backend::scalar::ScalarBackend;
 use crate::backend::{Backend, Trace};
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::frame::Frame;
 use crate::gpu::{GpuBackend, GpuContext};
 use crate::methods::{Method, PlanKey, Role};
@@ -272,6 +272,45 @@ impl Engine {
     ) -> Result<Segmentation> {
         let s = self.submit(frame, reference, method, output)?;
         self.collect(s)
+    }
+
+    /// Segments several front frames of one size with a method against the
+    /// reference in one run of the backend (on a GPU, one submission), as
+    /// `segment` would one by one.
+    pub fn segment_batch(
+        &mut self,
+        frames: &[&Frame],
+        reference: &Reference,
+        method: Method,
+        output: Output,
+    ) -> Result<Vec<Segmentation>> {
+        let Some(first) = frames.first() else {
+            return Ok(Vec::new());
+        };
+        if let Some(f) = frames
+            .iter()
+            .find(|f| (f.width, f.height) != (first.width, first.height))
+        {
+            return Err(Error::FrameSize {
+                width: f.width,
+                height: f.height,
+                reason: format!(
+                    "a batch's frames share one size, and its first is {}x{}",
+                    first.width, first.height
+                ),
+            });
+        }
+        let key = self.front(first, reference, method)?;
+        let (backend, c, refdata) = self.front_inputs(key, method);
+        let read = read_set(&c.plan, output);
+        let rgbs: Vec<&[u32]> = frames.iter().map(|f| f.pixels.as_slice()).collect();
+        let outs = backend.run_batch(c.id, &c.plan, &rgbs, refdata, &read)?;
+        let plan = &self.cache.plans[&key].plan;
+        Ok(outs
+            .into_iter()
+            .zip(frames)
+            .map(|(out, f)| self.segmentation(plan, output, out, f.captured))
+            .collect())
     }
 
     /// Runs a method's front plan step by step and returns every step's

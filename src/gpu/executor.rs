@@ -29,6 +29,18 @@ struct GpuPlan {
     staging: HashMap<BufId, wgpu::Buffer>,
     bind_groups: Vec<wgpu::BindGroup>,
     _uniforms: wgpu::Buffer,
+    /// The last batch's upload and read-back buffers, reused by the next
+    /// batch of the same length and reads.
+    batch: Option<Batch>,
+}
+
+/// Buffers of a batch of `frames` frames: every frame's input in one upload
+/// buffer, and per buffer read, every frame's copy in one read-back buffer.
+struct Batch {
+    frames: usize,
+    read: Vec<BufId>,
+    upload: wgpu::Buffer,
+    backs: Vec<wgpu::Buffer>,
 }
 
 /// A submitted run: the plan and the read-back buffers being mapped.
@@ -42,6 +54,16 @@ struct Pending {
 /// shorter list for count-and-mask runs.
 fn all_steps(plan: &Plan) -> impl Iterator<Item = &crate::plan::Step> {
     plan.steps.iter().chain(plan.mask_steps.iter().flatten())
+}
+
+/// The steps of a run that reads `read` (indices into `all_steps`): the
+/// fused tests when only the count and the mask are read, else the plan's.
+fn steps_for(plan: &Plan, read: &[BufId]) -> std::ops::Range<usize> {
+    let tail = |b: &BufId| Some(*b) == plan.mask || Some(*b) == plan.count;
+    match &plan.mask_steps {
+        Some(short) if read.iter().all(tail) => plan.steps.len()..plan.steps.len() + short.len(),
+        _ => 0..plan.steps.len(),
+    }
 }
 
 /// The GPU backend.
@@ -216,6 +238,7 @@ impl GpuBackend {
             GpuPlan {
                 buffers,
                 staging: HashMap::new(),
+                batch: None,
                 bind_groups,
                 _uniforms: uniforms,
             },
@@ -263,6 +286,42 @@ impl GpuBackend {
             let (x, y) = grid(step.threads());
             pass.dispatch_workgroups(x, y, 1);
         }
+    }
+
+    /// Makes the plan's batch buffers for `frames` frames and `read`,
+    /// unless the last batch's fit.
+    fn make_batch(&mut self, id: PlanId, plan: &Plan, frames: usize, read: &[BufId]) {
+        let device = &self.ctx.device;
+        let gp = self.plans.get_mut(&id).expect("prepared");
+        if gp
+            .batch
+            .as_ref()
+            .is_some_and(|b| b.frames == frames && b.read == read)
+        {
+            return;
+        }
+        let buffer = |label, size, usage| {
+            device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size,
+                usage,
+                mapped_at_creation: false,
+            })
+        };
+        let n = frames as u64;
+        let frame_bytes = 4 * plan.buffers[plan.rgb].words as u64;
+        let up = wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST;
+        let back = wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST;
+        let backs = read
+            .iter()
+            .map(|&b| buffer("batch read back", n * gp.buffers[b].size(), back))
+            .collect();
+        gp.batch = Some(Batch {
+            frames,
+            read: read.to_vec(),
+            upload: buffer("batch upload", n * frame_bytes, up),
+            backs,
+        });
     }
 
     /// Writes the frame's inputs into a prepared plan's buffers.
@@ -362,15 +421,7 @@ impl Backend for GpuBackend {
             .push_error_scope(wgpu::ErrorFilter::Validation);
         self.write_inputs(id, plan, rgb, refdata);
         let mut encoder = self.new_encoder();
-        // The fused tests when only the count and the mask are read.
-        let tail = |b: &BufId| Some(*b) == plan.mask || Some(*b) == plan.count;
-        let steps = match &plan.mask_steps {
-            Some(short) if read.iter().all(tail) => {
-                plan.steps.len()..plan.steps.len() + short.len()
-            }
-            _ => 0..plan.steps.len(),
-        };
-        self.dispatch(id, plan, &mut encoder, steps);
+        self.dispatch(id, plan, &mut encoder, steps_for(plan, read));
         let pending = self.submit_with_reads(id, encoder, read);
         if let Some(e) = pollster::block_on(scope.pop()) {
             // Its read-back buffers may yet be mapped: drop the plan's
@@ -384,6 +435,101 @@ impl Backend for GpuBackend {
         }
         self.pending = Some(pending);
         Ok(())
+    }
+
+    /// Every frame in one command buffer: per frame, a copy of its input
+    /// from the upload buffer into the plan's, the dispatches, and copies
+    /// of the buffers read into the read-back buffers at the frame's
+    /// offset; one submission, one wait.
+    fn run_batch(
+        &mut self,
+        id: PlanId,
+        plan: &Plan,
+        frames: &[&[u32]],
+        refdata: &[u32],
+        read: &[BufId],
+    ) -> Result<Vec<Vec<Vec<u32>>>> {
+        crate::backend::idle_for_submit(&self.pending)?;
+        if frames.is_empty() {
+            return Ok(Vec::new());
+        }
+        self.prepare(id, plan)?;
+        let scope = self
+            .ctx
+            .device
+            .push_error_scope(wgpu::ErrorFilter::Validation);
+        self.make_batch(id, plan, frames.len(), read);
+        let frame_bytes = 4 * plan.buffers[plan.rgb].words as u64;
+        let gp = &self.plans[&id];
+        let batch = gp.batch.as_ref().expect("made above");
+        let queue = &self.ctx.queue;
+        for (i, rgb) in frames.iter().enumerate() {
+            queue.write_buffer(
+                &batch.upload,
+                i as u64 * frame_bytes,
+                bytemuck::cast_slice(rgb),
+            );
+        }
+        queue.write_buffer(&gp.buffers[plan.refdata], 0, bytemuck::cast_slice(refdata));
+        let mut encoder = self.new_encoder();
+        for i in 0..frames.len() as u64 {
+            let rgb = &gp.buffers[plan.rgb];
+            encoder.copy_buffer_to_buffer(&batch.upload, i * frame_bytes, rgb, 0, frame_bytes);
+            self.dispatch(id, plan, &mut encoder, steps_for(plan, read));
+            for (&b, back) in read.iter().zip(&batch.backs) {
+                let size = gp.buffers[b].size();
+                encoder.copy_buffer_to_buffer(&gp.buffers[b], 0, back, i * size, size);
+            }
+        }
+        queue.submit([encoder.finish()]);
+        let (tx, rx) = mpsc::channel();
+        for (k, back) in batch.backs.iter().enumerate() {
+            let tx = tx.clone();
+            back.map_async(wgpu::MapMode::Read, .., move |r| {
+                let _ = tx.send((k, r));
+            });
+        }
+        let validation = pollster::block_on(scope.pop());
+        let waited = self.ctx.device.poll(wgpu::PollType::Wait {
+            submission_index: None,
+            timeout: None,
+        });
+        let mut mapped = Ok(());
+        for _ in 0..batch.backs.len() {
+            match rx.recv() {
+                Ok((_, Ok(()))) => {}
+                Ok((k, Err(e))) => {
+                    mapped = Err(Error::Gpu(format!(
+                        "mapping batch read-back buffer {k}: {e}"
+                    )))
+                }
+                Err(_) => mapped = Err(Error::Gpu("a batch read-back never completed".into())),
+            }
+        }
+        if let Some(e) = validation {
+            self.plans.remove(&id);
+            return Err(Error::Gpu(format!(
+                "running a batch of {}x{} frames: {e}",
+                plan.width, plan.height
+            )));
+        }
+        waited.map_err(|e| Error::Gpu(format!("waiting for the queue: {e}")))?;
+        mapped?;
+        let mut out: Vec<Vec<Vec<u32>>> = vec![Vec::with_capacity(read.len()); frames.len()];
+        for (&b, back) in read.iter().zip(&batch.backs) {
+            let words = plan.buffers[b].words;
+            {
+                let view = back
+                    .get_mapped_range(..)
+                    .map_err(|e| Error::Gpu(format!("reading a batch back: {e:?}")))?;
+                let all = bytemuck::cast_slice::<u8, u32>(&view);
+                for (i, frame) in out.iter_mut().enumerate() {
+                    frame.push(all[i * words..(i + 1) * words].to_vec());
+                }
+            }
+            back.unmap();
+        }
+        Ok(out)
     }
 
     fn collect(&mut self) -> Result<Vec<Vec<u32>>> {

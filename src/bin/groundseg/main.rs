@@ -404,6 +404,10 @@ enum Command {
         /// Time budget per case, seconds.
         #[arg(long, default_value_t = 3.0)]
         seconds: f64,
+        /// Frames a run segments together (1..=256): on a GPU, one
+        /// submission of N frames; p50 and p99 are then a batch's time.
+        #[arg(long, default_value_t = 1)]
+        batch: u32,
         /// Also write the rows as JSON to this file (`-` for stdout).
         #[arg(long)]
         json: Option<PathBuf>,
@@ -1136,6 +1140,7 @@ fn bench(
     backends: &str,
     frames: u32,
     seconds: f64,
+    batch: u32,
     json: Option<&Path>,
     steps: bool,
     params: &Option<PathBuf>,
@@ -1158,6 +1163,9 @@ fn bench(
             format!("{seconds} is not in (0, 3600]"),
         ));
     }
+    if !(1..=256).contains(&batch) {
+        return Err(Error::param("batch", format!("{batch} is not in 1..=256")));
+    }
     // The JSON's folder is checked before the runs, not after them.
     if let Some(file) = json.filter(|p| *p != Path::new("-")) {
         if let Some(dir) = file.parent().filter(|d| !d.as_os_str().is_empty()) {
@@ -1176,6 +1184,7 @@ fn bench(
         methods,
         backends: bench_backends(backends)?,
         frames,
+        batch,
         budget: std::time::Duration::from_secs_f64(seconds),
         params: load_params(params)?,
     };
@@ -1476,6 +1485,7 @@ fn main() -> ExitCode {
             backends,
             frames,
             seconds,
+            batch,
             json,
             steps,
             params,
@@ -1485,6 +1495,7 @@ fn main() -> ExitCode {
             backends,
             *frames,
             *seconds,
+            *batch,
             json.as_deref(),
             *steps,
             params,
