@@ -40,4 +40,8 @@ echo "== bit-exactness (GPU vs CPU, every step of every method)"
 ./device/groundseg bench --size 640x360,1280x720 \
     --method hsv-outlier,hsv-distance,edges-outlier,laws-outlier,ulrich,learned \
     --backends all --frames 200 --seconds 2 --json "$OUT/bench.json" 2>&1 | grep -v XDG | tee "$OUT/bench.txt"
+# Batches of 32 frames in one submission (the batched throughput;
+# p50/p99 are then a batch's time), GPU adapters only.
+./device/groundseg bench --size 640x360,1280x720 --method hsv-outlier,rgb-outlier \
+    --backends gpu --batch 32 --frames 640 --seconds 3 --json "$OUT/batch.json" 2>&1 | grep -v XDG | tee "$OUT/batch.txt"
 ./device/groundseg bench --size 640x360 --method hsv-outlier --frames 5 --steps --backends gpu:0 2>&1 | tee "$OUT/steps.txt" | tail -3

@@ -6,8 +6,8 @@
 // away). For each pixel it counts, as outlier_count does over the feature
 // planes, the bins and the three statistics (computed as window_stats
 // computes them) outside their fences, so that no feature plane is
-// written or read. Twin: src/cpu/colour_outliers.rs. docs/SPEC.md, "The
-// fused GPU test".
+// written or read. Twin: src/cpu/colour_outliers.rs.
+// docs/SPEC.md, "The fused GPU test".
 
 struct Params {
     n: u32,           // threads: width * segments
