@@ -9,8 +9,9 @@ use super::scalar::{bind, run_step, Fill, ScalarBackend};
 use super::{Backend, Distributions, PlanId, Trace};
 use crate::error::{Error, Result};
 use crate::fused::colour::{self, ColourTest, FeatureOut, Prepared, Workspace};
+use crate::fused::edges;
 use crate::fused::laws::{self, Tested};
-use crate::fused::{pack_mask, ColourFusion, FeaturePass, Fusion, LawsFusion};
+use crate::fused::{pack_mask, ColourFusion, EdgesFusion, FeaturePass, Fusion, LawsFusion};
 use crate::kernels::Kernel;
 use crate::plan::{BufId, Plan, Step};
 use crate::reference::ValueHist;
@@ -24,6 +25,7 @@ pub struct FastBackend {
     prepared: HashMap<PlanId, Prepared>,
     workspace: Workspace,
     laws: laws::Workspace,
+    edges: edges::Workspace,
     mask: Vec<u8>,
     pending: Option<Vec<Vec<u32>>>,
 }
@@ -36,7 +38,7 @@ impl FastBackend {
 
     /// Bytes the fused pass keeps between frames.
     pub fn workspace_bytes(&self) -> usize {
-        self.workspace.bytes() + self.laws.bytes() + self.mask.capacity()
+        self.workspace.bytes() + self.laws.bytes() + self.edges.bytes() + self.mask.capacity()
     }
 
     fn prepared(&mut self, id: PlanId, f: &ColourFusion, refdata: &[u32]) -> &Prepared {
@@ -154,6 +156,57 @@ impl FastBackend {
             buffers.insert(m, pack_mask(&self.mask));
         }
         if let Some(c) = plan.count {
+            buffers.insert(c, counts);
+        }
+        Some(read_out(plan, rgb, read, buffers))
+    }
+
+    /// Runs the fused edges pass for `read`, or None when `read` asks for a
+    /// buffer the pass does not produce.
+    fn edges(
+        &mut self,
+        plan: &Plan,
+        f: &EdgesFusion,
+        rgb: &[u32],
+        refdata: &[u32],
+        read: &[BufId],
+    ) -> Option<Vec<Vec<u32>>> {
+        let (w, h) = (plan.width as usize, plan.height as usize);
+        let tail = |b: &BufId| Some(*b) == plan.mask || Some(*b) == plan.count;
+        let made = |b: &BufId| *b == f.edgeness || *b == plan.channels || tail(b);
+        if !read.iter().all(made) {
+            return None;
+        }
+        let mut buffers: HashMap<BufId, Vec<u32>> = HashMap::new();
+        let mut edgeness = read.contains(&f.edgeness).then(|| vec![0u32; w * h]);
+        let mut counts = counts_buffer(plan, read);
+        self.mask.clear();
+        self.mask.resize(w * h, 0);
+        let tested = edges::Tested {
+            fence: [refdata[0], refdata[1]],
+            max_outliers: f.max_outliers,
+            mask: &mut self.mask,
+            counts: (!counts.is_empty()).then_some(counts.as_mut_slice()),
+        };
+        let threshold = refdata[f.thr_index as usize];
+        let out = edgeness.as_deref_mut();
+        edges::run(
+            &f.spec,
+            rgb,
+            w,
+            h,
+            threshold,
+            &mut self.edges,
+            out,
+            Some(tested),
+        );
+        if let Some(e) = edgeness {
+            buffers.insert(f.edgeness, e);
+        }
+        if let Some(m) = plan.mask {
+            buffers.insert(m, pack_mask(&self.mask));
+        }
+        if let (Some(c), false) = (plan.count, counts.is_empty()) {
             buffers.insert(c, counts);
         }
         Some(read_out(plan, rgb, read, buffers))
@@ -351,6 +404,7 @@ impl Backend for FastBackend {
         let (fused, fills) = match &plan.fusion {
             Some(Fusion::Colour(f)) => (self.colour(id, plan, f, rgb, refdata, read), Vec::new()),
             Some(Fusion::Laws(f)) => (self.laws(plan, f, rgb, refdata, read), Vec::new()),
+            Some(Fusion::Edges(f)) => (self.edges(plan, f, rgb, refdata, read), Vec::new()),
             // Fills only when `read` asks for nothing a fill leaves unwritten
             // (the scratch buffers of the steps it replaces).
             Some(Fusion::Features(passes)) if passes.iter().all(|p| fills_read(plan, p, read)) => {

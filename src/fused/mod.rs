@@ -13,6 +13,7 @@
 
 pub mod cnn;
 pub mod colour;
+pub mod edges;
 pub mod fences;
 pub mod laws;
 pub mod trees;
@@ -35,6 +36,8 @@ pub enum Fusion {
     Colour(ColourFusion),
     /// The Laws family's maps and, on a front plan, its tests.
     Laws(LawsFusion),
+    /// The edgeness and its test, on an edges front plan.
+    Edges(EdgesFusion),
     /// Families' features inside a longer plan: each fused pass writes its
     /// family's feature buffers in place of the plan's steps it names, and
     /// every other step runs as planned.
@@ -69,6 +72,20 @@ pub struct LawsFusion {
     /// On a front plan, floor where at most this many maps fail their
     /// fences (the reference data's first 9 pairs); None on a features run.
     pub max_outliers: Option<u32>,
+}
+
+/// The fused form of an edges front plan.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct EdgesFusion {
+    /// What the pass computes.
+    pub spec: edges::EdgesSpec,
+    /// The edgeness buffer (one plane of W·H).
+    pub edgeness: BufId,
+    /// Floor where at most this many tests fail (the reference data's
+    /// first pair, on the edgeness).
+    pub max_outliers: u32,
+    /// The reference data's word of the edge threshold T.
+    pub thr_index: u32,
 }
 
 /// The fused form of a colour plan: what it computes and into which of the

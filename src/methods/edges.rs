@@ -8,6 +8,8 @@ use super::{Recipe, Tunables};
 use crate::cpu::{box_columns, sobel};
 use crate::error::Result;
 use crate::family::Family;
+use crate::fused::edges::EdgesSpec;
+use crate::fused::{EdgesFusion, Fusion};
 use crate::kernels::Kernel;
 use crate::params::{to_q16, Params};
 use crate::plan::{Builder, FeatureBuf, RefLayout};
@@ -89,6 +91,14 @@ impl Recipe for Edges {
             params.max_outliers.edges
         };
         b.count_and_mask(&f, max);
+        b.fuse(Fusion::Edges(EdgesFusion {
+            spec: EdgesSpec {
+                window: params.window,
+            },
+            edgeness: f[0].buf,
+            max_outliers: max,
+            thr_index: b.layout.thr_index,
+        }));
         (f.clone(), f)
     }
 
