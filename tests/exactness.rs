@@ -470,6 +470,10 @@ fn a_batch_equals_its_frames_one_by_one() {
             for output in [Output::MASK, Output::COUNTS, Output::ALL] {
                 let case = format!("[{name}] {method} {output:?}");
                 let group: Vec<&Frame> = frames.iter().collect();
+                // Twice: the second batch reuses the first one's buffers.
+                engine
+                    .segment_batch(&group, &reference, method, output)
+                    .unwrap();
                 let batch = engine
                     .segment_batch(&group, &reference, method, output)
                     .unwrap();

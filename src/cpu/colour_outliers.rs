@@ -3,7 +3,8 @@
 //! fences, from the channel plane alone (each thread's column and run of
 //! rows slid as the shader slides them).
 
-use super::common::{channel_value, clamp_coord, isqrt};
+use super::common::{channel_value, clamp_coord};
+use super::window_stats;
 
 crate::uniform::uniform! {
     /// Uniform of the kernel; fields as in the shader.
@@ -64,21 +65,14 @@ pub fn run(p: &Params, channels: &[u32], refdata: &[u32], nlogn: &[u32], count: 
                 s2 += v * v;
             }
         }
-        let (area, total) = (p.area, nlogn[p.area as usize]);
         for y in y_start..y_end {
             let q = (y * p.width) as usize + x as usize;
             let mut c = if p.accumulate == 1 { count[q] } else { 0 };
-            let mut acc = 0u32;
             for b in 0..p.bins {
-                let k = hist[b as usize];
-                c += outside(p, refdata, k, b);
-                acc += nlogn[k as usize];
+                c += outside(p, refdata, hist[b as usize], b);
             }
-            let entropy = total.saturating_sub(acc) / area;
-            let mean16 = (16 * s1) / area;
-            let m = s1 / area;
-            let centred = (s2 + area * m * m) - 2 * m * s1;
-            let std16 = isqrt((256 * centred) / area);
+            let counts = hist.iter().take(p.bins as usize).copied();
+            let [mean16, std16, entropy] = window_stats::stats(p.area, s1, s2, counts, nlogn);
             c += outside(p, refdata, mean16, p.bins)
                 + outside(p, refdata, std16, p.bins + 1)
                 + outside(p, refdata, entropy, p.bins + 2);

@@ -237,6 +237,8 @@ fn channel_planes(
     out: &mut Vec<[u8; 4]>,
 ) {
     out.resize(rgb.len(), [0; 4]);
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = avx2;
     let hsv = spec.channels.iter().any(|&(c, _)| c < 4);
     let rgbw = spec.channels.iter().any(|&(c, _)| c >= 4);
     let hsv_only = spec.channels == [(0, 180), (1, 256), (2, 256)];
@@ -1075,7 +1077,7 @@ fn entropy_sums<const L: usize>(p: &Prepared, wins: &[[u16; L]], out: &mut [u32]
 /// 2^-21 of the true one, while a true quotient that is not an integer is
 /// at least 1/961 below the next: the floor is the integer quotient. The
 /// root of an integer q < 2^32 that is not a square is at least 2^-17 from
-/// an integer, far beyond f64's error: its floor is isqrt(q). (The tests
+/// an integer (k+1 − √q ≥ 1/(2(k+1)) for k² < q < (k+1)² ≤ 2^32), far beyond f64's error: its floor is isqrt(q). (The tests
 /// below check every boundary.)
 #[inline(always)]
 fn stats_f64(area: u32, total: u32, s1: u32, centred: u32, acc: u32) -> [u32; 3] {
@@ -1194,6 +1196,7 @@ mod tests {
     /// windows at every bin count, with fences at the windows' own values
     /// (a test one off at a boundary shows) and the empty and open fences.
     #[test]
+    #[cfg(target_arch = "x86_64")]
     fn avx2_bin_and_entropy_tests_equal_the_portable_ones() {
         if !avx2_detected() {
             eprintln!("no AVX2 on this CPU: the portable build is the one that runs");
@@ -1269,6 +1272,25 @@ mod tests {
                     9..=16 => case::<16>(bins, seed),
                     _ => case::<32>(bins, seed),
                 }
+            }
+        }
+    }
+
+    #[test]
+    #[cfg(target_arch = "x86_64")]
+    fn the_avx2_hsv_bytes_equal_the_reference_for_every_colour() {
+        if !avx2_detected() {
+            eprintln!("no AVX2 on this CPU: the portable build is the one that runs");
+            return;
+        }
+        for r in 0..256u32 {
+            let src: Vec<u32> = (0..65536u32).map(|gb| r | (gb << 8)).collect();
+            let mut dst = vec![[0u8; 4]; src.len()];
+            // SAFETY: AVX2 was detected above.
+            unsafe { avx2::hsv_bytes(&mut dst, &src) };
+            for (&px, d) in src.iter().zip(&dst) {
+                let [h, s, v] = crate::cpu::colour::hsv(px & 255, (px >> 8) & 255, px >> 16);
+                assert_eq!(*d, [h as u8, s as u8, v as u8, 0], "rgb {px:06x}");
             }
         }
     }

@@ -288,6 +288,95 @@ impl GpuBackend {
         }
     }
 
+    /// Every frame in one command buffer: per frame, a copy of its input
+    /// from the upload buffer into the plan's, the dispatches, and copies
+    /// of the buffers read into the read-back buffers at the frame's
+    /// offset; one submission, one wait. The plan is prepared.
+    fn batch_once(
+        &mut self,
+        id: PlanId,
+        plan: &Plan,
+        frames: &[&[u32]],
+        refdata: &[u32],
+        read: &[BufId],
+    ) -> Result<Vec<Vec<Vec<u32>>>> {
+        let scope = self
+            .ctx
+            .device
+            .push_error_scope(wgpu::ErrorFilter::Validation);
+        self.make_batch(id, plan, frames.len(), read);
+        let frame_bytes = 4 * plan.buffers[plan.rgb].words as u64;
+        let gp = &self.plans[&id];
+        let batch = gp.batch.as_ref().expect("made above");
+        let queue = &self.ctx.queue;
+        for (i, rgb) in frames.iter().enumerate() {
+            queue.write_buffer(
+                &batch.upload,
+                i as u64 * frame_bytes,
+                bytemuck::cast_slice(rgb),
+            );
+        }
+        queue.write_buffer(&gp.buffers[plan.refdata], 0, bytemuck::cast_slice(refdata));
+        let mut encoder = self.new_encoder();
+        for i in 0..frames.len() as u64 {
+            let rgb = &gp.buffers[plan.rgb];
+            encoder.copy_buffer_to_buffer(&batch.upload, i * frame_bytes, rgb, 0, frame_bytes);
+            self.dispatch(id, plan, &mut encoder, steps_for(plan, read));
+            for (&b, back) in read.iter().zip(&batch.backs) {
+                let size = gp.buffers[b].size();
+                encoder.copy_buffer_to_buffer(&gp.buffers[b], 0, back, i * size, size);
+            }
+        }
+        queue.submit([encoder.finish()]);
+        let (tx, rx) = mpsc::channel();
+        for (k, back) in batch.backs.iter().enumerate() {
+            let tx = tx.clone();
+            back.map_async(wgpu::MapMode::Read, .., move |r| {
+                let _ = tx.send((k, r));
+            });
+        }
+        drop(tx);
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(Error::Gpu(format!(
+                "running a batch of {}x{} frames: {e}",
+                plan.width, plan.height
+            )));
+        }
+        self.ctx
+            .device
+            .poll(wgpu::PollType::Wait {
+                submission_index: None,
+                timeout: None,
+            })
+            .map_err(|e| Error::Gpu(format!("waiting for the queue: {e}")))?;
+        for _ in 0..batch.backs.len() {
+            match rx.recv() {
+                Ok((_, Ok(()))) => {}
+                Ok((k, Err(e))) => {
+                    return Err(Error::Gpu(format!(
+                        "mapping batch read-back buffer {k}: {e}"
+                    )))
+                }
+                Err(_) => return Err(Error::Gpu("a batch read-back never completed".into())),
+            }
+        }
+        let mut out: Vec<Vec<Vec<u32>>> = vec![Vec::with_capacity(read.len()); frames.len()];
+        for (&b, back) in read.iter().zip(&batch.backs) {
+            let words = plan.buffers[b].words;
+            {
+                let view = back
+                    .get_mapped_range(..)
+                    .map_err(|e| Error::Gpu(format!("reading a batch back: {e:?}")))?;
+                let all = bytemuck::cast_slice::<u8, u32>(&view);
+                for (i, frame) in out.iter_mut().enumerate() {
+                    frame.push(all[i * words..(i + 1) * words].to_vec());
+                }
+            }
+            back.unmap();
+        }
+        Ok(out)
+    }
+
     /// Makes the plan's batch buffers for `frames` frames and `read`,
     /// unless the last batch's fit.
     fn make_batch(&mut self, id: PlanId, plan: &Plan, frames: usize, read: &[BufId]) {
@@ -437,10 +526,9 @@ impl Backend for GpuBackend {
         Ok(())
     }
 
-    /// Every frame in one command buffer: per frame, a copy of its input
-    /// from the upload buffer into the plan's, the dispatches, and copies
-    /// of the buffers read into the read-back buffers at the frame's
-    /// offset; one submission, one wait.
+    /// Every frame in one command buffer (`batch_once`), in as few batches
+    /// as the adapter's largest buffer allows; any error drops the plan's
+    /// resources (the next run makes them again), as `collect` does.
     fn run_batch(
         &mut self,
         id: PlanId,
@@ -454,80 +542,22 @@ impl Backend for GpuBackend {
             return Ok(Vec::new());
         }
         self.prepare(id, plan)?;
-        let scope = self
-            .ctx
-            .device
-            .push_error_scope(wgpu::ErrorFilter::Validation);
-        self.make_batch(id, plan, frames.len(), read);
-        let frame_bytes = 4 * plan.buffers[plan.rgb].words as u64;
-        let gp = &self.plans[&id];
-        let batch = gp.batch.as_ref().expect("made above");
-        let queue = &self.ctx.queue;
-        for (i, rgb) in frames.iter().enumerate() {
-            queue.write_buffer(
-                &batch.upload,
-                i as u64 * frame_bytes,
-                bytemuck::cast_slice(rgb),
-            );
-        }
-        queue.write_buffer(&gp.buffers[plan.refdata], 0, bytemuck::cast_slice(refdata));
-        let mut encoder = self.new_encoder();
-        for i in 0..frames.len() as u64 {
-            let rgb = &gp.buffers[plan.rgb];
-            encoder.copy_buffer_to_buffer(&batch.upload, i * frame_bytes, rgb, 0, frame_bytes);
-            self.dispatch(id, plan, &mut encoder, steps_for(plan, read));
-            for (&b, back) in read.iter().zip(&batch.backs) {
-                let size = gp.buffers[b].size();
-                encoder.copy_buffer_to_buffer(&gp.buffers[b], 0, back, i * size, size);
-            }
-        }
-        queue.submit([encoder.finish()]);
-        let (tx, rx) = mpsc::channel();
-        for (k, back) in batch.backs.iter().enumerate() {
-            let tx = tx.clone();
-            back.map_async(wgpu::MapMode::Read, .., move |r| {
-                let _ = tx.send((k, r));
-            });
-        }
-        let validation = pollster::block_on(scope.pop());
-        let waited = self.ctx.device.poll(wgpu::PollType::Wait {
-            submission_index: None,
-            timeout: None,
-        });
-        let mut mapped = Ok(());
-        for _ in 0..batch.backs.len() {
-            match rx.recv() {
-                Ok((_, Ok(()))) => {}
-                Ok((k, Err(e))) => {
-                    mapped = Err(Error::Gpu(format!(
-                        "mapping batch read-back buffer {k}: {e}"
-                    )))
-                }
-                Err(_) => mapped = Err(Error::Gpu("a batch read-back never completed".into())),
-            }
-        }
-        if let Some(e) = validation {
-            self.plans.remove(&id);
-            return Err(Error::Gpu(format!(
-                "running a batch of {}x{} frames: {e}",
-                plan.width, plan.height
-            )));
-        }
-        waited.map_err(|e| Error::Gpu(format!("waiting for the queue: {e}")))?;
-        mapped?;
-        let mut out: Vec<Vec<Vec<u32>>> = vec![Vec::with_capacity(read.len()); frames.len()];
-        for (&b, back) in read.iter().zip(&batch.backs) {
-            let words = plan.buffers[b].words;
-            {
-                let view = back
-                    .get_mapped_range(..)
-                    .map_err(|e| Error::Gpu(format!("reading a batch back: {e:?}")))?;
-                let all = bytemuck::cast_slice::<u8, u32>(&view);
-                for (i, frame) in out.iter_mut().enumerate() {
-                    frame.push(all[i * words..(i + 1) * words].to_vec());
+        let frame_words = read
+            .iter()
+            .map(|&b| plan.buffers[b].words)
+            .chain([plan.buffers[plan.rgb].words])
+            .max()
+            .unwrap_or(1) as u64;
+        let most = (self.ctx.device.limits().max_buffer_size / (4 * frame_words)).max(1) as usize;
+        let mut out = Vec::with_capacity(frames.len());
+        for chunk in frames.chunks(most) {
+            match self.batch_once(id, plan, chunk, refdata, read) {
+                Ok(o) => out.extend(o),
+                Err(e) => {
+                    self.plans.remove(&id);
+                    return Err(e);
                 }
             }
-            back.unmap();
         }
         Ok(out)
     }
