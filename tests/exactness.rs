@@ -251,6 +251,47 @@ fn edge_fences(refdata: &mut [u32], fences: u32) {
     }
 }
 
+/// The cases of the fused colour tests: (width, height, block, window,
+/// bins), random frames of odd sizes, the smallest and largest windows and
+/// bin counts.
+const COLOUR_CASES: [(u32, u32, u32, u32, u32); 6] = [
+    (1, 1, 1, 3, 2),
+    (37, 23, 1, 3, 2),
+    (64, 48, 4, 15, 10),
+    (101, 67, 7, 31, 32),
+    (9, 130, 3, 15, 16),
+    (5, 3, 1, 31, 8),
+];
+
+/// Case k of `COLOUR_CASES`: its front and bottom frames and parameters.
+fn colour_case(k: usize) -> (Frame, Frame, Params) {
+    let (w, h, block, window, bins) = COLOUR_CASES[k];
+    let front = random_frame(40 + k as u64, w, h, block);
+    let bottom = random_frame(50 + k as u64, w.max(8), h.max(8), block.max(3));
+    (front, bottom, params(window, bins))
+}
+
+/// A front plan of `method` with two sets of reference data: the bottom
+/// frame's fences, and the same at the edges of their ranges.
+fn fenced_plan(
+    engine: &mut Engine,
+    method: Method,
+    bottom: &Frame,
+    (w, h): (u32, u32),
+) -> (groundseg::plan::Plan, [(&'static str, Vec<u32>); 2]) {
+    let mut reference = Reference::new(3);
+    engine
+        .observe_bottom(&mut reference, bottom, method.families())
+        .unwrap();
+    let plan = engine.plan(w, h, Role::Front(method)).unwrap().clone();
+    let base = method
+        .refdata(&reference, engine.params(), &plan.layout)
+        .unwrap();
+    let mut edges = base.clone();
+    edge_fences(&mut edges, plan.layout.fences);
+    (plan, [("bottom fences", base), ("edge fences", edges)])
+}
+
 /// The fused colour pass, on its portable build and (where the CPU has it)
 /// its SIMD build, in its strip pass and its features pass, against the
 /// scalar reference run on the same reference data: random frames, odd
@@ -262,33 +303,16 @@ fn fused_colour_pass_portable_and_simd_equal_the_reference() {
     use groundseg::backend::Backend;
     use groundseg::fused::colour::{self as fc, FeatureOut, Prepared, Workspace};
     use groundseg::fused::Fusion;
-    let cases = [
-        (1, 1, 1, 3, 2),
-        (37, 23, 1, 3, 2),
-        (64, 48, 4, 15, 10),
-        (101, 67, 7, 31, 32),
-        (9, 130, 3, 15, 16),
-        (5, 3, 1, 31, 8),
-    ];
-    for (k, &(w, h, block, window, bins)) in cases.iter().enumerate() {
-        let front = random_frame(40 + k as u64, w, h, block);
-        let bottom = random_frame(50 + k as u64, w.max(8), h.max(8), block.max(3));
-        let params = params(window, bins);
+    for (k, &(w, h, _, window, bins)) in COLOUR_CASES.iter().enumerate() {
+        let (front, bottom, params) = colour_case(k);
         let mut engine = oracle(&params);
         for name in ["hsv-outlier", "rgb-outlier", "hsv-distance", "rgb-distance"] {
             let method = Method::parse(name).unwrap();
-            let mut reference = Reference::new(3);
-            engine
-                .observe_bottom(&mut reference, &bottom, method.families())
-                .unwrap();
-            let plan = engine.plan(w, h, Role::Front(method)).unwrap().clone();
+            let (plan, fences) = fenced_plan(&mut engine, method, &bottom, (w, h));
             let Some(Fusion::Colour(f)) = plan.fusion.clone() else {
                 panic!("{name} has no fused form");
             };
-            let base = method.refdata(&reference, &params, &plan.layout).unwrap();
-            let mut edges = base.clone();
-            edge_fences(&mut edges, plan.layout.fences);
-            for (which, refdata) in [("bottom fences", &base), ("edge fences", &edges)] {
+            for (which, refdata) in &fences {
                 let mut scalar = ScalarBackend::new();
                 let mut read = vec![plan.count.unwrap(), plan.mask.unwrap()];
                 read.extend(f.hists.iter().chain(&f.stats).chain(&f.distances));
@@ -398,33 +422,17 @@ fn fused_colour_pass_portable_and_simd_equal_the_reference() {
 #[test]
 fn fused_gpu_list_on_the_twins_equals_the_full_plan() {
     use groundseg::backend::scalar::run_step;
-    let cases = [
-        (1, 1, 1, 3, 2),
-        (37, 23, 1, 3, 2),
-        (64, 48, 4, 15, 10),
-        (101, 67, 7, 31, 32),
-        (9, 130, 3, 15, 16),
-    ];
-    for (k, &(w, h, block, window, bins)) in cases.iter().enumerate() {
-        let front = random_frame(60 + k as u64, w, h, block);
-        let bottom = random_frame(70 + k as u64, w.max(8), h.max(8), block.max(3));
-        let params = params(window, bins);
+    for (k, &(w, h, _, window, bins)) in COLOUR_CASES.iter().enumerate() {
+        let (front, bottom, params) = colour_case(k);
         let mut engine = oracle(&params);
         for name in ["hsv-outlier", "rgb-outlier"] {
             let method = Method::parse(name).unwrap();
-            let mut reference = Reference::new(3);
-            engine
-                .observe_bottom(&mut reference, &bottom, method.families())
-                .unwrap();
-            let plan = engine.plan(w, h, Role::Front(method)).unwrap().clone();
+            let (plan, fences) = fenced_plan(&mut engine, method, &bottom, (w, h));
             let short = plan
                 .mask_steps
                 .clone()
                 .expect("a colour outlier plan has a fused GPU list");
-            let base = method.refdata(&reference, &params, &plan.layout).unwrap();
-            let mut edges = base.clone();
-            edge_fences(&mut edges, plan.layout.fences);
-            for (which, refdata) in [("bottom fences", &base), ("edge fences", &edges)] {
+            for (which, refdata) in &fences {
                 let run = |steps: &[groundseg::plan::Step]| {
                     let mut buffers: Vec<Vec<u32>> =
                         plan.buffers.iter().map(|b| vec![0; b.words]).collect();

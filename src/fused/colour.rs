@@ -327,6 +327,30 @@ pub fn into_words(buffer: Vec<AtomicU32>) -> Vec<u32> {
     buffer.into_iter().map(AtomicU32::into_inner).collect()
 }
 
+/// The frame's channel planes, the rows of a strip, and one strip a job:
+/// its first row and its scratch.
+fn strips<'w>(
+    prepared: &Prepared,
+    rgb: &[u32],
+    width: usize,
+    height: usize,
+    ws: &'w mut Workspace,
+) -> (&'w [[u8; 4]], usize, Vec<(usize, &'w mut Scratch)>) {
+    channel_planes(&prepared.spec, rgb, width, prepared.avx2, &mut ws.planes);
+    let rows = strip_rows(prepared, height);
+    let strips = height.div_ceil(rows);
+    ws.strips
+        .resize_with(strips.max(ws.strips.len()), Scratch::default);
+    let jobs = ws
+        .strips
+        .iter_mut()
+        .take(strips)
+        .enumerate()
+        .map(|(i, s)| (i * rows, s))
+        .collect();
+    (&ws.planes, rows, jobs)
+}
+
 /// Runs the pass over a frame: the mask (255 floor, 0 obstacle, a byte a
 /// pixel) and, when given, the per-pixel counts of failed tests. Rows are
 /// cut into strips, one per thread, each recomputing its 2r border rows.
@@ -341,22 +365,12 @@ pub fn run(
     mask: &mut [u8],
     counts: Option<&mut [u32]>,
 ) {
-    channel_planes(&prepared.spec, rgb, width, prepared.avx2, &mut ws.planes);
-    let rows = strip_rows(prepared, height);
-    let strips = height.div_ceil(rows);
-    ws.strips
-        .resize_with(strips.max(ws.strips.len()), Scratch::default);
-    let planes = &ws.planes;
+    let (planes, rows, strips) = strips(prepared, rgb, width, height, ws);
     let mut jobs: Vec<(usize, &mut Scratch, &mut [u8], Option<&mut [u32]>)> = Vec::new();
     let mut counts = counts.map(|c| c.chunks_mut(rows * width));
-    for (i, (scratch, m)) in ws
-        .strips
-        .iter_mut()
-        .zip(mask.chunks_mut(rows * width))
-        .enumerate()
-    {
+    for ((y0, scratch), m) in strips.into_iter().zip(mask.chunks_mut(rows * width)) {
         let c = counts.as_mut().and_then(|c| c.next());
-        jobs.push((i * rows, scratch, m, c));
+        jobs.push((y0, scratch, m, c));
     }
     jobs.into_par_iter().for_each(|(y0, scratch, m, c)| {
         let y1 = (y0 + rows).min(height);
@@ -381,12 +395,7 @@ pub fn features(
     out: FeatureOut<'_>,
     tested: Option<(&mut [u8], &mut [u32], u32)>,
 ) {
-    channel_planes(&prepared.spec, rgb, width, prepared.avx2, &mut ws.planes);
-    let rows = strip_rows(prepared, height);
-    let strips = height.div_ceil(rows);
-    ws.strips
-        .resize_with(strips.max(ws.strips.len()), Scratch::default);
-    let planes = &ws.planes;
+    let (planes, rows, strips) = strips(prepared, rgb, width, height, ws);
     let out = &out;
     let mut jobs: Vec<(usize, &mut Scratch, Option<(&mut [u8], &mut [u32], u32)>)> = Vec::new();
     let mut tested = tested.map(|(m, c, max)| {
@@ -394,8 +403,8 @@ pub fn features(
             .zip(c.chunks_mut(rows * width))
             .map(move |(m, c)| (m, c, max))
     });
-    for (i, scratch) in ws.strips.iter_mut().take(strips).enumerate() {
-        jobs.push((i * rows, scratch, tested.as_mut().and_then(|t| t.next())));
+    for (y0, scratch) in strips {
+        jobs.push((y0, scratch, tested.as_mut().and_then(|t| t.next())));
     }
     jobs.into_par_iter().for_each(|(y0, scratch, tested)| {
         let y1 = (y0 + rows).min(height);
@@ -510,19 +519,7 @@ pub fn distributions(
     height: usize,
     ws: &mut Workspace,
 ) -> Distributions {
-    channel_planes(&prepared.spec, rgb, width, prepared.avx2, &mut ws.planes);
-    let rows = strip_rows(prepared, height);
-    let strips = height.div_ceil(rows);
-    ws.strips
-        .resize_with(strips.max(ws.strips.len()), Scratch::default);
-    let planes = &ws.planes;
-    let jobs: Vec<(usize, &mut Scratch)> = ws
-        .strips
-        .iter_mut()
-        .take(strips)
-        .enumerate()
-        .map(|(i, s)| (i * rows, s))
-        .collect();
+    let (planes, rows, jobs) = strips(prepared, rgb, width, height, ws);
     jobs.into_par_iter()
         .map(|(y0, scratch)| {
             let y1 = (y0 + rows).min(height);

@@ -47,13 +47,30 @@ struct Batch {
 struct Pending {
     plan: PlanId,
     read: Vec<BufId>,
-    mapped: mpsc::Receiver<(usize, std::result::Result<(), wgpu::BufferAsyncError>)>,
+    mapped: Mapped,
 }
 
 /// Every step a backend keeps resources for: the plan's steps, then its
 /// shorter list for count-and-mask runs.
 fn all_steps(plan: &Plan) -> impl Iterator<Item = &crate::plan::Step> {
     plan.steps.iter().chain(plan.mask_steps.iter().flatten())
+}
+
+/// Hears, for each buffer asked to map, its index and the outcome.
+type Mapped = mpsc::Receiver<(usize, std::result::Result<(), wgpu::BufferAsyncError>)>;
+
+/// Asks for every buffer to be mapped for reading. The senders live only
+/// in the callbacks, so a mapping that can never complete shows as a
+/// closed channel, not a wait without end.
+fn map_all<'a>(buffers: impl Iterator<Item = &'a wgpu::Buffer>) -> Mapped {
+    let (tx, rx) = mpsc::channel();
+    for (i, b) in buffers.enumerate() {
+        let tx = tx.clone();
+        b.map_async(wgpu::MapMode::Read, .., move |r| {
+            let _ = tx.send((i, r));
+        });
+    }
+    rx
 }
 
 /// The steps of a run that reads `read` (indices into `all_steps`): the
@@ -328,38 +345,14 @@ impl GpuBackend {
             }
         }
         queue.submit([encoder.finish()]);
-        let (tx, rx) = mpsc::channel();
-        for (k, back) in batch.backs.iter().enumerate() {
-            let tx = tx.clone();
-            back.map_async(wgpu::MapMode::Read, .., move |r| {
-                let _ = tx.send((k, r));
-            });
-        }
-        drop(tx);
+        let mapped = map_all(batch.backs.iter());
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(Error::Gpu(format!(
                 "running a batch of {}x{} frames: {e}",
                 plan.width, plan.height
             )));
         }
-        self.ctx
-            .device
-            .poll(wgpu::PollType::Wait {
-                submission_index: None,
-                timeout: None,
-            })
-            .map_err(|e| Error::Gpu(format!("waiting for the queue: {e}")))?;
-        for _ in 0..batch.backs.len() {
-            match rx.recv() {
-                Ok((_, Ok(()))) => {}
-                Ok((k, Err(e))) => {
-                    return Err(Error::Gpu(format!(
-                        "mapping batch read-back buffer {k}: {e}"
-                    )))
-                }
-                Err(_) => return Err(Error::Gpu("a batch read-back never completed".into())),
-            }
-        }
+        self.wait_mapped(&mapped, batch.backs.len())?;
         let mut out: Vec<Vec<Vec<u32>>> = vec![Vec::with_capacity(read.len()); frames.len()];
         for (&b, back) in read.iter().zip(&batch.backs) {
             let words = plan.buffers[b].words;
@@ -444,22 +437,15 @@ impl GpuBackend {
             encoder.copy_buffer_to_buffer(src, 0, s, 0, src.size());
         }
         self.ctx.queue.submit([encoder.finish()]);
-        let (tx, rx) = mpsc::channel();
-        for (i, b) in read.iter().enumerate() {
-            let tx = tx.clone();
-            gp.staging[b].map_async(wgpu::MapMode::Read, .., move |r| {
-                let _ = tx.send((i, r));
-            });
-        }
         Pending {
             plan: id,
             read: read.to_vec(),
-            mapped: rx,
+            mapped: map_all(read.iter().map(|b| &gp.staging[b])),
         }
     }
 
-    /// Waits for a submitted run and copies out its read-back buffers.
-    fn wait(&mut self, pending: Pending) -> Result<Vec<Vec<u32>>> {
+    /// Waits for the queue, then for `count` mappings of `mapped`.
+    fn wait_mapped(&self, mapped: &Mapped, count: usize) -> Result<()> {
         self.ctx
             .device
             .poll(wgpu::PollType::Wait {
@@ -467,13 +453,18 @@ impl GpuBackend {
                 timeout: None,
             })
             .map_err(|e| Error::Gpu(format!("waiting for the queue: {e}")))?;
-        for _ in 0..pending.read.len() {
-            let (i, r) = pending
-                .mapped
+        for _ in 0..count {
+            let (i, r) = mapped
                 .recv()
                 .map_err(|_| Error::Gpu("a read-back mapping never completed".into()))?;
             r.map_err(|e| Error::Gpu(format!("mapping read-back buffer {i}: {e}")))?;
         }
+        Ok(())
+    }
+
+    /// Waits for a submitted run and copies out its read-back buffers.
+    fn wait(&mut self, pending: Pending) -> Result<Vec<Vec<u32>>> {
+        self.wait_mapped(&pending.mapped, pending.read.len())?;
         let gp = &self.plans[&pending.plan];
         let mut out = Vec::with_capacity(pending.read.len());
         for b in &pending.read {
