@@ -327,15 +327,17 @@ pub fn into_words(buffer: Vec<AtomicU32>) -> Vec<u32> {
     buffer.into_iter().map(AtomicU32::into_inner).collect()
 }
 
-/// The frame's channel planes, the rows of a strip, and one strip a job:
-/// its first row and its scratch.
+/// One strip's job: its first row and its scratch.
+type StripJob<'w> = (usize, &'w mut Scratch);
+
+/// The frame's channel planes, the rows of a strip, and one strip a job.
 fn strips<'w>(
     prepared: &Prepared,
     rgb: &[u32],
     width: usize,
     height: usize,
     ws: &'w mut Workspace,
-) -> (&'w [[u8; 4]], usize, Vec<(usize, &'w mut Scratch)>) {
+) -> (&'w [[u8; 4]], usize, Vec<StripJob<'w>>) {
     channel_planes(&prepared.spec, rgb, width, prepared.avx2, &mut ws.planes);
     let rows = strip_rows(prepared, height);
     let strips = height.div_ceil(rows);

@@ -45,6 +45,7 @@ pub struct Tested<'a> {
 
 /// Runs the pass over a frame with edge threshold `threshold`: the
 /// edgeness plane when given, and the test when given.
+#[allow(clippy::too_many_arguments)]
 pub fn run(
     spec: &EdgesSpec,
     rgb: &[u32],
@@ -200,7 +201,7 @@ mod tests {
                 isqrt((gx * gx + gy * gy) as u32)
             };
             for threshold in [0, 1, 200, 1443] {
-                let r = (window as i32 - 1) / 2;
+                let r = (window - 1) / 2;
                 let mut want = vec![0u32; w * h];
                 for y in 0..h as i32 {
                     for x in 0..w as i32 {
