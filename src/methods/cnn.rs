@@ -17,7 +17,7 @@ use crate::cpu::{cnn_expand, cnn_input, conv};
 use crate::error::{Error, Result};
 use crate::family::Family;
 use crate::kernels::Kernel;
-use crate::learn::cnn::{cell_side, grid, level_side, Cnn};
+use crate::learn::cnn::{cell_side, grid, level_side, Cnn, Layer, LayerGeometry};
 use crate::params::Params;
 use crate::plan::{Builder, FeatureBuf, RefLayout};
 use crate::reference::{quartiles_x4_of_hists, Reference, ValueHist};
@@ -149,38 +149,14 @@ impl Recipe for CnnMethod {
             .zip(&network.geometry)
             .enumerate()
         {
-            let side = |level: u32| (level_side(gw, level), level_side(gh, level));
-            let (iw, ih) = side(geo.in_level);
-            let (ow, oh) = side(geo.out_level);
-            let out = b.buffer(
-                format!("cnn layer {}", i + 1),
-                (layer.out * ow * oh) as usize,
-            );
+            let p = conv_params(layer, geo, (gw, gh), |k| outputs[k].2);
+            let out = b.buffer(format!("cnn layer {}", i + 1), p.n as usize);
             let a = outputs[layer.inputs[0].from as usize];
-            let second = layer
+            // A one-source layer binds its source twice (b has no channels).
+            let bsrc = layer
                 .inputs
                 .get(1)
-                .map(|s| (outputs[s.from as usize], s.up));
-            let p = conv::Params {
-                n: layer.out * ow * oh,
-                out_width: ow,
-                out_height: oh,
-                in_width: iw,
-                in_height: ih,
-                stride: layer.stride,
-                kernel: layer.kernel,
-                relu: u32::from(layer.relu),
-                shift: layer.shift,
-                out_channels: layer.out,
-                a_channels: a.2,
-                a_up: u32::from(layer.inputs[0].up),
-                b_channels: second.map_or(0, |(s, _)| s.2),
-                b_up: second.map_or(0, |(_, up)| u32::from(up)),
-                base: geo.base,
-                ..Default::default()
-            };
-            // A one-source layer binds its source twice (b has no channels).
-            let bsrc = second.map_or(a.0, |(s, _)| s.0);
+                .map_or(a.0, |s| outputs[s.from as usize].0);
             let label = format!("cnn layer {}", i + 1);
             b.step(Kernel::Conv, &p, &[a.0, bsrc, weights, out], label);
             outputs.push((out, geo.out_level, layer.out));
@@ -218,9 +194,41 @@ impl Recipe for CnnMethod {
     }
 }
 
+/// The `conv` step's uniform of one layer on a grid of gw x gh cells;
+/// `channels(k)` is the channel count of output k (0: the input grid).
+fn conv_params(
+    layer: &Layer,
+    geo: &LayerGeometry,
+    (gw, gh): (u32, u32),
+    channels: impl Fn(usize) -> u32,
+) -> conv::Params {
+    let side = |level: u32| (level_side(gw, level), level_side(gh, level));
+    let ((iw, ih), (ow, oh)) = (side(geo.in_level), side(geo.out_level));
+    let second = layer.inputs.get(1);
+    conv::Params {
+        n: layer.out * ow * oh,
+        out_width: ow,
+        out_height: oh,
+        in_width: iw,
+        in_height: ih,
+        stride: layer.stride,
+        kernel: layer.kernel,
+        relu: u32::from(layer.relu),
+        shift: layer.shift,
+        out_channels: layer.out,
+        a_channels: channels(layer.inputs[0].from as usize),
+        a_up: u32::from(layer.inputs[0].up),
+        b_channels: second.map_or(0, |s| channels(s.from as usize)),
+        b_up: second.map_or(0, |s| u32::from(s.up)),
+        base: geo.base,
+        ..Default::default()
+    }
+}
+
 #[cfg(test)]
 mod tests {
-    use crate::learn::cnn::{grid, level_side, Cnn};
+    use super::conv_params;
+    use crate::learn::cnn::{grid, Cnn};
 
     /// Every layer of random networks on random inputs of odd sizes, fast
     /// form against the twin, word for word.
@@ -244,8 +252,6 @@ mod tests {
                 })
                 .collect()];
             for (layer, geo) in cnn.file.layers.iter().zip(&cnn.geometry) {
-                let side = |l| (level_side(gw, l), level_side(gh, l));
-                let ((iw, ih), (ow, oh)) = (side(geo.in_level), side(geo.out_level));
                 let first = layer.inputs[0].from as usize;
                 let second = layer.inputs.get(1);
                 let ch = |from: usize| {
@@ -255,24 +261,7 @@ mod tests {
                         cnn.file.layers[from - 1].out
                     }
                 };
-                let p = crate::cpu::conv::Params {
-                    n: layer.out * ow * oh,
-                    out_width: ow,
-                    out_height: oh,
-                    in_width: iw,
-                    in_height: ih,
-                    stride: layer.stride,
-                    kernel: layer.kernel,
-                    relu: u32::from(layer.relu),
-                    shift: layer.shift,
-                    out_channels: layer.out,
-                    a_channels: ch(first),
-                    a_up: u32::from(layer.inputs[0].up),
-                    b_channels: second.map_or(0, |s| ch(s.from as usize)),
-                    b_up: second.map_or(0, |s| u32::from(s.up)),
-                    base: geo.base,
-                    ..Default::default()
-                };
+                let p = conv_params(layer, geo, (gw, gh), ch);
                 let bsrc = second.map_or(first, |s| s.from as usize);
                 let (sa, sb) = (&acts[first], &acts[bsrc]);
                 let mut want = vec![0u32; p.n as usize];
