@@ -8,8 +8,9 @@ use std::time::Instant;
 
 /// Largest frame side the engine accepts.
 pub const MAX_SIDE: u32 = 4096;
-/// Largest frame area the engine accepts (1920x1080 fits): see docs/SPEC.md.
-pub const MAX_PIXELS: u32 = 1 << 21;
+/// Largest frame area the engine accepts: any frame within the side bound
+/// (4096x4096 = 2^24 pixels; 4096x2160 fits), see docs/SPEC.md.
+pub const MAX_PIXELS: u32 = MAX_SIDE * MAX_SIDE;
 
 /// Checks a frame size against the engine's bounds.
 pub fn check_size(width: u32, height: u32) -> Result<()> {
@@ -25,9 +26,6 @@ pub fn check_size(width: u32, height: u32) -> Result<()> {
     }
     if width > MAX_SIDE || height > MAX_SIDE {
         return fail("a side is over 4096 pixels");
-    }
-    if width as u64 * height as u64 > MAX_PIXELS as u64 {
-        return fail("more than 2^21 pixels (1920x1080 is the largest common size that fits)");
     }
     Ok(())
 }
@@ -63,6 +61,18 @@ impl Frame {
     pub fn captured_at(mut self, t: Instant) -> Frame {
         self.captured = Some(t);
         self
+    }
+
+    /// Rows `first..first + rows` of the frame, as a frame of their own
+    /// (with the same capture time).
+    pub fn rows(&self, first: u32, rows: u32) -> Frame {
+        let (a, b) = (first * self.width, (first + rows) * self.width);
+        Frame {
+            width: self.width,
+            height: rows,
+            pixels: self.pixels[a as usize..b as usize].to_vec(),
+            captured: self.captured,
+        }
     }
 
     /// A frame from an RGB8 image.

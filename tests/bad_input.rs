@@ -357,10 +357,10 @@ fn image_headers_are_checked_before_decoding() {
     let bomb = d.join("bomb.png");
     bomb_png(&bomb, 23000, 23000);
     let wide = d.join("wide.png");
-    rgb_png(&wide, 1921, 1092);
+    rgb_png(&wide, 4097, 16);
     let mask = d.join("mask.png");
     let b = bottom(&scene);
-    for (input, needle) in [(&bomb, "4096"), (&wide, "2^21")] {
+    for (input, needle) in [(&bomb, "4096"), (&wide, "4096")] {
         let start = Instant::now();
         let o = segment(s(input), s(&b), s(&mask), &[]);
         fails(&o, &[s(input), needle]);
@@ -680,7 +680,7 @@ fn numbers_over_nothing_are_not_reported_as_numbers() {
 fn unusable_frames_are_skipped_and_named_never_the_end_of_the_run() {
     let d = temp("frames");
     let seq = scene_copy(&d, "seq");
-    rgb_png(&seq.join("front/000009.png"), 1921, 1092);
+    rgb_png(&seq.join("front/000009.png"), 16, 4097);
     mkfifo(&seq.join("front/000010.png"));
     std::fs::create_dir(seq.join("front/000011.png")).unwrap();
     rgb_png(&seq.join("front/000012.png"), 320, 180);
@@ -691,7 +691,7 @@ fn unusable_frames_are_skipped_and_named_never_the_end_of_the_run() {
     fails(&o, &["5 frame(s) could not be used"]);
     let t = text(&o);
     for (frame, why) in [
-        ("000009", "2^21"),
+        ("000009", "4096"),
         ("000010", "not a regular file"),
         ("000011", "a folder"),
         ("000012", "label is 160x90"),

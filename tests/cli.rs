@@ -218,8 +218,9 @@ fn oversized_frames_are_refused() {
         .unwrap_err()
         .to_string();
     assert!(err.contains("4097x10"), "{err}");
-    assert!(groundseg::plan::check_size(2048, 1025).is_err());
-    assert!(groundseg::plan::check_size(1920, 1080).is_ok());
+    assert!(groundseg::plan::check_size(10, 4097).is_err());
+    assert!(groundseg::plan::check_size(4096, 4096).is_ok());
+    assert!(groundseg::plan::check_size(4096, 2160).is_ok());
     assert!(groundseg::plan::check_size(0, 5).is_err());
 }
 

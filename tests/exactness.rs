@@ -158,9 +158,9 @@ fn odd_641_by_359() {
 
 #[test]
 fn full_hd_at_the_size_bound() {
-    // 1920x1080 is the largest common size under the 2^21-pixel bound that
-    // docs/SPEC.md proves the overflow rules at: the largest window and bin
-    // count, on the methods whose sums grow with them.
+    // 1920x1080 at the largest window and bin count, on the methods whose
+    // sums grow with them (docs/SPEC.md proves the overflow rules at
+    // 4096x4096; tests/bands.rs runs 4096x2160).
     let key = PlanKey {
         width: 1920,
         height: 1080,

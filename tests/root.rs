@@ -2,6 +2,7 @@
 
 mod architecture;
 mod bad_input;
+mod bands;
 mod by_hand;
 mod cli;
 mod drone;

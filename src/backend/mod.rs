@@ -120,6 +120,13 @@ pub trait Backend: Send {
         Ok(None)
     }
 
+    /// The most bytes the backend holds in one buffer (a GPU adapter's
+    /// storage-binding and buffer limits); None where any size fits. The
+    /// engine runs a frame whose plan has a larger buffer in row bands.
+    fn buffer_limit(&self) -> Option<u64> {
+        None
+    }
+
     /// Frees what the backend keeps for a plan.
     fn release(&mut self, id: PlanId);
 }

@@ -35,18 +35,18 @@ impl Engine {
         let (mut gradient_sum, mut edge_pixels) = (0, 0);
         if family == Family::Edges {
             // The frame's own mean magnitude is the threshold of its edgeness.
-            let grad = self.run(frame, key, None, |p| {
+            let (grad, _) = self.run_rows(frame, key, None, |p| {
                 vec![p.gradient.expect("edges plans have a gradient")]
             })?;
             gradient_sum = grad[0].iter().map(|&g| g as u64).sum::<u64>();
             let threshold = gradient_sum.div_ceil(pixels) as u32;
             edge_pixels = grad[0].iter().filter(|&&g| g >= threshold).count() as u64;
-            let layout = self.cache.plans[&key].plan.layout;
+            let layout = crate::methods::ref_layout(key.role, &self.params);
             let mut r = vec![0; layout.len as usize];
             r[layout.thr_index as usize] = threshold;
             refdata = Some(r);
         }
-        let mut out = self.run(frame, key, refdata.as_deref(), |p| {
+        let (mut out, ran) = self.run_rows(frame, key, refdata.as_deref(), |p| {
             p.features
                 .iter()
                 .map(|f| f.buf)
@@ -54,7 +54,7 @@ impl Engine {
                 .collect()
         })?;
         let channels = out.pop().expect("the channel plane is read last");
-        let plan = &self.cache.plans[&key].plan;
+        let plan = &self.cache.plans[&ran].plan;
         let planes: Vec<(&crate::plan::FeatureBuf, &Vec<u32>, u32)> = plan
             .features
             .iter()
@@ -106,6 +106,9 @@ impl Engine {
     /// makes them without the planes.
     fn distributions(&mut self, frame: &Frame, key: PlanKey) -> Result<Option<Distributions>> {
         self.idle()?;
+        if self.bands(key)?.is_some() {
+            return Ok(None); // the whole frame's plan is not made at all
+        }
         self.cache.get(key, &self.params, self.backend.as_mut())?;
         let c = &self.cache.plans[&key];
         self.backend.distributions(c.id, &c.plan, &frame.pixels)
@@ -116,7 +119,7 @@ impl Engine {
     /// reference of the next).
     pub fn observe_front(&mut self, reference: &mut Reference, frame: &Frame) -> Result<()> {
         let key = Engine::key(frame, Role::Bottom(Family::Ulrich));
-        let out = self.run(frame, key, None, |p| vec![p.channels])?;
+        let (out, _) = self.run_rows(frame, key, None, |p| vec![p.channels])?;
         let u = &self.params.ulrich;
         let hist = crate::methods::ulrich::trapezoid_hist(&out[0], frame.width, frame.height, u);
         reference.push_front(hist, u.history as usize);

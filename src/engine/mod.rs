@@ -20,6 +20,7 @@ use crate::reference::Reference;
 use std::collections::HashMap;
 use std::time::Instant;
 
+mod bands;
 mod bottom;
 mod cache;
 mod output;
@@ -49,6 +50,12 @@ pub struct Engine {
     /// A run was submitted and not collected: nothing may touch the plan
     /// cache (or the backend) until it is.
     in_flight: bool,
+    /// The engine's own bound on one buffer's bytes (`with_buffer_limit`).
+    buffer_limit: Option<u64>,
+    /// Per frame size and role: whether its plan runs in row bands, and how.
+    bands: HashMap<PlanKey, Option<bands::Bands>>,
+    /// A banded front run, done at `submit`, waiting for `collect`.
+    finished: Option<Vec<Vec<u32>>>,
 }
 
 impl Engine {
@@ -61,7 +68,19 @@ impl Engine {
             cache: PlanCache::new(PLAN_BUDGET_BYTES),
             refdata: HashMap::new(),
             in_flight: false,
+            buffer_limit: None,
+            bands: HashMap::new(),
+            finished: None,
         })
+    }
+
+    /// The same engine holding at most `bytes` in one buffer: a frame whose
+    /// plan has a larger one runs in row bands, as on a GPU whose binding
+    /// limit it exceeds (docs/SPEC.md, "Row bands").
+    pub fn with_buffer_limit(mut self, bytes: u64) -> Engine {
+        self.buffer_limit = Some(bytes);
+        self.bands.clear();
+        self
     }
 
     /// An engine on the fast CPU path (`backend::fast`).
@@ -93,7 +112,7 @@ impl Engine {
     /// A run still in flight is collected and dropped first.
     pub fn with_params(self, params: Params) -> Result<Engine> {
         let mut backend = self.backend;
-        if self.in_flight {
+        if self.in_flight && self.finished.is_none() {
             let _ = backend.collect();
         }
         for c in self.cache.plans.values() {
@@ -170,8 +189,17 @@ impl Engine {
     /// The front plan of a method for this frame, and its reference data
     /// made again only when the reference has changed.
     fn front(&mut self, frame: &Frame, reference: &Reference, method: Method) -> Result<PlanKey> {
+        self.front_plan(Engine::key(frame, Role::Front(method)), reference, method)
+    }
+
+    /// `front` for a plan key (a whole frame's or a band's).
+    fn front_plan(
+        &mut self,
+        key: PlanKey,
+        reference: &Reference,
+        method: Method,
+    ) -> Result<PlanKey> {
         self.idle()?;
-        let key = Engine::key(frame, Role::Front(method));
         self.cache.get(key, &self.params, self.backend.as_mut())?;
         let fresh = self
             .refdata
@@ -207,34 +235,64 @@ impl Engine {
         method: Method,
         output: Output,
     ) -> Result<Submitted> {
-        let key = self.front(frame, reference, method)?;
+        let whole = Engine::key(frame, Role::Front(method));
+        let submitted = |key| Submitted {
+            key,
+            height: frame.height,
+            output,
+            captured: frame.captured,
+        };
+        if let Some(bands) = self.bands(whole)? {
+            // Too large for the backend's buffers: every band runs now, and
+            // `collect` returns the stitched result.
+            let key = PlanKey {
+                height: bands.rows,
+                ..whole
+            };
+            self.front_plan(key, reference, method)?;
+            let refdata = self.refdata[&method].1.clone();
+            let (out, _) = self.run_rows(frame, whole, Some(&refdata), |p| read_set(p, output))?;
+            self.finished = Some(out);
+            self.in_flight = true;
+            return Ok(submitted(key));
+        }
+        let key = self.front_plan(whole, reference, method)?;
         let (backend, c, refdata) = self.front_inputs(key, method);
         let read = read_set(&c.plan, output);
         backend.submit(c.id, &c.plan, &frame.pixels, refdata, &read)?;
         self.in_flight = true;
-        Ok(Submitted {
-            key,
-            output,
-            captured: frame.captured,
-        })
+        Ok(submitted(key))
     }
 
     /// Waits for a submitted frame and returns its segmentation.
     pub fn collect(&mut self, submitted: Submitted) -> Result<Segmentation> {
         self.in_flight = false;
-        let out = self.backend.collect()?;
+        let out = match self.finished.take() {
+            Some(out) => out,
+            None => self.backend.collect()?,
+        };
         let plan = &self.cache.plans[&submitted.key].plan;
-        Ok(self.segmentation(plan, submitted.output, out, submitted.captured))
+        Ok(self.segmentation(
+            plan,
+            submitted.height,
+            submitted.output,
+            out,
+            submitted.captured,
+        ))
     }
 
+    /// The segmentation of a run's buffers, laid out for a frame of the
+    /// plan's width and `h` rows (the plan's own height, or the whole
+    /// frame's when the plan is a band's).
     fn segmentation(
         &self,
         plan: &Plan,
+        h: u32,
         output: Output,
         mut out: Vec<Vec<u32>>,
         captured: Option<Instant>,
     ) -> Segmentation {
-        let (w, h) = (plan.width, plan.height);
+        let w = plan.width;
         let n = (w * h) as usize;
         let mut rest = out.drain(..);
         let raw = bytemuck::cast_slice::<u32, u8>(&rest.next().expect("the mask"))[..n].to_vec();
@@ -300,6 +358,15 @@ impl Engine {
                 ),
             });
         }
+        if self
+            .bands(Engine::key(first, Role::Front(method)))?
+            .is_some()
+        {
+            return frames
+                .iter()
+                .map(|f| self.segment(f, reference, method, output))
+                .collect();
+        }
         let key = self.front(first, reference, method)?;
         let (backend, c, refdata) = self.front_inputs(key, method);
         let read = read_set(&c.plan, output);
@@ -309,7 +376,7 @@ impl Engine {
         Ok(outs
             .into_iter()
             .zip(frames)
-            .map(|(out, f)| self.segmentation(plan, output, out, f.captured))
+            .map(|(out, f)| self.segmentation(plan, f.height, output, out, f.captured))
             .collect())
     }
 

@@ -52,6 +52,8 @@ pub struct Segmentation {
 #[must_use = "a submitted run must be collected"]
 pub struct Submitted {
     pub(super) key: PlanKey,
+    /// The frame's height (the plan's, or more when it ran in bands).
+    pub(super) height: u32,
     pub(super) output: Output,
     pub(super) captured: Option<Instant>,
 }

@@ -638,6 +638,15 @@ impl Backend for GpuBackend {
         Ok(out)
     }
 
+    fn buffer_limit(&self) -> Option<u64> {
+        let limits = self.ctx.device.limits();
+        Some(
+            limits
+                .max_storage_buffer_binding_size
+                .min(limits.max_buffer_size),
+        )
+    }
+
     fn release(&mut self, id: PlanId) {
         if self.pending.as_ref().is_some_and(|p| p.plan == id) {
             return; // still in flight; the engine never releases the plan it runs

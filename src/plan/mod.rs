@@ -11,8 +11,10 @@
 //! as its `RefLayout` says.
 
 mod builder;
+mod rows;
 
 pub use builder::Builder;
+pub use rows::halo;
 
 use crate::kernels::{Kernel, UNIFORM_WORDS};
 use crate::uniform::Uniform;

@@ -1,0 +1,230 @@
+//! Row bands (docs/SPEC.md, "Row bands"): a frame whose plan has a buffer
+//! larger than a backend holds runs in bands of whole rows with context on
+//! either side, and gives what the whole frame gives, word for word: every
+//! row-local method and bottom family on every backend, against the
+//! oracle run whole; the methods that are not row-local refused by name;
+//! and a 4096x2160 frame on the GPU, over lavapipe's 128 MiB binding limit.
+
+use crate::support::{assert_segmentations_equal, candidates, gpu_engine, oracle, random_frame};
+use groundseg::engine::Output;
+use groundseg::methods::{build_plan, PlanKey, Role};
+use groundseg::{Engine, Family, Frame, Method, Params, Reference};
+
+/// The largest buffer of a role's plan at a size, in bytes.
+fn largest(width: u32, height: u32, role: Role, params: &Params) -> u64 {
+    let key = PlanKey {
+        width,
+        height,
+        role,
+    };
+    let plan = build_plan(key, params).unwrap();
+    plan.buffers
+        .iter()
+        .map(|b| 4 * b.words as u64)
+        .max()
+        .unwrap()
+}
+
+/// Every backend, the oracle first, each holding at most `limit` bytes in
+/// one buffer.
+fn limited(params: &Params, limit: u64) -> Vec<Engine> {
+    std::iter::once(oracle(params))
+        .chain(candidates(params))
+        .map(|e| e.with_buffer_limit(limit))
+        .collect()
+}
+
+const BAND: u32 = 90;
+
+/// The frame and bottom frame of the band cases: tall, so that a band of
+/// `BAND` rows leaves several bands.
+fn frames() -> (Frame, Frame) {
+    (random_frame(31, 75, 301, 5), random_frame(32, 64, 250, 7))
+}
+
+fn band_params() -> Vec<Params> {
+    vec![
+        Params::default(),
+        Params {
+            window: 31,
+            bins: 32,
+            laws_window: 31,
+            laws_mean_window: 31,
+            ..Params::default()
+        },
+    ]
+}
+
+#[test]
+fn bottom_frames_in_row_bands_equal_the_frame_whole() {
+    let (front, bottom) = frames();
+    for params in band_params() {
+        let mut whole = oracle(&params);
+        for family in Family::BOTTOM {
+            let role = Role::Bottom(family);
+            let limit = largest(bottom.width, BAND, role, &params);
+            let expected = whole.bottom_features(&bottom, family).unwrap();
+            for mut e in limited(&params, limit) {
+                let case = format!(
+                    "{} bottom {} w{}",
+                    e.backend_name(),
+                    family.name(),
+                    params.window
+                );
+                let rows = e.band_rows(bottom.width, bottom.height, role).unwrap();
+                assert!(
+                    rows.is_some_and(|r| r < bottom.height),
+                    "{case}: runs in bands"
+                );
+                let got = e.bottom_features(&bottom, family).unwrap();
+                assert_eq!(expected.features, got.features, "{case}: distributions");
+                assert_eq!(
+                    (
+                        &expected.whole_hist,
+                        expected.gradient_sum,
+                        expected.edge_pixels,
+                        &expected.map_sums
+                    ),
+                    (
+                        &got.whole_hist,
+                        got.gradient_sum,
+                        got.edge_pixels,
+                        &got.map_sums
+                    ),
+                    "{case}: summaries"
+                );
+            }
+        }
+        // Ulrich's trapezoid, from the blurred channel plane in bands.
+        let role = Role::Bottom(Family::Ulrich);
+        let limit = largest(front.width, BAND, role, &params);
+        let mut expected = Reference::new(3);
+        whole.observe_front(&mut expected, &front).unwrap();
+        for mut e in limited(&params, limit) {
+            assert!(e
+                .band_rows(front.width, front.height, role)
+                .unwrap()
+                .is_some());
+            let mut got = Reference::new(3);
+            e.observe_front(&mut got, &front).unwrap();
+            assert_eq!(
+                expected.trapezoids(),
+                got.trapezoids(),
+                "{}",
+                e.backend_name()
+            );
+        }
+    }
+}
+
+#[test]
+fn front_frames_in_row_bands_equal_the_frame_whole() {
+    let (front, bottom) = frames();
+    for params in band_params() {
+        let mut whole = oracle(&params);
+        let mut reference = Reference::new(params.bottom_history as usize);
+        whole
+            .observe_bottom(&mut reference, &bottom, &Family::BOTTOM)
+            .unwrap();
+        whole.observe_front(&mut reference, &front).unwrap();
+        for method in Method::all() {
+            if matches!(method.name(), "learned" | "cnn") {
+                continue; // not row-local: refused below
+            }
+            let role = Role::Front(method);
+            let limit = largest(front.width, BAND, role, &params);
+            let expected = whole
+                .segment(&front, &reference, method, Output::ALL)
+                .unwrap();
+            for mut e in limited(&params, limit) {
+                let case = format!("{} {method} w{}", e.backend_name(), params.window);
+                let rows = e.band_rows(front.width, front.height, role).unwrap();
+                assert!(
+                    rows.is_some_and(|r| r < front.height),
+                    "{case}: runs in bands"
+                );
+                for output in [Output::MASK, Output::COUNTS, Output::ALL] {
+                    let got = e.segment(&front, &reference, method, output).unwrap();
+                    let mut want = expected.clone();
+                    if !output.counts {
+                        want.outliers.clear();
+                    }
+                    if !output.features {
+                        want.features.clear();
+                    }
+                    assert_segmentations_equal(&format!("{case} {output:?}"), &want, &got);
+                }
+                // A batch of banded frames is the frames one by one.
+                let batch = e
+                    .segment_batch(&[&front, &front], &reference, method, Output::COUNTS)
+                    .unwrap();
+                assert_eq!(batch.len(), 2);
+                assert_eq!(batch[1].outliers, expected.outliers, "{case}: batch");
+            }
+        }
+    }
+}
+
+#[test]
+fn plans_that_are_not_row_local_are_refused_by_name_when_too_large() {
+    let params = Params::default();
+    let (front, bottom) = frames();
+    let mut whole = oracle(&params);
+    let mut reference = Reference::new(params.bottom_history as usize);
+    whole
+        .observe_bottom(&mut reference, &bottom, &Family::BOTTOM)
+        .unwrap();
+    for (name, why) in [("learned", "row's position"), ("cnn", "grid of cells")] {
+        let method = Method::parse(name).unwrap();
+        let limit = largest(front.width, BAND, Role::Front(method), &params);
+        let mut e = oracle(&params).with_buffer_limit(limit);
+        let err = e
+            .segment(&front, &reference, method, Output::MASK)
+            .unwrap_err()
+            .to_string();
+        for needle in ["75x301", "row bands", why, "bytes"] {
+            assert!(err.contains(needle), "{name}: {err}");
+        }
+        // Where the buffers fit, it runs whole as ever.
+        let mut e = oracle(&params).with_buffer_limit(u64::MAX);
+        assert!(e.segment(&front, &reference, method, Output::MASK).is_ok());
+    }
+}
+
+#[test]
+fn a_4096_by_2160_frame_on_the_gpu_equals_the_fast_path() {
+    let params = Params::default();
+    let Some(mut gpu) = gpu_engine(params.clone()) else {
+        return;
+    };
+    let front = random_frame(41, 4096, 2160, 9);
+    let bottom = random_frame(42, 320, 240, 9);
+    let method = Method::parse("hsv-outlier").unwrap();
+    let mut fast = Engine::fast(params.clone()).unwrap();
+    let mut reference = Reference::new(params.bottom_history as usize);
+    fast.observe_bottom(&mut reference, &bottom, method.families())
+        .unwrap();
+    let expected = fast
+        .segment(&front, &reference, method, Output::COUNTS)
+        .unwrap();
+    let role = Role::Front(method);
+    let rows = gpu.band_rows(front.width, front.height, role).unwrap();
+    println!(
+        "4096x2160 on {}: bands of {rows:?} rows",
+        gpu.backend_name()
+    );
+    let got = gpu
+        .segment(&front, &reference, method, Output::COUNTS)
+        .unwrap();
+    assert_segmentations_equal("4096x2160 gpu", &expected, &got);
+    // The oracle too, its memory held to bands of 64 MiB buffers.
+    let mut cpu = oracle(&params).with_buffer_limit(64 << 20);
+    assert!(cpu
+        .band_rows(front.width, front.height, role)
+        .unwrap()
+        .is_some());
+    let got = cpu
+        .segment(&front, &reference, method, Output::COUNTS)
+        .unwrap();
+    assert_segmentations_equal("4096x2160 reference", &expected, &got);
+}
