@@ -15,6 +15,7 @@ use crate::fused::{pack_mask, ColourFusion, EdgesFusion, FeaturePass, Fusion, La
 use crate::kernels::Kernel;
 use crate::plan::{BufId, Plan, Step};
 use crate::reference::ValueHist;
+use rayon::prelude::*;
 use std::collections::HashMap;
 use std::sync::atomic::AtomicU32;
 
@@ -182,6 +183,9 @@ impl FastBackend {
         let mut counts = counts_buffer(plan, read);
         self.mask.clear();
         self.mask.resize(w * h, 0);
+        if plan.mask.is_none() {
+            return None; // a bottom plan: its distributions are made whole
+        }
         let tested = edges::Tested {
             fence: [refdata[0], refdata[1]],
             max_outliers: f.max_outliers,
@@ -373,23 +377,69 @@ impl Backend for FastBackend {
         plan: &Plan,
         rgb: &[u32],
     ) -> Result<Option<Distributions>> {
-        let Some(Fusion::Colour(f)) = &plan.fusion else {
-            return Ok(None);
-        };
-        if f.spec.test != ColourTest::None {
-            return Ok(None);
+        if plan.mask.is_some() {
+            return Ok(None); // a front plan
         }
         let (w, h) = (plan.width as usize, plan.height as usize);
-        self.prepared(id, f, &[]);
-        let d = colour::distributions(&self.prepared[&id], rgb, w, h, &mut self.workspace);
-        Ok(Some(Distributions {
-            features: d
-                .features
-                .iter()
-                .map(|c| ValueHist::from_dense(c))
-                .collect(),
-            whole_hist: d.whole,
-        }))
+        let none = Distributions {
+            features: Vec::new(),
+            whole_hist: Vec::new(),
+            gradient_sum: 0,
+            edge_pixels: 0,
+            map_sums: Vec::new(),
+        };
+        Ok(match &plan.fusion {
+            Some(Fusion::Colour(f)) if f.spec.test == ColourTest::None => {
+                self.prepared(id, f, &[]);
+                let d = colour::distributions(&self.prepared[&id], rgb, w, h, &mut self.workspace);
+                Some(Distributions {
+                    features: d
+                        .features
+                        .iter()
+                        .map(|c| ValueHist::from_dense(c))
+                        .collect(),
+                    whole_hist: d.whole,
+                    ..none
+                })
+            }
+            Some(Fusion::Edges(f)) => {
+                // The frame's own threshold, then its edgeness (as the
+                // engine does from the plan's gradient and edgeness planes).
+                let gradient_sum = edges::gradient_sum(rgb, w, h, &mut self.edges);
+                let threshold = gradient_sum.div_ceil((w * h) as u64) as u32;
+                let mut edgeness = vec![0u32; w * h];
+                edges::run(
+                    &f.spec,
+                    rgb,
+                    w,
+                    h,
+                    threshold,
+                    &mut self.edges,
+                    Some(&mut edgeness),
+                    None,
+                );
+                Some(Distributions {
+                    features: vec![ValueHist::of(&edgeness)],
+                    gradient_sum,
+                    edge_pixels: self.edges.edge_count(),
+                    ..none
+                })
+            }
+            Some(Fusion::Laws(f)) if f.max_outliers.is_none() => {
+                let maps = self.laws_maps(plan, f, rgb);
+                let (features, map_sums) = maps
+                    .par_chunks(w * h)
+                    .take(plan.features.iter().map(|f| f.planes as usize).sum())
+                    .map(|m| (ValueHist::of(m), m.iter().map(|&v| v as u64).sum::<u64>()))
+                    .unzip();
+                Some(Distributions {
+                    features,
+                    map_sums,
+                    ..none
+                })
+            }
+            _ => None,
+        })
     }
 
     fn submit(

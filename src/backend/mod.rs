@@ -108,9 +108,9 @@ pub trait Backend: Send {
     }
 
     /// The value distributions of a bottom plan's features and its
-    /// channels' whole-frame bin counts, where the backend makes them
-    /// without writing the feature planes (the fast path's colour
-    /// families); None where the engine is to read the planes and count.
+    /// whole-frame summaries, where the backend makes them without the
+    /// plan's steps (the fast path's fused passes); None where the engine
+    /// is to read the planes and count.
     fn distributions(
         &mut self,
         _id: PlanId,
@@ -140,4 +140,10 @@ pub struct Distributions {
     pub features: Vec<ValueHist>,
     /// Per channel, the whole frame's bin counts.
     pub whole_hist: Vec<Vec<u64>>,
+    /// An edges frame's Σ of its Sobel magnitudes (else 0).
+    pub gradient_sum: u64,
+    /// An edges frame's pixels at or over its own threshold (else 0).
+    pub edge_pixels: u64,
+    /// A Laws frame's sum of each map (else empty).
+    pub map_sums: Vec<u64>,
 }

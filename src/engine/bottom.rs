@@ -26,9 +26,9 @@ impl Engine {
                 pixels,
                 features: d.features,
                 whole_hist: d.whole_hist,
-                gradient_sum: 0,
-                edge_pixels: 0,
-                map_sums: Vec::new(),
+                gradient_sum: d.gradient_sum,
+                edge_pixels: d.edge_pixels,
+                map_sums: d.map_sums,
             });
         }
         let mut refdata = None;
@@ -46,14 +46,20 @@ impl Engine {
             r[layout.thr_index as usize] = threshold;
             refdata = Some(r);
         }
+        // The channel plane only for the families with whole-frame bins.
+        let binned = !family.channels().is_empty();
         let (mut out, ran) = self.run_rows(frame, key, refdata.as_deref(), |p| {
             p.features
                 .iter()
                 .map(|f| f.buf)
-                .chain([p.channels])
+                .chain(binned.then_some(p.channels))
                 .collect()
         })?;
-        let channels = out.pop().expect("the channel plane is read last");
+        let channels = if binned {
+            out.pop().expect("the channel plane is read last")
+        } else {
+            Vec::new()
+        };
         let plan = &self.cache.plans[&ran].plan;
         let planes: Vec<(&crate::plan::FeatureBuf, &Vec<u32>, u32)> = plan
             .features

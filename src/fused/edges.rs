@@ -28,6 +28,46 @@ impl Workspace {
     pub fn bytes(&self) -> usize {
         self.grey.capacity() + self.edges.capacity()
     }
+
+    /// Edge pixels of the last `run`.
+    pub fn edge_count(&self) -> u64 {
+        self.edges.iter().map(|&e| e as u64).sum()
+    }
+
+    /// The frame's grey levels, stage 1's formula.
+    fn grey(&mut self, rgb: &[u32], width: usize) {
+        self.grey.resize(rgb.len(), 0);
+        self.grey
+            .par_chunks_mut(width)
+            .zip(rgb.par_chunks(width))
+            .for_each(|(g, px)| {
+                for (g, &p) in g.iter_mut().zip(px) {
+                    *g = (rgb_word(p) >> 24) as u8;
+                }
+            });
+    }
+}
+
+/// Σ G over the frame, G = isqrt(gx² + gy²) (stage 3's magnitude): what a
+/// bottom frame's own edge threshold ⌈Σ G / N⌉ is made of.
+pub fn gradient_sum(rgb: &[u32], width: usize, height: usize, ws: &mut Workspace) -> u64 {
+    ws.grey(rgb, width);
+    let grey = &ws.grey;
+    (0..height)
+        .into_par_iter()
+        .map(|y| {
+            let mut sum = 0u64;
+            sobel_row(grey, width, height, y, |_, s| sum += isqrt_f64(s) as u64);
+            sum
+        })
+        .sum()
+}
+
+/// ⌊√s⌋ by the f64 root: exact for s < 2^52 (a correctly rounded root of
+/// a non-square lies more than an ulp from every integer); Sobel's s is at
+/// most 2·1020².
+fn isqrt_f64(s: u32) -> u32 {
+    (s as f64).sqrt() as u32
 }
 
 /// A front run's test: the edgeness against [lo, hi], floor where at most
@@ -57,16 +97,8 @@ pub fn run(
     tested: Option<Tested>,
 ) {
     let n = width * height;
-    ws.grey.resize(n, 0);
+    ws.grey(rgb, width);
     ws.edges.resize(n, 0);
-    ws.grey
-        .par_chunks_mut(width)
-        .zip(rgb.par_chunks(width))
-        .for_each(|(g, px)| {
-            for (g, &p) in g.iter_mut().zip(px) {
-                *g = (rgb_word(p) >> 24) as u8;
-            }
-        });
     let t2 = threshold as u64 * threshold as u64;
     let grey = &ws.grey;
     ws.edges
@@ -139,21 +171,28 @@ fn strip_rows(height: usize, window: usize) -> usize {
     height.div_ceil(strips)
 }
 
-/// Row y's edge bits: 1 where gx² + gy² ≥ T² (stage 3's Sobel, the border
-/// replicated).
+/// Row y's edge bits: 1 where gx² + gy² ≥ T².
 fn edge_row(grey: &[u8], width: usize, height: usize, y: usize, t2: u64, out: &mut [u8]) {
+    sobel_row(grey, width, height, y, |x, s| {
+        out[x] = u8::from(s as u64 >= t2)
+    });
+}
+
+/// Calls `f(x, gx² + gy²)` along row y (stage 3's Sobel, the border
+/// replicated).
+fn sobel_row(grey: &[u8], width: usize, height: usize, y: usize, mut f: impl FnMut(usize, u32)) {
     let row = |dy: isize| {
         let yy = (y as isize + dy).clamp(0, height as isize - 1) as usize;
         &grey[yy * width..][..width]
     };
     let (up, mid, down) = (row(-1), row(0), row(1));
     let last = width - 1;
-    for (x, o) in out.iter_mut().enumerate() {
+    for x in 0..width {
         let (l, r) = (x.saturating_sub(1), (x + 1).min(last));
         let p = |line: &[u8], i: usize| line[i] as i32;
         let gx = (p(up, r) + 2 * p(mid, r) + p(down, r)) - (p(up, l) + 2 * p(mid, l) + p(down, l));
         let gy = (p(down, l) + 2 * p(down, x) + p(down, r)) - (p(up, l) + 2 * p(up, x) + p(up, r));
-        *o = u8::from((gx * gx + gy * gy) as u64 >= t2);
+        f(x, (gx * gx + gy * gy) as u32);
     }
 }
 
@@ -173,6 +212,14 @@ fn window_row(columns: &[u16], r: usize, out: &mut [u32]) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_f64_root_is_the_integer_root_over_every_sobel_magnitude() {
+        use crate::cpu::common::isqrt;
+        for s in 0..=2 * 1020 * 1020 + 1 {
+            assert_eq!(isqrt_f64(s), isqrt(s), "{s}");
+        }
+    }
 
     /// Maps, counts and mask against stage 3 computed directly (per pixel,
     /// no sliding): random frames, sizes from 1x1, windows 3 to 31, the
@@ -242,6 +289,22 @@ mod tests {
                 );
                 let case = format!("{w}x{h} w{window} T {threshold}");
                 assert_eq!(got, want, "{case}: edgeness");
+                let mut edges = 0;
+                let mut sum = 0u64;
+                for y in 0..h as i32 {
+                    for x in 0..w as i32 {
+                        edges += u64::from(g(x, y) >= threshold);
+                        sum += g(x, y) as u64;
+                    }
+                }
+                let mut ws = Workspace::default();
+                assert_eq!(
+                    gradient_sum(&rgb, w, h, &mut ws),
+                    sum,
+                    "{case}: gradient sum"
+                );
+                run(&spec, &rgb, w, h, threshold, &mut ws, None, None);
+                assert_eq!(ws.edge_count(), edges, "{case}: edge pixels");
                 for (i, &v) in want.iter().enumerate() {
                     let fails = u32::from(v < fence[0] || v > fence[1]);
                     assert_eq!(counts[i], fails, "{case}: count at {i}");

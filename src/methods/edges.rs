@@ -12,8 +12,22 @@ use crate::fused::edges::EdgesSpec;
 use crate::fused::{EdgesFusion, Fusion};
 use crate::kernels::Kernel;
 use crate::params::{to_q16, Params};
-use crate::plan::{Builder, FeatureBuf, RefLayout};
+use crate::plan::{BufId, Builder, FeatureBuf, RefLayout};
 use crate::reference::{ceil_div, clamp_u32, Reference};
+
+/// The fused form of an edges plan (front or bottom): the edgeness in
+/// `edgeness`, floor where at most `max_outliers` tests fail, the edge
+/// threshold at refdata word `thr_index`.
+pub fn fusion(params: &Params, edgeness: BufId, max_outliers: u32, thr_index: u32) -> Fusion {
+    Fusion::Edges(EdgesFusion {
+        spec: EdgesSpec {
+            window: params.window,
+        },
+        edgeness,
+        max_outliers,
+        thr_index,
+    })
+}
 
 /// The edgeness feature (the channel plane must be written). The Sobel
 /// magnitudes are kept as the plan's gradient; the threshold is the
@@ -91,14 +105,7 @@ impl Recipe for Edges {
             params.max_outliers.edges
         };
         b.count_and_mask(&f, max);
-        b.fuse(Fusion::Edges(EdgesFusion {
-            spec: EdgesSpec {
-                window: params.window,
-            },
-            edgeness: f[0].buf,
-            max_outliers: max,
-            thr_index: b.layout.thr_index,
-        }));
+        b.fuse(fusion(params, f[0].buf, max, b.layout.thr_index));
         (f.clone(), f)
     }
 

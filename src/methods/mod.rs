@@ -279,7 +279,9 @@ fn family_features(b: &mut Builder, family: Family, params: &Params) -> Vec<Feat
         }
         Family::Edges => {
             b.colour(false);
-            vec![edges::features(b, params)]
+            let f = edges::features(b, params);
+            b.fuse(edges::fusion(params, f.buf, 0, b.layout.thr_index));
+            vec![f]
         }
         Family::Laws => {
             b.colour(false);
