@@ -35,7 +35,7 @@ export GROUNDSEG_ADAPTER="${GROUNDSEG_ADAPTER:-hardware}"
     command -v nvidia-smi >/dev/null && nvidia-smi --query-gpu=name,driver_version --format=csv
 } 2>&1 | tee "$OUT/adapters.txt"
 echo "== bit-exactness (GPU vs CPU, every step of every method)"
-./device/root-tests --test-threads 2 exactness evaluation::gpu cli::gpu --show-output 2>&1 | tee "$OUT/exactness.txt" | grep -E "GPU tests run on|test result|panicked" | sort | uniq -c
+./device/root-tests --test-threads 2 exactness bands evaluation::gpu cli::gpu --show-output 2>&1 | tee "$OUT/exactness.txt" | grep -E "GPU tests run on|test result|panicked" | sort | uniq -c
 # Every backend side by side (GPU adapters, the fast CPU path, the reference).
 ./device/groundseg bench --size 640x360,1280x720 \
     --method hsv-outlier,hsv-distance,edges-outlier,laws-outlier,ulrich,learned \
@@ -44,4 +44,7 @@ echo "== bit-exactness (GPU vs CPU, every step of every method)"
 # p50/p99 are then a batch's time), GPU adapters only.
 ./device/groundseg bench --size 640x360,1280x720 --method hsv-outlier,rgb-outlier \
     --backends gpu --batch 32 --frames 640 --seconds 3 --json "$OUT/batch.json" 2>&1 | grep -v XDG | tee "$OUT/batch.txt"
+# 4096x2160: whole where the adapter's binding limit allows, else in row bands.
+./device/groundseg bench --size 4096x2160 --method hsv-outlier,laws-outlier \
+    --backends gpu,cpu --frames 20 --seconds 2 --json "$OUT/uhd.json" 2>&1 | grep -v XDG | tee "$OUT/uhd.txt"
 ./device/groundseg bench --size 640x360 --method hsv-outlier --frames 5 --steps --backends gpu:0 2>&1 | tee "$OUT/steps.txt" | tail -3

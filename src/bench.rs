@@ -142,9 +142,7 @@ fn refresh(
     bottoms: &[Frame],
     front: &Frame,
 ) -> Result<(Reference, f64)> {
-    let layout = engine
-        .plan(front.width, front.height, Role::Front(method))?
-        .layout;
+    let layout = crate::methods::ref_layout(Role::Front(method), engine.params());
     let start = Instant::now();
     let mut reference = held.clone();
     for b in bottoms {

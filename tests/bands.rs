@@ -155,11 +155,16 @@ fn front_frames_in_row_bands_equal_the_frame_whole() {
                     assert_segmentations_equal(&format!("{case} {output:?}"), &want, &got);
                 }
                 // A batch of banded frames is the frames one by one.
+                let other = random_frame(33, front.width, front.height, 3);
+                let alone = whole
+                    .segment(&other, &reference, method, Output::ALL)
+                    .unwrap();
                 let batch = e
-                    .segment_batch(&[&front, &front], &reference, method, Output::COUNTS)
+                    .segment_batch(&[&front, &other], &reference, method, Output::ALL)
                     .unwrap();
                 assert_eq!(batch.len(), 2);
-                assert_eq!(batch[1].outliers, expected.outliers, "{case}: batch");
+                assert_segmentations_equal(&format!("{case} batch 0"), &expected, &batch[0]);
+                assert_segmentations_equal(&format!("{case} batch 1"), &alone, &batch[1]);
             }
         }
     }
@@ -191,6 +196,64 @@ fn plans_that_are_not_row_local_are_refused_by_name_when_too_large() {
     }
 }
 
+/// The mask and counts of `method` on `front` against `bottom`'s
+/// reference, on the fast path run whole.
+fn fast_whole(
+    front: &Frame,
+    bottom: &Frame,
+    method: Method,
+    params: &Params,
+) -> (Reference, groundseg::Segmentation) {
+    let mut fast = Engine::fast(params.clone()).unwrap();
+    let role = Role::Front(method);
+    assert_eq!(
+        fast.band_rows(front.width, front.height, role).unwrap(),
+        None
+    );
+    let mut reference = Reference::new(params.bottom_history as usize);
+    fast.observe_bottom(&mut reference, bottom, method.families())
+        .unwrap();
+    let seg = fast
+        .segment(front, &reference, method, Output::COUNTS)
+        .unwrap();
+    (reference, seg)
+}
+
+#[test]
+fn a_4096_by_4096_frame_in_bands_on_the_oracle_equals_the_fast_path() {
+    // The largest frame the engine takes, on the oracle in bands of 64 MiB
+    // buffers (its memory bounded by them), against the fused pass whole.
+    let params = Params::default();
+    let front = random_frame(43, 4096, 4096, 11);
+    let bottom = random_frame(44, 640, 360, 9);
+    let method = Method::parse("hsv-outlier").unwrap();
+    let role = Role::Front(method);
+    let (reference, expected) = fast_whole(&front, &bottom, method, &params);
+    let mut cpu = oracle(&params).with_buffer_limit(64 << 20);
+    let rows = cpu.band_rows(front.width, front.height, role).unwrap();
+    assert!(rows.is_some_and(|r| r < 4096), "{rows:?}");
+    let got = cpu
+        .segment(&front, &reference, method, Output::COUNTS)
+        .unwrap();
+    assert_segmentations_equal("4096x4096 reference in bands", &expected, &got);
+    // What needs the whole frame's plan says why it cannot have it.
+    let err = cpu
+        .trace(&front, &reference, method)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("row bands") && err.contains("4096x4096"),
+        "{err}"
+    );
+    // New parameters keep the engine's limit.
+    let mut cpu = cpu.with_params(params.clone()).unwrap();
+    assert_eq!(cpu.buffer_limit(), Some(64 << 20));
+    assert_eq!(
+        cpu.band_rows(front.width, front.height, role).unwrap(),
+        rows
+    );
+}
+
 #[test]
 fn a_4096_by_2160_frame_on_the_gpu_equals_the_fast_path() {
     let params = Params::default();
@@ -199,32 +262,27 @@ fn a_4096_by_2160_frame_on_the_gpu_equals_the_fast_path() {
     };
     let front = random_frame(41, 4096, 2160, 9);
     let bottom = random_frame(42, 320, 240, 9);
-    let method = Method::parse("hsv-outlier").unwrap();
-    let mut fast = Engine::fast(params.clone()).unwrap();
-    let mut reference = Reference::new(params.bottom_history as usize);
-    fast.observe_bottom(&mut reference, &bottom, method.families())
-        .unwrap();
-    let expected = fast
-        .segment(&front, &reference, method, Output::COUNTS)
-        .unwrap();
-    let role = Role::Front(method);
-    let rows = gpu.band_rows(front.width, front.height, role).unwrap();
-    println!(
-        "4096x2160 on {}: bands of {rows:?} rows",
-        gpu.backend_name()
-    );
-    let got = gpu
-        .segment(&front, &reference, method, Output::COUNTS)
-        .unwrap();
-    assert_segmentations_equal("4096x2160 gpu", &expected, &got);
-    // The oracle too, its memory held to bands of 64 MiB buffers.
-    let mut cpu = oracle(&params).with_buffer_limit(64 << 20);
-    assert!(cpu
-        .band_rows(front.width, front.height, role)
-        .unwrap()
-        .is_some());
-    let got = cpu
-        .segment(&front, &reference, method, Output::COUNTS)
-        .unwrap();
-    assert_segmentations_equal("4096x2160 reference", &expected, &got);
+    // hsv-outlier's count-and-mask run is the fused list; laws-outlier's
+    // the whole plan of a band.
+    for name in ["hsv-outlier", "laws-outlier"] {
+        let method = Method::parse(name).unwrap();
+        let role = Role::Front(method);
+        let (reference, expected) = fast_whole(&front, &bottom, method, &params);
+        let rows = gpu.band_rows(front.width, front.height, role).unwrap();
+        let limit = gpu.buffer_limit().expect("a GPU has a binding limit");
+        let whole = largest(front.width, front.height, role, &params);
+        assert_eq!(
+            rows.is_some(),
+            whole > limit,
+            "{name}: bands where over the limit"
+        );
+        println!(
+            "{name} 4096x2160 on {}: limit {limit} bytes, bands of {rows:?} rows",
+            gpu.backend_name()
+        );
+        let got = gpu
+            .segment(&front, &reference, method, Output::COUNTS)
+            .unwrap();
+        assert_segmentations_equal(&format!("4096x2160 gpu {name}"), &expected, &got);
+    }
 }

@@ -172,6 +172,7 @@ impl FastBackend {
         refdata: &[u32],
         read: &[BufId],
     ) -> Option<Vec<Vec<u32>>> {
+        plan.mask?; // a bottom plan has none: its distributions are made whole
         let (w, h) = (plan.width as usize, plan.height as usize);
         let tail = |b: &BufId| Some(*b) == plan.mask || Some(*b) == plan.count;
         let made = |b: &BufId| *b == f.edgeness || *b == plan.channels || tail(b);
@@ -183,9 +184,6 @@ impl FastBackend {
         let mut counts = counts_buffer(plan, read);
         self.mask.clear();
         self.mask.resize(w * h, 0);
-        if plan.mask.is_none() {
-            return None; // a bottom plan: its distributions are made whole
-        }
         let tested = edges::Tested {
             fence: [refdata[0], refdata[1]],
             max_outliers: f.max_outliers,

@@ -37,6 +37,11 @@ impl Bands {
     }
 }
 
+/// The most bytes of all the buffers of a band's plan: a quarter of the
+/// plan cache's budget, so that a frame size's front and bottom band plans
+/// stay cached side by side (and a band's memory stays bounded).
+pub const BAND_PLAN_BYTES: u64 = super::PLAN_BUDGET_BYTES / 4;
+
 /// The largest buffer of a plan: its name and bytes.
 fn largest_buffer(plan: &Plan) -> (&str, u64) {
     plan.buffers
@@ -136,8 +141,9 @@ impl RowLayout {
 
 impl Engine {
     /// The most bytes one buffer may hold: the backend's limit and the
-    /// engine's own (`with_buffer_limit`), whichever is smaller.
-    fn buffer_limit(&self) -> Option<u64> {
+    /// engine's own (`with_buffer_limit`), whichever is smaller; None where
+    /// any size fits.
+    pub fn buffer_limit(&self) -> Option<u64> {
         match (self.backend.buffer_limit(), self.buffer_limit) {
             (Some(a), Some(b)) => Some(a.min(b)),
             (a, b) => a.or(b),
@@ -156,6 +162,24 @@ impl Engine {
         Ok(self.bands(key)?.map(|b| b.rows))
     }
 
+    /// An error naming `what` where frames of `key` run in bands: what
+    /// needs the whole frame's plan (its buffers, a trace, a profile)
+    /// cannot have it on this backend.
+    pub(super) fn whole(&mut self, key: PlanKey, what: &str) -> Result<()> {
+        match self.bands(key)? {
+            None => Ok(()),
+            Some(b) => Err(Error::FrameSize {
+                width: key.width,
+                height: key.height,
+                reason: format!(
+                    "{what} needs the whole frame's plan, and on {} frames of this size run in row bands of {} rows",
+                    self.backend.name(),
+                    b.rows
+                ),
+            }),
+        }
+    }
+
     /// Whether the plan of `key` runs in bands on this backend, and how;
     /// an error when it must and cannot (a plan that is not row-local, or
     /// a frame whose bands would hold no row of their own).
@@ -168,6 +192,7 @@ impl Engine {
         }
         let plan = build_plan(key, &self.params)?;
         let (name, bytes) = largest_buffer(&plan);
+        let fits = |p: &Plan| largest_buffer(p).1 <= limit && p.bytes() <= BAND_PLAN_BYTES;
         let bands = if bytes <= limit {
             None
         } else {
@@ -192,12 +217,14 @@ impl Engine {
                     },
                     &self.params,
                 )?;
-                let (_, b) = largest_buffer(&band);
-                if b <= limit {
+                if fits(&band) {
                     break;
                 }
-                // The largest buffer grows with the rows: shrink in proportion.
-                rows = ((rows as u64 * limit / b) as u32).min(rows - 1);
+                // The buffers grow with the rows: shrink in proportion.
+                let (_, b) = largest_buffer(&band);
+                let shrink =
+                    (limit as f64 / b as f64).min(BAND_PLAN_BYTES as f64 / band.bytes() as f64);
+                rows = ((rows as f64 * shrink) as u32).min(rows - 1);
                 if rows <= 2 * halo {
                     return Err(fail(format!(
                         "a band that fits leaves no row inside its {halo} rows of context on each side"
@@ -229,7 +256,7 @@ impl Engine {
             ..key
         };
         let mut whole: Vec<Vec<u32>> = Vec::new();
-        for (first, keep, rows) in bands.windows(frame.height) {
+        for (first, kept, count) in bands.windows(frame.height) {
             let part = frame.rows(first, bands.rows);
             let out = self.run(&part, band_key, refdata, &read)?;
             let plan = &self.cache.plans[&band_key].plan;
@@ -244,7 +271,15 @@ impl Engine {
                     .collect();
             }
             for ((dst, src), l) in whole.iter_mut().zip(&out).zip(&layouts) {
-                l.copy_rows(src, bands.rows, keep - first, dst, frame.height, keep, rows);
+                l.copy_rows(
+                    src,
+                    bands.rows,
+                    kept - first,
+                    dst,
+                    frame.height,
+                    kept,
+                    count,
+                );
             }
         }
         Ok((whole, band_key))

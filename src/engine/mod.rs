@@ -118,7 +118,11 @@ impl Engine {
         for c in self.cache.plans.values() {
             backend.release(c.id);
         }
-        Engine::new(backend, params)
+        let engine = Engine::new(backend, params)?;
+        Ok(match self.buffer_limit {
+            Some(bytes) => engine.with_buffer_limit(bytes),
+            None => engine,
+        })
     }
 
     /// What runs the engine.
@@ -142,7 +146,9 @@ impl Engine {
         Ok(())
     }
 
-    /// The plan for a size and role, built on first use.
+    /// The plan for a size and role, built on first use (an error where
+    /// frames of that size run in row bands on this backend: no plan of
+    /// the whole frame is made).
     pub fn plan(&mut self, width: u32, height: u32, role: Role) -> Result<&Plan> {
         self.idle()?;
         let key = PlanKey {
@@ -150,6 +156,7 @@ impl Engine {
             height,
             role,
         };
+        self.whole(key, "its plan")?;
         self.cache.get(key, &self.params, self.backend.as_mut())?;
         Ok(&self.cache.plans[&key].plan)
     }
@@ -383,6 +390,7 @@ impl Engine {
     /// Runs a method's front plan step by step and returns every step's
     /// output buffer (the exactness tests compare these across backends).
     pub fn trace(&mut self, frame: &Frame, reference: &Reference, method: Method) -> Result<Trace> {
+        self.whole(Engine::key(frame, Role::Front(method)), "a trace")?;
         let key = self.front(frame, reference, method)?;
         let (backend, c, refdata) = self.front_inputs(key, method);
         backend.trace(c.id, &c.plan, &frame.pixels, refdata)
@@ -396,6 +404,7 @@ impl Engine {
         reference: &Reference,
         method: Method,
     ) -> Result<Vec<Vec<u32>>> {
+        self.whole(Engine::key(frame, Role::Front(method)), "every buffer")?;
         let key = self.front(frame, reference, method)?;
         let (backend, c, refdata) = self.front_inputs(key, method);
         let all: Vec<BufId> = (0..c.plan.buffers.len()).collect();
@@ -410,6 +419,7 @@ impl Engine {
         reference: &Reference,
         method: Method,
     ) -> Result<Vec<(String, f64)>> {
+        self.whole(Engine::key(frame, Role::Front(method)), "a profile")?;
         let key = self.front(frame, reference, method)?;
         let (backend, c, refdata) = self.front_inputs(key, method);
         backend.profile(c.id, &c.plan, &frame.pixels, refdata)

@@ -38,15 +38,6 @@ fn step_reach(step: &Step) -> Result<u32, String> {
     })
 }
 
-/// Whether a step adds to what its output holds rather than replacing it.
-fn accumulates(step: &Step) -> bool {
-    match step.kernel {
-        Kernel::OutlierCount => step.typed::<crate::cpu::outlier_count::Params>().accumulate == 1,
-        Kernel::ColourOutliers => step.typed::<colour_outliers::Params>().accumulate == 1,
-        _ => false,
-    }
-}
-
 /// The rows of context the plan's buffers `read` need (on each side), over
 /// both its step lists, or why the plan cannot run in bands.
 pub fn halo(plan: &Plan, read: &[BufId]) -> Result<u32, String> {
@@ -56,12 +47,10 @@ pub fn halo(plan: &Plan, read: &[BufId]) -> Result<u32, String> {
         for step in steps {
             let r = step_reach(step)?;
             let inputs = step.inputs().iter().map(|&b| reach[b]).max().unwrap_or(0);
-            let prior = if accumulates(step) {
-                reach[step.output()]
-            } else {
-                0
-            };
-            reach[step.output()] = prior.max(inputs + r);
+            // A buffer written in parts (or added to) keeps the largest
+            // reach of its writers.
+            let out = step.output();
+            reach[out] = reach[out].max(inputs + r);
         }
         most = most.max(read.iter().map(|&b| reach[b]).max().unwrap_or(0));
     }
