@@ -5,7 +5,7 @@
 //! `Segmentation` of every backend), in every
 //! bottom feature and in Ulrich's trapezoid reference. Seeded random
 //! frames, odd sizes, the smallest and largest windows and bin counts,
-//! black, white and saturated frames, and a 1920x1080 frame at the bound.
+//! black, white and saturated frames, and a 1920x1080 frame at the largest window and bins.
 //! The backends come from the one harness (`support::candidates`).
 
 use crate::support::{
@@ -157,7 +157,7 @@ fn odd_641_by_359() {
 }
 
 #[test]
-fn full_hd_at_the_size_bound() {
+fn full_hd_at_the_largest_window_and_bins() {
     // 1920x1080 at the largest window and bin count, on the methods whose
     // sums grow with them (docs/SPEC.md proves the overflow rules at
     // 4096x4096; tests/bands.rs runs 4096x2160).

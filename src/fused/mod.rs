@@ -74,7 +74,9 @@ pub struct LawsFusion {
     pub max_outliers: Option<u32>,
 }
 
-/// The fused form of an edges front plan.
+/// The fused form of an edges plan: a front plan's pass and test, or a
+/// bottom plan's distributions (`Backend::distributions`; its
+/// `max_outliers` unused).
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct EdgesFusion {
     /// What the pass computes.
