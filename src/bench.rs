@@ -55,6 +55,9 @@ pub struct BenchSpec {
     /// Frames segmented together in one run (`Engine::segment_batch`); 1
     /// for one frame a run.
     pub batch: u32,
+    /// Stream the frames with up to the backend's depth of runs in flight
+    /// (`Engine::submit_next`); p50 and p99 are then the time between masks.
+    pub stream: bool,
     /// Time budget per case.
     pub budget: Duration,
     /// The engine's parameters.
@@ -76,6 +79,8 @@ pub struct BenchRow {
     pub frames: u32,
     /// Frames a run segments together; p50 and p99 are a run's time.
     pub batch: u32,
+    /// Runs in flight at once (more than 1 when streamed on a GPU).
+    pub in_flight: u32,
     /// Frames per second (frames / their total time).
     pub fps: f64,
     /// Median frame time, submission to mask, ms.
@@ -190,7 +195,22 @@ pub fn run(spec: &BenchSpec, mut progress: impl FnMut(&BenchRow)) -> Result<Vec<
                 let runs = (spec.frames.max(3) as usize).div_ceil(batch).max(3);
                 let mut times = Vec::new();
                 let start = Instant::now();
-                while times.len() < runs && (times.len() < 3 || start.elapsed() < spec.budget) {
+                let in_flight = if spec.stream { engine.depth() } else { 1 };
+                if spec.stream {
+                    stream(
+                        &mut engine,
+                        fronts,
+                        &reference,
+                        method,
+                        runs,
+                        spec.budget,
+                        &mut times,
+                    )?;
+                }
+                while !spec.stream
+                    && times.len() < runs
+                    && (times.len() < 3 || start.elapsed() < spec.budget)
+                {
                     let t = Instant::now();
                     if batch == 1 {
                         let f = &fronts[times.len() % fronts.len()];
@@ -217,6 +237,7 @@ pub fn run(spec: &BenchSpec, mut progress: impl FnMut(&BenchRow)) -> Result<Vec<
                     backend: engine.backend_name(),
                     frames: (times.len() * batch) as u32,
                     batch: batch as u32,
+                    in_flight: in_flight as u32,
                     fps: 1e3 * (times.len() * batch) as f64 / total,
                     p50_ms: percentile(&sorted, 0.5),
                     p99_ms: percentile(&sorted, 0.99),
@@ -250,22 +271,56 @@ pub fn run(spec: &BenchSpec, mut progress: impl FnMut(&BenchRow)) -> Result<Vec<
     Ok(rows)
 }
 
+/// Streams up to `runs` frames (within `budget`, at least 3) with up to the
+/// engine's depth of runs in flight, pushing the time between successive
+/// masks (the first from its submission), ms.
+fn stream(
+    engine: &mut Engine,
+    fronts: &[Frame],
+    reference: &Reference,
+    method: Method,
+    runs: usize,
+    budget: std::time::Duration,
+    times: &mut Vec<f64>,
+) -> Result<()> {
+    let start = Instant::now();
+    let mut queued = std::collections::VecDeque::new();
+    let mut last = Instant::now();
+    let mut sent = 0;
+    loop {
+        let more = sent < runs && (sent < 3 || start.elapsed() < budget);
+        if more && queued.len() < engine.depth() {
+            let f = &fronts[sent % fronts.len()];
+            queued.push_back(engine.submit_next(f, reference, method, Output::MASK)?);
+            sent += 1;
+            continue;
+        }
+        let Some(s) = queued.pop_front() else {
+            return Ok(());
+        };
+        engine.collect(s)?;
+        times.push(last.elapsed().as_secs_f64() * 1e3);
+        last = Instant::now();
+    }
+}
+
 /// The rows as a Markdown table.
 pub fn table(rows: &[BenchRow]) -> String {
     let mut s = String::from(
-        "| method | size | backend | batch | frames/s | p50 ms | p99 ms | × reference | refresh ms | new bottom ms | threads | peak MB |\n\
-         |---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
+        "| method | size | backend | batch | in flight | frames/s | p50 ms | p99 ms | × reference | refresh ms | new bottom ms | threads | peak MB |\n\
+         |---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
     );
     for r in rows {
         let ratio = r.vs_reference.map_or("–".into(), |x| format!("{x:.1}"));
         let peak = r.peak_mb.map_or("–".into(), |x| format!("{x:.0}"));
         s += &format!(
-            "| {} | {}x{} | {} | {} | {:.1} | {:.2} | {:.2} | {} | {:.1} | {:.1} | {} | {} |\n",
+            "| {} | {}x{} | {} | {} | {} | {:.1} | {:.2} | {:.2} | {} | {:.1} | {:.1} | {} | {} |\n",
             r.method,
             r.width,
             r.height,
             r.backend,
             r.batch,
+            r.in_flight,
             r.fps,
             r.p50_ms,
             r.p99_ms,

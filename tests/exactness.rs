@@ -507,3 +507,67 @@ fn a_batch_equals_its_frames_one_by_one() {
         );
     }
 }
+
+#[test]
+fn a_stream_with_runs_in_flight_equals_its_frames_one_by_one() {
+    // On a GPU two runs are in flight (frame N+1 uploaded and queued
+    // behind frame N, read back into its own slot); the CPU backends hold
+    // one. Either way the masks come back in order, each its frame's own.
+    let params = Params::default();
+    let (w, h) = (67, 45);
+    let frames: Vec<Frame> = (0..5).map(|k| random_frame(70 + k, w, h, 3)).collect();
+    let bottom = random_frame(79, w, h, 5);
+    for mut engine in crate::support::every_backend(&params) {
+        let name = engine.backend_name();
+        for method in ["hsv-outlier", "laws-outlier"] {
+            let method = Method::parse(method).unwrap();
+            let mut reference = Reference::new(3);
+            engine
+                .observe_bottom(&mut reference, &bottom, method.families())
+                .unwrap();
+            for output in [Output::MASK, Output::COUNTS, Output::ALL] {
+                let case = format!("[{name}] {method} {output:?}");
+                let group: Vec<&Frame> = frames.iter().collect();
+                let stream = engine
+                    .segment_stream(&group, &reference, method, output)
+                    .unwrap();
+                assert_eq!(stream.len(), frames.len(), "{case}: results");
+                for (k, (s, f)) in stream.iter().zip(&frames).enumerate() {
+                    let one = engine.segment(f, &reference, method, output).unwrap();
+                    assert_segmentations_equal(&format!("{case} frame {k}"), &one, s);
+                }
+            }
+            // One run more than the backend holds is refused, and so is a
+            // run behind another that would need a plan not yet made.
+            let depth = engine.depth();
+            let mut queued = Vec::new();
+            for f in frames.iter().take(depth) {
+                queued.push(
+                    engine
+                        .submit_next(f, &reference, method, Output::MASK)
+                        .unwrap(),
+                );
+            }
+            let err = engine
+                .submit_next(&frames[0], &reference, method, Output::MASK)
+                .unwrap_err()
+                .to_string();
+            assert!(err.contains("in flight"), "[{name}]: {err}");
+            for s in queued {
+                engine.collect(s).unwrap();
+            }
+            if depth > 1 {
+                let first = engine
+                    .submit_next(&frames[0], &reference, method, Output::MASK)
+                    .unwrap();
+                let odd = random_frame(78, w + 3, h, 3);
+                let err = engine
+                    .submit_next(&odd, &reference, method, Output::MASK)
+                    .unwrap_err()
+                    .to_string();
+                assert!(err.contains("plan already made"), "[{name}]: {err}");
+                engine.collect(first).unwrap();
+            }
+        }
+    }
+}

@@ -7,7 +7,8 @@
 //! A run is two steps, so that a live loop can work while a GPU does:
 //! `submit` writes the inputs and starts every step (on a GPU it returns
 //! without waiting), `collect` waits and returns the buffers asked for.
-//! One run is in flight at a time.
+//! One run is in flight at a time, or up to `depth` on a GPU (collected
+//! in order).
 
 pub mod fast;
 pub mod scalar;
@@ -118,6 +119,12 @@ pub trait Backend: Send {
         _rgb: &[u32],
     ) -> Result<Option<Distributions>> {
         Ok(None)
+    }
+
+    /// Runs the backend holds in flight at once (`submit` before the last
+    /// `collect`): 1, or a GPU's `gpu::DEPTH`.
+    fn depth(&self) -> usize {
+        1
     }
 
     /// The most bytes the backend holds in one buffer (a GPU adapter's

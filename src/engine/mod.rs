@@ -47,9 +47,9 @@ pub struct Engine {
     cache: PlanCache,
     /// Per method: the reference version and the reference data made from it.
     refdata: HashMap<Method, (u64, Vec<u32>)>,
-    /// A run was submitted and not collected: nothing may touch the plan
-    /// cache (or the backend) until it is.
-    in_flight: bool,
+    /// Runs submitted and not collected (at most the backend's `depth`):
+    /// while any is, nothing may build or evict a plan.
+    in_flight: usize,
     /// The engine's own bound on one buffer's bytes (`with_buffer_limit`).
     buffer_limit: Option<u64>,
     /// Per frame size and role: whether its plan runs in row bands, and how.
@@ -67,7 +67,7 @@ impl Engine {
             params,
             cache: PlanCache::new(PLAN_BUDGET_BYTES),
             refdata: HashMap::new(),
-            in_flight: false,
+            in_flight: 0,
             buffer_limit: None,
             bands: HashMap::new(),
             finished: None,
@@ -112,8 +112,10 @@ impl Engine {
     /// A run still in flight is collected and dropped first.
     pub fn with_params(self, params: Params) -> Result<Engine> {
         let mut backend = self.backend;
-        if self.in_flight && self.finished.is_none() {
-            let _ = backend.collect();
+        if self.finished.is_none() {
+            for _ in 0..self.in_flight {
+                let _ = backend.collect();
+            }
         }
         for c in self.cache.plans.values() {
             backend.release(c.id);
@@ -123,6 +125,11 @@ impl Engine {
             Some(bytes) => engine.with_buffer_limit(bytes),
             None => engine,
         })
+    }
+
+    /// Runs the backend holds in flight at once (`submit_next`).
+    pub fn depth(&self) -> usize {
+        self.backend.depth()
     }
 
     /// What runs the engine.
@@ -138,7 +145,7 @@ impl Engine {
     /// An error while a submitted run waits to be collected: until then
     /// nothing may build, evict or run a plan.
     fn idle(&self) -> Result<()> {
-        if self.in_flight {
+        if self.in_flight > 0 {
             return Err(crate::error::Error::Backend(
                 "a run is in flight; collect it first".into(),
             ));
@@ -260,20 +267,100 @@ impl Engine {
             let refdata = self.refdata[&method].1.clone();
             let (out, _) = self.run_rows(frame, whole, Some(&refdata), |p| read_set(p, output))?;
             self.finished = Some(out);
-            self.in_flight = true;
+            self.in_flight = 1;
             return Ok(submitted(key));
         }
         let key = self.front_plan(whole, reference, method)?;
         let (backend, c, refdata) = self.front_inputs(key, method);
         let read = read_set(&c.plan, output);
         backend.submit(c.id, &c.plan, &frame.pixels, refdata, &read)?;
-        self.in_flight = true;
+        self.in_flight = 1;
         Ok(submitted(key))
+    }
+
+    /// `submit` while runs are in flight, on a backend that holds more
+    /// than one (`Backend::depth`; a GPU queues frame N+1's upload and
+    /// dispatches behind frame N): only with a plan already made, so that
+    /// nothing is built or evicted; the reference data is remade when the
+    /// reference has changed. `collect` returns the runs in order.
+    pub fn submit_next(
+        &mut self,
+        frame: &Frame,
+        reference: &Reference,
+        method: Method,
+        output: Output,
+    ) -> Result<Submitted> {
+        if self.in_flight == 0 {
+            return self.submit(frame, reference, method, output);
+        }
+        let key = Engine::key(frame, Role::Front(method));
+        let busy = |why: &str| Err(Error::Backend(format!("{why}; collect a run first")));
+        if self.finished.is_some() || self.in_flight >= self.backend.depth() {
+            return busy(&format!(
+                "{} holds {} run(s) in flight",
+                self.backend.name(),
+                self.backend.depth()
+            ));
+        }
+        if !self.cache.plans.contains_key(&key) {
+            return busy("a run behind another needs a plan already made");
+        }
+        let fresh = self
+            .refdata
+            .get(&method)
+            .is_some_and(|(v, _)| *v == reference.version());
+        if !fresh {
+            let layout = self.cache.plans[&key].plan.layout;
+            let data = method.refdata(reference, &self.params, &layout)?;
+            self.refdata.insert(method, (reference.version(), data));
+        }
+        let (backend, c, refdata) = self.front_inputs(key, method);
+        let read = read_set(&c.plan, output);
+        backend.submit(c.id, &c.plan, &frame.pixels, refdata, &read)?;
+        self.in_flight += 1;
+        Ok(Submitted {
+            key,
+            height: frame.height,
+            output,
+            captured: frame.captured,
+        })
+    }
+
+    /// Segments a stream of front frames with up to the backend's `depth`
+    /// runs in flight (on a GPU, frame N+1 is uploaded and queued while
+    /// frame N computes), as `segment` would one by one.
+    pub fn segment_stream(
+        &mut self,
+        frames: &[&Frame],
+        reference: &Reference,
+        method: Method,
+        output: Output,
+    ) -> Result<Vec<Segmentation>> {
+        let mut out = Vec::with_capacity(frames.len());
+        let mut queued = std::collections::VecDeque::new();
+        for f in frames {
+            if queued.len() >= self.backend.depth() {
+                out.push(self.collect(queued.pop_front().expect("one queued"))?);
+            }
+            match self.submit_next(f, reference, method, output) {
+                Ok(s) => queued.push_back(s),
+                Err(e) => {
+                    for s in queued {
+                        let _ = self.collect(s);
+                    }
+                    return Err(e);
+                }
+            }
+        }
+        for s in queued {
+            out.push(self.collect(s)?);
+        }
+        Ok(out)
     }
 
     /// Waits for a submitted frame and returns its segmentation.
     pub fn collect(&mut self, submitted: Submitted) -> Result<Segmentation> {
-        self.in_flight = false;
+        self.in_flight = self.in_flight.saturating_sub(1);
         let out = match self.finished.take() {
             Some(out) => out,
             None => self.backend.collect()?,

@@ -50,6 +50,7 @@ pub struct Segmentation {
 
 /// A front frame submitted and not yet collected (`Engine::collect`).
 #[must_use = "a submitted run must be collected"]
+#[derive(Debug)]
 pub struct Submitted {
     pub(super) key: PlanKey,
     /// The frame's height (the plan's, or more when it ran in bands).

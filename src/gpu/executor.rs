@@ -25,8 +25,11 @@ struct Pipeline {
 
 struct GpuPlan {
     buffers: Vec<wgpu::Buffer>,
-    /// Mappable copies of the buffers read back, made on first read and reused.
-    staging: HashMap<BufId, wgpu::Buffer>,
+    /// Mappable copies of the buffers read back, per buffer and slot (one
+    /// per run that may be in flight), made on first read and reused.
+    staging: HashMap<(BufId, usize), wgpu::Buffer>,
+    /// The slot of the plan's next run.
+    slot: usize,
     bind_groups: Vec<wgpu::BindGroup>,
     _uniforms: wgpu::Buffer,
     /// The last batch's upload and read-back buffers, reused by the next
@@ -43,12 +46,19 @@ struct Batch {
     backs: Vec<wgpu::Buffer>,
 }
 
-/// A submitted run: the plan and the read-back buffers being mapped.
+/// A submitted run: the plan, its submission and the read-back buffers
+/// (of `slot`) being mapped.
 struct Pending {
     plan: PlanId,
     read: Vec<BufId>,
+    slot: usize,
+    index: wgpu::SubmissionIndex,
     mapped: Mapped,
 }
+
+/// Runs a GPU keeps in flight at once: frame N+1's upload and dispatches
+/// are queued while frame N computes or is read back.
+pub const DEPTH: usize = 2;
 
 /// Every step a backend keeps resources for: the plan's steps, then its
 /// shorter list for count-and-mask runs.
@@ -88,7 +98,8 @@ pub struct GpuBackend {
     ctx: GpuContext,
     pipelines: HashMap<Kernel, Pipeline>,
     plans: HashMap<PlanId, GpuPlan>,
-    pending: Option<Pending>,
+    /// Runs submitted and not collected, oldest first (at most `DEPTH`).
+    pending: std::collections::VecDeque<Pending>,
 }
 
 fn layout_entry(binding: u32, ty: wgpu::BufferBindingType) -> wgpu::BindGroupLayoutEntry {
@@ -160,7 +171,7 @@ impl GpuBackend {
             ctx,
             pipelines,
             plans: HashMap::new(),
-            pending: None,
+            pending: std::collections::VecDeque::new(),
         })
     }
 
@@ -255,6 +266,7 @@ impl GpuBackend {
             GpuPlan {
                 buffers,
                 staging: HashMap::new(),
+                slot: 0,
                 batch: None,
                 bind_groups,
                 _uniforms: uniforms,
@@ -265,7 +277,7 @@ impl GpuBackend {
 
     /// An error while a submitted run waits to be collected.
     fn idle(&self) -> Result<()> {
-        if self.pending.is_some() {
+        if !self.pending.is_empty() {
             return Err(Error::Backend(
                 "a run is in flight; collect it first".into(),
             ));
@@ -352,7 +364,7 @@ impl GpuBackend {
                 plan.width, plan.height
             )));
         }
-        self.wait_mapped(&mapped, batch.backs.len())?;
+        self.wait_mapped(&mapped, batch.backs.len(), None)?;
         let mut out: Vec<Vec<Vec<u32>>> = vec![Vec::with_capacity(read.len()); frames.len()];
         for (&b, back) in read.iter().zip(&batch.backs) {
             let words = plan.buffers[b].words;
@@ -424,9 +436,11 @@ impl GpuBackend {
     ) -> Pending {
         let device = &self.ctx.device;
         let gp = self.plans.get_mut(&id).expect("prepared");
+        let slot = gp.slot;
+        gp.slot = (slot + 1) % DEPTH;
         for &b in read {
             let src = &gp.buffers[b];
-            let s = gp.staging.entry(b).or_insert_with(|| {
+            let s = gp.staging.entry((b, slot)).or_insert_with(|| {
                 device.create_buffer(&wgpu::BufferDescriptor {
                     label: Some("read back"),
                     size: src.size(),
@@ -436,20 +450,28 @@ impl GpuBackend {
             });
             encoder.copy_buffer_to_buffer(src, 0, s, 0, src.size());
         }
-        self.ctx.queue.submit([encoder.finish()]);
+        let index = self.ctx.queue.submit([encoder.finish()]);
         Pending {
             plan: id,
             read: read.to_vec(),
-            mapped: map_all(read.iter().map(|b| &gp.staging[b])),
+            slot,
+            index,
+            mapped: map_all(read.iter().map(|&b| &gp.staging[&(b, slot)])),
         }
     }
 
-    /// Waits for the queue, then for `count` mappings of `mapped`.
-    fn wait_mapped(&self, mapped: &Mapped, count: usize) -> Result<()> {
+    /// Waits for the queue (up to submission `index`, or all of it), then
+    /// for `count` mappings of `mapped`.
+    fn wait_mapped(
+        &self,
+        mapped: &Mapped,
+        count: usize,
+        index: Option<wgpu::SubmissionIndex>,
+    ) -> Result<()> {
         self.ctx
             .device
             .poll(wgpu::PollType::Wait {
-                submission_index: None,
+                submission_index: index,
                 timeout: None,
             })
             .map_err(|e| Error::Gpu(format!("waiting for the queue: {e}")))?;
@@ -464,11 +486,14 @@ impl GpuBackend {
 
     /// Waits for a submitted run and copies out its read-back buffers.
     fn wait(&mut self, pending: Pending) -> Result<Vec<Vec<u32>>> {
-        self.wait_mapped(&pending.mapped, pending.read.len())?;
-        let gp = &self.plans[&pending.plan];
+        self.wait_mapped(&pending.mapped, pending.read.len(), Some(pending.index))?;
+        let gp = self
+            .plans
+            .get(&pending.plan)
+            .ok_or_else(|| Error::Gpu("the run's plan was dropped after an error".into()))?;
         let mut out = Vec::with_capacity(pending.read.len());
-        for b in &pending.read {
-            let s = &gp.staging[b];
+        for &b in &pending.read {
+            let s = &gp.staging[&(b, pending.slot)];
             let view = s
                 .get_mapped_range(..)
                 .map_err(|e| Error::Gpu(format!("reading back: {e:?}")))?;
@@ -493,12 +518,18 @@ impl Backend for GpuBackend {
         refdata: &[u32],
         read: &[BufId],
     ) -> Result<()> {
-        crate::backend::idle_for_submit(&self.pending)?;
+        if self.pending.len() >= DEPTH {
+            return Err(Error::Backend(format!(
+                "submit: {DEPTH} runs are already in flight; collect one first"
+            )));
+        }
         self.prepare(id, plan)?;
         let scope = self
             .ctx
             .device
             .push_error_scope(wgpu::ErrorFilter::Validation);
+        // Queued behind any run in flight: its reads of the inputs finish
+        // first, and it reads back into its own slot.
         self.write_inputs(id, plan, rgb, refdata);
         let mut encoder = self.new_encoder();
         self.dispatch(id, plan, &mut encoder, steps_for(plan, read));
@@ -513,7 +544,7 @@ impl Backend for GpuBackend {
                 plan.width, plan.height
             )));
         }
-        self.pending = Some(pending);
+        self.pending.push_back(pending);
         Ok(())
     }
 
@@ -528,7 +559,7 @@ impl Backend for GpuBackend {
         refdata: &[u32],
         read: &[BufId],
     ) -> Result<Vec<Vec<Vec<u32>>>> {
-        crate::backend::idle_for_submit(&self.pending)?;
+        self.idle()?;
         if frames.is_empty() {
             return Ok(Vec::new());
         }
@@ -556,7 +587,7 @@ impl Backend for GpuBackend {
     fn collect(&mut self) -> Result<Vec<Vec<u32>>> {
         let pending = self
             .pending
-            .take()
+            .pop_front()
             .ok_or_else(|| Error::Backend("collect: nothing was submitted".into()))?;
         let id = pending.plan;
         let out = self.wait(pending);
@@ -638,6 +669,10 @@ impl Backend for GpuBackend {
         Ok(out)
     }
 
+    fn depth(&self) -> usize {
+        DEPTH
+    }
+
     fn buffer_limit(&self) -> Option<u64> {
         let limits = self.ctx.device.limits();
         Some(
@@ -648,7 +683,7 @@ impl Backend for GpuBackend {
     }
 
     fn release(&mut self, id: PlanId) {
-        if self.pending.as_ref().is_some_and(|p| p.plan == id) {
+        if self.pending.iter().any(|p| p.plan == id) {
             return; // still in flight; the engine never releases the plan it runs
         }
         self.plans.remove(&id);

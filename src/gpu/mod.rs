@@ -6,4 +6,4 @@ mod context;
 mod executor;
 
 pub use context::{list_adapters, GpuContext, ADAPTER_ENV};
-pub use executor::GpuBackend;
+pub use executor::{GpuBackend, DEPTH};

@@ -408,6 +408,11 @@ enum Command {
         /// submission of N frames; p50 and p99 are then a batch's time.
         #[arg(long, default_value_t = 1)]
         batch: u32,
+        /// Stream the frames with as many runs in flight as the backend
+        /// holds (a GPU: 2, frame N+1 uploaded and queued while frame N
+        /// computes); p50 and p99 are then the time between masks.
+        #[arg(long)]
+        stream: bool,
         /// Also write the rows as JSON to this file (`-` for stdout).
         #[arg(long)]
         json: Option<PathBuf>,
@@ -1141,6 +1146,7 @@ fn bench(
     frames: u32,
     seconds: f64,
     batch: u32,
+    stream: bool,
     json: Option<&Path>,
     steps: bool,
     params: &Option<PathBuf>,
@@ -1166,6 +1172,12 @@ fn bench(
     if !(1..=256).contains(&batch) {
         return Err(Error::param("batch", format!("{batch} is not in 1..=256")));
     }
+    if stream && batch > 1 {
+        return Err(Error::param(
+            "stream",
+            "streams frames one run at a time: not with --batch".to_string(),
+        ));
+    }
     // The JSON's folder is checked before the runs, not after them.
     if let Some(file) = json.filter(|p| *p != Path::new("-")) {
         if let Some(dir) = file.parent().filter(|d| !d.as_os_str().is_empty()) {
@@ -1185,6 +1197,7 @@ fn bench(
         backends: bench_backends(backends)?,
         frames,
         batch,
+        stream,
         budget: std::time::Duration::from_secs_f64(seconds),
         params: load_params(params)?,
     };
@@ -1486,6 +1499,7 @@ fn main() -> ExitCode {
             frames,
             seconds,
             batch,
+            stream,
             json,
             steps,
             params,
@@ -1496,6 +1510,7 @@ fn main() -> ExitCode {
             *frames,
             *seconds,
             *batch,
+            *stream,
             json.as_deref(),
             *steps,
             params,
