@@ -44,6 +44,10 @@ echo "== bit-exactness (GPU vs CPU, every step of every method)"
 # p50/p99 are then a batch's time), GPU adapters only.
 ./device/groundseg bench --size 640x360,1280x720 --method hsv-outlier,rgb-outlier \
     --backends gpu --batch 32 --frames 640 --seconds 3 --json "$OUT/batch.json" 2>&1 | grep -v XDG | tee "$OUT/batch.txt"
+# One stream with two runs in flight (frame N+1 queued while N computes):
+# the single-stream p99.
+./device/groundseg bench --size 640x360 --method hsv-outlier,rgb-outlier --backends gpu --stream \
+    --frames 1000 --seconds 3 --json "$OUT/stream.json" 2>&1 | grep -v XDG | tee "$OUT/stream.txt"
 # 4096x2160: whole where the adapter's binding limit allows, else in row bands.
 ./device/groundseg bench --size 4096x2160 --method hsv-outlier,laws-outlier \
     --backends gpu,cpu --frames 20 --seconds 2 --json "$OUT/uhd.json" 2>&1 | grep -v XDG | tee "$OUT/uhd.txt"
