@@ -6,23 +6,25 @@
 //! and a 4096x2160 frame on the GPU, over lavapipe's 128 MiB binding limit.
 
 use crate::support::{assert_segmentations_equal, candidates, gpu_engine, oracle, random_frame};
-use groundseg::engine::Output;
+use groundseg::engine::{Output, WHOLE_PLAN_BYTES};
 use groundseg::methods::{build_plan, PlanKey, Role};
 use groundseg::{Engine, Family, Frame, Method, Params, Reference};
 
 /// The largest buffer of a role's plan at a size, in bytes.
 fn largest(width: u32, height: u32, role: Role, params: &Params) -> u64 {
+    sizes(width, height, role, params).0
+}
+
+/// The largest buffer and all the buffers of a role's plan, in bytes.
+fn sizes(width: u32, height: u32, role: Role, params: &Params) -> (u64, u64) {
     let key = PlanKey {
         width,
         height,
         role,
     };
     let plan = build_plan(key, params).unwrap();
-    plan.buffers
-        .iter()
-        .map(|b| 4 * b.words as u64)
-        .max()
-        .unwrap()
+    let most = plan.buffers.iter().map(|b| 4 * b.words as u64).max();
+    (most.unwrap(), plan.bytes())
 }
 
 /// Every backend, the oracle first, each holding at most `limit` bytes in
@@ -245,6 +247,15 @@ fn a_4096_by_4096_frame_in_bands_on_the_oracle_equals_the_fast_path() {
         err.contains("row bands") && err.contains("4096x4096"),
         "{err}"
     );
+    // With no limit at all, the oracle still runs a plan of gigabytes in
+    // bands (its memory bounded); the fused pass allocates no plan buffer.
+    let (_, all) = sizes(front.width, front.height, role, &params);
+    assert!(all > WHOLE_PLAN_BYTES);
+    let mut plain = oracle(&params);
+    assert!(plain
+        .band_rows(front.width, front.height, role)
+        .unwrap()
+        .is_some());
     // New parameters keep the engine's limit.
     let mut cpu = cpu.with_params(params.clone()).unwrap();
     assert_eq!(cpu.buffer_limit(), Some(64 << 20));
@@ -270,11 +281,11 @@ fn a_4096_by_2160_frame_on_the_gpu_equals_the_fast_path() {
         let (reference, expected) = fast_whole(&front, &bottom, method, &params);
         let rows = gpu.band_rows(front.width, front.height, role).unwrap();
         let limit = gpu.buffer_limit().expect("a GPU has a binding limit");
-        let whole = largest(front.width, front.height, role, &params);
+        let (most, all) = sizes(front.width, front.height, role, &params);
         assert_eq!(
             rows.is_some(),
-            whole > limit,
-            "{name}: bands where over the limit"
+            most > limit || all > WHOLE_PLAN_BYTES,
+            "{name}: bands where a buffer is over the limit or the plan over the budget"
         );
         println!(
             "{name} 4096x2160 on {}: limit {limit} bytes, bands of {rows:?} rows",

@@ -369,6 +369,13 @@ impl Backend for FastBackend {
         )
     }
 
+    fn allocates(&self, plan: &Plan) -> bool {
+        !matches!(
+            plan.fusion,
+            Some(Fusion::Colour(_) | Fusion::Laws(_) | Fusion::Edges(_))
+        )
+    }
+
     fn distributions(
         &mut self,
         id: PlanId,

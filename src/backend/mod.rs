@@ -121,6 +121,13 @@ pub trait Backend: Send {
         Ok(None)
     }
 
+    /// Whether a run of the plan allocates the plan's buffers (the
+    /// reference and a GPU do; the fast path's fused passes do not), so
+    /// that a large frame is better run in row bands.
+    fn allocates(&self, _plan: &Plan) -> bool {
+        true
+    }
+
     /// Runs the backend holds in flight at once (`submit` before the last
     /// `collect`): 1, or a GPU's `gpu::DEPTH`.
     fn depth(&self) -> usize {

@@ -42,6 +42,12 @@ impl Bands {
 /// stay cached side by side (and a band's memory stays bounded).
 pub const BAND_PLAN_BYTES: u64 = super::PLAN_BUDGET_BYTES / 4;
 
+/// The most bytes of all the buffers of a whole frame's plan: a larger
+/// one runs in bands where its backend allocates the buffers and the plan
+/// is row-local (so a GPU or the reference holds a few hundred MB at
+/// 4096x2160, not gigabytes), else whole.
+pub const WHOLE_PLAN_BYTES: u64 = super::PLAN_BUDGET_BYTES;
+
 /// The largest buffer of a plan: its name and bytes.
 fn largest_buffer(plan: &Plan) -> (&str, u64) {
     plan.buffers
@@ -180,20 +186,26 @@ impl Engine {
         }
     }
 
-    /// Whether the plan of `key` runs in bands on this backend, and how;
-    /// an error when it must and cannot (a plan that is not row-local, or
-    /// a frame whose bands would hold no row of their own).
+    /// Whether the plan of `key` runs in bands on this backend, and how: it
+    /// must where a buffer is over the limit, and does where its buffers
+    /// are over `WHOLE_PLAN_BYTES` and the backend allocates them; an
+    /// error where it must and cannot (a plan that is not row-local, or a
+    /// frame whose bands would hold no row of their own).
     pub(super) fn bands(&mut self, key: PlanKey) -> Result<Option<Bands>> {
-        let Some(limit) = self.buffer_limit() else {
-            return Ok(None);
-        };
         if let Some(b) = self.bands.get(&key) {
             return Ok(*b);
         }
+        let limit = self.buffer_limit();
         let plan = build_plan(key, &self.params)?;
         let (name, bytes) = largest_buffer(&plan);
-        let fits = |p: &Plan| largest_buffer(p).1 <= limit && p.bytes() <= BAND_PLAN_BYTES;
-        let bands = if bytes <= limit {
+        // Must: a buffer over the limit. Should: a plan whose buffers the
+        // backend allocates, over the budget of a whole frame's plan.
+        let must = limit.is_some_and(|l| bytes > l);
+        let should = plan.bytes() > WHOLE_PLAN_BYTES && self.backend.allocates(&plan);
+        let fits = |p: &Plan| {
+            limit.is_none_or(|l| largest_buffer(p).1 <= l) && p.bytes() <= BAND_PLAN_BYTES
+        };
+        let bands = if !must && !should {
             None
         } else {
             let fail = |reason: String| {
@@ -201,13 +213,19 @@ impl Engine {
                 width: key.width,
                 height: key.height,
                 reason: format!(
-                    "buffer `{name}` needs {bytes} bytes, over the {limit} bytes {} holds in one buffer, and {reason}",
+                    "buffer `{name}` needs {bytes} bytes, over the {} bytes {} holds in one buffer, and {reason}",
+                    limit.unwrap_or(0),
                     self.backend.name()
                 ),
             }
             };
-            let halo = crate::plan::halo(&plan, &readable(&plan))
-                .map_err(|why| fail(format!("the plan cannot run in row bands: {why}")))?;
+            let halo = match crate::plan::halo(&plan, &readable(&plan)) {
+                Ok(h) => h,
+                Err(why) if must => {
+                    return Err(fail(format!("the plan cannot run in row bands: {why}")))
+                }
+                Err(_) => return Ok(self.remember(key, None)), // it fits: whole
+            };
             let mut rows = key.height;
             loop {
                 let band = build_plan(
@@ -222,10 +240,14 @@ impl Engine {
                 }
                 // The buffers grow with the rows: shrink in proportion.
                 let (_, b) = largest_buffer(&band);
-                let shrink =
-                    (limit as f64 / b as f64).min(BAND_PLAN_BYTES as f64 / band.bytes() as f64);
+                let shrink = limit
+                    .map_or(1.0, |l| l as f64 / b as f64)
+                    .min(BAND_PLAN_BYTES as f64 / band.bytes() as f64);
                 rows = ((rows as f64 * shrink) as u32).min(rows - 1);
                 if rows <= 2 * halo {
+                    if !must {
+                        return Ok(self.remember(key, None));
+                    }
                     return Err(fail(format!(
                         "a band that fits leaves no row inside its {halo} rows of context on each side"
                     )));
@@ -233,8 +255,13 @@ impl Engine {
             }
             Some(Bands { rows, halo })
         };
+        Ok(self.remember(key, bands))
+    }
+
+    /// Keeps how frames of `key` run.
+    fn remember(&mut self, key: PlanKey, bands: Option<Bands>) -> Option<Bands> {
         self.bands.insert(key, bands);
-        Ok(bands)
+        bands
     }
 
     /// Runs the plan of `key` on a frame, in bands when the backend needs

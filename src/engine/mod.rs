@@ -25,6 +25,7 @@ mod bottom;
 mod cache;
 mod output;
 
+pub use bands::{BAND_PLAN_BYTES, WHOLE_PLAN_BYTES};
 pub use cache::PLAN_BUDGET_BYTES;
 use cache::{Cached, PlanCache};
 pub use output::{Output, Segmentation, Submitted};
