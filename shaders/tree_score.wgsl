@@ -12,13 +12,15 @@
 // the pixel left when its value is below refdata[thr_base + node].
 // Features 0..planes are the vector's planes, planes..2*planes the same
 // planes (their thresholds transformed on the host from bottom-relative
-// units), 2*planes the row position 1024*y/height.
+// units), 2*planes the row position 1024*(row0 + y)/height, where the
+// plan's rows are rows row0.. of a frame height rows high (the refdata
+// words at rows_at, written by the engine each run).
 // Twin: src/cpu/tree_score.rs. docs/SPEC.md, "Learned classifiers".
 
 struct Params {
     n: u32,          // pixels of the band
     width: u32,
-    height: u32,
+    rows_at: u32,    // refdata index of (row0, frame height)
     planes: u32,     // planes of the feature vector
     trees: u32,
     thr_base: u32,   // refdata index of node 0's threshold
@@ -38,7 +40,9 @@ const MAX_DEPTH: u32 = 32u;
 
 fn feature_value(f: u32, t: u32, y: u32) -> u32 {
     if (f >= 2u * params.planes) {
-        return (y * 1024u) / params.height;
+        let row0 = refdata[params.rows_at];
+        let height = max(refdata[params.rows_at + 1u], 1u);
+        return ((row0 + y) * 1024u) / height;
     }
     var plane = f;
     if (f >= params.planes) {

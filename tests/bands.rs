@@ -2,7 +2,8 @@
 //! larger than a backend holds runs in bands of whole rows with context on
 //! either side, and gives what the whole frame gives, word for word: every
 //! row-local method and bottom family on every backend, against the
-//! oracle run whole; the methods that are not row-local refused by name;
+//! oracle run whole (the learned methods' row position included); the
+//! network, not row-local, refused by name;
 //! and a 4096x2160 frame on the GPU, over lavapipe's 128 MiB binding limit.
 
 use crate::support::{assert_segmentations_equal, candidates, gpu_engine, oracle, random_frame};
@@ -129,9 +130,12 @@ fn front_frames_in_row_bands_equal_the_frame_whole() {
             .observe_bottom(&mut reference, &bottom, &Family::BOTTOM)
             .unwrap();
         whole.observe_front(&mut reference, &front).unwrap();
-        for method in Method::all() {
-            if matches!(method.name(), "learned" | "cnn") {
-                continue; // not row-local: refused below
+        // Every method, the learned ones with random trees on position
+        // features among them, except the networks (not row-local:
+        // refused below).
+        for method in crate::support::methods_for(&params) {
+            if method.name().starts_with("cnn") {
+                continue;
             }
             let role = Role::Front(method);
             let limit = largest(front.width, BAND, role, &params);
@@ -181,7 +185,7 @@ fn plans_that_are_not_row_local_are_refused_by_name_when_too_large() {
     whole
         .observe_bottom(&mut reference, &bottom, &Family::BOTTOM)
         .unwrap();
-    for (name, why) in [("learned", "row's position"), ("cnn", "grid of cells")] {
+    for (name, why) in [("cnn", "grid of cells")] {
         let method = Method::parse(name).unwrap();
         let limit = largest(front.width, BAND, Role::Front(method), &params);
         let mut e = oracle(&params).with_buffer_limit(limit);

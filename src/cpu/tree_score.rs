@@ -11,14 +11,17 @@
 //! `refdata[thr_base + node]`. Features `0..planes` are the vector's
 //! planes, `planes..2·planes` the same planes against thresholds the host
 //! transformed from bottom-relative units (docs/SPEC.md), and `2·planes`
-//! the row position `1024·y / height`.
+//! the row position `1024·(row0 + y) / height`: the plan's rows are rows
+//! `row0..` of a frame `height` rows high, the two refdata words at
+//! `rows_at` (the engine writes them each run, so a band of rows scores
+//! as the whole frame would).
 
 crate::uniform::uniform! {
     /// Uniform of the kernel; fields as in the shader.
     pub struct Params {
         n,
         width,
-        height,
+        rows_at,
         planes,
         trees,
         thr_base,
@@ -36,10 +39,18 @@ pub const OFFSET: u32 = 1 << 30;
 /// Steps a walk down one tree may take (the model's depth bound).
 pub const MAX_DEPTH: u32 = 32;
 
+/// The row position of the plan's row `y`: `1024·(row0 + y) / height`,
+/// with (row0, height) the refdata words at `rows_at` (a height of 0 read
+/// as 1).
+pub fn position(p: &Params, refdata: &[u32], y: u32) -> u32 {
+    let (row0, height) = (refdata[p.rows_at as usize], refdata[p.rows_at as usize + 1]);
+    ((row0 + y) * 1024) / height.max(1)
+}
+
 /// The value of feature `f` at the band's pixel `t` (row `y`).
-pub fn feature_value(p: &Params, vector: &[u32], f: u32, t: u32, y: u32) -> u32 {
+pub fn feature_value(p: &Params, refdata: &[u32], vector: &[u32], f: u32, t: u32, y: u32) -> u32 {
     if f >= 2 * p.planes {
-        return (y * 1024) / p.height;
+        return position(p, refdata, y);
     }
     let plane = if f >= p.planes { f - p.planes } else { f };
     vector[(plane * p.n + t) as usize]
@@ -60,7 +71,7 @@ pub fn run(p: &Params, vector: &[u32], model: &[u32], refdata: &[u32], count: &m
                     score += next as i32;
                     break;
                 }
-                let v = feature_value(p, vector, f, t, y);
+                let v = feature_value(p, refdata, vector, f, t, y);
                 node = if v < refdata[(p.thr_base + node) as usize] {
                     next
                 } else {

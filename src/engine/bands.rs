@@ -285,7 +285,9 @@ impl Engine {
         let mut whole: Vec<Vec<u32>> = Vec::new();
         for (first, kept, count) in bands.windows(frame.height) {
             let part = frame.rows(first, bands.rows);
-            let out = self.run(&part, band_key, refdata, &read)?;
+            let layout = crate::methods::ref_layout(key.role, &self.params);
+            let placed = refdata.map(|r| layout.placed(r, first, frame.height));
+            let out = self.run(&part, band_key, placed.as_deref(), &read)?;
             let plan = &self.cache.plans[&band_key].plan;
             let layouts = read(plan)
                 .into_iter()

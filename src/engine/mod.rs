@@ -228,17 +228,20 @@ impl Engine {
         Ok(key)
     }
 
-    /// The backend, the cached plan and the reference data of a front run.
+    /// The backend, the cached plan and the reference data of a front run
+    /// on a whole frame (the rows' words, where the layout has them, say
+    /// rows 0.. of a frame of the plan's height).
     fn front_inputs(
         &mut self,
         key: PlanKey,
         method: Method,
-    ) -> (&mut dyn Backend, &Cached, &[u32]) {
-        (
-            self.backend.as_mut(),
-            &self.cache.plans[&key],
-            &self.refdata[&method].1,
-        )
+    ) -> (&mut dyn Backend, &Cached, std::borrow::Cow<'_, [u32]>) {
+        let c = &self.cache.plans[&key];
+        let refdata = c
+            .plan
+            .layout
+            .placed(&self.refdata[&method].1, 0, c.plan.height);
+        (self.backend.as_mut(), c, refdata)
     }
 
     /// Starts segmenting a front frame with a method against the reference;
@@ -274,7 +277,7 @@ impl Engine {
         let key = self.front_plan(whole, reference, method)?;
         let (backend, c, refdata) = self.front_inputs(key, method);
         let read = read_set(&c.plan, output);
-        backend.submit(c.id, &c.plan, &frame.pixels, refdata, &read)?;
+        backend.submit(c.id, &c.plan, &frame.pixels, &refdata, &read)?;
         self.in_flight = 1;
         Ok(submitted(key))
     }
@@ -317,7 +320,7 @@ impl Engine {
         }
         let (backend, c, refdata) = self.front_inputs(key, method);
         let read = read_set(&c.plan, output);
-        backend.submit(c.id, &c.plan, &frame.pixels, refdata, &read)?;
+        backend.submit(c.id, &c.plan, &frame.pixels, &refdata, &read)?;
         self.in_flight += 1;
         Ok(Submitted {
             key,
@@ -466,7 +469,7 @@ impl Engine {
         let (backend, c, refdata) = self.front_inputs(key, method);
         let read = read_set(&c.plan, output);
         let rgbs: Vec<&[u32]> = frames.iter().map(|f| f.pixels.as_slice()).collect();
-        let outs = backend.run_batch(c.id, &c.plan, &rgbs, refdata, &read)?;
+        let outs = backend.run_batch(c.id, &c.plan, &rgbs, &refdata, &read)?;
         let plan = &self.cache.plans[&key].plan;
         Ok(outs
             .into_iter()
@@ -481,7 +484,7 @@ impl Engine {
         self.whole(Engine::key(frame, Role::Front(method)), "a trace")?;
         let key = self.front(frame, reference, method)?;
         let (backend, c, refdata) = self.front_inputs(key, method);
-        backend.trace(c.id, &c.plan, &frame.pixels, refdata)
+        backend.trace(c.id, &c.plan, &frame.pixels, &refdata)
     }
 
     /// Runs a method's front plan and returns the final contents of every
@@ -496,7 +499,7 @@ impl Engine {
         let key = self.front(frame, reference, method)?;
         let (backend, c, refdata) = self.front_inputs(key, method);
         let all: Vec<BufId> = (0..c.plan.buffers.len()).collect();
-        backend.submit(c.id, &c.plan, &frame.pixels, refdata, &all)?;
+        backend.submit(c.id, &c.plan, &frame.pixels, &refdata, &all)?;
         self.backend.collect()
     }
 
@@ -510,7 +513,7 @@ impl Engine {
         self.whole(Engine::key(frame, Role::Front(method)), "a profile")?;
         let key = self.front(frame, reference, method)?;
         let (backend, c, refdata) = self.front_inputs(key, method);
-        backend.profile(c.id, &c.plan, &frame.pixels, refdata)
+        backend.profile(c.id, &c.plan, &frame.pixels, &refdata)
     }
 }
 

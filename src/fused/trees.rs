@@ -14,7 +14,7 @@
 //! Values are first copied per block into a small feature-major table
 //! (the planes, then the row position), so the walk reads only L1.
 
-use crate::cpu::tree_score::{Params, LEAF, OFFSET};
+use crate::cpu::tree_score::{position, Params, LEAF, OFFSET};
 use rayon::prelude::*;
 
 /// Pixels scored together.
@@ -172,12 +172,12 @@ fn quick(p: &Params, model: &[u32], refdata: &[u32]) -> Option<Quick> {
 /// by QuickScorer when every tree has at most 64 leaves, else by walks.
 pub fn score(p: &Params, vector: &[u32], model: &[u32], refdata: &[u32], count: &mut [u32]) {
     match quick(p, model, refdata) {
-        Some(q) => score_quick(p, &q, vector, count),
+        Some(q) => score_quick(p, &q, vector, refdata, count),
         None => score_walk(p, vector, model, refdata, count),
     }
 }
 
-fn score_quick(p: &Params, q: &Quick, vector: &[u32], count: &mut [u32]) {
+fn score_quick(p: &Params, q: &Quick, vector: &[u32], refdata: &[u32], count: &mut [u32]) {
     let (n, first) = (p.n as usize, p.first as usize);
     let (planes, trees) = (p.planes as usize, p.trees as usize);
     count[first..first + n]
@@ -190,7 +190,7 @@ fn score_quick(p: &Params, q: &Quick, vector: &[u32], count: &mut [u32]) {
                 live.fill(u64::MAX);
                 for row in 0..=planes {
                     let x = if row == planes {
-                        (((first + t) as u32 / p.width) * 1024) / p.height
+                        position(p, refdata, (first + t) as u32 / p.width)
                     } else {
                         vector[row * n + t]
                     };
@@ -231,7 +231,7 @@ pub fn score_walk(p: &Params, vector: &[u32], model: &[u32], refdata: &[u32], co
                 }
                 for j in 0..len {
                     let y = ((first + start + j) as u32) / p.width;
-                    table[p.planes as usize * BLOCK + j] = (y * 1024) / p.height;
+                    table[p.planes as usize * BLOCK + j] = position(p, refdata, y);
                 }
                 let mut score = [p.bias as i32; BLOCK];
                 for &(root, depth) in &w.trees {

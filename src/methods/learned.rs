@@ -185,7 +185,7 @@ impl Recipe for Learned {
 
     /// No fences; one threshold word per node of the model.
     fn layout(&self, _params: &Params) -> RefLayout {
-        RefLayout::new(0, self.model().map_or(0, Model::nodes))
+        RefLayout::new(0, self.model().map_or(0, Model::nodes)).with_rows()
     }
 
     fn build(&self, b: &mut Builder, params: &Params) -> (Vec<FeatureBuf>, Vec<FeatureBuf>) {
@@ -229,7 +229,10 @@ impl Recipe for Learned {
             let p = tree_score::Params {
                 n: band,
                 width,
-                height,
+                rows_at: b
+                    .layout
+                    .rows
+                    .expect("the learned layout has the rows' words"),
                 planes,
                 trees,
                 thr_base: b.layout.q_base,
@@ -313,7 +316,7 @@ mod tests {
                         [(s >> 61) as usize % 5]
                 })
                 .collect();
-            let refdata: Vec<u32> = model
+            let mut refdata: Vec<u32> = model
                 .splits
                 .iter()
                 .map(|sp| match sp {
@@ -322,10 +325,13 @@ mod tests {
                     None => 0,
                 })
                 .collect();
+            // The plan's rows as rows 0.. or a band's further down a taller frame.
+            let rows_at = refdata.len() as u32;
+            refdata.extend([seed as u32 % 7, height + seed as u32 % 11]);
             let p = Params {
                 n,
                 width,
-                height,
+                rows_at,
                 planes: 5,
                 trees: model.trees(),
                 thr_base: 0,

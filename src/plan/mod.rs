@@ -95,6 +95,10 @@ pub struct RefLayout {
     pub q_base: u32,
     /// Word of the edge threshold.
     pub thr_index: u32,
+    /// Where the layout has them: the words of (first row of the rows the
+    /// plan runs on, the whole frame's height), which the engine writes
+    /// before each run (`placed`).
+    pub rows: Option<u32>,
     /// Total words.
     pub len: u32,
 }
@@ -108,7 +112,38 @@ impl RefLayout {
             fences,
             q_base,
             thr_index,
+            rows: None,
             len: thr_index + 1,
+        }
+    }
+
+    /// The same layout with the two words of the rows' place in the frame
+    /// after the rest.
+    pub fn with_rows(self) -> RefLayout {
+        RefLayout {
+            rows: Some(self.len),
+            len: self.len + 2,
+            ..self
+        }
+    }
+
+    /// The reference data of a run on the rows `first..` of a frame
+    /// `height` rows high: `refdata` with the rows' words set, where the
+    /// layout has them.
+    pub fn placed<'a>(
+        &self,
+        refdata: &'a [u32],
+        first: u32,
+        height: u32,
+    ) -> std::borrow::Cow<'a, [u32]> {
+        match self.rows {
+            None => std::borrow::Cow::Borrowed(refdata),
+            Some(at) => {
+                let mut r = refdata.to_vec();
+                r[at as usize] = first;
+                r[at as usize + 1] = height;
+                std::borrow::Cow::Owned(r)
+            }
         }
     }
 }

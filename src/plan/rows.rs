@@ -29,9 +29,8 @@ fn step_reach(step: &Step) -> Result<u32, String> {
         | Kernel::Mask
         | Kernel::GatherPlanes
         | Kernel::UlrichClassify => 0,
-        Kernel::TreeScore => {
-            return Err("its tree scores read the row's position in the frame".into())
-        }
+        // The row's position in the frame from the refdata's rows words.
+        Kernel::TreeScore => 0,
         Kernel::CnnInput | Kernel::Conv | Kernel::CnnExpand => {
             return Err("its network reads a grid of cells sized by the frame".into())
         }
