@@ -289,7 +289,7 @@ fn stream(
     let mut sent = 0;
     loop {
         let more = sent < runs && (sent < 3 || start.elapsed() < budget);
-        if more && queued.len() < engine.depth() {
+        if more && (queued.is_empty() || engine.can_submit_next()) {
             let f = &fronts[sent % fronts.len()];
             queued.push_back(engine.submit_next(f, reference, method, Output::MASK)?);
             sent += 1;

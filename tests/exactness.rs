@@ -519,7 +519,7 @@ fn a_stream_with_runs_in_flight_equals_its_frames_one_by_one() {
     let bottom = random_frame(79, w, h, 5);
     for mut engine in crate::support::every_backend(&params) {
         let name = engine.backend_name();
-        for method in ["hsv-outlier", "laws-outlier"] {
+        for method in ["hsv-outlier", "laws-outlier", "learned"] {
             let method = Method::parse(method).unwrap();
             let mut reference = Reference::new(3);
             engine
@@ -557,6 +557,21 @@ fn a_stream_with_runs_in_flight_equals_its_frames_one_by_one() {
                 engine.collect(s).unwrap();
             }
             if depth > 1 {
+                // A later run collected first is its own frame's, and
+                // drops the one before it, whose token is then refused.
+                let a = engine
+                    .submit_next(&frames[0], &reference, method, Output::MASK)
+                    .unwrap();
+                let b = engine
+                    .submit_next(&frames[1], &reference, method, Output::MASK)
+                    .unwrap();
+                let got = engine.collect(b).unwrap();
+                let err = engine.collect(a).unwrap_err().to_string();
+                assert!(err.contains("dropped already"), "[{name}]: {err}");
+                let want = engine
+                    .segment(&frames[1], &reference, method, Output::MASK)
+                    .unwrap();
+                assert_eq!(got.mask, want.mask, "[{name}]: the later run's own mask");
                 let first = engine
                     .submit_next(&frames[0], &reference, method, Output::MASK)
                     .unwrap();
@@ -568,6 +583,53 @@ fn a_stream_with_runs_in_flight_equals_its_frames_one_by_one() {
                 assert!(err.contains("plan already made"), "[{name}]: {err}");
                 engine.collect(first).unwrap();
             }
+        }
+    }
+}
+
+#[test]
+fn a_stream_of_frames_in_row_bands_equals_its_frames_one_by_one() {
+    // A banded frame runs whole at `submit`, so a stream of them on a GPU
+    // waits for each before the next.
+    let params = Params::default();
+    let (w, h) = (67, 45);
+    let frames: Vec<Frame> = (0..3).map(|k| random_frame(60 + k, w, h, 3)).collect();
+    let bottom = random_frame(69, w, h, 5);
+    let method = Method::parse("hsv-outlier").unwrap();
+    let mut cpu = oracle(&params);
+    let mut reference = Reference::new(3);
+    cpu.observe_bottom(&mut reference, &bottom, method.families())
+        .unwrap();
+    let alone: Vec<_> = frames
+        .iter()
+        .map(|f| cpu.segment(f, &reference, method, Output::COUNTS).unwrap())
+        .collect();
+    let key = PlanKey {
+        width: w,
+        height: 20,
+        role: Role::Front(method),
+    };
+    let plan = groundseg::methods::build_plan(key, &params).unwrap();
+    let limit = plan
+        .buffers
+        .iter()
+        .map(|b| 4 * b.words as u64)
+        .max()
+        .unwrap();
+    for engine in crate::support::every_backend(&params) {
+        let mut engine = engine.with_buffer_limit(limit);
+        let name = engine.backend_name();
+        assert!(engine
+            .band_rows(w, h, Role::Front(method))
+            .unwrap()
+            .is_some());
+        let group: Vec<&Frame> = frames.iter().collect();
+        let stream = engine
+            .segment_stream(&group, &reference, method, Output::COUNTS)
+            .unwrap();
+        assert_eq!(stream.len(), frames.len());
+        for (k, (s, a)) in stream.iter().zip(&alone).enumerate() {
+            assert_segmentations_equal(&format!("[{name}] banded stream frame {k}"), a, s);
         }
     }
 }

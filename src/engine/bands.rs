@@ -275,8 +275,10 @@ impl Engine {
         refdata: Option<&[u32]>,
         read: impl Fn(&Plan) -> Vec<BufId>,
     ) -> Result<(Vec<Vec<u32>>, PlanKey)> {
+        let layout = crate::methods::ref_layout(key.role, &self.params);
         let Some(bands) = self.bands(key)? else {
-            return Ok((self.run(frame, key, refdata, read)?, key));
+            let placed = refdata.map(|r| layout.placed(r, 0, frame.height));
+            return Ok((self.run(frame, key, placed.as_deref(), read)?, key));
         };
         let band_key = PlanKey {
             height: bands.rows,
@@ -285,7 +287,6 @@ impl Engine {
         let mut whole: Vec<Vec<u32>> = Vec::new();
         for (first, kept, count) in bands.windows(frame.height) {
             let part = frame.rows(first, bands.rows);
-            let layout = crate::methods::ref_layout(key.role, &self.params);
             let placed = refdata.map(|r| layout.placed(r, first, frame.height));
             let out = self.run(&part, band_key, placed.as_deref(), &read)?;
             let plan = &self.cache.plans[&band_key].plan;

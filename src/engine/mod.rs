@@ -57,6 +57,10 @@ pub struct Engine {
     bands: HashMap<PlanKey, Option<bands::Bands>>,
     /// A banded front run, done at `submit`, waiting for `collect`.
     finished: Option<Vec<Vec<u32>>>,
+    /// Runs submitted and collected so far: `collect` takes the runs in
+    /// the order they were submitted.
+    submitted: u64,
+    collected: u64,
 }
 
 impl Engine {
@@ -72,6 +76,8 @@ impl Engine {
             buffer_limit: None,
             bands: HashMap::new(),
             finished: None,
+            submitted: 0,
+            collected: 0,
         })
     }
 
@@ -254,12 +260,6 @@ impl Engine {
         output: Output,
     ) -> Result<Submitted> {
         let whole = Engine::key(frame, Role::Front(method));
-        let submitted = |key| Submitted {
-            key,
-            height: frame.height,
-            output,
-            captured: frame.captured,
-        };
         if let Some(bands) = self.bands(whole)? {
             // Too large for the backend's buffers: every band runs now, and
             // `collect` returns the stitched result.
@@ -272,14 +272,32 @@ impl Engine {
             let (out, _) = self.run_rows(frame, whole, Some(&refdata), |p| read_set(p, output))?;
             self.finished = Some(out);
             self.in_flight = 1;
-            return Ok(submitted(key));
+            return Ok(self.token(key, frame, output));
         }
         let key = self.front_plan(whole, reference, method)?;
         let (backend, c, refdata) = self.front_inputs(key, method);
         let read = read_set(&c.plan, output);
         backend.submit(c.id, &c.plan, &frame.pixels, &refdata, &read)?;
         self.in_flight = 1;
-        Ok(submitted(key))
+        Ok(self.token(key, frame, output))
+    }
+
+    /// The token of the run just submitted, numbered in order.
+    fn token(&mut self, key: PlanKey, frame: &Frame, output: Output) -> Submitted {
+        self.submitted += 1;
+        Submitted {
+            key,
+            seq: self.submitted - 1,
+            height: frame.height,
+            output,
+            captured: frame.captured,
+        }
+    }
+
+    /// Whether `submit_next` can take a run now (the backend has room, and
+    /// no banded run, done whole at `submit`, waits to be collected).
+    pub fn can_submit_next(&self) -> bool {
+        self.in_flight == 0 || (self.finished.is_none() && self.in_flight < self.backend.depth())
     }
 
     /// `submit` while runs are in flight, on a backend that holds more
@@ -322,12 +340,7 @@ impl Engine {
         let read = read_set(&c.plan, output);
         backend.submit(c.id, &c.plan, &frame.pixels, &refdata, &read)?;
         self.in_flight += 1;
-        Ok(Submitted {
-            key,
-            height: frame.height,
-            output,
-            captured: frame.captured,
-        })
+        Ok(self.token(key, frame, output))
     }
 
     /// Segments a stream of front frames with up to the backend's `depth`
@@ -342,28 +355,59 @@ impl Engine {
     ) -> Result<Vec<Segmentation>> {
         let mut out = Vec::with_capacity(frames.len());
         let mut queued = std::collections::VecDeque::new();
-        for f in frames {
-            if queued.len() >= self.backend.depth() {
-                out.push(self.collect(queued.pop_front().expect("one queued"))?);
-            }
-            match self.submit_next(f, reference, method, output) {
-                Ok(s) => queued.push_back(s),
-                Err(e) => {
-                    for s in queued {
-                        let _ = self.collect(s);
+        let mut next = frames.iter();
+        let result = loop {
+            let f = next.next();
+            // Collect while the engine has no room (or the frames are done).
+            let mut failed = None;
+            while !queued.is_empty() && (f.is_none() || !self.can_submit_next()) {
+                match self.collect(queued.pop_front().expect("one queued")) {
+                    Ok(seg) => out.push(seg),
+                    Err(e) => {
+                        failed = Some(e);
+                        break;
                     }
-                    return Err(e);
                 }
             }
-        }
-        for s in queued {
-            out.push(self.collect(s)?);
+            if let Some(e) = failed {
+                break Err(e);
+            }
+            let Some(f) = f else { break Ok(()) };
+            match self.submit_next(f, reference, method, output) {
+                Ok(s) => queued.push_back(s),
+                Err(e) => break Err(e),
+            }
+        };
+        if let Err(e) = result {
+            // Nothing is left in flight behind an error.
+            for s in queued {
+                let _ = self.collect(s);
+            }
+            return Err(e);
         }
         Ok(out)
     }
 
-    /// Waits for a submitted frame and returns its segmentation.
+    /// Waits for a submitted frame and returns its segmentation. Runs come
+    /// back in the order they were submitted: collecting a later run first
+    /// drops the runs before it (their tokens then give an error).
     pub fn collect(&mut self, submitted: Submitted) -> Result<Segmentation> {
+        if submitted.seq < self.collected {
+            return Err(Error::Backend(format!(
+                "run {} was collected or dropped already (runs come back in the order they were submitted)",
+                submitted.seq
+            )));
+        }
+        // A later run collected first drops the runs before it, so that
+        // every result is its own token's and nothing is left behind.
+        while self.collected < submitted.seq {
+            self.collected += 1;
+            self.in_flight = self.in_flight.saturating_sub(1);
+            if self.finished.take().is_none() {
+                let _ = self.backend.collect();
+            }
+        }
+        self.collected += 1;
         self.in_flight = self.in_flight.saturating_sub(1);
         let out = match self.finished.take() {
             Some(out) => out,

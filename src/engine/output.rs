@@ -53,6 +53,8 @@ pub struct Segmentation {
 #[derive(Debug)]
 pub struct Submitted {
     pub(super) key: PlanKey,
+    /// Its place in the order of submission.
+    pub(super) seq: u64,
     /// The frame's height (the plan's, or more when it ran in bands).
     pub(super) height: u32,
     pub(super) output: Output,

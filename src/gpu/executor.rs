@@ -46,12 +46,12 @@ struct Batch {
     backs: Vec<wgpu::Buffer>,
 }
 
-/// A submitted run: the plan, its submission and the read-back buffers
-/// (of `slot`) being mapped.
+/// A submitted run: the plan, its submission and its read-back buffers
+/// being mapped (handles of its own, so that a run behind it that fails
+/// and drops the plan leaves this one whole).
 struct Pending {
     plan: PlanId,
-    read: Vec<BufId>,
-    slot: usize,
+    backs: Vec<wgpu::Buffer>,
     index: wgpu::SubmissionIndex,
     mapped: Mapped,
 }
@@ -451,12 +451,15 @@ impl GpuBackend {
             encoder.copy_buffer_to_buffer(src, 0, s, 0, src.size());
         }
         let index = self.ctx.queue.submit([encoder.finish()]);
+        let backs: Vec<wgpu::Buffer> = read
+            .iter()
+            .map(|&b| gp.staging[&(b, slot)].clone())
+            .collect();
         Pending {
             plan: id,
-            read: read.to_vec(),
-            slot,
+            mapped: map_all(backs.iter()),
+            backs,
             index,
-            mapped: map_all(read.iter().map(|&b| &gp.staging[&(b, slot)])),
         }
     }
 
@@ -486,14 +489,9 @@ impl GpuBackend {
 
     /// Waits for a submitted run and copies out its read-back buffers.
     fn wait(&mut self, pending: Pending) -> Result<Vec<Vec<u32>>> {
-        self.wait_mapped(&pending.mapped, pending.read.len(), Some(pending.index))?;
-        let gp = self
-            .plans
-            .get(&pending.plan)
-            .ok_or_else(|| Error::Gpu("the run's plan was dropped after an error".into()))?;
-        let mut out = Vec::with_capacity(pending.read.len());
-        for &b in &pending.read {
-            let s = &gp.staging[&(b, pending.slot)];
+        self.wait_mapped(&pending.mapped, pending.backs.len(), Some(pending.index))?;
+        let mut out = Vec::with_capacity(pending.backs.len());
+        for s in &pending.backs {
             let view = s
                 .get_mapped_range(..)
                 .map_err(|e| Error::Gpu(format!("reading back: {e:?}")))?;
@@ -592,7 +590,9 @@ impl Backend for GpuBackend {
         let id = pending.plan;
         let out = self.wait(pending);
         if out.is_err() {
-            self.plans.remove(&id); // mappings may be left behind
+            // Mappings may be left behind; a run still in flight keeps
+            // handles of its own read-back buffers.
+            self.plans.remove(&id);
         }
         out
     }
