@@ -457,24 +457,34 @@ fn fused_gpu_list_on_the_twins_equals_the_full_plan() {
     }
 }
 
+/// The methods the multi-frame tests (batches, streams) run, each with
+/// the reference of `bottom` made on the engine under test.
+fn multi_frame_cases(engine: &mut Engine, bottom: &Frame) -> Vec<(Method, Reference)> {
+    ["hsv-outlier", "laws-outlier", "learned"]
+        .iter()
+        .map(|name| {
+            let method = Method::parse(name).unwrap();
+            let mut reference = Reference::new(3);
+            engine
+                .observe_bottom(&mut reference, bottom, method.families())
+                .unwrap();
+            (method, reference)
+        })
+        .collect()
+}
+
 /// A batch (`Engine::segment_batch`: on a GPU, every frame in one
 /// submission) segments each frame as `segment` does one by one, on every
 /// backend, for the fused count-and-mask runs and the full ones; frames of
 /// two sizes in one batch are refused with an error.
 #[test]
 fn a_batch_equals_its_frames_one_by_one() {
-    let params = Params::default();
     let (w, h) = (67, 45);
     let frames: Vec<Frame> = (0..3).map(|k| random_frame(80 + k, w, h, 3)).collect();
     let bottom = random_frame(90, w, h, 5);
-    for mut engine in crate::support::every_backend(&params) {
+    for mut engine in crate::support::every_backend(&Params::default()) {
         let name = engine.backend_name();
-        for method in ["hsv-outlier", "laws-outlier", "learned"] {
-            let method = Method::parse(method).unwrap();
-            let mut reference = Reference::new(3);
-            engine
-                .observe_bottom(&mut reference, &bottom, method.families())
-                .unwrap();
+        for (method, reference) in multi_frame_cases(&mut engine, &bottom) {
             for output in [Output::MASK, Output::COUNTS, Output::ALL] {
                 let case = format!("[{name}] {method} {output:?}");
                 let group: Vec<&Frame> = frames.iter().collect();
@@ -513,18 +523,12 @@ fn a_stream_with_runs_in_flight_equals_its_frames_one_by_one() {
     // On a GPU two runs are in flight (frame N+1 uploaded and queued
     // behind frame N, read back into its own slot); the CPU backends hold
     // one. Either way the masks come back in order, each its frame's own.
-    let params = Params::default();
     let (w, h) = (67, 45);
     let frames: Vec<Frame> = (0..5).map(|k| random_frame(70 + k, w, h, 3)).collect();
     let bottom = random_frame(79, w, h, 5);
-    for mut engine in crate::support::every_backend(&params) {
+    for mut engine in crate::support::every_backend(&Params::default()) {
         let name = engine.backend_name();
-        for method in ["hsv-outlier", "laws-outlier", "learned"] {
-            let method = Method::parse(method).unwrap();
-            let mut reference = Reference::new(3);
-            engine
-                .observe_bottom(&mut reference, &bottom, method.families())
-                .unwrap();
+        for (method, reference) in multi_frame_cases(&mut engine, &bottom) {
             for output in [Output::MASK, Output::COUNTS, Output::ALL] {
                 let case = format!("[{name}] {method} {output:?}");
                 let group: Vec<&Frame> = frames.iter().collect();

@@ -222,6 +222,13 @@ impl Engine {
     ) -> Result<PlanKey> {
         self.idle()?;
         self.cache.get(key, &self.params, self.backend.as_mut())?;
+        self.fresh_refdata(key, reference, method)?;
+        Ok(key)
+    }
+
+    /// Remakes the method's reference data for the cached plan of `key`
+    /// when the reference has changed since it was made.
+    fn fresh_refdata(&mut self, key: PlanKey, reference: &Reference, method: Method) -> Result<()> {
         let fresh = self
             .refdata
             .get(&method)
@@ -231,7 +238,7 @@ impl Engine {
             let data = method.refdata(reference, &self.params, &layout)?;
             self.refdata.insert(method, (reference.version(), data));
         }
-        Ok(key)
+        Ok(())
     }
 
     /// The backend, the cached plan and the reference data of a front run
@@ -327,15 +334,7 @@ impl Engine {
         if !self.cache.plans.contains_key(&key) {
             return busy("a run behind another needs a plan already made");
         }
-        let fresh = self
-            .refdata
-            .get(&method)
-            .is_some_and(|(v, _)| *v == reference.version());
-        if !fresh {
-            let layout = self.cache.plans[&key].plan.layout;
-            let data = method.refdata(reference, &self.params, &layout)?;
-            self.refdata.insert(method, (reference.version(), data));
-        }
+        self.fresh_refdata(key, reference, method)?;
         let (backend, c, refdata) = self.front_inputs(key, method);
         let read = read_set(&c.plan, output);
         backend.submit(c.id, &c.plan, &frame.pixels, &refdata, &read)?;
