@@ -379,8 +379,12 @@ fn row_responses(f: &Frame, y: usize, ga: usize, s: &mut Scratch) -> usize {
 #[inline(always)]
 fn responses(f: &Frame, src: usize, ga: usize, s: &mut Scratch, k: usize) {
     let (w, h) = (f.width, f.height);
-    let slots: [usize; 5] =
-        std::array::from_fn(|j| row_responses(f, clamp(src as isize + j as isize - 2, h), ga, s));
+    // A plain loop: in array::from_fn the row filter was left a call,
+    // outside the AVX2 build.
+    let mut slots = [0usize; 5];
+    for (j, slot) in slots.iter_mut().enumerate() {
+        *slot = row_responses(f, clamp(src as isize + j as isize - 2, h), ga, s);
+    }
     let ring = &mut s.ring[(src % k) * w..(src % k + 1) * w];
     for (x, r) in ring.iter_mut().enumerate() {
         let mut acc = [0i32; 16];
@@ -425,14 +429,16 @@ fn energies_row(
         for p in 0..16 {
             acc[p] += enter[p];
         }
-        let maps: [u32; 9] = std::array::from_fn(|m| {
+        // A plain loop (array::from_fn here was left a call a pixel).
+        let mut maps = [0u32; 9];
+        for (m, v) in maps.iter_mut().enumerate() {
             let e = acc[PAIRS[m][0] as usize] + acc[PAIRS[m][1] as usize];
-            if spec.normalise {
+            *v = if spec.normalise {
                 ratio256(e, acc[0])
             } else {
                 e
-            }
-        });
+            };
+        }
         let leave = s.padded[x];
         for p in 0..16 {
             acc[p] -= leave[p];
