@@ -1,16 +1,19 @@
 // colour_outliers.wgsl: the fused front test of one colour channel, for a
-// run that reads only the count and the mask. Each thread owns one column
-// and one run of rows, and keeps its pixel's whole window in registers:
-// the bin counts, the sum and the sum of squares, slid down the rows
-// (the entering row of 2r+1 samples added before the leaving one is taken
-// away). For each pixel it counts, as outlier_count does over the feature
-// planes, the bins and the three statistics (computed as window_stats
-// computes them) outside their fences, so that no feature plane is
-// written or read. Twin: src/cpu/colour_outliers.rs.
-// docs/SPEC.md, "The fused GPU test".
+// run that reads only the count and the mask. A workgroup owns a tile of
+// WG columns and one run of rows; each thread owns one column of it and
+// keeps its pixel's whole window in registers: the bin counts, the sum and
+// the sum of squares, slid down the rows (the entering row of 2r+1 samples
+// added before the leaving one is taken away). Every sample the tile's
+// windows hold, with its bin, is read from the channel plane once into
+// workgroup memory and shared by the tile's threads: about 3 reads of the
+// plane a pixel rather than 2(2r+1), and one barrier. For each pixel it counts, as
+// outlier_count does over the feature planes, the bins and the three
+// statistics (computed as window_stats computes them) outside their
+// fences, so that no feature plane is written or read. Twin:
+// src/cpu/colour_outliers.rs. docs/SPEC.md, "The fused GPU test".
 
 struct Params {
-    n: u32,           // threads: width * segments
+    n: u32,           // threads: WG * tiles * segments
     width: u32,
     height: u32,
     radius: u32,      // (window - 1) / 2
@@ -23,6 +26,8 @@ struct Params {
     fence_base: u32,  // refdata index of (lo, hi) of the channel's first bin
     accumulate: u32,  // 1: add to the existing count
     bin_mul: u32,     // ceil(2^21 / range): the bin is (v * bins * bin_mul) >> 21
+    tile: u32,        // columns a workgroup owns: WG (the twin reads it here)
+    tiles: u32,       // ceil(width / WG): the tiles of a row
 }
 
 @group(0) @binding(0) var<uniform> params: Params;
@@ -48,27 +53,73 @@ fn outside(v: u32, fence: u32) -> u32 {
     return select(0u, 1u, v < refdata[f] || v > refdata[f + 1u]);
 }
 
+// The samples a workgroup reads, with their bins, as 16-bit entries
+// (value in bits 0..8, bin in bits 8..16), two a word: rows
+// clamp(y0 − r) .. clamp(y1 − 1 + r) of columns clamp(x0 − r) ..
+// clamp(x0 + WG − 1 + r), row-major with stride WG + 2r. At most
+// (FUSED_ROWS + 30)·(WG + 30) entries: TILE_WORDS words (11.4 KiB).
+var<workgroup> tile: array<u32, TILE_WORDS>;
+
+fn entry(x: i32, y: i32) -> u32 {
+    let v = sample(x, y);
+    return v | (bin_of(v) << 8u);
+}
+
+// Entry k of the tile: its value | bin << 8.
+fn tile_entry(k: u32) -> u32 {
+    return (tile[k >> 1u] >> (16u * (k & 1u))) & 65535u;
+}
+
 @compute @workgroup_size(WG)
-fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
-    let t = flat_index(gid, nwg);
-    if (t >= params.n) {
+fn main(
+    @builtin(local_invocation_index) lx: u32,
+    @builtin(workgroup_id) wid: vec3<u32>,
+    @builtin(num_workgroups) nwg: vec3<u32>,
+) {
+    // Uniform over the workgroup: which tile and run of rows it owns.
+    let g = wid.x + wid.y * nwg.x;
+    if (g >= params.tiles * params.segments) {
         return;
     }
-    let x = i32(t % params.width);
-    let seg = t / params.width;
+    let x0 = i32((g % params.tiles) * WG);
+    let seg = g / params.tiles;
+    let x = x0 + i32(lx);
     let r = i32(params.radius);
+    let d = 2u * params.radius + 1u;
     let y_start = seg * params.seg_rows;
     let y_end = min(params.height, y_start + params.seg_rows);
+    // Every sample of the workgroup's windows into the tile, a thread
+    // writing whole words (so no two threads write one word), then one
+    // barrier: from here on a thread reads only workgroup memory.
+    let stride = WG + 2u * params.radius;
+    let entries = (y_end - y_start + 2u * params.radius) * stride;
+    for (var k = lx; 2u * k < entries; k += WG) {
+        var word = 0u;
+        for (var h = 0u; h < 2u; h++) {
+            let e = 2u * k + h;
+            if (e < entries) {
+                let ex = x0 - r + i32(e % stride);
+                let ey = i32(y_start) - r + i32(e / stride);
+                word |= entry(ex, ey) << (16u * h);
+            }
+        }
+        tile[k] = word;
+    }
+    workgroupBarrier();
     var hist: array<u32, 32>;
     var s1 = 0u;
     var s2 = 0u;
-    for (var j = i32(y_start) - r; j <= i32(y_start) + r; j++) {
-        for (var i = x - r; i <= x + r; i++) {
-            let v = sample(i, j);
-            hist[bin_of(v)] += 1u;
+    for (var j = 0u; j < d; j++) {
+        for (var i = 0u; i < d; i++) {
+            let e = tile_entry(j * stride + lx + i);
+            let v = e & 255u;
+            hist[e >> 8u] += 1u;
             s1 += v;
             s2 += v * v;
         }
+    }
+    if (x >= i32(params.width)) {
+        return;
     }
     let area = params.area;
     let total = nlogn[area];
@@ -93,17 +144,20 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
             + outside(entropy, params.bins + 2u);
         count[p] = c;
         if (y + 1u < y_end) {
-            let enter = i32(y) + r + 1;
-            let leave = i32(y) - r;
-            for (var i = x - r; i <= x + r; i++) {
-                let ve = sample(i, enter);
-                hist[bin_of(ve)] += 1u;
+            // Local rows: y − y_start + 2r + 1 enters, y − y_start leaves.
+            let enter = (y - y_start + d) * stride + lx;
+            let leave = (y - y_start) * stride + lx;
+            for (var i = 0u; i < d; i++) {
+                let e = tile_entry(enter + i);
+                let ve = e & 255u;
+                hist[e >> 8u] += 1u;
                 s1 += ve;
                 s2 += ve * ve;
             }
-            for (var i = x - r; i <= x + r; i++) {
-                let vl = sample(i, leave);
-                hist[bin_of(vl)] -= 1u;
+            for (var i = 0u; i < d; i++) {
+                let e = tile_entry(leave + i);
+                let vl = e & 255u;
+                hist[e >> 8u] -= 1u;
                 s1 -= vl;
                 s2 -= vl * vl;
             }

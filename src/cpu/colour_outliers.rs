@@ -1,7 +1,9 @@
 //! Twin of `shaders/colour_outliers.wgsl`: per pixel, the bins and the
 //! three statistics of one colour channel's window that fall outside their
 //! fences, from the channel plane alone (each thread's column and run of
-//! rows slid as the shader slides them).
+//! rows slid as the shader slides them; the shader shares a tile's row of
+//! samples through workgroup memory, which changes what a thread reads
+//! from where, not which samples enter and leave its window).
 
 use super::common::{channel_value, clamp_coord};
 use super::window_stats;
@@ -22,7 +24,20 @@ crate::uniform::uniform! {
         fence_base,
         accumulate,
         bin_mul,
+        tile,
+        tiles,
     }
+}
+
+/// Rows each workgroup of the shader slides down (its first window costs
+/// (2r+1)² samples of workgroup memory, each further row 2·(2r+1)).
+pub const FUSED_ROWS: u32 = 32;
+
+/// Words of the shader's workgroup tile for tiles of `columns` columns:
+/// (FUSED_ROWS + 2r)·(columns + 2r) 16-bit entries at the largest
+/// radius, 15, two a word.
+pub const fn tile_words(columns: u32) -> u32 {
+    ((FUSED_ROWS + 30) * (columns + 30)).div_ceil(2)
 }
 
 /// The multiplier of `bin_of`: ceil(2^21 / range).
@@ -52,8 +67,13 @@ fn outside(p: &Params, refdata: &[u32], v: u32, fence: u32) -> u32 {
 pub fn run(p: &Params, channels: &[u32], refdata: &[u32], nlogn: &[u32], count: &mut [u32]) {
     let r = p.radius as i32;
     for t in 0..p.n {
-        let x = (t % p.width) as i32;
-        let y_start = (t / p.width) * p.seg_rows;
+        // Thread lx of workgroup g owns column (g mod tiles)·tile + lx.
+        let (g, lx) = (t / p.tile, t % p.tile);
+        let x = ((g % p.tiles) * p.tile + lx) as i32;
+        if x >= p.width as i32 {
+            continue;
+        }
+        let y_start = (g / p.tiles) * p.seg_rows;
         let y_end = p.height.min(y_start + p.seg_rows);
         let mut hist = [0u32; 32];
         let (mut s1, mut s2) = (0u32, 0u32);

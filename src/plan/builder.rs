@@ -8,7 +8,7 @@ use crate::cpu::{
     outlier_count, ulrich_blur,
 };
 use crate::error::Result;
-use crate::kernels::{words, Kernel};
+use crate::kernels::{words, Kernel, WORKGROUP};
 use crate::uniform::Uniform;
 
 /// A plan under construction.
@@ -38,9 +38,7 @@ pub struct Builder {
     mask_steps: Option<Vec<Step>>,
 }
 
-/// Rows each thread of a fused GPU test slides down (its first window costs
-/// (2r+1)² samples, each further row 2·(2r+1)).
-pub const FUSED_ROWS: u32 = 32;
+pub use crate::cpu::colour_outliers::FUSED_ROWS;
 
 impl Builder {
     /// A plan for a frame size (checked) and refdata layout, with its inputs
@@ -139,6 +137,7 @@ impl Builder {
     ) {
         let (width, height) = (self.width, self.height);
         let segments = height.div_ceil(FUSED_ROWS);
+        let tiles = width.div_ceil(WORKGROUP);
         let count = self.count();
         let first = |k: Kernel| self.steps.iter().find(|s| s.kernel == k).cloned();
         let (Some(colour), Some(mask)) = (first(Kernel::Colour), first(Kernel::Mask)) else {
@@ -147,7 +146,7 @@ impl Builder {
         let mut steps = vec![colour];
         for (c, &(channel, range)) in channels.iter().enumerate() {
             let p = colour_outliers::Params {
-                n: width * segments,
+                n: WORKGROUP * tiles * segments,
                 width,
                 height,
                 radius: (window - 1) / 2,
@@ -160,6 +159,8 @@ impl Builder {
                 fence_base: 2 * c as u32 * (bins + 3),
                 accumulate: u32::from(c > 0),
                 bin_mul: colour_outliers::bin_mul(range),
+                tile: WORKGROUP,
+                tiles,
             };
             steps.push(Step {
                 kernel: Kernel::ColourOutliers,
