@@ -21,13 +21,13 @@ struct Params {
     seg_rows: u32,    // rows per thread
     segments: u32,    // ceil(height / seg_rows)
     channel: u32,     // 0..8, see channel_value
-    range: u32,       // channel range: 180 for H, 256 otherwise
     area: u32,        // window * window
     fence_base: u32,  // refdata index of (lo, hi) of the channel's first bin
     accumulate: u32,  // 1: add to the existing count
-    bin_mul: u32,     // ceil(2^21 / range): the bin is (v * bins * bin_mul) >> 21
-    tile: u32,        // columns a workgroup owns: WG (the twin reads it here)
+    bin_mul: u32,     // ceil(2^21 / range), range 180 (H) or 256: the bin is (v * bins * bin_mul) >> 21
     tiles: u32,       // ceil(width / WG): the tiles of a row
+    distance: u32,    // 0: the bins and statistics tested; 1: the L1 distance to q
+    q_base: u32,      // refdata index of the channel's bottom histogram q (distance)
 }
 
 @group(0) @binding(0) var<uniform> params: Params;
@@ -129,19 +129,30 @@ fn main(
         if (params.accumulate == 1u) {
             c = count[p];
         }
-        var acc = 0u;
-        for (var b = 0u; b < params.bins; b++) {
-            let k = hist[b];
-            c += outside(k, b);
-            acc += nlogn[k];
+        if (params.distance == 1u) {
+            // hist_distance's D = Σ |c_b·65536 − q_b·A| against the channel's fence.
+            var dist = 0u;
+            for (var b = 0u; b < params.bins; b++) {
+                let front = hist[b] * 65536u;
+                let bottom = refdata[params.q_base + b] * area;
+                dist += max(front, bottom) - min(front, bottom);
+            }
+            c += outside(dist, 0u);
+        } else {
+            var acc = 0u;
+            for (var b = 0u; b < params.bins; b++) {
+                let k = hist[b];
+                c += outside(k, b);
+                acc += nlogn[k];
+            }
+            let entropy = select(0u, total - acc, acc < total) / area;
+            let mean16 = (16u * s1) / area;
+            let m = s1 / area;
+            let centred = (s2 + area * m * m) - 2u * m * s1;
+            let std16 = isqrt((256u * centred) / area);
+            c += outside(mean16, params.bins) + outside(std16, params.bins + 1u)
+                + outside(entropy, params.bins + 2u);
         }
-        let entropy = select(0u, total - acc, acc < total) / area;
-        let mean16 = (16u * s1) / area;
-        let m = s1 / area;
-        let centred = (s2 + area * m * m) - 2u * m * s1;
-        let std16 = isqrt((256u * centred) / area);
-        c += outside(mean16, params.bins) + outside(std16, params.bins + 1u)
-            + outside(entropy, params.bins + 2u);
         count[p] = c;
         if (y + 1u < y_end) {
             // Local rows: y − y_start + 2r + 1 enters, y − y_start leaves.

@@ -425,7 +425,7 @@ fn fused_gpu_list_on_the_twins_equals_the_full_plan() {
     for (k, &(w, h, _, window, bins)) in COLOUR_CASES.iter().enumerate() {
         let (front, bottom, params) = colour_case(k);
         let mut engine = oracle(&params);
-        for name in ["hsv-outlier", "rgb-outlier"] {
+        for name in ["hsv-outlier", "rgb-outlier", "hsv-distance", "rgb-distance"] {
             let method = Method::parse(name).unwrap();
             let (plan, fences) = fenced_plan(&mut engine, method, &bottom, (w, h));
             let short = plan

@@ -6,7 +6,7 @@
 //! from where, not which samples enter and leave its window).
 
 use super::common::{channel_value, clamp_coord};
-use super::window_stats;
+use super::{hist_distance, window_stats};
 
 crate::uniform::uniform! {
     /// Uniform of the kernel; fields as in the shader.
@@ -19,13 +19,13 @@ crate::uniform::uniform! {
         seg_rows,
         segments,
         channel,
-        range,
         area,
         fence_base,
         accumulate,
         bin_mul,
-        tile,
         tiles,
+        distance,
+        q_base,
     }
 }
 
@@ -67,9 +67,11 @@ fn outside(p: &Params, refdata: &[u32], v: u32, fence: u32) -> u32 {
 pub fn run(p: &Params, channels: &[u32], refdata: &[u32], nlogn: &[u32], count: &mut [u32]) {
     let r = p.radius as i32;
     for t in 0..p.n {
-        // Thread lx of workgroup g owns column (g mod tiles)·tile + lx.
-        let (g, lx) = (t / p.tile, t % p.tile);
-        let x = ((g % p.tiles) * p.tile + lx) as i32;
+        // Thread lx of workgroup g owns column (g mod tiles)·tile + lx,
+        // where n = tile · tiles · segments.
+        let tile = p.n / (p.tiles * p.segments);
+        let (g, lx) = (t / tile, t % tile);
+        let x = ((g % p.tiles) * tile + lx) as i32;
         if x >= p.width as i32 {
             continue;
         }
@@ -88,14 +90,20 @@ pub fn run(p: &Params, channels: &[u32], refdata: &[u32], nlogn: &[u32], count: 
         for y in y_start..y_end {
             let q = (y * p.width) as usize + x as usize;
             let mut c = if p.accumulate == 1 { count[q] } else { 0 };
-            for b in 0..p.bins {
-                c += outside(p, refdata, hist[b as usize], b);
+            let window = &hist[..p.bins as usize];
+            if p.distance == 1 {
+                let bottom = &refdata[p.q_base as usize..][..p.bins as usize];
+                c += outside(p, refdata, hist_distance::l1(window, bottom, p.area), 0);
+            } else {
+                for b in 0..p.bins {
+                    c += outside(p, refdata, hist[b as usize], b);
+                }
+                let counts = window.iter().copied();
+                let [mean16, std16, entropy] = window_stats::stats(p.area, s1, s2, counts, nlogn);
+                c += outside(p, refdata, mean16, p.bins)
+                    + outside(p, refdata, std16, p.bins + 1)
+                    + outside(p, refdata, entropy, p.bins + 2);
             }
-            let counts = hist.iter().take(p.bins as usize).copied();
-            let [mean16, std16, entropy] = window_stats::stats(p.area, s1, s2, counts, nlogn);
-            c += outside(p, refdata, mean16, p.bins)
-                + outside(p, refdata, std16, p.bins + 1)
-                + outside(p, refdata, entropy, p.bins + 2);
             count[q] = c;
             if y + 1 < y_end {
                 let (enter, leave) = (y as i32 + r + 1, y as i32 - r);

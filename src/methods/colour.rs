@@ -169,7 +169,7 @@ impl Recipe for ColourOutlier {
         let max = params.max_outliers.of(family);
         b.count_and_mask(&cf.features, max);
         let channels: Vec<(u32, u32)> = family.channels().iter().map(|&(c, r, _)| (c, r)).collect();
-        b.fused_colour_outliers(&channels, params.bins, params.window, cf.nlogn);
+        b.fused_colour_outliers(&channels, params.bins, params.window, cf.nlogn, None);
         b.fuse(fusion(
             family,
             params,
@@ -258,6 +258,8 @@ impl Recipe for ColourDistance {
             .map(|(k, (&hist, c))| b.hist_distance(c.2, hist, bins, area, q_base + k as u32 * bins))
             .collect();
         b.count_and_mask(&tested, 0);
+        let channels: Vec<(u32, u32)> = family.channels().iter().map(|&(c, r, _)| (c, r)).collect();
+        b.fused_colour_outliers(&channels, bins, params.window, cf.nlogn, Some(q_base));
         let distances = tested.iter().map(|t| t.buf).collect();
         b.fuse(fusion(
             family,

@@ -127,13 +127,17 @@ impl Builder {
     /// plan's colour step, the fused test of each channel
     /// (`colour_outliers`), the plan's mask step. `channels` as in
     /// `Family::channels` (index into the channel plane, range), in fence
-    /// order; `nlogn` the plan's n·log2 n table.
+    /// order; `nlogn` the plan's n·log2 n table. With `distance_q`, the
+    /// first channel's bottom histogram in the reference data, each
+    /// channel's L1 distance to its bottom histogram is tested against the
+    /// channel's fence instead (hsv-/rgb-distance).
     pub fn fused_colour_outliers(
         &mut self,
         channels: &[(u32, u32)],
         bins: u32,
         window: u32,
         nlogn: BufId,
+        distance_q: Option<u32>,
     ) {
         let (width, height) = (self.width, self.height);
         let segments = height.div_ceil(FUSED_ROWS);
@@ -154,13 +158,16 @@ impl Builder {
                 seg_rows: FUSED_ROWS,
                 segments,
                 channel,
-                range,
                 area: window * window,
-                fence_base: 2 * c as u32 * (bins + 3),
+                fence_base: match distance_q {
+                    Some(_) => 2 * c as u32,
+                    None => 2 * c as u32 * (bins + 3),
+                },
                 accumulate: u32::from(c > 0),
                 bin_mul: colour_outliers::bin_mul(range),
-                tile: WORKGROUP,
                 tiles,
+                distance: u32::from(distance_q.is_some()),
+                q_base: distance_q.map_or(0, |q| q + c as u32 * bins),
             };
             steps.push(Step {
                 kernel: Kernel::ColourOutliers,
