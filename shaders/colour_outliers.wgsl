@@ -6,10 +6,12 @@
 // added before the leaving one is taken away). Every sample the tile's
 // windows hold, with its bin, is read from the channel plane once into
 // workgroup memory and shared by the tile's threads: about 3 reads of the
-// plane a pixel rather than 2(2r+1), and one barrier. For each pixel it counts, as
-// outlier_count does over the feature planes, the bins and the three
-// statistics (computed as window_stats computes them) outside their
-// fences, so that no feature plane is written or read. Twin:
+// plane a pixel rather than 2(2r+1), and one barrier. For each pixel it
+// counts, as outlier_count does over the feature planes, the bins and the
+// three statistics (computed as window_stats computes them) outside their
+// fences, or (distance = 1) whether the window's L1 distance to the
+// bottom histogram (computed as hist_distance computes it) is outside the
+// channel's fence, so that no feature plane is written or read. Twin:
 // src/cpu/colour_outliers.rs. docs/SPEC.md, "The fused GPU test".
 
 struct Params {
@@ -22,12 +24,13 @@ struct Params {
     segments: u32,    // ceil(height / seg_rows)
     channel: u32,     // 0..8, see channel_value
     area: u32,        // window * window
-    fence_base: u32,  // refdata index of (lo, hi) of the channel's first bin
+    fence_base: u32,  // refdata index of (lo, hi) of the channel's first bin (distance: its one fence)
     accumulate: u32,  // 1: add to the existing count
     bin_mul: u32,     // ceil(2^21 / range), range 180 (H) or 256: the bin is (v * bins * bin_mul) >> 21
     tiles: u32,       // ceil(width / WG): the tiles of a row
     distance: u32,    // 0: the bins and statistics tested; 1: the L1 distance to q
     q_base: u32,      // refdata index of the channel's bottom histogram q (distance)
+    _p15: u32,
 }
 
 @group(0) @binding(0) var<uniform> params: Params;

@@ -1,9 +1,11 @@
 //! Twin of `shaders/colour_outliers.wgsl`: per pixel, the bins and the
 //! three statistics of one colour channel's window that fall outside their
-//! fences, from the channel plane alone (each thread's column and run of
-//! rows slid as the shader slides them; the shader shares a tile's row of
-//! samples through workgroup memory, which changes what a thread reads
-//! from where, not which samples enter and leave its window).
+//! fences (or, in distance mode, whether its L1 distance to the bottom
+//! histogram is outside the channel's fence), from the channel plane alone
+//! (each thread's column and run of rows slid as the shader slides them;
+//! the shader first reads a tile of all its rows' samples into workgroup
+//! memory, which changes where a thread reads a sample, not which samples
+//! enter and leave its window: the tile's bound is tested below).
 
 use super::common::{channel_value, clamp_coord};
 use super::{hist_distance, window_stats};
@@ -26,6 +28,7 @@ crate::uniform::uniform! {
         tiles,
         distance,
         q_base,
+        _p15,
     }
 }
 
@@ -126,6 +129,25 @@ pub fn run(p: &Params, channels: &[u32], refdata: &[u32], nlogn: &[u32], count: 
 
 #[cfg(test)]
 mod tests {
+    /// The shader's tile holds what its largest case needs: rows up to
+    /// FUSED_ROWS and radius up to 15 (windows 3..=31) in 64-column tiles.
+    #[test]
+    fn the_tile_holds_every_window_of_a_workgroup() {
+        for r in 1..=15u32 {
+            for rows in 1..=super::FUSED_ROWS {
+                let entries = (rows + 2 * r) * (64 + 2 * r);
+                assert!(
+                    entries.div_ceil(2) <= super::tile_words(64),
+                    "r {r}, rows {rows}"
+                );
+            }
+        }
+        assert!(
+            4 * super::tile_words(64) <= 16384,
+            "WebGPU's workgroup-memory floor"
+        );
+    }
+
     #[test]
     fn the_multiplied_bin_is_the_divided_one() {
         for range in [180, 256] {

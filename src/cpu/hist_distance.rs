@@ -35,7 +35,8 @@ pub fn run(p: &Params, hist: &[u32], refdata: &[u32], distance: &mut [u32]) {
 }
 
 /// D = Σ_b |c_b·65536 − q_b·area| of window counts c against the bottom
-/// histogram q (in 1/65536); below 2·65536·961 < 2^27.
+/// histogram q (in 1/65536, Σq at most 65536 + bins/2 from rounding):
+/// below 65536·961 + (65536 + 16)·961 < 2^27.
 pub fn l1(window: &[u32], bottom: &[u32], area: u32) -> u32 {
     let mut d = 0u32;
     for (&c, &q) in window.iter().zip(bottom) {

@@ -653,8 +653,8 @@ mod avx2 {
 
     /// Σ T[c] over the first `bins` lanes of a window, one table load a
     /// lane. On AMD Zen 3 this is faster than AVX2 gathers of the terms
-    /// (12.9 → 10.7 ms a 640x360 hsv-outlier frame on one core), and a
-    /// gather is no faster than its eight loads on Intel's cores either.
+    /// (12.9 → 10.7 ms a 640x360 hsv-outlier frame on one core; Intel's
+    /// cores not measured since).
     #[inline(always)]
     fn scalar_entropy_sum(win: &[u16], bins: usize, nlogn: &[u32; 1024]) -> u32 {
         let mut acc = 0u32;

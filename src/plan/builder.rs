@@ -140,6 +140,8 @@ impl Builder {
         distance_q: Option<u32>,
     ) {
         let (width, height) = (self.width, self.height);
+        // The shader's workgroup tile is sized for windows up to 31.
+        debug_assert!((3..=31).contains(&window), "window {window}");
         let segments = height.div_ceil(FUSED_ROWS);
         let tiles = width.div_ceil(WORKGROUP);
         let count = self.count();
@@ -168,6 +170,7 @@ impl Builder {
                 tiles,
                 distance: u32::from(distance_q.is_some()),
                 q_base: distance_q.map_or(0, |q| q + c as u32 * bins),
+                _p15: 0,
             };
             steps.push(Step {
                 kernel: Kernel::ColourOutliers,
