@@ -18,24 +18,20 @@ fn clamp_coord(v: i32, n: u32) -> u32 {
     return u32(clamp(v, 0, i32(n) - 1));
 }
 
-// floor(sqrt(x)) for any u32, digit by digit (no float).
+// floor(sqrt(x)) for any u32: an estimate from f32, then corrected in
+// integers until r² <= x < (r+1)², so the result is exact whatever the
+// accuracy of the device's sqrt (a correctly rounded one is off by at
+// most 1; a NaN or a wild value only costs more steps). r <= 65535
+// keeps r², (r+1)² within u32.
 fn isqrt(x: u32) -> u32 {
-    var op = x;
-    var res = 0u;
-    var one = 1u << 30u;
-    while (one > op) {
-        one = one >> 2u;
+    var r = min(u32(sqrt(f32(x))), 65535u);
+    while (r * r > x) {
+        r -= 1u;
     }
-    while (one != 0u) {
-        if (op >= res + one) {
-            op = op - (res + one);
-            res = (res >> 1u) + one;
-        } else {
-            res = res >> 1u;
-        }
-        one = one >> 2u;
+    while (r < 65535u && (r + 1u) * (r + 1u) <= x) {
+        r += 1u;
     }
-    return res;
+    return r;
 }
 
 // Reads one 8-bit channel (0..8) of pixel p from the packed channel plane.

@@ -2,24 +2,18 @@
 //! Each function does exactly what its WGSL namesake does, for every input
 //! the kernels can pass it.
 
-/// floor(sqrt(x)) for any u32, digit by digit, as the shader computes it.
+/// floor(sqrt(x)) for any u32, as the shader computes it: an f32
+/// estimate, corrected in integers until r² <= x < (r+1)² (exact for any
+/// estimate; r <= 65535 keeps the squares within u32).
 pub fn isqrt(x: u32) -> u32 {
-    let mut op = x;
-    let mut res = 0u32;
-    let mut one = 1u32 << 30;
-    while one > op {
-        one >>= 2;
+    let mut r = ((x as f32).sqrt() as u32).min(65535);
+    while r * r > x {
+        r -= 1;
     }
-    while one != 0 {
-        if op >= res + one {
-            op -= res + one;
-            res = (res >> 1) + one;
-        } else {
-            res >>= 1;
-        }
-        one >>= 2;
+    while r < 65535 && (r + 1) * (r + 1) <= x {
+        r += 1;
     }
-    res
+    r
 }
 
 /// Clamps a signed coordinate into 0..n-1 (the replicate border rule).
@@ -43,7 +37,11 @@ mod tests {
 
     #[test]
     fn isqrt_is_floor_sqrt() {
-        for x in (0u32..70_000).chain([
+        let squares = (0u64..=65535).flat_map(|r| {
+            let s = r * r;
+            [s.saturating_sub(1), s, s + 1, s + 2 * r].map(|v| v.min(u32::MAX as u64) as u32)
+        });
+        for x in (0u32..70_000).chain(squares).chain([
             u32::MAX,
             u32::MAX - 1,
             4_000_000_000,
