@@ -69,10 +69,10 @@ fn outside(p: &Params, refdata: &[u32], v: u32, fence: u32) -> u32 {
 /// Runs every thread of the kernel.
 pub fn run(p: &Params, channels: &[u32], refdata: &[u32], nlogn: &[u32], count: &mut [u32]) {
     let r = p.radius as i32;
+    // Thread lx of workgroup g owns column (g mod tiles)·tile + lx, where
+    // n = tile · tiles · segments.
+    let tile = p.n / (p.tiles * p.segments);
     for t in 0..p.n {
-        // Thread lx of workgroup g owns column (g mod tiles)·tile + lx,
-        // where n = tile · tiles · segments.
-        let tile = p.n / (p.tiles * p.segments);
         let (g, lx) = (t / tile, t % tile);
         let x = ((g % p.tiles) * tile + lx) as i32;
         if x >= p.width as i32 {

@@ -646,22 +646,9 @@ mod avx2 {
                 let off = _mm_or_si128(_mm_subs_epu16(los[j], v), _mm_subs_epu16(v, his[j]));
                 inside += (_mm_movemask_epi8(_mm_cmpeq_epi16(off, zero)) as u32).count_ones();
             }
-            let sum = scalar_entropy_sum(win, bins, nlogn);
+            let sum = entropy_sum(nlogn, win, bins);
             *k += (8 * chunks as u32 - inside / 2) + u32::from(entropy.fails(sum));
         }
-    }
-
-    /// Σ T[c] over the first `bins` lanes of a window, one table load a
-    /// lane. On AMD Zen 3 this is faster than AVX2 gathers of the terms
-    /// (12.9 → 10.7 ms a 640x360 hsv-outlier frame on one core; Intel's
-    /// cores not measured since).
-    #[inline(always)]
-    fn scalar_entropy_sum(win: &[u16], bins: usize, nlogn: &[u32; 1024]) -> u32 {
-        let mut acc = 0u32;
-        for &c in &win[..bins] {
-            acc += nlogn[(c & 1023) as usize];
-        }
-        acc
     }
 
     /// `super::entropy_sum` of every window of a row, into `out`.
@@ -676,7 +663,7 @@ mod avx2 {
         let chunks = bins.div_ceil(8);
         assert!(chunks * 8 <= lanes && lanes <= MAX_LANES && wins.len() >= out.len() * lanes);
         for (x, e) in out.iter_mut().enumerate() {
-            *e = scalar_entropy_sum(&wins[x * lanes..][..lanes], bins, nlogn);
+            *e = entropy_sum(nlogn, &wins[x * lanes..][..lanes], bins);
         }
     }
 }
@@ -911,11 +898,14 @@ fn centred(p: &Prepared, s1: u32, s2: u32) -> u32 {
     (s2 + p.area * m * m) - 2 * m * s1
 }
 
-/// Σ T[c] over the first `bins` lanes (the others hold 0, and T[0] = 0).
+/// Σ T[c] over the first `bins` lanes of a window (the others hold 0, and
+/// T[0] = 0), one table load a lane in every build: on AMD Zen 3 this is
+/// faster than AVX2 gathers of the terms (12.9 → 10.7 ms a 640x360
+/// hsv-outlier frame on one core; Intel's cores not measured since).
 #[inline(always)]
-fn entropy_sum<const L: usize>(nlogn: &[u32; 1024], win: &[u16; L], bins: usize) -> u32 {
+fn entropy_sum(nlogn: &[u32; 1024], win: &[u16], bins: usize) -> u32 {
     let mut acc = 0u32;
-    for &c in &win[..bins.min(L)] {
+    for &c in &win[..bins.min(win.len())] {
         acc += nlogn[(c & 1023) as usize];
     }
     acc

@@ -429,7 +429,7 @@ fn energies_row(
         for p in 0..16 {
             acc[p] += enter[p];
         }
-        // A plain loop (array::from_fn here was left a call a pixel).
+        // A plain loop, as in `responses`.
         let mut maps = [0u32; 9];
         for (m, v) in maps.iter_mut().enumerate() {
             let e = acc[PAIRS[m][0] as usize] + acc[PAIRS[m][1] as usize];

@@ -101,6 +101,11 @@ pub fn features(b: &mut Builder, family: Family, params: &Params) -> ColourFeatu
     out
 }
 
+/// Each channel's index into the channel plane and its range, in fence order.
+fn channel_ranges(family: Family) -> Vec<(u32, u32)> {
+    family.channels().iter().map(|&(c, r, _)| (c, r)).collect()
+}
+
 /// The fused form of a colour plan (`fused::colour`): the same features
 /// and test in one pass.
 pub fn fusion(
@@ -113,7 +118,7 @@ pub fn fusion(
 ) -> Fusion {
     Fusion::Colour(ColourFusion {
         spec: ColourSpec {
-            channels: family.channels().iter().map(|&(c, r, _)| (c, r)).collect(),
+            channels: channel_ranges(family),
             bins: params.bins,
             window: params.window,
             test,
@@ -168,8 +173,13 @@ impl Recipe for ColourOutlier {
         let cf = features(b, family, params);
         let max = params.max_outliers.of(family);
         b.count_and_mask(&cf.features, max);
-        let channels: Vec<(u32, u32)> = family.channels().iter().map(|&(c, r, _)| (c, r)).collect();
-        b.fused_colour_outliers(&channels, params.bins, params.window, cf.nlogn, None);
+        b.fused_colour_outliers(
+            &channel_ranges(family),
+            params.bins,
+            params.window,
+            cf.nlogn,
+            None,
+        );
         b.fuse(fusion(
             family,
             params,
@@ -258,7 +268,7 @@ impl Recipe for ColourDistance {
             .map(|(k, (&hist, c))| b.hist_distance(c.2, hist, bins, area, q_base + k as u32 * bins))
             .collect();
         b.count_and_mask(&tested, 0);
-        let channels: Vec<(u32, u32)> = family.channels().iter().map(|&(c, r, _)| (c, r)).collect();
+        let channels = channel_ranges(family);
         b.fused_colour_outliers(&channels, bins, params.window, cf.nlogn, Some(q_base));
         let distances = tested.iter().map(|t| t.buf).collect();
         b.fuse(fusion(

@@ -38,7 +38,7 @@ pub struct Builder {
     mask_steps: Option<Vec<Step>>,
 }
 
-pub use crate::cpu::colour_outliers::FUSED_ROWS;
+use crate::cpu::colour_outliers::FUSED_ROWS;
 
 impl Builder {
     /// A plan for a frame size (checked) and refdata layout, with its inputs
