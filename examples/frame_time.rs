@@ -42,6 +42,10 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     let mut reference = Reference::new(params.bottom_history as usize);
     fast.observe_bottom(&mut reference, &scene.bottom, &Family::BOTTOM)?;
     let method = Method::parse(name)?;
+    if method.needs_trapezoid() {
+        // Ulrich's methods: the frame's own trapezoid is the reference.
+        fast.observe_front(&mut reference, &scene.front)?;
+    }
     let mut ms = Vec::with_capacity(frames);
     for _ in 0..frames {
         let start = Instant::now();

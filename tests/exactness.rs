@@ -263,16 +263,28 @@ const COLOUR_CASES: [(u32, u32, u32, u32, u32); 6] = [
     (5, 3, 1, 31, 8),
 ];
 
+/// The methods with a fused colour pass (on the CPU) and a fused GPU list.
+const FUSED_COLOUR_METHODS: [&str; 5] = [
+    "hsv-outlier",
+    "rgb-outlier",
+    "hsv-distance",
+    "rgb-distance",
+    "ulrich-window",
+];
+
 /// Case k of `COLOUR_CASES`: its front and bottom frames and parameters.
 fn colour_case(k: usize) -> (Frame, Frame, Params) {
     let (w, h, block, window, bins) = COLOUR_CASES[k];
     let front = random_frame(40 + k as u64, w, h, block);
     let bottom = random_frame(50 + k as u64, w.max(8), h.max(8), block.max(3));
-    (front, bottom, params(window, bins))
+    let mut p = params(window, bins);
+    p.ulrich.bins = bins; // ulrich-window's bins
+    (front, bottom, p)
 }
 
 /// A front plan of `method` with two sets of reference data: the bottom
-/// frame's fences, and the same at the edges of their ranges.
+/// frame's fences (and, for Ulrich's methods, its trapezoid), and the same
+/// at the edges of their ranges.
 fn fenced_plan(
     engine: &mut Engine,
     method: Method,
@@ -283,6 +295,9 @@ fn fenced_plan(
     engine
         .observe_bottom(&mut reference, bottom, method.families())
         .unwrap();
+    if method.needs_trapezoid() {
+        engine.observe_front(&mut reference, bottom).unwrap();
+    }
     let plan = engine.plan(w, h, Role::Front(method)).unwrap().clone();
     let base = method
         .refdata(&reference, engine.params(), &plan.layout)
@@ -306,7 +321,7 @@ fn fused_colour_pass_portable_and_simd_equal_the_reference() {
     for (k, &(w, h, _, window, bins)) in COLOUR_CASES.iter().enumerate() {
         let (front, bottom, params) = colour_case(k);
         let mut engine = oracle(&params);
-        for name in ["hsv-outlier", "rgb-outlier", "hsv-distance", "rgb-distance"] {
+        for name in FUSED_COLOUR_METHODS {
             let method = Method::parse(name).unwrap();
             let (plan, fences) = fenced_plan(&mut engine, method, &bottom, (w, h));
             let Some(Fusion::Colour(f)) = plan.fusion.clone() else {
@@ -425,7 +440,7 @@ fn fused_gpu_list_on_the_twins_equals_the_full_plan() {
     for (k, &(w, h, _, window, bins)) in COLOUR_CASES.iter().enumerate() {
         let (front, bottom, params) = colour_case(k);
         let mut engine = oracle(&params);
-        for name in ["hsv-outlier", "rgb-outlier", "hsv-distance", "rgb-distance"] {
+        for name in FUSED_COLOUR_METHODS {
             let method = Method::parse(name).unwrap();
             let (plan, fences) = fenced_plan(&mut engine, method, &bottom, (w, h));
             let short = plan

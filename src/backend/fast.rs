@@ -159,7 +159,8 @@ impl FastBackend {
         if let Some(c) = plan.count {
             buffers.insert(c, counts);
         }
-        Some(read_out(plan, rgb, read, buffers))
+        let source = self.workspace.source(&f.spec, rgb);
+        Some(read_out(plan, source, read, buffers))
     }
 
     /// Runs the fused edges pass for `read`, or None when `read` asks for a

@@ -32,6 +32,9 @@ pub struct ColourSpec {
     pub window: u32,
     /// The front test, if any.
     pub test: ColourTest,
+    /// Whether the channels are those of the frame's 5x5 binomial blur
+    /// (`ulrich-window`), not of the frame.
+    pub blur: bool,
 }
 
 /// The test a front plan makes of each channel.
@@ -282,14 +285,25 @@ pub struct Scratch {
 /// Memory the pass keeps between frames (no allocation per frame once warm).
 #[derive(Default)]
 pub struct Workspace {
+    blurred: Vec<u32>,
     planes: Vec<[u8; 4]>,
     strips: Vec<Scratch>,
 }
 
 impl Workspace {
+    /// The pixels the last pass took its channels from: `rgb`, or its blur
+    /// when the spec asks for one.
+    pub fn source<'a>(&'a self, spec: &ColourSpec, rgb: &'a [u32]) -> &'a [u32] {
+        if spec.blur {
+            &self.blurred
+        } else {
+            rgb
+        }
+    }
+
     /// Bytes held.
     pub fn bytes(&self) -> usize {
-        4 * self.planes.capacity()
+        4 * (self.planes.capacity() + self.blurred.capacity())
             + self
                 .strips
                 .iter()
@@ -311,7 +325,8 @@ impl Workspace {
 pub struct FeatureOut<'a> {
     /// Per channel, `bins·H·⌈W/2⌉` words.
     pub hists: Vec<&'a [AtomicU32]>,
-    /// Per channel, `3·W·H` words.
+    /// Per channel, `3·W·H` words; none where the plan has no statistics
+    /// (`ulrich-window`).
     pub stats: Vec<&'a [AtomicU32]>,
     /// Per channel (distance test only), `W·H` words.
     pub distances: Vec<&'a [AtomicU32]>,
@@ -338,7 +353,13 @@ fn strips<'w>(
     height: usize,
     ws: &'w mut Workspace,
 ) -> (&'w [[u8; 4]], usize, Vec<StripJob<'w>>) {
-    channel_planes(&prepared.spec, rgb, width, prepared.avx2, &mut ws.planes);
+    let source = if prepared.spec.blur {
+        super::blur::binomial(rgb, width, height, &mut ws.blurred);
+        &ws.blurred
+    } else {
+        rgb
+    };
+    channel_planes(&prepared.spec, source, width, prepared.avx2, &mut ws.planes);
     let rows = strip_rows(prepared, height);
     let strips = height.div_ceil(rows);
     ws.strips
@@ -1101,7 +1122,7 @@ fn feature_row<const L: usize>(
 ) {
     let (width, bins) = (row.counts.len(), p.spec.bins as usize);
     let (n, pairs) = (width * height, width.div_ceil(2));
-    let (hist, stats) = (out.hists[c], out.stats[c]);
+    let (hist, stats) = (out.hists[c], out.stats.get(c));
     let put = |buf: &[AtomicU32], i: usize, v: u32| buf[i].store(v, Relaxed);
     row.slide(|x, win, s1, s2| {
         for (b, &k) in win.iter().enumerate().take(bins) {
@@ -1112,12 +1133,14 @@ fn feature_row<const L: usize>(
                 word.store(word.load(Relaxed) | ((k as u32) << 16), Relaxed);
             }
         }
-        let counts = win.iter().take(bins).map(|&k| k as u32);
-        let [mean16, std16, ent] = window_stats::stats(p.area, s1, s2, counts, &p.nlogn[..]);
         let q = y * width + x;
-        put(stats, q, mean16);
-        put(stats, n + q, std16);
-        put(stats, 2 * n + q, ent);
+        if let Some(stats) = stats {
+            let counts = win.iter().take(bins).map(|&k| k as u32);
+            let [mean16, std16, ent] = window_stats::stats(p.area, s1, s2, counts, &p.nlogn[..]);
+            put(stats, q, mean16);
+            put(stats, n + q, std16);
+            put(stats, 2 * n + q, ent);
+        }
         match p.tests[c] {
             ChannelTest::None => {}
             ChannelTest::Outlier { lo, hi, stats } => {

@@ -11,6 +11,7 @@
 //! A plan that has a fused form says so (`Plan::fusion`, set by its recipe);
 //! the others run on the reference's kernels.
 
+pub mod blur;
 pub mod cnn;
 pub mod colour;
 pub mod edges;

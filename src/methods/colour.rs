@@ -122,6 +122,7 @@ pub fn fusion(
             bins: params.bins,
             window: params.window,
             test,
+            blur: false,
         },
         max_outliers,
         hists: cf.hists.clone(),

@@ -10,8 +10,11 @@ use super::{Recipe, Tunables};
 use crate::cpu::ulrich_classify::{self, hsi_saturation};
 use crate::error::{Error, Result};
 use crate::family::Family;
+use crate::fixed::nlogn_table;
+use crate::fused::colour::{ColourSpec, ColourTest};
+use crate::fused::{ColourFusion, Fusion};
 use crate::kernels::Kernel;
-use crate::params::{to_q16, Params, UlrichParams};
+use crate::params::{to_q16, Params, UlrichParams, WINDOW_RANGE};
 use crate::plan::{Builder, FeatureBuf, RefLayout};
 use crate::reference::{Reference, TrapezoidHist};
 
@@ -225,16 +228,38 @@ impl Recipe for UlrichWindow {
         let area = params.window * params.window;
         let hist_words = b.hist_words(bins);
         let columns = b.buffer("hist columns", hist_words);
-        let (mut features, mut tested) = (Vec::new(), Vec::new());
+        let (mut features, mut tested, mut hists) = (Vec::new(), Vec::new(), Vec::new());
         for (k, (channel, range, cname)) in WINDOW_CHANNELS.into_iter().enumerate() {
             let hist = b.buffer(format!("{cname} hist"), hist_words);
             b.window_hist(cname, (channel, range), bins, params.window, columns, hist);
             features.push(Builder::hist_feature(cname, hist, bins));
             let ref_base = b.layout.q_base + k as u32 * bins;
             tested.push(b.hist_distance(cname, hist, bins, area, ref_base));
+            hists.push(hist);
         }
         // An obstacle when both H and I are too far: at most one failure is floor.
-        b.count_and_mask(&tested, 1);
+        const MAX_OUTLIERS: u32 = 1;
+        b.count_and_mask(&tested, MAX_OUTLIERS);
+        // The fused forms: the colour families' distance test, on the
+        // blurred frame's H and I (the GPU's list reads the plan's channel
+        // plane, which is the blurred frame's).
+        let q_base = b.layout.q_base;
+        let channels: Vec<(u32, u32)> = WINDOW_CHANNELS.iter().map(|&(c, r, _)| (c, r)).collect();
+        let nlogn = b.static_buffer("nlogn", nlogn_table(WINDOW_RANGE.1 * WINDOW_RANGE.1));
+        b.fused_colour_outliers(&channels, bins, params.window, nlogn, Some(q_base));
+        b.fuse(Fusion::Colour(ColourFusion {
+            spec: ColourSpec {
+                channels,
+                bins,
+                window: params.window,
+                test: ColourTest::Distance { q_base },
+                blur: true,
+            },
+            max_outliers: MAX_OUTLIERS,
+            hists,
+            stats: Vec::new(),
+            distances: tested.iter().map(|t| t.buf).collect(),
+        }));
         (features, tested)
     }
 

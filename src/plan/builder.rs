@@ -149,7 +149,9 @@ impl Builder {
         let (Some(colour), Some(mask)) = (first(Kernel::Colour), first(Kernel::Mask)) else {
             panic!("a colour outlier plan has its colour and mask steps before its fused list");
         };
-        let mut steps = vec![colour];
+        // The blur before the colour stage, where the plan has one (`ulrich-window`).
+        let mut steps: Vec<Step> = first(Kernel::UlrichBlur).into_iter().collect();
+        steps.push(colour);
         for (c, &(channel, range)) in channels.iter().enumerate() {
             let p = colour_outliers::Params {
                 n: WORKGROUP * tiles * segments,
