@@ -340,7 +340,8 @@ fn zeroed(plan: &Plan, ids: &[BufId]) -> Vec<Vec<AtomicU32>> {
 
 /// One step of a plan without a fused form: the learned classifiers'
 /// gathering and scoring in their fast forms (`fused::trees`), the
-/// network's kernels (`fused::cnn`), every other kernel by its twin.
+/// network's kernels (`fused::cnn`), the per-pixel kernels in parallel
+/// (`fused::pixels`), every other kernel by its twin.
 fn fast_step(step: &Step, buffers: &mut [Vec<u32>]) {
     match step.kernel {
         Kernel::TreeScore => bind(step, buffers, |i, out| {
@@ -357,6 +358,15 @@ fn fast_step(step: &Step, buffers: &mut [Vec<u32>]) {
         }),
         Kernel::CnnExpand => bind(step, buffers, |i, out| {
             crate::fused::cnn::expand(&step.typed(), i[0], out)
+        }),
+        Kernel::Colour => bind(step, buffers, |i, out| {
+            crate::fused::pixels::colour(&step.typed(), i[0], out)
+        }),
+        Kernel::UlrichBlur => bind(step, buffers, |i, out| {
+            crate::fused::pixels::ulrich_blur(&step.typed(), i[0], out)
+        }),
+        Kernel::UlrichClassify => bind(step, buffers, |i, out| {
+            crate::fused::pixels::ulrich_classify(&step.typed(), i[0], i[1], out)
         }),
         _ => run_step(step, buffers),
     }

@@ -15,42 +15,47 @@ use rayon::prelude::*;
 pub fn binomial(rgb: &[u32], width: usize, height: usize, out: &mut Vec<u32>) {
     out.clear();
     out.resize(rgb.len(), 0);
+    binomial_into(rgb, width, height, out);
+}
+
+/// The same into a slice of W·H words.
+pub fn binomial_into(rgb: &[u32], width: usize, height: usize, out: &mut [u32]) {
     if rgb.is_empty() {
         return;
     }
     let clamp = |v: isize, n: usize| v.clamp(0, n as isize - 1) as usize;
     out.par_chunks_mut(width).enumerate().for_each_init(
-        // Column sums, two columns of padding either side.
-        || vec![[0u32; 3]; width + 4],
+        // Column sums of R, G and B, two columns of padding either side.
+        || vec![0u32; 3 * (width + 4)],
         |columns, (y, dst)| {
             let rows: [&[u32]; 5] = std::array::from_fn(|j| {
                 let r = clamp(y as isize + j as isize - 2, height);
                 &rgb[r * width..][..width]
             });
-            for (x, col) in columns[2..width + 2].iter_mut().enumerate() {
-                let mut acc = [0u32; 3];
-                for (row, &t) in rows.iter().zip(&TAPS) {
-                    let px = row[x];
-                    acc[0] += t * (px & 255);
-                    acc[1] += t * ((px >> 8) & 255);
-                    acc[2] += t * ((px >> 16) & 255);
-                }
-                *col = acc;
-            }
-            for i in 0..2 {
-                columns[i] = columns[2];
-                columns[width + 2 + i] = columns[width + 1];
-            }
-            for (x, d) in dst.iter_mut().enumerate() {
-                let mut acc = [0u32; 3];
-                for (i, &t) in TAPS.iter().enumerate() {
-                    let col = columns[x + i];
-                    for k in 0..3 {
-                        acc[k] += t * col[k];
+            let (r, rest) = columns.split_at_mut(width + 4);
+            let (g, b) = rest.split_at_mut(width + 4);
+            // One channel at a time: loops the compiler vectorises.
+            for (k, col) in [&mut *r, &mut *g, &mut *b].into_iter().enumerate() {
+                let shift = 8 * k as u32;
+                for x in 0..width {
+                    let mut acc = 0u32;
+                    for (row, &t) in rows.iter().zip(&TAPS) {
+                        acc += t * ((row[x] >> shift) & 255);
                     }
+                    col[x + 2] = acc;
                 }
-                let [r, g, b] = acc.map(|a| (a + 128) >> 8);
-                *d = r | (g << 8) | (b << 16);
+                (col[0], col[1]) = (col[2], col[2]);
+                (col[width + 2], col[width + 3]) = (col[width + 1], col[width + 1]);
+            }
+            let sum = |col: &[u32], x: usize| {
+                let mut acc = 0u32;
+                for (i, &t) in TAPS.iter().enumerate() {
+                    acc += t * col[x + i];
+                }
+                (acc + 128) >> 8
+            };
+            for (x, d) in dst.iter_mut().enumerate() {
+                *d = sum(r, x) | (sum(g, x) << 8) | (sum(b, x) << 16);
             }
         },
     );

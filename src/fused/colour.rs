@@ -231,6 +231,18 @@ fn hsv_bytes(dst: &mut [[u8; 4]], src: &[u32]) {
     }
 }
 
+/// H and the intensity (R+G+B)/3 of each pixel in bytes 0 and 1, as
+/// `hsv_word` gives them (`ulrich-window`'s channels); a loop the compiler
+/// vectorises, as `hsv_bytes`.
+#[inline(always)]
+fn hue_intensity_bytes(dst: &mut [[u8; 4]], src: &[u32]) {
+    for (d, &px) in dst.iter_mut().zip(src) {
+        let (r, g, b) = (px & 255, (px >> 8) & 255, (px >> 16) & 255);
+        let [h, _, _] = hsv_f32(r, g, b);
+        *d = [h as u8, ((r + g + b) / 3) as u8, 0, 0];
+    }
+}
+
 /// The frame's channel values, four bytes a pixel (channel k of the spec in byte k).
 fn channel_planes(
     spec: &ColourSpec,
@@ -245,17 +257,22 @@ fn channel_planes(
     let hsv = spec.channels.iter().any(|&(c, _)| c < 4);
     let rgbw = spec.channels.iter().any(|&(c, _)| c >= 4);
     let hsv_only = spec.channels == [(0, 180), (1, 256), (2, 256)];
+    let hue_intensity = spec.channels == [(0, 180), (3, 256)];
     out.par_chunks_mut(width * 16)
         .zip(rgb.par_chunks(width * 16))
         .for_each(|(dst, src)| {
-            if hsv_only {
+            if hsv_only || hue_intensity {
                 #[cfg(target_arch = "x86_64")]
                 if avx2 {
                     // SAFETY: the CPU has AVX2 (checked at run time when the spec was prepared).
-                    unsafe { avx2::hsv_bytes(dst, src) };
+                    unsafe { avx2::channel_bytes(hsv_only, dst, src) };
                     return;
                 }
-                hsv_bytes(dst, src);
+                if hsv_only {
+                    hsv_bytes(dst, src);
+                } else {
+                    hue_intensity_bytes(dst, src);
+                }
                 return;
             }
             for (d, &px) in dst.iter_mut().zip(src) {
@@ -629,10 +646,14 @@ mod avx2 {
         by_lanes!(p, planes, width, height, y0, y1, scratch, sink)
     }
 
-    /// `super::hsv_bytes` in AVX2 code.
+    /// `super::hsv_bytes` (or, not `hsv`, `super::hue_intensity_bytes`) in AVX2 code.
     #[target_feature(enable = "avx2,bmi1,bmi2,fma,lzcnt,popcnt")]
-    pub(super) unsafe fn hsv_bytes(dst: &mut [[u8; 4]], src: &[u32]) {
-        super::hsv_bytes(dst, src)
+    pub(super) unsafe fn channel_bytes(hsv: bool, dst: &mut [[u8; 4]], src: &[u32]) {
+        if hsv {
+            super::hsv_bytes(dst, src)
+        } else {
+            super::hue_intensity_bytes(dst, src)
+        }
     }
 
     /// `super::bins_and_entropy` over windows of `lanes` u16 lanes (8, 16
@@ -760,15 +781,20 @@ fn strip<const L: usize>(
                 let squares = &mut scratch.squares[c * span + r..][..width];
                 for x in 0..width {
                     let (e, l) = (enter[x][c] as u32, leave[x][c] as u32);
-                    // One vector add and subtract of one-hot lanes, not two
-                    // read-modify-writes of one column's lanes in a chain.
-                    let (plus, minus) = (
-                        &onehot[lane::<L>(lut[e as usize])],
-                        &onehot[lane::<L>(lut[l as usize])],
-                    );
+                    let (plus, minus) = (lane::<L>(lut[e as usize]), lane::<L>(lut[l as usize]));
                     let col = &mut cols[x];
-                    for i in 0..L {
-                        col[i] = col[i].wrapping_add(plus[i]).wrapping_sub(minus[i]);
+                    if L <= 16 {
+                        // One vector add and subtract of one-hot lanes, not
+                        // two read-modify-writes of one column's lanes in a chain.
+                        let (plus, minus) = (&onehot[plus], &onehot[minus]);
+                        for i in 0..L {
+                            col[i] = col[i].wrapping_add(plus[i]).wrapping_sub(minus[i]);
+                        }
+                    } else {
+                        // 32 lanes: LLVM leaves the one-hot form in scalar
+                        // code, 32 adds where two do.
+                        col[plus] = col[plus].wrapping_add(1);
+                        col[minus] = col[minus].wrapping_sub(1);
                     }
                     sums[x] = sums[x] + e - l;
                     squares[x] = squares[x] + e * e - l * l;
@@ -1300,7 +1326,7 @@ mod tests {
 
     #[test]
     #[cfg(target_arch = "x86_64")]
-    fn the_avx2_hsv_bytes_equal_the_reference_for_every_colour() {
+    fn the_avx2_channel_bytes_equal_the_reference_for_every_colour() {
         if !avx2_detected() {
             eprintln!("no AVX2 on this CPU: the portable build is the one that runs");
             return;
@@ -1308,11 +1334,15 @@ mod tests {
         for r in 0..256u32 {
             let src: Vec<u32> = (0..65536u32).map(|gb| r | (gb << 8)).collect();
             let mut dst = vec![[0u8; 4]; src.len()];
+            let mut hi = dst.clone();
             // SAFETY: AVX2 was detected above.
-            unsafe { avx2::hsv_bytes(&mut dst, &src) };
-            for (&px, d) in src.iter().zip(&dst) {
+            unsafe { avx2::channel_bytes(true, &mut dst, &src) };
+            unsafe { avx2::channel_bytes(false, &mut hi, &src) };
+            for ((&px, d), e) in src.iter().zip(&dst).zip(&hi) {
                 let [h, s, v] = crate::cpu::colour::hsv(px & 255, (px >> 8) & 255, px >> 16);
                 assert_eq!(*d, [h as u8, s as u8, v as u8, 0], "rgb {px:06x}");
+                let i = hsv_word(px) >> 24;
+                assert_eq!(*e, [h as u8, i as u8, 0, 0], "rgb {px:06x}: H and I");
             }
         }
     }

@@ -17,6 +17,7 @@ pub mod colour;
 pub mod edges;
 pub mod fences;
 pub mod laws;
+pub mod pixels;
 pub mod trees;
 
 use colour::ColourSpec;
