@@ -1,6 +1,7 @@
 //! The station's bottom refresh on the fast path, split in its two parts:
 //! one new bottom frame's distributions into a full history
-//! (`Engine::observe_bottom`) and the method's fences from the history
+//! (`Engine::observe_bottom`; for Ulrich's methods one frame's trapezoid,
+//! `Engine::observe_front`) and the method's fences from the history
 //! (`Method::refdata`); the minimum, first quartile and median of each.
 //!
 //!     cargo run --release --example refresh_time -- [METHOD] [WIDTH] [ROUNDS]
@@ -60,22 +61,34 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     for b in &bottoms[..history] {
         fast.observe_bottom(&mut reference, b, method.families())?;
     }
+    if method.needs_trapezoid() {
+        // Ulrich's methods: a front frame's trapezoid is their reference
+        // (timed below in place of the bottom frame, which they ignore).
+        let front = groundseg::scene::render_default(0, size, size)?.front;
+        fast.observe_front(&mut reference, &front)?;
+    }
     let layout = ref_layout(Role::Front(method), &params);
     let (mut frames, mut fences) = (Vec::new(), Vec::new());
     for i in 0..rounds {
         let start = Instant::now();
-        fast.observe_bottom(
-            &mut reference,
-            &bottoms[i % bottoms.len()],
-            method.families(),
-        )?;
+        let frame = &bottoms[i % bottoms.len()];
+        if method.needs_trapezoid() {
+            fast.observe_front(&mut reference, frame)?;
+        } else {
+            fast.observe_bottom(&mut reference, frame, method.families())?;
+        }
         let mid = Instant::now();
         std::hint::black_box(method.refdata(&reference, &params, &layout)?);
         frames.push((mid - start).as_secs_f64() * 1e3);
         fences.push(mid.elapsed().as_secs_f64() * 1e3);
     }
     println!("{name} {}x{}:", size.0, size.1);
-    println!("  {}", summary("new bottom frame", frames));
+    let what = if method.needs_trapezoid() {
+        "new front frame's trapezoid"
+    } else {
+        "new bottom frame"
+    };
+    println!("  {}", summary(what, frames));
     println!("  {}", summary("fences", fences));
     Ok(())
 }

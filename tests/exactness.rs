@@ -18,12 +18,15 @@ use groundseg::methods::{PlanKey, Role};
 use groundseg::scene::render_default;
 use groundseg::{Engine, Family, Frame, Method, Params, Reference};
 
+/// The window and the bins of the colour families and of ulrich-window.
 fn params(window: u32, bins: u32) -> Params {
-    Params {
+    let mut p = Params {
         window,
         bins,
         ..Params::default()
-    }
+    };
+    p.ulrich.bins = bins;
+    p
 }
 
 /// The oracle's reference from `bottom` (every bottom family) and the
@@ -236,9 +239,15 @@ fn black_white_saturated() {
 /// Fences at the edges of their ranges: kept, all-open, empty, a single
 /// value, and from the value past the largest reachable.
 fn edge_fences(refdata: &mut [u32], fences: u32) {
+    edge_fences_from(refdata, fences, 0);
+}
+
+/// `edge_fences` with fence i taking the rule of fence i + `shift`, so that
+/// a plan of few fences meets every rule.
+fn edge_fences_from(refdata: &mut [u32], fences: u32, shift: usize) {
     for i in 0..fences as usize {
         let (lo, hi) = (refdata[2 * i], refdata[2 * i + 1]);
-        let [a, b] = match i % 6 {
+        let [a, b] = match (i + shift) % 6 {
             1 => [0, u32::MAX],
             2 => [5, 4],
             3 => [lo, lo],
@@ -277,20 +286,18 @@ fn colour_case(k: usize) -> (Frame, Frame, Params) {
     let (w, h, block, window, bins) = COLOUR_CASES[k];
     let front = random_frame(40 + k as u64, w, h, block);
     let bottom = random_frame(50 + k as u64, w.max(8), h.max(8), block.max(3));
-    let mut p = params(window, bins);
-    p.ulrich.bins = bins; // ulrich-window's bins
-    (front, bottom, p)
+    (front, bottom, params(window, bins))
 }
 
-/// A front plan of `method` with two sets of reference data: the bottom
+/// A front plan of `method` with three sets of reference data: the bottom
 /// frame's fences (and, for Ulrich's methods, its trapezoid), and the same
-/// at the edges of their ranges.
+/// at the edges of their ranges, in two rotations of the edge rules.
 fn fenced_plan(
     engine: &mut Engine,
     method: Method,
     bottom: &Frame,
     (w, h): (u32, u32),
-) -> (groundseg::plan::Plan, [(&'static str, Vec<u32>); 2]) {
+) -> (groundseg::plan::Plan, [(&'static str, Vec<u32>); 3]) {
     let mut reference = Reference::new(3);
     engine
         .observe_bottom(&mut reference, bottom, method.families())
@@ -304,7 +311,16 @@ fn fenced_plan(
         .unwrap();
     let mut edges = base.clone();
     edge_fences(&mut edges, plan.layout.fences);
-    (plan, [("bottom fences", base), ("edge fences", edges)])
+    let mut shifted = base.clone();
+    edge_fences_from(&mut shifted, plan.layout.fences, 2);
+    (
+        plan,
+        [
+            ("bottom fences", base),
+            ("edge fences", edges),
+            ("edge fences, shifted", shifted),
+        ],
+    )
 }
 
 /// The fused colour pass, on its portable build and (where the CPU has it)
@@ -314,6 +330,7 @@ fn fenced_plan(
 /// bottom frames give them and at the edges of their ranges.
 #[test]
 fn fused_colour_pass_portable_and_simd_equal_the_reference() {
+    use groundseg::backend::fast::FastBackend;
     use groundseg::backend::scalar::ScalarBackend;
     use groundseg::backend::Backend;
     use groundseg::fused::colour::{self as fc, FeatureOut, Prepared, Workspace};
@@ -335,6 +352,24 @@ fn fused_colour_pass_portable_and_simd_equal_the_reference() {
                     .submit(0, &plan, &front.pixels, refdata, &read)
                     .unwrap();
                 let want = scalar.collect().unwrap();
+                // The fast backend's run of the plan, the channel plane
+                // with it (for ulrich-window, the blurred frame's).
+                let fast_read = vec![plan.channels, plan.count.unwrap(), plan.mask.unwrap()];
+                let mut fast = FastBackend::new();
+                scalar
+                    .submit(0, &plan, &front.pixels, refdata, &fast_read)
+                    .unwrap();
+                let want_fast = scalar.collect().unwrap();
+                fast.submit(0, &plan, &front.pixels, refdata, &fast_read)
+                    .unwrap();
+                let got_fast = fast.collect().unwrap();
+                for (i, (a, b)) in want_fast.iter().zip(&got_fast).enumerate() {
+                    let what = &plan.buffers[fast_read[i]].name;
+                    assert_eq!(
+                        a, b,
+                        "{w}x{h} w{window} b{bins} {name} {which}: fast backend {what}"
+                    );
+                }
                 let simd = Prepared::new(&f.spec, refdata);
                 let builds = [
                     ("simd", simd),

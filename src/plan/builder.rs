@@ -124,13 +124,14 @@ impl Builder {
 
     /// The shorter list of steps a GPU runs when only the count and the
     /// mask of a colour outlier plan are read (`Plan::mask_steps`): the
-    /// plan's colour step, the fused test of each channel
+    /// plan's blur step where it has one (ulrich-window), its colour step,
+    /// the fused test of each channel
     /// (`colour_outliers`), the plan's mask step. `channels` as in
     /// `Family::channels` (index into the channel plane, range), in fence
     /// order; `nlogn` the plan's n·log2 n table. With `distance_q`, the
     /// first channel's bottom histogram in the reference data, each
     /// channel's L1 distance to its bottom histogram is tested against the
-    /// channel's fence instead (hsv-/rgb-distance).
+    /// channel's fence instead (hsv-/rgb-distance, ulrich-window).
     pub fn fused_colour_outliers(
         &mut self,
         channels: &[(u32, u32)],
