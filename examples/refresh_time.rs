@@ -10,47 +10,21 @@
 //! bottom frames are the same size, as in `groundseg bench`), ROUNDS to
 //! 50; RAYON_NUM_THREADS sets the threads.
 
+mod support;
+
 use groundseg::methods::{ref_layout, Role};
 use groundseg::{Engine, Method, Params, Reference};
 use std::process::ExitCode;
 use std::time::Instant;
 
 fn main() -> ExitCode {
-    match run() {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("error: {e}");
-            ExitCode::FAILURE
-        }
-    }
-}
-
-fn summary(what: &str, mut ms: Vec<f64>) -> String {
-    ms.sort_by(f64::total_cmp);
-    let n = ms.len();
-    format!(
-        "{what}: min {:.2} p25 {:.2} p50 {:.2} ms",
-        ms[0],
-        ms[n / 4],
-        ms[n / 2]
-    )
+    support::exit(run)
 }
 
 fn run() -> Result<(), Box<dyn std::error::Error>> {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let name = args.first().map_or("hsv-outlier", String::as_str);
-    let number = |i: usize, what: &str, default: usize| -> Result<usize, String> {
-        args.get(i)
-            .map_or(Ok(default), |s| s.parse())
-            .map_err(|e| format!("{what} `{}`: {e}", args[i]))
-    };
-    let width = number(1, "WIDTH", 640)? as u32;
-    let rounds = number(2, "ROUNDS", 50)?;
-    if rounds == 0 || width < 16 {
-        return Err("ROUNDS must be at least 1 and WIDTH at least 16".into());
-    }
-    let size = (width, width * 9 / 16);
-    let method = Method::parse(name)?;
+    let args = support::Args::parse("ROUNDS", 50)?;
+    let size = args.size();
+    let method = Method::parse(&args.method)?;
     let params = Params::default();
     let history = params.bottom_history as usize;
     let bottoms = (0..history as u32 + 1)
@@ -69,7 +43,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     }
     let layout = ref_layout(Role::Front(method), &params);
     let (mut frames, mut fences) = (Vec::new(), Vec::new());
-    for i in 0..rounds {
+    for i in 0..args.count {
         let start = Instant::now();
         let frame = &bottoms[i % bottoms.len()];
         if method.needs_trapezoid() {
@@ -82,13 +56,13 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         frames.push((mid - start).as_secs_f64() * 1e3);
         fences.push(mid.elapsed().as_secs_f64() * 1e3);
     }
-    println!("{name} {}x{}:", size.0, size.1);
+    println!("{} {}x{}:", args.method, size.0, size.1);
     let what = if method.needs_trapezoid() {
         "new front frame's trapezoid"
     } else {
         "new bottom frame"
     };
-    println!("  {}", summary(what, frames));
-    println!("  {}", summary("fences", fences));
+    println!("  {}", support::summary(what, frames));
+    println!("  {}", support::summary("fences", fences));
     Ok(())
 }
