@@ -348,23 +348,20 @@ fn fused_colour_pass_portable_and_simd_equal_the_reference() {
                 let mut scalar = ScalarBackend::new();
                 let mut read = vec![plan.count.unwrap(), plan.mask.unwrap()];
                 read.extend(f.hists.iter().chain(&f.stats).chain(&f.distances));
+                // Last, the channel plane (for ulrich-window, the blurred
+                // frame's), which only the backends' runs give.
+                read.push(plan.channels);
                 scalar
                     .submit(0, &plan, &front.pixels, refdata, &read)
                     .unwrap();
                 let want = scalar.collect().unwrap();
-                // The fast backend's run of the plan, the channel plane
-                // with it (for ulrich-window, the blurred frame's).
-                let fast_read = vec![plan.channels, plan.count.unwrap(), plan.mask.unwrap()];
+                // The fast backend's run of the plan: every buffer read.
                 let mut fast = FastBackend::new();
-                scalar
-                    .submit(0, &plan, &front.pixels, refdata, &fast_read)
-                    .unwrap();
-                let want_fast = scalar.collect().unwrap();
-                fast.submit(0, &plan, &front.pixels, refdata, &fast_read)
+                fast.submit(0, &plan, &front.pixels, refdata, &read)
                     .unwrap();
                 let got_fast = fast.collect().unwrap();
-                for (i, (a, b)) in want_fast.iter().zip(&got_fast).enumerate() {
-                    let what = &plan.buffers[fast_read[i]].name;
+                for (i, (a, b)) in want.iter().zip(&got_fast).enumerate() {
+                    let what = &plan.buffers[read[i]].name;
                     assert_eq!(
                         a, b,
                         "{w}x{h} w{window} b{bins} {name} {which}: fast backend {what}"

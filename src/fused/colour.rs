@@ -243,6 +243,16 @@ fn hue_intensity_bytes(dst: &mut [[u8; 4]], src: &[u32]) {
     }
 }
 
+/// `hsv_bytes` (`hsv`) or `hue_intensity_bytes`.
+#[inline(always)]
+fn channel_bytes(hsv: bool, dst: &mut [[u8; 4]], src: &[u32]) {
+    if hsv {
+        hsv_bytes(dst, src)
+    } else {
+        hue_intensity_bytes(dst, src)
+    }
+}
+
 /// The frame's channel values, four bytes a pixel (channel k of the spec in byte k).
 fn channel_planes(
     spec: &ColourSpec,
@@ -268,11 +278,7 @@ fn channel_planes(
                     unsafe { avx2::channel_bytes(hsv_only, dst, src) };
                     return;
                 }
-                if hsv_only {
-                    hsv_bytes(dst, src);
-                } else {
-                    hue_intensity_bytes(dst, src);
-                }
+                channel_bytes(hsv_only, dst, src);
                 return;
             }
             for (d, &px) in dst.iter_mut().zip(src) {
@@ -646,14 +652,10 @@ mod avx2 {
         by_lanes!(p, planes, width, height, y0, y1, scratch, sink)
     }
 
-    /// `super::hsv_bytes` (or, not `hsv`, `super::hue_intensity_bytes`) in AVX2 code.
+    /// `super::channel_bytes` in AVX2 code.
     #[target_feature(enable = "avx2,bmi1,bmi2,fma,lzcnt,popcnt")]
     pub(super) unsafe fn channel_bytes(hsv: bool, dst: &mut [[u8; 4]], src: &[u32]) {
-        if hsv {
-            super::hsv_bytes(dst, src)
-        } else {
-            super::hue_intensity_bytes(dst, src)
-        }
+        super::channel_bytes(hsv, dst, src)
     }
 
     /// `super::bins_and_entropy` over windows of `lanes` u16 lanes (8, 16
