@@ -44,3 +44,19 @@ fn channel_value(word: u32, channel: u32) -> u32 {
 fn unpack_pair(word: u32, x: u32) -> u32 {
     return (word >> (16u * (x % 2u))) & 65535u;
 }
+
+// e / l in 1/256, the Laws maps' ratio to the L5L5 energy (zero guard: l of
+// 0 counts as 1; both are halved until l < 2^24 so that the remainder times
+// 256 fits in u32; ratios of 2^24 or more saturate). Twin:
+// src/cpu/laws_combine.rs::ratio256.
+fn ratio256(e0: u32, l0: u32) -> u32 {
+    var e = e0;
+    var l = max(l0, 1u);
+    while (l >= (1u << 24u)) {
+        e = e >> 1u;
+        l = l >> 1u;
+    }
+    let q = e / l;
+    let rem = e % l;
+    return select(0xffffffffu, (q << 8u) + (rem << 8u) / l, q < (1u << 24u));
+}

@@ -1,8 +1,7 @@
 // laws_combine.wgsl: the 9 rotation-invariant Laws energy maps from the 16
 // window energies (transposed pairs summed, symmetric kernels doubled), and
-// optionally their ratio to the L5L5 energy in 1/256 (zero guard: L5L5 of 0
-// counts as 1; both are halved until L5L5 < 2^24 so that the remainder
-// times 256 fits in u32; ratios of 2^24 or more saturate).
+// optionally their ratio to the L5L5 energy in 1/256 (`ratio256`, in
+// common.wgsl).
 // Twin: src/cpu/laws_combine.rs. docs/SPEC.md, "Stage 4".
 
 struct Params {
@@ -18,17 +17,14 @@ struct Params {
 // LAWS_PAIRS (generated): the energies (4v + h) summed into each map, in the thesis's order:
 // L5E5/E5L5, L5R5/R5L5, E5S5/S5E5, S5S5, R5R5, L5S5/S5L5, E5E5, E5R5/R5E5, S5R5/R5S5.
 
-// e / l in 1/256, exactly as src/cpu/laws_combine.rs::ratio256.
-fn ratio256(e0: u32, l0: u32) -> u32 {
-    var e = e0;
-    var l = max(l0, 1u);
-    while (l >= (1u << 24u)) {
-        e = e >> 1u;
-        l = l >> 1u;
+// Map k of pixel p, the sum of its pair of energies (or its ratio to L5L5).
+fn combine(k: u32, pair: vec2<u32>, p: u32) {
+    let e = energy[pair.x * params.n + p] + energy[pair.y * params.n + p];
+    var out = e;
+    if (params.normalise == 1u) {
+        out = ratio256(e, energy[p]);
     }
-    let q = e / l;
-    let rem = e % l;
-    return select(0xffffffffu, (q << 8u) + (rem << 8u) / l, q < (1u << 24u));
+    maps[k * params.n + p] = out;
 }
 
 @compute @workgroup_size(WG)
@@ -37,13 +33,15 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
     if (p >= params.n) {
         return;
     }
-    for (var k = 0u; k < 9u; k++) {
-        let pair = LAWS_PAIRS[k];
-        let e = energy[pair.x * params.n + p] + energy[pair.y * params.n + p];
-        var out = e;
-        if (params.normalise == 1u) {
-            out = ratio256(e, energy[p]);
-        }
-        maps[k * params.n + p] = out;
-    }
+    // Written out with constant indices: a loop indexing the constant
+    // array ran at a third of this speed on lavapipe.
+    combine(0u, LAWS_PAIRS[0], p);
+    combine(1u, LAWS_PAIRS[1], p);
+    combine(2u, LAWS_PAIRS[2], p);
+    combine(3u, LAWS_PAIRS[3], p);
+    combine(4u, LAWS_PAIRS[4], p);
+    combine(5u, LAWS_PAIRS[5], p);
+    combine(6u, LAWS_PAIRS[6], p);
+    combine(7u, LAWS_PAIRS[7], p);
+    combine(8u, LAWS_PAIRS[8], p);
 }

@@ -116,6 +116,8 @@ kernel_table! {
     OutlierCount = outlier_count(features, refdata) -> count;
     /// The fused front test of one colour channel (count and mask runs on a GPU).
     ColourOutliers = colour_outliers(channels, refdata, nlogn) -> count;
+    /// The fused front test of the Laws maps (count and mask runs on a GPU).
+    LawsOutliers = laws_outliers(columns, refdata) -> count;
     /// Outlier count to the 255/0 mask.
     Mask = mask(count) -> mask;
     /// Feature planes into the per-pixel feature vector (learned classifiers).
@@ -221,9 +223,111 @@ pub fn validate(kernel: Kernel) -> Result<naga::Module, String> {
     Ok(module)
 }
 
+/// Every integer division and remainder by a run-time divisor in each
+/// kernel's module (its own source and the common prelude), counted in
+/// naga's IR: divisions by a non-zero literal and by `max(x, 1)` are not
+/// counted. The GPU builds its pipelines without wgpu's zero-divisor
+/// guards (`gpu::executor`), so each of these divisors was checked to be
+/// non-zero (docs/SPEC.md, "Shader run-time checks"); a test holds the
+/// counts, so that a new division fails it until it is checked and counted
+/// here. Where no comment says otherwise, the divisors are a frame's width,
+/// height, pairs (ceil(width / 2)), segments or their products: at least 1
+/// for every frame `check_size` accepts.
+pub const AUDITED_DIVISIONS: &[(Kernel, usize)] = &[
+    // v > 0 and d > 0 (each under its `if`).
+    (Kernel::Colour, 2),
+    // range (180 or 256), pairs, segments and their product (≥ 1 for a frame ≥ 1x1).
+    (Kernel::HistColumns, 5),
+    // segments, height and their product.
+    (Kernel::HistRows, 4),
+    (Kernel::BoxColumns, 4),
+    (Kernel::BoxRows, 4),
+    // width; area (a window's, ≥ 9) four times.
+    (Kernel::WindowStats, 6),
+    (Kernel::Sobel, 2),
+    // mean_area (≥ 9); width.
+    (Kernel::LawsFilter, 3),
+    // l ≥ 1 (max(l, 1), then halved only while ≥ 2^24).
+    (Kernel::LawsCombine, 3),
+    (Kernel::HistDistance, 2),
+    (Kernel::OutlierCount, 2),
+    // tiles (≥ 1), stride (≥ WG), area (≥ 9) four times.
+    (Kernel::ColourOutliers, 8),
+    // segments (twice), height; l ≥ 1 in ratio256 (as in laws_combine).
+    (Kernel::LawsOutliers, 6),
+    (Kernel::Mask, 0),
+    (Kernel::GatherPlanes, 2),
+    (Kernel::TreeScore, 1),
+    // grid_width; a cell's pixel count (a thread's cell has x0 < width, y0 < height).
+    (Kernel::CnnInput, 3),
+    // cells, out_width (≥ 1).
+    (Kernel::Conv, 4),
+    // width, cell (≥ 1).
+    (Kernel::CnnExpand, 4),
+    (Kernel::UlrichBlur, 2),
+    // r + g + b > 0 (under its `if`).
+    (Kernel::UlrichClassify, 1),
+];
+
+/// The divisions and remainders of a module whose divisor is neither a
+/// non-zero literal nor `max(_, non-zero literal)`.
+/// Counts only what the entry point uses (the module compacted first).
+pub fn runtime_divisions(module: &naga::Module) -> usize {
+    use naga::{BinaryOperator, Expression, Literal, MathFunction};
+    let mut module = module.clone();
+    naga::compact::compact(&mut module, naga::compact::KeepUnused::No);
+    let nonzero_literal = |e: &Expression| match e {
+        Expression::Literal(l) => !matches!(
+            l,
+            Literal::U32(0) | Literal::I32(0) | Literal::AbstractInt(0)
+        ),
+        _ => false,
+    };
+    let functions = module
+        .functions
+        .iter()
+        .map(|(_, f)| f)
+        .chain(module.entry_points.iter().map(|e| &e.function));
+    let mut count = 0;
+    for f in functions {
+        for (_, e) in f.expressions.iter() {
+            let Expression::Binary { op, right, .. } = e else {
+                continue;
+            };
+            if !matches!(op, BinaryOperator::Divide | BinaryOperator::Modulo) {
+                continue;
+            }
+            let divisor = &f.expressions[*right];
+            let safe = nonzero_literal(divisor)
+                || match divisor {
+                    Expression::Math {
+                        fun: MathFunction::Max,
+                        arg1: Some(b),
+                        ..
+                    } => nonzero_literal(&f.expressions[*b]),
+                    _ => false,
+                };
+            count += usize::from(!safe);
+        }
+    }
+    count
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn every_runtime_division_is_audited() {
+        let mut found = Vec::new();
+        for &k in Kernel::ALL {
+            found.push((k, runtime_divisions(&validate(k).unwrap())));
+        }
+        assert_eq!(
+            found, AUDITED_DIVISIONS,
+            "a kernel's run-time divisions changed: check each new divisor is never 0, then update AUDITED_DIVISIONS and the spec's list"
+        );
+    }
 
     #[test]
     fn every_shader_parses_and_validates() {

@@ -157,12 +157,15 @@ fn laws_impulse_response() {
         &mut channels,
     );
     let mut out = vec![0; 16 * 81];
+    // Runs of 4 rows: the impulse's responses span three threads' runs.
     let p = laws_filter::Params {
-        n: 81,
+        n: 9 * 3,
         width: 9,
         height: 9,
         remove_mean: 0,
         mean_area: 1,
+        seg_rows: 4,
+        segments: 3,
         ..Default::default()
     };
     laws_filter::run(&p, &channels, &[0; 81], &mut out);

@@ -460,25 +460,40 @@ fn fused_colour_pass_portable_and_simd_equal_the_reference() {
     }
 }
 
-/// The shorter list a GPU runs for count-and-mask runs of a colour outlier
-/// plan (`Plan::mask_steps`, the fused `colour_outliers` kernels), on the
-/// kernels' CPU twins, writes the count and the mask the full list writes:
-/// random frames, odd sizes, the smallest and largest windows and bin
-/// counts, fences from the bottom frames and at the edges of their ranges.
+/// The methods whose plans have a fused GPU list (`Plan::mask_steps`).
+const FUSED_GPU_METHODS: [&str; 7] = [
+    "hsv-outlier",
+    "rgb-outlier",
+    "hsv-distance",
+    "rgb-distance",
+    "ulrich-window",
+    "laws-outlier",
+    "laws-distance",
+];
+
+/// The shorter list a GPU runs for count-and-mask runs (`Plan::mask_steps`:
+/// the fused `colour_outliers` kernels of a colour plan, the fused
+/// `laws_outliers` of a Laws plan), on the kernels' CPU twins, writes the
+/// count and the mask the full list writes: random frames, odd sizes, the
+/// smallest and largest windows and bin counts (the Laws energy window
+/// takes the case's window, and every other case its maps normalised to
+/// L5L5), fences from the bottom frames and at the edges of their ranges.
 /// (The GPU's own run of it is held to the reference by every case above.)
 #[test]
 fn fused_gpu_list_on_the_twins_equals_the_full_plan() {
     use groundseg::backend::scalar::run_step;
     for (k, &(w, h, _, window, bins)) in COLOUR_CASES.iter().enumerate() {
-        let (front, bottom, params) = colour_case(k);
+        let (front, bottom, mut params) = colour_case(k);
+        params.laws_window = window;
+        params.laws_normalise = k % 2 == 1;
         let mut engine = oracle(&params);
-        for name in FUSED_COLOUR_METHODS {
+        for name in FUSED_GPU_METHODS {
             let method = Method::parse(name).unwrap();
             let (plan, fences) = fenced_plan(&mut engine, method, &bottom, (w, h));
             let short = plan
                 .mask_steps
                 .clone()
-                .expect("a colour outlier plan has a fused GPU list");
+                .expect("the plan has a fused GPU list");
             for (which, refdata) in &fences {
                 let run = |steps: &[groundseg::plan::Step]| {
                     let mut buffers: Vec<Vec<u32>> =
@@ -494,7 +509,10 @@ fn fused_gpu_list_on_the_twins_equals_the_full_plan() {
                     let (c, m) = (plan.count.unwrap(), plan.mask.unwrap());
                     (buffers[c].clone(), buffers[m].clone())
                 };
-                let case = format!("{w}x{h} w{window} b{bins} {name} {which}");
+                let case = format!(
+                    "{w}x{h} w{window} b{bins} normalise {} {name} {which}",
+                    params.laws_normalise
+                );
                 let (want_counts, want_mask) = run(&plan.steps);
                 let (counts, mask) = run(&short);
                 assert_planes_equal(&format!("{case}: counts"), w, &want_counts, &counts);

@@ -10,6 +10,9 @@ pub const LAWS: [[i32; 5]; 4] = [
     [1, -4, 6, -4, 1],
 ];
 
+/// Rows each thread slides down (the plan's `seg_rows`).
+pub const ROWS: u32 = 8;
+
 crate::uniform::uniform! {
     /// Uniform of the kernel; fields as in the shader.
     pub struct Params {
@@ -18,14 +21,19 @@ crate::uniform::uniform! {
         height,
         remove_mean,
         mean_area,
-        _p5,
-        _p6,
+        seg_rows,
+        segments,
         _p7,
     }
 }
 
+fn taps(k: &[i32; 5], a: [i32; 5]) -> i32 {
+    k.iter().zip(a).map(|(k, a)| k * a).sum()
+}
+
 /// Runs every thread of the kernel.
 pub fn run(p: &Params, channels: &[u32], local_sum: &[u32], responses: &mut [u32]) {
+    let plane = (p.width * p.height) as usize;
     let level = |x: i32, y: i32| -> i32 {
         let q = (clamp_coord(y, p.height) * p.width + clamp_coord(x, p.width)) as usize;
         let mut g = (channels[2 * q + 1] >> 24) as i32;
@@ -34,30 +42,28 @@ pub fn run(p: &Params, channels: &[u32], local_sum: &[u32], responses: &mut [u32
         }
         g
     };
-    for q in 0..p.n {
-        let x = (q % p.width) as i32;
-        let y = (q / p.width) as i32;
-        let mut rows = [[0i32; 5]; 4];
-        for j in 0..5 {
-            let mut a = [0i32; 4];
-            for i in 0..5 {
-                let g = level(x + i - 2, y + j - 2);
+    // The horizontal responses of row y at column x, one per vector h.
+    let row = |x: i32, y: i32| -> [i32; 4] {
+        let g = std::array::from_fn(|i| level(x + i as i32 - 2, y));
+        LAWS.map(|k| taps(&k, g))
+    };
+    for t in 0..p.n {
+        let x = (t % p.width) as i32;
+        let y_start = (t / p.width) * p.seg_rows;
+        let y_end = p.height.min(y_start + p.seg_rows);
+        // Rows y − 2 ..= y + 2 of the pixel at y; row y + 2 enters each step.
+        let mut rows: [[i32; 4]; 5] =
+            std::array::from_fn(|j| row(x, y_start as i32 + j as i32 - 2));
+        for y in y_start..y_end {
+            rows[4] = row(x, y as i32 + 2);
+            let q = (y * p.width) as usize + x as usize;
+            for (v, k) in LAWS.iter().enumerate() {
                 for h in 0..4 {
-                    a[h] += LAWS[h][i as usize] * g;
+                    let f = taps(k, rows.map(|r| r[h]));
+                    responses[(4 * v + h) * plane + q] = f.unsigned_abs();
                 }
             }
-            for h in 0..4 {
-                rows[h][j as usize] = a[h];
-            }
-        }
-        for v in 0..4 {
-            for h in 0..4 {
-                let mut f = 0i32;
-                for j in 0..5 {
-                    f += LAWS[v][j] * rows[h][j];
-                }
-                responses[(4 * v + h) * p.n as usize + q as usize] = f.unsigned_abs();
-            }
+            rows.rotate_left(1);
         }
     }
 }

@@ -18,6 +18,7 @@ pub mod hist_distance;
 pub mod hist_rows;
 pub mod laws_combine;
 pub mod laws_filter;
+pub mod laws_outliers;
 pub mod mask;
 pub mod outlier_count;
 pub mod sobel;

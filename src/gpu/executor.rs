@@ -115,6 +115,21 @@ fn layout_entry(binding: u32, ty: wgpu::BufferBindingType) -> wgpu::BindGroupLay
     }
 }
 
+/// The run-time checks wgpu puts into the kernels: buffer bounds checks
+/// stay; the guard around every integer division and remainder (a zero
+/// divisor gives the dividend) and the counter wgpu adds to every loop are
+/// left out. They cost the Laws filter two thirds of its time on lavapipe
+/// (25 divisions a pixel) and change no result: no kernel divides by zero
+/// (docs/SPEC.md, "Shader run-time checks"; `kernels::AUDITED_DIVISIONS`)
+/// and every loop runs a bounded count.
+fn runtime_checks() -> wgpu::ShaderRuntimeChecks {
+    wgpu::ShaderRuntimeChecks {
+        int_div_checks: false,
+        force_loop_bounding: false,
+        ..wgpu::ShaderRuntimeChecks::checked()
+    }
+}
+
 /// Workgroups in x and y for a thread count.
 pub fn grid(threads: u32) -> (u32, u32) {
     let groups = threads.div_ceil(WORKGROUP).max(1);
@@ -130,10 +145,19 @@ impl GpuBackend {
         let mut pipelines = HashMap::new();
         for &kernel in Kernel::ALL {
             let source = kernel.source();
-            let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-                label: Some(kernel.name()),
-                source: wgpu::ShaderSource::Wgsl(source.into()),
-            });
+            // SAFETY: the checks left out are the ones `runtime_checks`
+            // documents: every integer divisor of every kernel is audited
+            // non-zero (`kernels::AUDITED_DIVISIONS`, pinned by a test) and
+            // every loop is bounded; buffer bounds checks stay on.
+            let module = unsafe {
+                device.create_shader_module_trusted(
+                    wgpu::ShaderModuleDescriptor {
+                        label: Some(kernel.name()),
+                        source: wgpu::ShaderSource::Wgsl(source.into()),
+                    },
+                    runtime_checks(),
+                )
+            };
             let mut entries = vec![layout_entry(0, wgpu::BufferBindingType::Uniform)];
             for i in 0..kernel.inputs().len() {
                 entries.push(layout_entry(

@@ -18,6 +18,21 @@ use crate::reference::{ceil_div, clamp_u32, Reference};
 
 /// The 9 Laws maps (the channel plane must be written).
 pub fn features(b: &mut Builder, params: &Params) -> FeatureBuf {
+    energy_columns(b, params).maps
+}
+
+/// The Laws stage's buffers a fused GPU list starts from.
+pub struct LawsStage {
+    /// The 9 maps.
+    pub maps: FeatureBuf,
+    /// The 16 planes of the energies' column sums.
+    pub columns: BufId,
+    /// Steps up to and including the column sums.
+    pub through_columns: usize,
+}
+
+/// The Laws stage, with where its column sums are.
+fn energy_columns(b: &mut Builder, params: &Params) -> LawsStage {
     let (n, width, height) = (b.n, b.width, b.height);
     let local = b.buffer("local sum", n as usize);
     let scratch = b.buffer("box columns", 16 * n as usize);
@@ -37,12 +52,15 @@ pub fn features(b: &mut Builder, params: &Params) -> FeatureBuf {
         );
     }
     let responses = b.buffer("laws responses", 16 * n as usize);
+    let segments = height.div_ceil(laws_filter::ROWS);
     let pf = laws_filter::Params {
-        n,
+        n: width * segments,
         width,
         height,
         remove_mean: u32::from(params.laws_remove_mean),
         mean_area: params.laws_mean_window * params.laws_mean_window,
+        seg_rows: laws_filter::ROWS,
+        segments,
         ..Default::default()
     };
     b.step(
@@ -63,6 +81,8 @@ pub fn features(b: &mut Builder, params: &Params) -> FeatureBuf {
         energy,
         0,
     );
+    // `box_sum` ends with the rows pass: the column sums are done one step before.
+    let through_columns = b.step_count() - 1;
     let maps = b.buffer("laws maps", 9 * n as usize);
     let pm = laws_combine::Params {
         n,
@@ -70,14 +90,18 @@ pub fn features(b: &mut Builder, params: &Params) -> FeatureBuf {
         ..Default::default()
     };
     b.step(Kernel::LawsCombine, &pm, &[energy, maps], "laws combine");
-    FeatureBuf {
-        buf: maps,
-        planes: 9,
-        packed: false,
-        names: laws_combine::MAP_NAMES
-            .iter()
-            .map(|s| s.to_string())
-            .collect(),
+    LawsStage {
+        maps: FeatureBuf {
+            buf: maps,
+            planes: 9,
+            packed: false,
+            names: laws_combine::MAP_NAMES
+                .iter()
+                .map(|s| s.to_string())
+                .collect(),
+        },
+        columns: scratch,
+        through_columns,
     }
 }
 
@@ -129,13 +153,20 @@ impl Recipe for Laws {
 
     fn build(&self, b: &mut Builder, params: &Params) -> (Vec<FeatureBuf>, Vec<FeatureBuf>) {
         b.colour(false);
-        let f = vec![features(b, params)];
+        let stage = energy_columns(b, params);
+        let f = vec![stage.maps];
         let max = if self.distance {
             0
         } else {
             params.max_outliers.laws
         };
         b.count_and_mask(&f, max);
+        b.fused_laws_outliers(
+            stage.through_columns,
+            stage.columns,
+            params.laws_window,
+            params.laws_normalise,
+        );
         b.fuse(Fusion::Laws(fusion(params, f[0].buf, Some(max))));
         (f.clone(), f)
     }

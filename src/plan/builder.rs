@@ -4,8 +4,8 @@
 
 use super::{check_size, BufId, BufferSpec, FeatureBuf, Plan, RefLayout, Step, SEGMENT};
 use crate::cpu::{
-    box_columns, box_rows, colour, colour_outliers, hist_columns, hist_distance, hist_rows, mask,
-    outlier_count, ulrich_blur,
+    box_columns, box_rows, colour, colour_outliers, hist_columns, hist_distance, hist_rows,
+    laws_outliers, mask, outlier_count, ulrich_blur,
 };
 use crate::error::Result;
 use crate::kernels::{words, Kernel, WORKGROUP};
@@ -182,6 +182,52 @@ impl Builder {
                 label: format!("fused test of channel {c}"),
             });
         }
+        steps.push(mask);
+        self.mask_steps = Some(steps);
+    }
+
+    /// The shorter list of steps a GPU runs when only the count and the
+    /// mask of a Laws plan are read (`Plan::mask_steps`): the plan's first
+    /// `keep` steps (through the energies' column sums into `columns`), the
+    /// fused test of the 9 maps (`laws_outliers`: the energies' box rows,
+    /// the maps and their fences from word 0 of the refdata), the plan's
+    /// mask step.
+    pub fn fused_laws_outliers(
+        &mut self,
+        keep: usize,
+        columns: BufId,
+        window: u32,
+        normalise: bool,
+    ) {
+        let (width, height) = (self.width, self.height);
+        let count = self.count();
+        let mask = self
+            .steps
+            .iter()
+            .find(|s| s.kernel == Kernel::Mask)
+            .cloned()
+            .expect("a Laws plan has its mask step before its fused list");
+        let segments = width.div_ceil(SEGMENT);
+        let p = laws_outliers::Params {
+            n: segments * height,
+            width,
+            height,
+            radius: (window - 1) / 2,
+            seg_cols: SEGMENT,
+            segments,
+            plane_size: self.n,
+            normalise: u32::from(normalise),
+            fence_base: 0,
+            accumulate: 0,
+            ..Default::default()
+        };
+        let mut steps = self.steps[..keep].to_vec();
+        steps.push(Step {
+            kernel: Kernel::LawsOutliers,
+            params: words(&p),
+            buffers: vec![columns, self.refdata, count],
+            label: "fused test of the laws maps".into(),
+        });
         steps.push(mask);
         self.mask_steps = Some(steps);
     }

@@ -24,6 +24,7 @@ fn step_reach(step: &Step) -> Result<u32, String> {
         | Kernel::BoxRows
         | Kernel::WindowStats
         | Kernel::LawsCombine
+        | Kernel::LawsOutliers
         | Kernel::HistDistance
         | Kernel::OutlierCount
         | Kernel::Mask
