@@ -78,7 +78,8 @@ pub trait Backend: Send {
     fn trace(&mut self, id: PlanId, plan: &Plan, rgb: &[u32], refdata: &[u32]) -> Result<Trace>;
 
     /// Runs the plan once more step by step, waiting after each, and returns
-    /// each step's label and wall time in milliseconds (for profiling only).
+    /// each step's label and wall time in milliseconds (for profiling only;
+    /// a GPU also times the plan's count-and-mask list, labelled so).
     fn profile(
         &mut self,
         id: PlanId,

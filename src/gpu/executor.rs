@@ -670,7 +670,15 @@ impl Backend for GpuBackend {
             .push_error_scope(wgpu::ErrorFilter::Validation);
         self.write_inputs(id, plan, rgb, refdata);
         let mut out = Vec::new();
-        for (i, step) in plan.steps.iter().enumerate() {
+        // The plan's steps, then its count-and-mask list's (what a run
+        // that reads only the mask dispatches), named as such.
+        let short = plan.mask_steps.iter().flatten();
+        let labels = plan
+            .steps
+            .iter()
+            .map(|s| s.label.clone())
+            .chain(short.map(|s| format!("count-and-mask list: {}", s.label)));
+        for (i, label) in labels.enumerate() {
             let mut encoder = self.new_encoder();
             self.dispatch(id, plan, &mut encoder, i..i + 1);
             let start = std::time::Instant::now();
@@ -682,7 +690,7 @@ impl Backend for GpuBackend {
                     timeout: None,
                 })
                 .map_err(|e| Error::Gpu(format!("waiting for the queue: {e}")))?;
-            out.push((step.label.clone(), start.elapsed().as_secs_f64() * 1e3));
+            out.push((label, start.elapsed().as_secs_f64() * 1e3));
         }
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(Error::Gpu(format!(

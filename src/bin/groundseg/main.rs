@@ -417,7 +417,8 @@ enum Command {
         #[arg(long)]
         json: Option<PathBuf>,
         /// Also time every step of each method's plan, per backend (the
-        /// fast path shows the reference's steps: it runs them fused).
+        /// fast path shows the reference's steps: it runs them fused; a
+        /// GPU also its count-and-mask list, what a mask-only run takes).
         #[arg(long)]
         steps: bool,
         /// Parameter file (TOML); absent fields keep their defaults.
