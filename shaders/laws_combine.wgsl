@@ -34,7 +34,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
         return;
     }
     // Written out with constant indices: a loop indexing the constant
-    // array ran at a third of this speed on lavapipe.
+    // array ran at about half this speed on lavapipe.
     combine(0u, LAWS_PAIRS[0], p);
     combine(1u, LAWS_PAIRS[1], p);
     combine(2u, LAWS_PAIRS[2], p);

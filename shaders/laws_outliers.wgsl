@@ -59,7 +59,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
         return;
     }
     let seg = t % params.segments;
-    let y = (t / params.segments) % params.height;
+    let y = t / params.segments;
     let row = y * params.width;
     let r = i32(params.radius);
     let x_start = seg * params.seg_cols;

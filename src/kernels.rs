@@ -225,7 +225,7 @@ pub fn validate(kernel: Kernel) -> Result<naga::Module, String> {
 
 /// Every integer division and remainder by a run-time divisor in each
 /// kernel's module (its own source and the common prelude), counted in
-/// naga's IR: divisions by a non-zero literal and by `max(x, 1)` are not
+/// naga's IR: divisions by a positive literal and by `max(x, positive literal)` are not
 /// counted. The GPU builds its pipelines without wgpu's zero-divisor
 /// guards (`gpu::executor`), so each of these divisors was checked to be
 /// non-zero (docs/SPEC.md, "Shader run-time checks"); a test holds the
@@ -253,8 +253,8 @@ pub const AUDITED_DIVISIONS: &[(Kernel, usize)] = &[
     (Kernel::OutlierCount, 2),
     // tiles (≥ 1), stride (≥ WG), area (≥ 9) four times.
     (Kernel::ColourOutliers, 8),
-    // segments (twice), height; l ≥ 1 in ratio256 (as in laws_combine).
-    (Kernel::LawsOutliers, 6),
+    // segments twice; l ≥ 1 in ratio256 (as in laws_combine).
+    (Kernel::LawsOutliers, 5),
     (Kernel::Mask, 0),
     (Kernel::GatherPlanes, 2),
     (Kernel::TreeScore, 1),
@@ -270,17 +270,20 @@ pub const AUDITED_DIVISIONS: &[(Kernel, usize)] = &[
 ];
 
 /// The divisions and remainders of a module whose divisor is neither a
-/// non-zero literal nor `max(_, non-zero literal)`.
+/// positive literal nor `max(_, positive literal)`.
 /// Counts only what the entry point uses (the module compacted first).
 pub fn runtime_divisions(module: &naga::Module) -> usize {
     use naga::{BinaryOperator, Expression, Literal, MathFunction};
     let mut module = module.clone();
     naga::compact::compact(&mut module, naga::compact::KeepUnused::No);
+    // Positive only: max(x, −1) can be 0, and i32::MIN / −1 overflows.
     let nonzero_literal = |e: &Expression| match e {
-        Expression::Literal(l) => !matches!(
-            l,
-            Literal::U32(0) | Literal::I32(0) | Literal::AbstractInt(0)
-        ),
+        Expression::Literal(l) => match *l {
+            Literal::U32(v) => v > 0,
+            Literal::I32(v) => v > 0,
+            Literal::AbstractInt(v) => v > 0,
+            _ => false,
+        },
         _ => false,
     };
     let functions = module

@@ -23,6 +23,7 @@ fn params(window: u32, bins: u32) -> Params {
     let mut p = Params {
         window,
         bins,
+        laws_window: window,
         ..Params::default()
     };
     p.ulrich.bins = bins;
@@ -476,47 +477,50 @@ const FUSED_GPU_METHODS: [&str; 7] = [
 /// `laws_outliers` of a Laws plan), on the kernels' CPU twins, writes the
 /// count and the mask the full list writes: random frames, odd sizes, the
 /// smallest and largest windows and bin counts (the Laws energy window
-/// takes the case's window, and every other case its maps normalised to
-/// L5L5), fences from the bottom frames and at the edges of their ranges.
+/// takes the case's window, its maps raw and normalised to L5L5), fences from the bottom frames and at the edges of their ranges.
 /// (The GPU's own run of it is held to the reference by every case above.)
 #[test]
 fn fused_gpu_list_on_the_twins_equals_the_full_plan() {
     use groundseg::backend::scalar::run_step;
     for (k, &(w, h, _, window, bins)) in COLOUR_CASES.iter().enumerate() {
-        let (front, bottom, mut params) = colour_case(k);
-        params.laws_window = window;
-        params.laws_normalise = k % 2 == 1;
-        let mut engine = oracle(&params);
-        for name in FUSED_GPU_METHODS {
-            let method = Method::parse(name).unwrap();
-            let (plan, fences) = fenced_plan(&mut engine, method, &bottom, (w, h));
-            let short = plan
-                .mask_steps
-                .clone()
-                .expect("the plan has a fused GPU list");
-            for (which, refdata) in &fences {
-                let run = |steps: &[groundseg::plan::Step]| {
-                    let mut buffers: Vec<Vec<u32>> =
-                        plan.buffers.iter().map(|b| vec![0; b.words]).collect();
-                    for (id, data) in &plan.statics {
-                        buffers[*id] = data.clone();
-                    }
-                    buffers[plan.rgb] = front.pixels.clone();
-                    buffers[plan.refdata] = refdata.clone();
-                    for step in steps {
-                        run_step(step, &mut buffers);
-                    }
-                    let (c, m) = (plan.count.unwrap(), plan.mask.unwrap());
-                    (buffers[c].clone(), buffers[m].clone())
-                };
-                let case = format!(
-                    "{w}x{h} w{window} b{bins} normalise {} {name} {which}",
-                    params.laws_normalise
-                );
-                let (want_counts, want_mask) = run(&plan.steps);
-                let (counts, mask) = run(&short);
-                assert_planes_equal(&format!("{case}: counts"), w, &want_counts, &counts);
-                assert_eq!(mask, want_mask, "{case}: mask");
+        for normalise in [false, true] {
+            let (front, bottom, mut params) = colour_case(k);
+            params.laws_normalise = normalise;
+            let mut engine = oracle(&params);
+            for name in FUSED_GPU_METHODS {
+                if normalise && !name.starts_with("laws") {
+                    continue; // the colour methods ignore the Laws parameters
+                }
+                let method = Method::parse(name).unwrap();
+                let (plan, fences) = fenced_plan(&mut engine, method, &bottom, (w, h));
+                let short = plan
+                    .mask_steps
+                    .clone()
+                    .expect("the plan has a fused GPU list");
+                for (which, refdata) in &fences {
+                    let run = |steps: &[groundseg::plan::Step]| {
+                        let mut buffers: Vec<Vec<u32>> =
+                            plan.buffers.iter().map(|b| vec![0; b.words]).collect();
+                        for (id, data) in &plan.statics {
+                            buffers[*id] = data.clone();
+                        }
+                        buffers[plan.rgb] = front.pixels.clone();
+                        buffers[plan.refdata] = refdata.clone();
+                        for step in steps {
+                            run_step(step, &mut buffers);
+                        }
+                        let (c, m) = (plan.count.unwrap(), plan.mask.unwrap());
+                        (buffers[c].clone(), buffers[m].clone())
+                    };
+                    let case = format!(
+                        "{w}x{h} w{window} b{bins} normalise {} {name} {which}",
+                        params.laws_normalise
+                    );
+                    let (want_counts, want_mask) = run(&plan.steps);
+                    let (counts, mask) = run(&short);
+                    assert_planes_equal(&format!("{case}: counts"), w, &want_counts, &counts);
+                    assert_eq!(mask, want_mask, "{case}: mask");
+                }
             }
         }
     }

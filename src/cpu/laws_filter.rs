@@ -52,8 +52,10 @@ pub fn run(p: &Params, channels: &[u32], local_sum: &[u32], responses: &mut [u32
         let y_start = (t / p.width) * p.seg_rows;
         let y_end = p.height.min(y_start + p.seg_rows);
         // Rows y − 2 ..= y + 2 of the pixel at y; row y + 2 enters each step.
-        let mut rows: [[i32; 4]; 5] =
-            std::array::from_fn(|j| row(x, y_start as i32 + j as i32 - 2));
+        let mut rows = [[0i32; 4]; 5];
+        for (j, r) in rows.iter_mut().take(4).enumerate() {
+            *r = row(x, y_start as i32 + j as i32 - 2);
+        }
         for y in y_start..y_end {
             rows[4] = row(x, y as i32 + 2);
             let q = (y * p.width) as usize + x as usize;

@@ -27,7 +27,7 @@ crate::uniform::uniform! {
 pub fn run(p: &Params, columns: &[u32], refdata: &[u32], count: &mut [u32]) {
     for t in 0..p.n {
         let seg = t % p.segments;
-        let y = (t / p.segments) % p.height;
+        let y = t / p.segments;
         let row = y * p.width;
         let r = p.radius as i32;
         let x_start = seg * p.seg_cols;

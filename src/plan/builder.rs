@@ -200,6 +200,12 @@ impl Builder {
         normalise: bool,
     ) {
         let (width, height) = (self.width, self.height);
+        debug_assert!(
+            keep > 0
+                && self.steps[keep - 1].kernel == Kernel::BoxColumns
+                && self.steps[keep - 1].output() == columns,
+            "the kept steps end with the energies' column sums"
+        );
         let count = self.count();
         let mask = self
             .steps
