@@ -27,8 +27,6 @@ pub struct LawsStage {
     pub maps: FeatureBuf,
     /// The 16 planes of the energies' column sums.
     pub columns: BufId,
-    /// Steps up to and including the column sums.
-    pub through_columns: usize,
 }
 
 /// The Laws stage, with where its column sums are.
@@ -81,8 +79,6 @@ fn energy_columns(b: &mut Builder, params: &Params) -> LawsStage {
         energy,
         0,
     );
-    // `box_sum` ends with the rows pass: the column sums are done one step before.
-    let through_columns = b.step_count() - 1;
     let maps = b.buffer("laws maps", 9 * n as usize);
     let pm = laws_combine::Params {
         n,
@@ -101,7 +97,6 @@ fn energy_columns(b: &mut Builder, params: &Params) -> LawsStage {
                 .collect(),
         },
         columns: scratch,
-        through_columns,
     }
 }
 
@@ -161,12 +156,7 @@ impl Recipe for Laws {
             params.max_outliers.laws
         };
         b.count_and_mask(&f, max);
-        b.fused_laws_outliers(
-            stage.through_columns,
-            stage.columns,
-            params.laws_window,
-            params.laws_normalise,
-        );
+        b.fused_laws_outliers(stage.columns, params.laws_window, params.laws_normalise);
         b.fuse(Fusion::Laws(fusion(params, f[0].buf, Some(max))));
         (f.clone(), f)
     }

@@ -187,25 +187,18 @@ impl Builder {
     }
 
     /// The shorter list of steps a GPU runs when only the count and the
-    /// mask of a Laws plan are read (`Plan::mask_steps`): the plan's first
-    /// `keep` steps (through the energies' column sums into `columns`), the
+    /// mask of a Laws plan are read (`Plan::mask_steps`): the plan's steps
+    /// through the one writing the energies' column sums `columns`, the
     /// fused test of the 9 maps (`laws_outliers`: the energies' box rows,
     /// the maps and their fences from word 0 of the refdata), the plan's
     /// mask step.
-    pub fn fused_laws_outliers(
-        &mut self,
-        keep: usize,
-        columns: BufId,
-        window: u32,
-        normalise: bool,
-    ) {
+    pub fn fused_laws_outliers(&mut self, columns: BufId, window: u32, normalise: bool) {
         let (width, height) = (self.width, self.height);
-        debug_assert!(
-            keep > 0
-                && self.steps[keep - 1].kernel == Kernel::BoxColumns
-                && self.steps[keep - 1].output() == columns,
-            "the kept steps end with the energies' column sums"
-        );
+        let keep = 1 + self
+            .steps
+            .iter()
+            .rposition(|s| s.kernel == Kernel::BoxColumns && s.output() == columns)
+            .expect("a Laws plan writes its energies' column sums before its fused list");
         let count = self.count();
         let mask = self
             .steps
