@@ -26,12 +26,11 @@ fn bench(c: &mut Criterion) {
     group.throughput(Throughput::Elements(640 * 360));
     for mut engine in engines() {
         let name = engine.backend_name();
-        let short = if name.contains("fused") {
-            "cpu fast".to_string()
-        } else if name.starts_with("cpu") {
-            "cpu reference".to_string()
-        } else {
-            format!("gpu {}", name.split(" (").next().unwrap_or(""))
+        let short = match engine.backend_kind() {
+            groundseg::backend::BackendKind::Gpu => {
+                format!("gpu {}", name.split(" (").next().unwrap_or(""))
+            }
+            kind => format!("cpu {}", kind.name()),
         };
         for method in [
             "hsv-outlier",

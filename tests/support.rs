@@ -53,7 +53,7 @@ pub fn candidates(params: &Params) -> Vec<Engine> {
 /// intermediate buffers are its own): the GPU does; the fast CPU path runs
 /// fused passes and shares only the mask, the counts and the features.
 pub fn runs_the_steps(engine: &Engine) -> bool {
-    !engine.backend_name().contains("fused")
+    engine.backend_kind().runs_the_steps()
 }
 
 /// The oracle first, then every candidate: for tests whose expected

@@ -373,6 +373,10 @@ fn fast_step(step: &Step, buffers: &mut [Vec<u32>]) {
 }
 
 impl Backend for FastBackend {
+    fn kind(&self) -> crate::backend::BackendKind {
+        crate::backend::BackendKind::Fast
+    }
+
     fn name(&self) -> String {
         format!(
             "cpu (fused fast path, {} threads)",

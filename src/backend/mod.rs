@@ -52,8 +52,40 @@ pub fn idle_for_submit<T>(pending: &Option<T>) -> Result<()> {
 /// new id, so resources kept under an id always match their plan.
 pub type PlanId = u64;
 
+/// The kinds of backend, as tests and reports tell them apart.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum BackendKind {
+    /// The scalar CPU reference (`scalar`): every step, the oracle.
+    Reference,
+    /// The fast CPU path (`fast`): fused passes; only masks, counts and
+    /// features are its own, not the plan's intermediate buffers.
+    Fast,
+    /// A GPU adapter (`crate::gpu`), hardware or software: every step.
+    Gpu,
+}
+
+impl BackendKind {
+    /// The short name, as `--backend` spells it and test names carry it.
+    pub fn name(self) -> &'static str {
+        match self {
+            BackendKind::Reference => "reference",
+            BackendKind::Fast => "fast",
+            BackendKind::Gpu => "gpu",
+        }
+    }
+
+    /// Whether the backend runs each of a plan's steps, so that its traces
+    /// and intermediate buffers are its own (the fast path fuses them).
+    pub fn runs_the_steps(self) -> bool {
+        self != BackendKind::Fast
+    }
+}
+
 /// Executes plans.
 pub trait Backend: Send {
+    /// Which kind of backend this is.
+    fn kind(&self) -> BackendKind;
+
     /// What runs the plans, e.g. `cpu (scalar reference)` or the adapter's name and driver.
     fn name(&self) -> String;
 

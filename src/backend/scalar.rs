@@ -107,6 +107,10 @@ impl ScalarBackend {
 }
 
 impl Backend for ScalarBackend {
+    fn kind(&self) -> crate::backend::BackendKind {
+        crate::backend::BackendKind::Reference
+    }
+
     fn name(&self) -> String {
         "cpu (scalar reference)".to_string()
     }

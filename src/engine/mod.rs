@@ -23,23 +23,14 @@ use std::time::Instant;
 mod bands;
 mod bottom;
 mod cache;
+mod choice;
 mod output;
 
 pub use bands::{BAND_PLAN_BYTES, WHOLE_PLAN_BYTES};
 pub use cache::PLAN_BUDGET_BYTES;
+pub use choice::{choose, BackendChoice};
 use cache::{Cached, PlanCache};
 pub use output::{Output, Segmentation, Submitted};
-
-/// Which backend to run.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub enum BackendChoice {
-    /// The scalar CPU reference (the oracle).
-    Reference,
-    /// The fast CPU path: fused passes where a plan has one, else the reference.
-    Fast,
-    /// A GPU adapter: the best one, or the one named (see `GpuContext::open`).
-    Gpu(Option<String>),
-}
 
 /// The segmentation engine.
 pub struct Engine {
@@ -106,13 +97,44 @@ impl Engine {
         Engine::new(Box::new(backend), params)
     }
 
-    /// An engine on the chosen backend.
+    /// An engine on the chosen backend (`Auto` resolved by `choose`).
     pub fn open(choice: &BackendChoice, params: Params) -> Result<Engine> {
-        match choice {
+        Engine::open_explained(choice, params).map(|(engine, _)| engine)
+    }
+
+    /// An engine on the chosen backend, and a line saying what was chosen
+    /// and why. `Auto` falls back to the fast CPU path, saying so, when
+    /// its hardware adapter does not open.
+    pub fn open_explained(choice: &BackendChoice, params: Params) -> Result<(Engine, String)> {
+        let adapters = if *choice == BackendChoice::Auto {
+            crate::gpu::adapter_kinds()
+        } else {
+            Vec::new()
+        };
+        let (resolved, why) = choose(choice, &adapters);
+        let engine = match &resolved {
             BackendChoice::Reference => Engine::reference(params),
-            BackendChoice::Fast => Engine::fast(params),
+            BackendChoice::Fast | BackendChoice::Auto => Engine::fast(params),
             BackendChoice::Gpu(a) => Engine::gpu(params, a.as_deref()),
-        }
+            BackendChoice::GpuNumber(k) => {
+                let opened = GpuContext::open_nth(*k).and_then(GpuBackend::new);
+                match opened {
+                    Ok(backend) => Engine::new(Box::new(backend), params),
+                    Err(e) if *choice == BackendChoice::Auto => {
+                        let engine = Engine::fast(params)?;
+                        let why = format!("auto: {e}; the fast CPU path instead");
+                        return Ok((engine, why));
+                    }
+                    Err(e) => Err(e),
+                }
+            }
+        }?;
+        Ok((engine, why))
+    }
+
+    /// Which kind of backend runs the engine.
+    pub fn backend_kind(&self) -> crate::backend::BackendKind {
+        self.backend.kind()
     }
 
     /// The same backend with other parameters (plans are rebuilt).

@@ -19,6 +19,30 @@ pub struct GpuContext {
     pub info: wgpu::AdapterInfo,
 }
 
+/// Gives the Vulkan loader's window-system code a runtime directory when
+/// the environment has none (`XDG_RUNTIME_DIR` unset, or not a folder):
+/// a private folder under the temporary directory. Without it, Mesa's
+/// drivers print `error: XDG_RUNTIME_DIR is invalid or not set in the
+/// environment.` each time an adapter is enumerated, although compute needs
+/// no window. Call it at the start of a program, before any thread starts
+/// (it sets an environment variable). Returns the folder it set, if any.
+pub fn quiet_loader_environment() -> Option<std::path::PathBuf> {
+    const VAR: &str = "XDG_RUNTIME_DIR";
+    if std::env::var_os(VAR).is_some_and(|d| std::path::Path::new(&d).is_dir()) {
+        return None;
+    }
+    let user = std::env::var("USER").unwrap_or_else(|_| "user".into());
+    let dir = std::env::temp_dir().join(format!("groundseg-xdg-{user}"));
+    std::fs::create_dir_all(&dir).ok()?;
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o700)).ok()?;
+    }
+    std::env::set_var(VAR, &dir);
+    Some(dir)
+}
+
 fn rank(t: wgpu::DeviceType) -> u8 {
     match t {
         wgpu::DeviceType::DiscreteGpu => 0,
@@ -78,6 +102,18 @@ fn compute_adapters() -> Vec<wgpu::Adapter> {
             .collect();
     adapters.sort_by_key(|a| rank(a.get_info().device_type));
     adapters
+}
+
+/// Every compute-capable adapter's description and device type, best
+/// first: what `engine::choose` decides `auto` from.
+pub fn adapter_kinds() -> Vec<(String, wgpu::DeviceType)> {
+    compute_adapters()
+        .iter()
+        .map(|a| {
+            let info = a.get_info();
+            (describe(&info), info.device_type)
+        })
+        .collect()
 }
 
 /// Descriptions of every compute-capable adapter, best first.

@@ -528,6 +528,10 @@ impl GpuBackend {
 }
 
 impl Backend for GpuBackend {
+    fn kind(&self) -> crate::backend::BackendKind {
+        crate::backend::BackendKind::Gpu
+    }
+
     fn name(&self) -> String {
         format!("gpu: {}", self.ctx.describe())
     }

@@ -5,5 +5,5 @@
 mod context;
 mod executor;
 
-pub use context::{list_adapters, GpuContext, ADAPTER_ENV};
+pub use context::{adapter_kinds, list_adapters, quiet_loader_environment, GpuContext, ADAPTER_ENV};
 pub use executor::{GpuBackend, DEPTH};

@@ -32,7 +32,8 @@ struct Cli {
 
 #[derive(Clone, Copy, ValueEnum, PartialEq, Eq)]
 enum BackendArg {
-    /// The GPU if an adapter exists, else the fast CPU path with a warning.
+    /// A hardware GPU if there is one, else the fast CPU path (a software
+    /// adapter such as lavapipe only when asked for: --backend gpu or --adapter).
     Auto,
     /// A GPU adapter; an error if there is none.
     Gpu,
@@ -461,21 +462,18 @@ fn open_engine(args: &EngineArgs) -> Result<Engine, Error> {
             Learned::use_model(model)?;
         }
     }
-    match args.backend {
-        BackendArg::Cpu => Engine::open(&BackendChoice::Fast, params),
-        BackendArg::Reference => Engine::open(&BackendChoice::Reference, params),
-        BackendArg::Gpu => Engine::open(&BackendChoice::Gpu(args.adapter.clone()), params),
-        BackendArg::Auto => {
-            match Engine::open(&BackendChoice::Gpu(args.adapter.clone()), params.clone()) {
-                Ok(e) => Ok(e),
-                Err(e @ (Error::NoAdapter(_) | Error::Gpu(_))) => {
-                    eprintln!("warning: {e}; falling back to the fast CPU path");
-                    Engine::open(&BackendChoice::Fast, params)
-                }
-                Err(e) => Err(e),
-            }
-        }
+    let choice = match args.backend {
+        BackendArg::Cpu => BackendChoice::Fast,
+        BackendArg::Reference => BackendChoice::Reference,
+        BackendArg::Gpu => BackendChoice::Gpu(args.adapter.clone()),
+        BackendArg::Auto if args.adapter.is_some() => BackendChoice::Gpu(args.adapter.clone()),
+        BackendArg::Auto => BackendChoice::Auto,
+    };
+    let (engine, why) = Engine::open_explained(&choice, params)?;
+    if choice == BackendChoice::Auto {
+        eprintln!("{why}");
     }
+    Ok(engine)
 }
 
 use groundseg::files::{check_not_input, check_png_name, make_dir, OutputDir, OutputKind};
@@ -1294,6 +1292,7 @@ fn probe(file: &Path, frames: Option<&Path>) -> Result<(), Error> {
 }
 
 fn main() -> ExitCode {
+    groundseg::gpu::quiet_loader_environment();
     let cli = Cli::parse();
     let default = Command::Demo {
         seconds: 30.0,
