@@ -8,38 +8,13 @@
 //! front frame cycles through four of them so that no cache sees one frame.
 
 use crate::engine::{BackendChoice, Engine, Output};
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::frame::Frame;
 use crate::methods::{Method, Role};
 use crate::params::Params;
 use crate::reference::Reference;
 use serde::Serialize;
 use std::time::{Duration, Instant};
-
-/// A backend to measure.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub enum BenchBackend {
-    /// The fast CPU path.
-    Fast,
-    /// The scalar reference.
-    Reference,
-    /// The `index`th GPU adapter (`gpu::list_adapters`).
-    Gpu(usize),
-}
-
-impl BenchBackend {
-    /// An engine on this backend.
-    pub fn open(&self, params: &Params) -> Result<Engine> {
-        match self {
-            BenchBackend::Fast => Engine::open(&BackendChoice::Fast, params.clone()),
-            BenchBackend::Reference => Engine::open(&BackendChoice::Reference, params.clone()),
-            BenchBackend::Gpu(i) => {
-                let ctx = crate::gpu::GpuContext::open_nth(*i)?;
-                Engine::new(Box::new(crate::gpu::GpuBackend::new(ctx)?), params.clone())
-            }
-        }
-    }
-}
 
 /// What to measure.
 #[derive(Clone, Debug)]
@@ -48,8 +23,9 @@ pub struct BenchSpec {
     pub sizes: Vec<(u32, u32)>,
     /// Methods.
     pub methods: Vec<Method>,
-    /// Backends, in the order they run.
-    pub backends: Vec<BenchBackend>,
+    /// Backends, in the order they run (`Auto` is not measured: name
+    /// the backend; a GPU by number, `BackendChoice::GpuNumber`).
+    pub backends: Vec<BackendChoice>,
     /// Frames to time per case (at least 3, fewer when `budget` runs out first).
     pub frames: u32,
     /// Frames segmented together in one run (`Engine::segment_batch`); 1
@@ -160,6 +136,94 @@ fn refresh(
     Ok((reference, start.elapsed().as_secs_f64() * 1e3))
 }
 
+/// The backends a `--backends` list names: `fast` (or `cpu`), `reference`,
+/// `gpu` (every adapter: an error if there is none), `gpu:N` (adapter N of
+/// `gpu::list_adapters`) and `all` (fast, every adapter, reference), given
+/// the number of compute adapters; each backend once, in the order named.
+pub fn parse_backends(list: &str, adapters: usize) -> Result<Vec<BackendChoice>> {
+    let gpus = || (0..adapters).map(BackendChoice::GpuNumber);
+    let mut out = Vec::new();
+    for item in list.split(',').map(str::trim) {
+        match item {
+            "all" => {
+                out.push(BackendChoice::Fast);
+                out.extend(gpus());
+                out.push(BackendChoice::Reference);
+            }
+            "fast" | "cpu" => out.push(BackendChoice::Fast),
+            "reference" => out.push(BackendChoice::Reference),
+            "gpu" if adapters == 0 => {
+                return Err(Error::NoAdapter("no compute adapter for `--backends gpu`".into()))
+            }
+            "gpu" => out.extend(gpus()),
+            g if g.starts_with("gpu:") => {
+                let n = g[4..].parse().map_err(|_| {
+                    Error::param("backends", format!("`{g}`: gpu:N takes an adapter number"))
+                })?;
+                out.push(BackendChoice::GpuNumber(n));
+            }
+            other => {
+                return Err(Error::param(
+                    "backends",
+                    format!("`{other}` is none of fast, reference, gpu, gpu:N, all"),
+                ))
+            }
+        }
+    }
+    let mut unique: Vec<BackendChoice> = Vec::new();
+    for b in out {
+        if !unique.contains(&b) {
+            unique.push(b);
+        }
+    }
+    Ok(unique)
+}
+
+/// One plan's steps timed on one backend (`bench --steps`).
+#[derive(Clone, Debug)]
+pub struct StepProfile {
+    /// The method.
+    pub method: Method,
+    /// Frame size.
+    pub size: (u32, u32),
+    /// The backend's own description.
+    pub backend: String,
+    /// Each step's label and milliseconds, in order (`Engine::profile`:
+    /// the fast path shows the reference's steps, as it fuses them; a GPU
+    /// also its count-and-mask list).
+    pub steps: Vec<(String, f64)>,
+}
+
+/// Times every step of each method's plan at each size on each backend
+/// of `spec`, on the built-in room's first render; `progress` hears each
+/// profile as it is made.
+pub fn profile_steps(
+    spec: &BenchSpec,
+    mut progress: impl FnMut(&StepProfile),
+) -> Result<Vec<StepProfile>> {
+    let mut out = Vec::new();
+    for backend in &spec.backends {
+        let mut engine = Engine::open(backend, spec.params.clone())?;
+        for &(w, h) in &spec.sizes {
+            let s = crate::scene::render_default(0, (w, h), (w, h))?;
+            for &method in &spec.methods {
+                let mut reference = Reference::new(spec.params.bottom_history as usize);
+                engine.observe_bottom(&mut reference, &s.bottom, method.families())?;
+                let steps = engine.profile(&s.front, &reference, method)?;
+                let p = StepProfile {
+                    method,
+                    size: (w, h),
+                    backend: engine.backend_name(),
+                    steps,
+                };
+                progress(&p);
+                out.push(p);
+            }
+        }
+    }
+    Ok(out)
+}
+
 /// Measures every case; `progress` hears each row as it is made.
 pub fn run(spec: &BenchSpec, mut progress: impl FnMut(&BenchRow)) -> Result<Vec<BenchRow>> {
     let mut rows: Vec<BenchRow> = Vec::new();
@@ -170,9 +234,9 @@ pub fn run(spec: &BenchSpec, mut progress: impl FnMut(&BenchRow)) -> Result<Vec<
         .map(|&s| Ok((s, frames(s, history)?)))
         .collect::<Result<_>>()?;
     for backend in &spec.backends {
-        let mut engine = backend.open(&spec.params)?;
+        let mut engine = Engine::open(backend, spec.params.clone())?;
         let threads = match backend {
-            BenchBackend::Reference => 1,
+            BackendChoice::Reference => 1,
             _ => rayon::current_num_threads(),
         };
         for (size, (fronts, bottoms)) in &cases {
@@ -247,7 +311,7 @@ pub fn run(spec: &BenchSpec, mut progress: impl FnMut(&BenchRow)) -> Result<Vec<
                     threads,
                     peak_mb,
                 };
-                if *backend == BenchBackend::Reference {
+                if *backend == BackendChoice::Reference {
                     row.vs_reference = Some(1.0);
                 }
                 progress(&row);
@@ -353,3 +417,43 @@ pub fn machine() -> String {
     };
     format!("machine: {cpu}, {cores} cores available, {build} build")
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn backend_lists_name_each_backend_once_in_order() {
+        use BackendChoice::*;
+        assert_eq!(parse_backends("all", 2).unwrap(), [Fast, GpuNumber(0), GpuNumber(1), Reference]);
+        assert_eq!(parse_backends("all", 0).unwrap(), [Fast, Reference]);
+        assert_eq!(parse_backends("reference,cpu,fast, gpu:1", 0).unwrap(), [Reference, Fast, GpuNumber(1)]);
+        assert_eq!(parse_backends("gpu,gpu:0", 1).unwrap(), [GpuNumber(0)]);
+        assert!(matches!(parse_backends("gpu", 0), Err(Error::NoAdapter(_))));
+        for bad in ["gpu:x", "cuda", ""] {
+            let e = parse_backends(bad, 1).unwrap_err().to_string();
+            assert!(e.contains("backends"), "{e}");
+        }
+    }
+
+    #[test]
+    fn every_step_of_a_plan_is_profiled() {
+        let spec = BenchSpec {
+            sizes: vec![(64, 36)],
+            methods: vec![Method::parse("hsv-outlier").unwrap()],
+            backends: vec![BackendChoice::Reference],
+            frames: 3,
+            batch: 1,
+            stream: false,
+            budget: Duration::from_millis(10),
+            params: Params::default(),
+        };
+        let mut heard = 0;
+        let p = profile_steps(&spec, |_| heard += 1).unwrap();
+        assert_eq!((p.len(), heard), (1, 1));
+        assert_eq!(p[0].size, (64, 36));
+        assert!(p[0].steps.len() > 3, "{:?}", p[0].steps);
+        assert!(p[0].steps.iter().all(|(label, ms)| !label.is_empty() && *ms >= 0.0));
+    }
+}
+

@@ -3,8 +3,10 @@
 
 use std::path::PathBuf;
 
-/// Everything that can go wrong in groundseg.
+/// Everything that can go wrong in groundseg. Non-exhaustive: new
+/// variants come as new kinds of input do.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum Error {
     /// A parameter is out of its documented range.
     #[error("parameter `{field}`: {reason}")]
@@ -46,6 +48,27 @@ pub enum Error {
         /// What is wrong, naming the field.
         reason: String,
     },
+    /// A pilot parameter file (`--pilot`) could not be read, parsed or validated.
+    #[error("{path}: {reason}")]
+    PilotFile {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong, naming the field.
+        reason: String,
+    },
+    /// A flight recording (`--record`, `replay`) or a drone capture
+    /// (`probe`) could not be read, or breaks its format.
+    #[error("{path}: {reason}")]
+    Recording {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        reason: String,
+    },
+    /// A run finished but measured nothing it was asked to measure (a
+    /// flight that segmented no front frame, a dataset with nothing scored).
+    #[error("{0}")]
+    NothingMeasured(String),
     /// A frame's size is outside what the engine supports.
     #[error("frame size {width}x{height}: {reason}")]
     FrameSize {
@@ -96,6 +119,8 @@ impl Error {
             Error::Dataset { reason, .. }
             | Error::Image { reason, .. }
             | Error::ParamFile { reason, .. }
+            | Error::PilotFile { reason, .. }
+            | Error::Recording { reason, .. }
             | Error::Model { reason, .. } => reason,
             other => other.to_string(),
         }

@@ -175,3 +175,49 @@ pub fn overlay(frame: &Frame, mask: &[u8]) -> image::RgbImage {
 pub fn save_rgb(path: &Path, img: &image::RgbImage) -> Result<()> {
     crate::files::write_png(path, img)
 }
+
+/// The file name of a feature plane: its name with spaces and `+` made `_`.
+pub fn plane_file_name(name: &str) -> String {
+    format!("{}.png", name.replace([' ', '+'], "_"))
+}
+
+/// Writes each named feature plane of a `width` x `height` frame into
+/// `dir` as a 16-bit grey PNG (`plane_file_name`), values clamped to 65535.
+pub fn save_feature_planes(
+    dir: &Path,
+    width: u32,
+    height: u32,
+    planes: &[(String, Vec<u32>)],
+) -> Result<()> {
+    for (name, plane) in planes {
+        let data: Vec<u16> = plane.iter().map(|&v| v.min(65535) as u16).collect();
+        let path = dir.join(plane_file_name(name));
+        let img = image::ImageBuffer::<image::Luma<u16>, _>::from_raw(width, height, data)
+            .ok_or_else(|| Error::Image {
+                path: path.clone(),
+                reason: format!("the plane holds {} values, not {width}x{height}", plane.len()),
+            })?;
+        crate::files::write_png(&path, &img)?;
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod plane_tests {
+    use super::*;
+
+    #[test]
+    fn planes_are_written_clamped_under_their_names() {
+        let dir = std::env::temp_dir().join(format!("groundseg-planes-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let planes = vec![("H mean+std".to_string(), vec![0, 70000, 5, 65535])];
+        save_feature_planes(&dir, 2, 2, &planes).unwrap();
+        let img = image::open(dir.join("H_mean_std.png")).unwrap().into_luma16();
+        assert_eq!(img.into_raw(), vec![0, 65535, 5, 65535]);
+        let short = vec![("x".to_string(), vec![1])];
+        let e = save_feature_planes(&dir, 2, 2, &short).unwrap_err();
+        assert!(e.to_string().contains("x.png"), "{e}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
+

@@ -97,6 +97,19 @@ impl Session {
         &self.families
     }
 
+    /// Of `given` bottom frames (oldest first), the ones the reference
+    /// keeps: the last `bottom_history`, and none when no method needs a
+    /// bottom family (the Ulrich methods take a trapezoid instead). The
+    /// others need not even be read.
+    pub fn bottoms_kept(&self, given: usize) -> std::ops::Range<usize> {
+        let keep = if self.families.is_empty() {
+            0
+        } else {
+            self.engine.params().bottom_history as usize
+        };
+        given.saturating_sub(keep)..given
+    }
+
     /// The reference as it stands.
     pub fn reference(&self) -> &Reference {
         &self.reference
@@ -206,6 +219,17 @@ fn vote(recent: &mut VecDeque<Mask>, size: (u32, u32), mask: Vec<u8>, keep: usiz
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn only_the_bottom_frames_the_reference_keeps_are_taken() {
+        let engine = || Engine::reference(crate::params::Params::default()).unwrap();
+        let hsv = Session::new(engine(), &[Method::parse("hsv-outlier").unwrap()]);
+        let k = crate::params::Params::default().bottom_history as usize;
+        assert_eq!(hsv.bottoms_kept(k + 4), 4..k + 4);
+        assert_eq!(hsv.bottoms_kept(1), 0..1);
+        let ulrich = Session::new(engine(), &[Method::parse("ulrich").unwrap()]);
+        assert_eq!(ulrich.bottoms_kept(5), 5..5);
+    }
+
     use super::vote;
     use std::collections::VecDeque;
 

@@ -8,6 +8,7 @@
 
 pub mod boost;
 pub mod cnn;
+pub mod load;
 pub mod model;
 pub mod relative;
 pub mod rep_tree;

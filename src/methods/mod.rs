@@ -259,6 +259,20 @@ pub struct PlanKey {
     pub role: Role,
 }
 
+/// Makes `cnn` or `learned` (whichever runs it) use a loaded classifier
+/// in place of its built-in one, for the whole process (`--model FILE`);
+/// returns the method's name. An error once that method has used another
+/// classifier: plans made with one must never meet another's data.
+pub fn use_classifier(classifier: crate::learn::load::Classifier) -> Result<&'static str> {
+    use crate::learn::load::Classifier;
+    let name = classifier.method_name();
+    match classifier {
+        Classifier::Network(n) => cnn::CNN.use_network(n)?,
+        Classifier::Trees(m) => learned::Learned::use_model(m)?,
+    }
+    Ok(name)
+}
+
 /// The refdata layout of a role (bottom plans read only the edge threshold).
 pub fn ref_layout(role: Role, params: &Params) -> RefLayout {
     match role {

@@ -109,6 +109,24 @@ impl PilotParams {
         }
         self.steer.validate()
     }
+
+    /// Parses a pilot file's TOML text (absent fields keep their defaults)
+    /// and validates it; errors name `origin` and the field.
+    pub fn parse(text: &str, origin: &std::path::Path) -> crate::error::Result<PilotParams> {
+        let bad = |reason: String| crate::error::Error::PilotFile {
+            path: origin.to_path_buf(),
+            reason,
+        };
+        let params = PilotParams::deserialize(toml::Deserializer::new(text))
+            .map_err(|e| bad(e.to_string().trim().replace('\n', " ")))?;
+        params.validate().map_err(bad)?;
+        Ok(params)
+    }
+
+    /// Reads and parses a pilot file (`--pilot`).
+    pub fn load(path: &std::path::Path) -> crate::error::Result<PilotParams> {
+        PilotParams::parse(&crate::files::read_text(path)?, path)
+    }
 }
 
 /// Which camera a frame came from, as far as the station can tell.
@@ -537,5 +555,28 @@ fn config(key: &str, value: &str) -> AtCommand {
     AtCommand::Config {
         key: key.into(),
         value: value.into(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_pilot_file_is_parsed_validated_and_named_in_errors() {
+        let path = std::path::Path::new("p.toml");
+        let p = PilotParams::parse("fresh = 0.5\n[refresh]\nframes = 4\n", path).unwrap();
+        assert_eq!((p.fresh, p.refresh.frames), (0.5, 4));
+        assert_eq!(p.steer, PilotParams::default().steer);
+        for (text, field) in [
+            ("fresh = 9.0", "fresh"),
+            ("frsh = 1", "frsh"),
+            ("[refresh]\nframes = 0", "refresh.frames"),
+        ] {
+            let e = PilotParams::parse(text, path).unwrap_err();
+            assert!(matches!(e, crate::error::Error::PilotFile { .. }), "{e:?}");
+            let m = e.to_string();
+            assert!(m.starts_with("p.toml: ") && m.contains(field), "{m}");
+        }
     }
 }
