@@ -18,6 +18,6 @@ for out in "${@:-hospital hypersim scenes}"; do
     python3 tools/train_cnn.py --data "$list" --seed 1 --out "$work/lodo-$o-cnn.json" >"$work/lodo-$o-cnn.log" 2>&1
     echo "== left out: $o, trained: cnn on $list"
     "$bin" eval --dataset "${sets[$o]}" --model "$work/lodo-$o-cnn.json" --method cnn,hsv-outlier \
-      --backend cpu --out "$work/lodo-$o-cnn" --force 2>/dev/null | grep -E '^(method|cnn|hsv)'
+      --backend fast --out "$work/lodo-$o-cnn" --force 2>/dev/null | grep -E '^(method|cnn|hsv)'
   done
 done

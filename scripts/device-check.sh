@@ -50,5 +50,5 @@ echo "== bit-exactness (GPU vs CPU, every step of every method)"
     --frames 1000 --seconds 3 --json "$OUT/stream.json" 2>&1 | grep -v XDG | tee "$OUT/stream.txt"
 # 4096x2160: whole where the adapter's binding limit allows, else in row bands.
 ./device/groundseg bench --size 4096x2160 --method hsv-outlier,laws-outlier \
-    --backends gpu,cpu --frames 20 --seconds 2 --json "$OUT/uhd.json" 2>&1 | grep -v XDG | tee "$OUT/uhd.txt"
+    --backends gpu,fast --frames 20 --seconds 2 --json "$OUT/uhd.json" 2>&1 | grep -v XDG | tee "$OUT/uhd.txt"
 ./device/groundseg bench --size 640x360 --method hsv-outlier --frames 5 --steps --backends gpu:0 2>&1 | tee "$OUT/steps.txt" | tail -3

@@ -14,5 +14,5 @@ bin=target/release/groundseg
 cargo build --release --quiet
 source "$(dirname "$0")/training-scenes.sh"
 training_scenes "$bin" "$work"
-"$bin" train --dataset "$data/hypersim,$work/scenes,$work/wide" --model boosted --seed 1 \
+"$bin" train --dataset "$data/hypersim,$work/scenes,$work/wide" --trainer boosted --seed 1 \
   --test "$data/hospital" --out fixtures/models/default.json
