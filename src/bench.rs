@@ -424,10 +424,13 @@ mod tests {
 
     #[test]
     fn backend_lists_name_each_backend_once_in_order() {
-        use BackendChoice::*;
-        assert_eq!(parse_backends("all", 2).unwrap(), [Fast, GpuNumber(0), GpuNumber(1), Reference]);
-        assert_eq!(parse_backends("all", 0).unwrap(), [Fast, Reference]);
-        assert_eq!(parse_backends("reference,cpu,fast, gpu:1", 0).unwrap(), [Reference, Fast, GpuNumber(1)]);
+        use BackendChoice::{Fast, GpuNumber};
+        let oracle = BackendChoice::Reference;
+        let all = parse_backends("all", 2).unwrap();
+        assert_eq!(all, [Fast, GpuNumber(0), GpuNumber(1), oracle.clone()]);
+        assert_eq!(parse_backends("all", 0).unwrap(), [Fast, oracle.clone()]);
+        let named = parse_backends("reference,cpu,fast, gpu:1", 0).unwrap();
+        assert_eq!(named, [oracle, Fast, GpuNumber(1)]);
         assert_eq!(parse_backends("gpu,gpu:0", 1).unwrap(), [GpuNumber(0)]);
         assert!(matches!(parse_backends("gpu", 0), Err(Error::NoAdapter(_))));
         for bad in ["gpu:x", "cuda", ""] {
