@@ -230,7 +230,7 @@ mod tests {
         assert_eq!(ulrich.bottoms_kept(5), 5..5);
     }
 
-    use super::vote;
+    use super::{vote, Engine, Method, Session};
     use std::collections::VecDeque;
 
     #[test]
