@@ -9,7 +9,6 @@
 //! datagram back into commands (the emulator's side) and names the byte
 //! where a bad one starts.
 
-use std::fmt;
 
 /// AT*REF's fixed bits (18, 20, 22, 24 and 28), which the drone expects set.
 pub const REF_BASE: u32 = 0x1154_0000;
@@ -94,9 +93,10 @@ pub enum AtCommand {
 }
 
 /// A command that cannot be encoded, or a datagram's bad command.
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
 pub enum AtError {
     /// A float argument is not finite or outside −1..=1.
+    #[error("AT*{command}: {field} = {value} is not a finite value in -1..=1")]
     Float {
         /// The command.
         command: &'static str,
@@ -106,6 +106,7 @@ pub enum AtError {
         value: String,
     },
     /// A string argument holds `"`, `\r`, `\n` or a NUL.
+    #[error("AT*{command}: {field} holds a quote, CR, LF or NUL")]
     Text {
         /// The command.
         command: &'static str,
@@ -113,11 +114,13 @@ pub enum AtError {
         field: &'static str,
     },
     /// The encoded command is over `MAX_COMMAND` bytes.
+    #[error("AT command of {length} bytes, over {max}", max = MAX_COMMAND)]
     TooLong {
         /// Its length.
         length: usize,
     },
     /// A datagram's command that does not parse.
+    #[error("AT datagram, byte {offset}: {reason}")]
     Bad {
         /// Offset of its first byte in the datagram.
         offset: usize,
@@ -126,29 +129,6 @@ pub enum AtError {
     },
 }
 
-impl fmt::Display for AtError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            AtError::Float {
-                command,
-                field,
-                value,
-            } => write!(
-                f,
-                "AT*{command}: {field} = {value} is not a finite value in -1..=1"
-            ),
-            AtError::Text { command, field } => {
-                write!(f, "AT*{command}: {field} holds a quote, CR, LF or NUL")
-            }
-            AtError::TooLong { length } => {
-                write!(f, "AT command of {length} bytes, over {MAX_COMMAND}")
-            }
-            AtError::Bad { offset, reason } => write!(f, "AT datagram, byte {offset}: {reason}"),
-        }
-    }
-}
-
-impl std::error::Error for AtError {}
 
 /// A float as the drone reads it: its IEEE-754 bits as a signed integer.
 pub fn float_arg(v: f32) -> i32 {
@@ -579,5 +559,40 @@ mod tests {
             "{:?}",
             d.errors
         );
+    }
+
+    #[test]
+    fn error_messages_name_the_command_and_field() {
+        let cases = [
+            (
+                AtError::Float {
+                    command: "PCMD",
+                    field: "roll",
+                    value: "NaN".into(),
+                },
+                "AT*PCMD: roll = NaN is not a finite value in -1..=1",
+            ),
+            (
+                AtError::Text {
+                    command: "CONFIG",
+                    field: "key",
+                },
+                "AT*CONFIG: key holds a quote, CR, LF or NUL",
+            ),
+            (
+                AtError::TooLong { length: 2000 },
+                "AT command of 2000 bytes, over 1024",
+            ),
+            (
+                AtError::Bad {
+                    offset: 12,
+                    reason: "no =".into(),
+                },
+                "AT datagram, byte 12: no =",
+            ),
+        ];
+        for (e, text) in cases {
+            assert_eq!(e.to_string(), text);
+        }
     }
 }

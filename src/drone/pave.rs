@@ -10,7 +10,6 @@
 //! parser resynchronises at the next signature. A payload over
 //! `MAX_PAYLOAD` is refused before a byte of it is buffered.
 
-use std::fmt;
 
 /// The four bytes every header starts with.
 pub const SIGNATURE: [u8; 4] = *b"PaVE";
@@ -166,9 +165,14 @@ pub struct PaveFrame {
 }
 
 /// A header the parser refuses.
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
 pub enum PaveError {
     /// `header_size` below 64 or above `MAX_HEADER`.
+    #[error(
+        "PaVE header at byte {offset}: header_size {found}, expected {min}..={max}",
+        min = MIN_HEADER,
+        max = MAX_HEADER
+    )]
     HeaderSize {
         /// Stream offset of the header.
         offset: u64,
@@ -176,6 +180,10 @@ pub enum PaveError {
         found: u16,
     },
     /// `payload_size` above `MAX_PAYLOAD`.
+    #[error(
+        "PaVE header at byte {offset}: payload_size {found}, expected at most {max}",
+        max = MAX_PAYLOAD
+    )]
     PayloadSize {
         /// Stream offset of the header.
         offset: u64,
@@ -184,22 +192,6 @@ pub enum PaveError {
     },
 }
 
-impl fmt::Display for PaveError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            PaveError::HeaderSize { offset, found } => write!(
-                f,
-                "PaVE header at byte {offset}: header_size {found}, expected {MIN_HEADER}..={MAX_HEADER}"
-            ),
-            PaveError::PayloadSize { offset, found } => write!(
-                f,
-                "PaVE header at byte {offset}: payload_size {found}, expected at most {MAX_PAYLOAD}"
-            ),
-        }
-    }
-}
-
-impl std::error::Error for PaveError {}
 
 fn u16_at(b: &[u8], i: usize) -> u16 {
     u16::from_le_bytes([b[i], b[i + 1]])
@@ -489,5 +481,25 @@ mod tests {
             parse_all(&short).1[..],
             [PaveError::HeaderSize { found: 10, .. }]
         ));
+    }
+
+    #[test]
+    fn error_messages_name_the_field_and_its_bounds() {
+        let e = PaveError::HeaderSize {
+            offset: 7,
+            found: 10,
+        };
+        assert_eq!(
+            e.to_string(),
+            "PaVE header at byte 7: header_size 10, expected 64..=256"
+        );
+        let e = PaveError::PayloadSize {
+            offset: 0,
+            found: 2_000_000,
+        };
+        assert_eq!(
+            e.to_string(),
+            "PaVE header at byte 0: payload_size 2000000, expected at most 1048576"
+        );
     }
 }

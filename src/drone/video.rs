@@ -13,12 +13,12 @@ use super::pave::{FrameType, PaveFrame, PaveHeader};
 use super::yuv::{Range, Yuv420};
 use crate::frame::Frame;
 use openh264::formats::YUVSource;
-use std::fmt;
 
 /// A frame the decoder could not use.
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
 pub enum VideoError {
     /// openh264 refused the payload.
+    #[error("H.264 frame {frame_number}: cannot decode: {reason}")]
     Decode {
         /// The PaVE frame number.
         frame_number: u32,
@@ -27,6 +27,11 @@ pub enum VideoError {
     },
     /// A decoded picture smaller than the header's display size, or of an
     /// odd size the engine does not accept.
+    #[error(
+        "H.264 frame {frame_number}: decoded {}x{} does not hold the display size",
+        .decoded.0,
+        .decoded.1
+    )]
     Size {
         /// The PaVE frame number.
         frame_number: u32,
@@ -34,30 +39,10 @@ pub enum VideoError {
         decoded: (u32, u32),
     },
     /// The encoder failed.
+    #[error("H.264 encoder: {0}")]
     Encode(String),
 }
 
-impl fmt::Display for VideoError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            VideoError::Decode {
-                frame_number,
-                reason,
-            } => write!(f, "H.264 frame {frame_number}: cannot decode: {reason}"),
-            VideoError::Size {
-                frame_number,
-                decoded,
-            } => write!(
-                f,
-                "H.264 frame {frame_number}: decoded {}x{} does not hold the display size",
-                decoded.0, decoded.1
-            ),
-            VideoError::Encode(e) => write!(f, "H.264 encoder: {e}"),
-        }
-    }
-}
-
-impl std::error::Error for VideoError {}
 
 /// Counts of what the decoder did.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -422,5 +407,29 @@ impl VideoEncoder {
             payload,
             offset: 0,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn error_messages_name_the_frame() {
+        let e = VideoError::Decode {
+            frame_number: 3,
+            reason: "bad slice".into(),
+        };
+        assert_eq!(e.to_string(), "H.264 frame 3: cannot decode: bad slice");
+        let e = VideoError::Size {
+            frame_number: 4,
+            decoded: (320, 176),
+        };
+        assert_eq!(
+            e.to_string(),
+            "H.264 frame 4: decoded 320x176 does not hold the display size"
+        );
+        let e = VideoError::Encode("no memory".into());
+        assert_eq!(e.to_string(), "H.264 encoder: no memory");
     }
 }
