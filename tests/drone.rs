@@ -291,7 +291,7 @@ fn navdata_recording_equals_node_ar_drone() {
     assert_eq!(tags, nav.options.iter().map(|o| o.tag).collect::<Vec<_>>());
     let d = nav.demo().unwrap().unwrap();
     let pd = &peer["demo"];
-    assert_eq!(f(&pd["controlState"]) as u16, d.control_state());
+    assert_eq!(f(&pd["controlState"]) as u16, d.control_state().code());
     assert_eq!(f(&pd["flyState"]) as u16, d.fly_state());
     assert_eq!(f(&pd["batteryPercentage"]) as u32, d.battery);
     // node-ar-drone divides by 1000 (degrees, metres); ours are raw units.

@@ -4,7 +4,7 @@
 //! client flying the emulator.
 
 use groundseg::drone::at::{AtCommand, AtSender};
-use groundseg::drone::navdata::{self, DroneState, Navdata};
+use groundseg::drone::navdata::{self, ControlState, DroneState, Navdata};
 use groundseg::drone::Ports;
 use groundseg::emulator::net::{received_between, Faults, Server};
 use groundseg::emulator::{
@@ -136,7 +136,10 @@ fn the_emulator_obeys_the_protocol() {
     );
     let n = last_navdata(&mut e);
     assert!(n.state.navdata_demo() && n.state.bit(6));
-    assert_eq!(n.demo().unwrap().unwrap().control_state(), 2, "landed");
+    assert_eq!(
+        n.demo().unwrap().unwrap().control_state(),
+        ControlState::Landed
+    );
     send(&mut e, &mut s, &[AtCommand::Ctrl { mode: 5, other: 0 }]);
     assert!(!last_navdata(&mut e).state.bit(6));
     // Take off; commands keep the watchdog quiet.
@@ -164,8 +167,7 @@ fn the_emulator_obeys_the_protocol() {
             .unwrap()
             .unwrap()
             .control_state(),
-        4,
-        "hovering"
+        ControlState::Hovering
     );
     // Camera switch: not before the delay, then at an IDR.
     send(

@@ -1,28 +1,70 @@
 //! What a recording holds, in words: a PaVE video stream (every frame's
-//! fields, then what the decoder made of it) or navdata packets (header,
-//! state bits, options and the decoded demo fields). `groundseg probe`
-//! prints it and can write the decoded pictures.
+//! fields, then what the decoder made of it) or navdata packets (every
+//! packet's checksum verdict, header, state bits, options and the decoded
+//! demo fields). `groundseg probe` prints it and can write the decoded
+//! pictures; `recording_kind` tells which of the two a file is.
 
-use super::navdata::{self, Navdata};
-use super::pave::{self, MIN_HEADER};
+use super::navdata::{self, Navdata, ScannedPacket};
+use super::pave::{self, PaveParser, MIN_HEADER};
 use super::video::{Picture, VideoDecoder};
 use std::fmt::Write;
 
+/// Which kind of recording a file is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RecordingKind {
+    /// A PaVE video stream: at least one whole PaVE frame.
+    Video,
+    /// Navdata packets: the file starts with the navdata magic number.
+    Navdata,
+    /// Neither.
+    Unknown,
+}
+
 /// What a probe found.
 pub struct Probe {
+    /// Which kind of recording it is.
+    pub kind: RecordingKind,
     /// The report, one item a line.
     pub text: String,
     /// The decoded pictures (video only).
     pub pictures: Vec<Picture>,
-    /// Whether anything in the file was refused or failed.
+    /// How many things in the file were refused or failed: refused PaVE
+    /// headers and frames that fail to decode, or navdata packets with a
+    /// wrong checksum and stretches that are no packet.
     pub problems: usize,
+}
+
+/// Whether bytes start with the navdata magic number.
+fn starts_with_navdata(bytes: &[u8]) -> bool {
+    bytes.len() >= 4
+        && u32::from_le_bytes([bytes[0], bytes[1], bytes[2], bytes[3]]) == navdata::MAGIC
+}
+
+/// Which kind of recording bytes are: navdata when they start with its
+/// magic number, else video when they hold a whole PaVE frame, else
+/// unknown. Reads the PaVE stream only to its first frame, holding at most
+/// one frame at a time.
+pub fn recording_kind(bytes: &[u8]) -> RecordingKind {
+    if starts_with_navdata(bytes) {
+        return RecordingKind::Navdata;
+    }
+    let mut parser = PaveParser::new();
+    for chunk in bytes.chunks(1 << 16) {
+        parser.feed(chunk);
+        loop {
+            match parser.next() {
+                Ok(Some(_)) => return RecordingKind::Video,
+                Ok(None) => break,
+                Err(_) => {}
+            }
+        }
+    }
+    RecordingKind::Unknown
 }
 
 /// Describes a recording's bytes.
 pub fn probe(bytes: &[u8]) -> Probe {
-    if bytes.len() >= 4
-        && u32::from_le_bytes([bytes[0], bytes[1], bytes[2], bytes[3]]) == navdata::MAGIC
-    {
+    if starts_with_navdata(bytes) {
         probe_navdata(bytes)
     } else {
         probe_video(bytes)
@@ -90,6 +132,11 @@ fn probe_video(bytes: &[u8]) -> Probe {
         );
     }
     Probe {
+        kind: if frames.is_empty() {
+            RecordingKind::Unknown
+        } else {
+            RecordingKind::Video
+        },
         text,
         pictures,
         problems,
@@ -117,7 +164,7 @@ fn describe_packet(text: &mut String, n: &Navdata) {
             let _ = writeln!(
                 text,
                 "  demo: control state {} (fly state {}), battery {} %, pitch {:.3}° roll {:.3}° yaw {:.3}°, altitude {} mm, velocity {:.1} {:.1} {:.1} mm/s",
-                d.control_state(),
+                d.control_state().code(),
                 d.fly_state(),
                 d.battery,
                 d.theta / 1000.0,
@@ -156,19 +203,182 @@ fn describe_packet(text: &mut String, n: &Navdata) {
     }
 }
 
+/// One scanned packet's lines: its checksum verdict and fields, or why
+/// its bytes are no packet (`total`: the recording's length).
+fn describe_scanned(text: &mut String, s: &ScannedPacket, total: usize) {
+    match &s.outcome {
+        Ok((n, v)) => {
+            if v.ok() {
+                let _ = writeln!(
+                    text,
+                    "  packet at byte {}: checksum ok ({:#010x})",
+                    s.offset, v.found
+                );
+            } else {
+                let _ = writeln!(
+                    text,
+                    "  packet at byte {}: checksum bad: found {:#010x}, expected {:#010x}",
+                    s.offset, v.found, v.expected
+                );
+            }
+            describe_packet(text, n);
+        }
+        Err(e) => {
+            let to = if s.offset + s.length < total {
+                "the next magic number"
+            } else {
+                "the end"
+            };
+            let _ = writeln!(
+                text,
+                "  at byte {}: {e}; {} bytes skipped to {to}",
+                s.offset, s.length
+            );
+        }
+    }
+}
+
 fn probe_navdata(bytes: &[u8]) -> Probe {
     let mut text = String::new();
-    let (packets, error) = navdata::parse_concatenated(bytes);
-    let _ = writeln!(text, "navdata: {} packet(s)", packets.len());
-    for n in &packets {
-        describe_packet(&mut text, n);
-    }
-    if let Some((at, e)) = &error {
-        let _ = writeln!(text, "  at byte {at}: {e}");
+    let scanned = navdata::scan_concatenated(bytes);
+    let read = scanned.iter().filter(|s| s.outcome.is_ok()).count();
+    let bad_sums = scanned.iter().filter(|s| s.outcome.is_ok() && s.failed()).count();
+    let unreadable = scanned.len() - read;
+    let _ = writeln!(
+        text,
+        "navdata: {read} packet(s), {bad_sums} with a bad checksum, {unreadable} stretch(es) that are no packet"
+    );
+    for s in &scanned {
+        describe_scanned(&mut text, s, bytes.len());
     }
     Probe {
+        kind: RecordingKind::Navdata,
         text,
         pictures: Vec::new(),
-        problems: usize::from(error.is_some()),
+        problems: bad_sums + unreadable,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::drone::navdata::{Demo, DroneState, NavOption};
+    use crate::drone::pave::PaveHeader;
+
+    fn packet(sequence: u32) -> Vec<u8> {
+        Navdata {
+            state: DroneState(1 << 10),
+            sequence,
+            vision_flag: 0,
+            options: vec![
+                Demo {
+                    ctrl_state: 4 << 16,
+                    battery: 60 + sequence,
+                    ..Demo::default()
+                }
+                .to_option(),
+                NavOption {
+                    tag: 99,
+                    data: vec![sequence as u8],
+                },
+            ],
+        }
+        .encode()
+    }
+
+    fn pave_frame(n: u32) -> Vec<u8> {
+        let h = PaveHeader {
+            frame_number: n,
+            ..PaveHeader::default()
+        };
+        pave::encode(&h, b"not h264")
+    }
+
+    #[test]
+    fn a_capture_with_a_bad_checksum_in_the_middle_is_described_to_its_end() {
+        let mut packets: Vec<Vec<u8>> = (1..=3).map(packet).collect();
+        let n = packets[1].len();
+        let expected = navdata::checksum(&packets[1][..n - 8]);
+        packets[1][n - 4..].copy_from_slice(&expected.wrapping_add(1).to_le_bytes());
+        let bytes = packets.concat();
+        let p = probe(&bytes);
+        assert_eq!(p.kind, RecordingKind::Navdata);
+        assert_eq!(p.problems, 1, "{}", p.text);
+        let t = &p.text;
+        assert!(
+            t.starts_with("navdata: 3 packet(s), 1 with a bad checksum, 0 stretch(es) that are no packet\n"),
+            "{t}"
+        );
+        let ok0 = navdata::checksum(&packets[0][..n - 8]);
+        let ok2 = navdata::checksum(&packets[2][..n - 8]);
+        for line in [
+            format!("  packet at byte 0: checksum ok ({ok0:#010x})"),
+            format!(
+                "  packet at byte {n}: checksum bad: found {:#010x}, expected {expected:#010x}",
+                expected.wrapping_add(1)
+            ),
+            format!("  packet at byte {}: checksum ok ({ok2:#010x})", 2 * n),
+        ] {
+            assert!(t.lines().any(|l| l == line), "{line}\n{t}");
+        }
+        // Every packet, the bad one too, described in order.
+        let sequences: Vec<&str> = t.lines().filter(|l| l.starts_with("  sequence ")).collect();
+        assert_eq!(sequences.len(), 3, "{t}");
+        for (k, l) in sequences.iter().enumerate() {
+            assert!(l.starts_with(&format!("  sequence {} ", k + 1)), "{l}");
+        }
+        assert!(t.contains("battery 63 %"), "{t}");
+    }
+
+    #[test]
+    fn a_capture_with_garbage_goes_on_at_the_next_magic_and_counts_it() {
+        let bytes = [packet(1), b"garbage".to_vec(), packet(2), vec![1, 2, 3]].concat();
+        let p = probe(&bytes);
+        let t = &p.text;
+        assert_eq!((p.kind, p.problems), (RecordingKind::Navdata, 2), "{t}");
+        assert!(
+            t.starts_with("navdata: 2 packet(s), 0 with a bad checksum, 2 stretch(es) that are no packet\n"),
+            "{t}"
+        );
+        let at = packet(1).len();
+        assert!(
+            t.contains(&format!(
+                "  at byte {at}: navdata: header 0x62726167 at byte 0, expected 0x55667788; 7 bytes skipped to the next magic number"
+            )),
+            "{t}"
+        );
+        assert!(t.contains("bytes skipped to the end"), "{t}");
+        assert!(t.contains("  sequence 2 "), "{t}");
+        let clean = probe(&[packet(1), packet(2)].concat());
+        assert_eq!(clean.problems, 0, "{}", clean.text);
+    }
+
+    #[test]
+    fn the_kind_is_told_by_the_library_and_agrees_with_the_probe() {
+        let video = [b"junk".to_vec(), pave_frame(1), pave_frame(2)].concat();
+        let mut refused = pave_frame(1);
+        refused[6..8].copy_from_slice(&10u16.to_le_bytes());
+        let cases: [(&[u8], RecordingKind); 7] = [
+            (&video, RecordingKind::Video),
+            (&packet(1), RecordingKind::Navdata),
+            (&packet(1)[..4], RecordingKind::Navdata),
+            (b"no drone here, only words", RecordingKind::Unknown),
+            (b"", RecordingKind::Unknown),
+            (&refused, RecordingKind::Unknown),
+            (&pave_frame(1)[..70], RecordingKind::Unknown),
+        ];
+        for (bytes, kind) in cases {
+            assert_eq!(recording_kind(bytes), kind, "{bytes:?}");
+            let p = probe(bytes);
+            assert_eq!(p.kind, kind, "{}", p.text);
+            // The CLI's old test of the text, for the record.
+            assert_eq!(
+                p.text.starts_with("PaVE video: 0 frames"),
+                kind == RecordingKind::Unknown
+            );
+        }
+        // A frame past the first chunk the kind reads.
+        let late = [vec![0u8; 100_000], pave_frame(5)].concat();
+        assert_eq!(recording_kind(&late), RecordingKind::Video);
     }
 }

@@ -15,7 +15,7 @@
 
 use super::model::{Control, ModelParams, Phase, Quadrotor};
 use crate::drone::at::{self, AtCommand, PCMD_PROGRESSIVE};
-use crate::drone::navdata::{Demo, DroneState, NavOption, Navdata};
+use crate::drone::navdata::{ControlState, Demo, DroneState, NavOption, Navdata};
 use crate::drone::pave::{self, PaveFrame};
 use crate::drone::video::{VideoEncoder, VideoError};
 use crate::scene::geometry::World;
@@ -351,12 +351,12 @@ impl Emulator {
         let q = &self.quad;
         let mut options = Vec::new();
         if self.demo {
-            let major: u32 = match q.phase {
-                Phase::Landed => 2,
-                Phase::TakingOff => 6,
-                Phase::Flying if q.moving() => 3,
-                Phase::Flying => 4,
-                Phase::Landing => 8,
+            let major = match q.phase {
+                Phase::Landed => ControlState::Landed,
+                Phase::TakingOff => ControlState::TransTakeoff,
+                Phase::Flying if q.moving() => ControlState::Flying,
+                Phase::Flying => ControlState::Hovering,
+                Phase::Landing => ControlState::TransLanding,
             };
             let a = q.yaw_deg.to_radians();
             // Body-frame velocity: x forward, y right.
@@ -370,7 +370,7 @@ impl Emulator {
                 q.yaw_deg
             };
             let demo = Demo {
-                ctrl_state: major << 16,
+                ctrl_state: major.ctrl_state(0),
                 battery: q.battery.round() as u32,
                 theta: (q.tilt[0].to_degrees() * 1000.0) as f32,
                 phi: (q.tilt[1].to_degrees() * 1000.0) as f32,

@@ -11,7 +11,7 @@
 
 use super::steer::{Motion, SteerParams, Steering, Stick};
 use crate::drone::at::AtCommand;
-use crate::drone::navdata::{DroneState, Navdata};
+use crate::drone::navdata::{ControlState, DroneState, Navdata};
 use crate::nav::Decision;
 use serde::{Deserialize, Serialize};
 
@@ -225,7 +225,7 @@ pub struct Pilot {
     phase: FlightPhase,
     steering: Steering,
     state: DroneState,
-    major: Option<u16>,
+    major: Option<ControlState>,
     motion: Motion,
     battery: Option<u32>,
     navdata_at: Option<f64>,
@@ -404,7 +404,7 @@ impl Pilot {
     }
 
     fn airborne(&self) -> bool {
-        matches!(self.major, Some(3 | 4 | 7 | 9))
+        self.major.is_some_and(ControlState::is_airborne)
     }
 
     /// The commands of one tick at `now`, and the record of what it decided.
@@ -497,7 +497,7 @@ impl Pilot {
             }
             FlightPhase::Landing => {
                 reason = Some("landing");
-                if self.major == Some(2) && !link_lost {
+                if self.major == Some(ControlState::Landed) && !link_lost {
                     self.phase = FlightPhase::Landed;
                 }
                 false
