@@ -9,7 +9,6 @@
 //! datagram back into commands (the emulator's side) and names the byte
 //! where a bad one starts.
 
-
 /// AT*REF's fixed bits (18, 20, 22, 24 and 28), which the drone expects set.
 pub const REF_BASE: u32 = 0x1154_0000;
 /// AT*REF bit 9: take off (set) or land (clear).
@@ -128,7 +127,6 @@ pub enum AtError {
         reason: String,
     },
 }
-
 
 /// A float as the drone reads it: its IEEE-754 bits as a signed integer.
 pub fn float_arg(v: f32) -> i32 {

@@ -10,7 +10,6 @@
 //! parser resynchronises at the next signature. A payload over
 //! `MAX_PAYLOAD` is refused before a byte of it is buffered.
 
-
 /// The four bytes every header starts with.
 pub const SIGNATURE: [u8; 4] = *b"PaVE";
 /// The shortest header (firmware up to 2.x); fields end at byte 64.
@@ -191,7 +190,6 @@ pub enum PaveError {
         found: u32,
     },
 }
-
 
 fn u16_at(b: &[u8], i: usize) -> u16 {
     u16::from_le_bytes([b[i], b[i + 1]])

@@ -242,7 +242,10 @@ fn probe_navdata(bytes: &[u8]) -> Probe {
     let mut text = String::new();
     let scanned = navdata::scan_concatenated(bytes);
     let read = scanned.iter().filter(|s| s.outcome.is_ok()).count();
-    let bad_sums = scanned.iter().filter(|s| s.outcome.is_ok() && s.failed()).count();
+    let bad_sums = scanned
+        .iter()
+        .filter(|s| s.outcome.is_ok() && s.failed())
+        .count();
     let unreadable = scanned.len() - read;
     let _ = writeln!(
         text,
@@ -306,7 +309,9 @@ mod tests {
         assert_eq!(p.problems, 1, "{}", p.text);
         let t = &p.text;
         assert!(
-            t.starts_with("navdata: 3 packet(s), 1 with a bad checksum, 0 stretch(es) that are no packet\n"),
+            t.starts_with(
+                "navdata: 3 packet(s), 1 with a bad checksum, 0 stretch(es) that are no packet\n"
+            ),
             "{t}"
         );
         let ok0 = navdata::checksum(&packets[0][..n - 8]);
@@ -337,7 +342,9 @@ mod tests {
         let t = &p.text;
         assert_eq!((p.kind, p.problems), (RecordingKind::Navdata, 2), "{t}");
         assert!(
-            t.starts_with("navdata: 2 packet(s), 0 with a bad checksum, 2 stretch(es) that are no packet\n"),
+            t.starts_with(
+                "navdata: 2 packet(s), 0 with a bad checksum, 2 stretch(es) that are no packet\n"
+            ),
             "{t}"
         );
         let at = packet(1).len();

@@ -43,7 +43,6 @@ pub enum VideoError {
     Encode(String),
 }
 
-
 /// Counts of what the decoder did.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct VideoStats {

@@ -248,7 +248,10 @@ mod tests {
         checksum_size[at + 2..at + 4].copy_from_slice(&4u16.to_le_bytes());
         assert_eq!(
             parse(&checksum_size),
-            Err(NavdataError::ChecksumSize { offset: at, size: 4 })
+            Err(NavdataError::ChecksumSize {
+                offset: at,
+                size: 4
+            })
         );
         let mut trailing = b.clone();
         trailing.push(0);
@@ -320,7 +323,14 @@ mod tests {
         let mut broken = numbered(9).encode();
         broken[18..20].copy_from_slice(&2u16.to_le_bytes());
         let garbage = b"no navdata here".to_vec();
-        let all = [a.clone(), garbage.clone(), broken.clone(), b.clone(), vec![0x88, 0x77]].concat();
+        let all = [
+            a.clone(),
+            garbage.clone(),
+            broken.clone(),
+            b.clone(),
+            vec![0x88, 0x77],
+        ]
+        .concat();
         let scanned = scan_concatenated(&all);
         let summary: Vec<(usize, usize, bool)> = scanned
             .iter()
@@ -339,7 +349,10 @@ mod tests {
                 (n + b.len(), 2, true),
             ]
         );
-        assert!(matches!(scanned[1].outcome, Err(NavdataError::Magic { .. })));
+        assert!(matches!(
+            scanned[1].outcome,
+            Err(NavdataError::Magic { .. })
+        ));
         assert!(matches!(
             scanned[2].outcome,
             Err(NavdataError::OptionSize { offset: 16, .. })
