@@ -1,11 +1,14 @@
 //! Runs plans on the GPU. Pipelines are created once per kernel from the
-//! kernel table; buffers, uniforms, bind groups and read-back buffers once
-//! per plan, kept under the plan's id until the engine releases it. Per
-//! frame, `submit` only writes the frame and the reference data, records
-//! the dispatches and the copies to the read-back buffers in one command
-//! buffer, submits it and asks for the mappings; `collect` waits for them.
+//! kernel table (`pipelines`); buffers, uniforms, bind groups and read-back
+//! buffers once per plan (`resources`), kept under the plan's id until the
+//! engine releases it. Per frame, `submit` only writes the frame and the
+//! reference data, records the dispatches and the copies to the read-back
+//! buffers in one command buffer, submits it and asks for the mappings;
+//! `collect` waits for them. `run_batch`, `trace` and `profile` are here too.
 
 use super::context::GpuContext;
+use super::pipelines::{build_pipelines, Pipeline};
+use super::resources::{all_steps, GpuPlan};
 use crate::backend::{Backend, PlanId, Trace, TraceEntry};
 use crate::error::{Error, Result};
 use crate::kernels::{Kernel, WORKGROUP};
@@ -15,36 +18,6 @@ use std::sync::mpsc;
 
 /// Largest workgroup count used in x; larger dispatches wrap into y.
 const MAX_GROUPS_X: u32 = 32768;
-/// Bytes of one step's uniform.
-const UNIFORM_BYTES: u64 = 4 * crate::kernels::UNIFORM_WORDS as u64;
-
-struct Pipeline {
-    layout: wgpu::BindGroupLayout,
-    pipeline: wgpu::ComputePipeline,
-}
-
-struct GpuPlan {
-    buffers: Vec<wgpu::Buffer>,
-    /// Mappable copies of the buffers read back, per buffer and slot (one
-    /// per run that may be in flight), made on first read and reused.
-    staging: HashMap<(BufId, usize), wgpu::Buffer>,
-    /// The slot of the plan's next run.
-    slot: usize,
-    bind_groups: Vec<wgpu::BindGroup>,
-    _uniforms: wgpu::Buffer,
-    /// The last batch's upload and read-back buffers, reused by the next
-    /// batch of the same length and reads.
-    batch: Option<Batch>,
-}
-
-/// Buffers of a batch of `frames` frames: every frame's input in one upload
-/// buffer, and per buffer read, every frame's copy in one read-back buffer.
-struct Batch {
-    frames: usize,
-    read: Vec<BufId>,
-    upload: wgpu::Buffer,
-    backs: Vec<wgpu::Buffer>,
-}
 
 /// A submitted run: the plan, its submission and its read-back buffers
 /// being mapped (handles of its own, so that a run behind it that fails
@@ -59,12 +32,6 @@ struct Pending {
 /// Runs a GPU keeps in flight at once: frame N+1's upload and dispatches
 /// are queued while frame N computes or is read back.
 pub const DEPTH: usize = 2;
-
-/// Every step a backend keeps resources for: the plan's steps, then its
-/// shorter list for count-and-mask runs.
-fn all_steps(plan: &Plan) -> impl Iterator<Item = &crate::plan::Step> {
-    plan.steps.iter().chain(plan.mask_steps.iter().flatten())
-}
 
 /// Hears, for each buffer asked to map, its index and the outcome.
 type Mapped = mpsc::Receiver<(usize, std::result::Result<(), wgpu::BufferAsyncError>)>;
@@ -102,34 +69,6 @@ pub struct GpuBackend {
     pending: std::collections::VecDeque<Pending>,
 }
 
-fn layout_entry(binding: u32, ty: wgpu::BufferBindingType) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: wgpu::ShaderStages::COMPUTE,
-        ty: wgpu::BindingType::Buffer {
-            ty,
-            has_dynamic_offset: false,
-            min_binding_size: None,
-        },
-        count: None,
-    }
-}
-
-/// The run-time checks wgpu puts into the kernels: buffer bounds checks
-/// stay; the guard around every integer division and remainder (a zero
-/// divisor gives the dividend) and the counter wgpu adds to every loop are
-/// left out. They cost the Laws filter two thirds of its time on lavapipe
-/// (25 divisions a pixel) and change no result: no kernel divides by zero
-/// (docs/SPEC.md, "Shader run-time checks"; `kernels::AUDITED_DIVISIONS`)
-/// and every loop runs a bounded count.
-fn runtime_checks() -> wgpu::ShaderRuntimeChecks {
-    wgpu::ShaderRuntimeChecks {
-        int_div_checks: false,
-        force_loop_bounding: false,
-        ..wgpu::ShaderRuntimeChecks::checked()
-    }
-}
-
 /// Workgroups in x and y for a thread count.
 pub fn grid(threads: u32) -> (u32, u32) {
     let groups = threads.div_ceil(WORKGROUP).max(1);
@@ -140,57 +79,7 @@ pub fn grid(threads: u32) -> (u32, u32) {
 impl GpuBackend {
     /// Builds every kernel's pipeline on the context's device.
     pub fn new(ctx: GpuContext) -> Result<GpuBackend> {
-        let device = &ctx.device;
-        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let mut pipelines = HashMap::new();
-        for &kernel in Kernel::ALL {
-            let source = kernel.source();
-            // SAFETY: the checks left out are the ones `runtime_checks`
-            // documents: every integer divisor of every kernel is audited
-            // non-zero (`kernels::AUDITED_DIVISIONS`, pinned by a test) and
-            // every loop is bounded; buffer bounds checks stay on.
-            let module = unsafe {
-                device.create_shader_module_trusted(
-                    wgpu::ShaderModuleDescriptor {
-                        label: Some(kernel.name()),
-                        source: wgpu::ShaderSource::Wgsl(source.into()),
-                    },
-                    runtime_checks(),
-                )
-            };
-            let mut entries = vec![layout_entry(0, wgpu::BufferBindingType::Uniform)];
-            for i in 0..kernel.inputs().len() {
-                entries.push(layout_entry(
-                    1 + i as u32,
-                    wgpu::BufferBindingType::Storage { read_only: true },
-                ));
-            }
-            entries.push(layout_entry(
-                1 + kernel.inputs().len() as u32,
-                wgpu::BufferBindingType::Storage { read_only: false },
-            ));
-            let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-                label: Some(kernel.name()),
-                entries: &entries,
-            });
-            let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-                label: Some(kernel.name()),
-                bind_group_layouts: &[Some(&layout)],
-                immediate_size: 0,
-            });
-            let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some(kernel.name()),
-                layout: Some(&pipeline_layout),
-                module: &module,
-                entry_point: Some("main"),
-                compilation_options: Default::default(),
-                cache: None,
-            });
-            pipelines.insert(kernel, Pipeline { layout, pipeline });
-        }
-        if let Some(e) = pollster::block_on(scope.pop()) {
-            return Err(Error::Gpu(format!("building the pipelines: {e}")));
-        }
+        let pipelines = build_pipelines(&ctx.device)?;
         Ok(GpuBackend {
             ctx,
             pipelines,
@@ -209,93 +98,8 @@ impl GpuBackend {
         if self.plans.contains_key(&id) {
             return Ok(());
         }
-        let device = &self.ctx.device;
-        let limits = device.limits();
-        for b in &plan.buffers {
-            let bytes = 4 * b.words as u64;
-            if bytes > limits.max_storage_buffer_binding_size || bytes > limits.max_buffer_size {
-                return Err(Error::FrameSize {
-                    width: plan.width,
-                    height: plan.height,
-                    reason: format!(
-                        "buffer `{}` needs {bytes} bytes, over this adapter's storage binding limit of {} bytes (fewer bins or a smaller frame fit)",
-                        b.name, limits.max_storage_buffer_binding_size
-                    ),
-                });
-            }
-        }
-        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let usage = wgpu::BufferUsages::STORAGE
-            | wgpu::BufferUsages::COPY_DST
-            | wgpu::BufferUsages::COPY_SRC;
-        let buffers: Vec<wgpu::Buffer> = plan
-            .buffers
-            .iter()
-            .map(|b| {
-                device.create_buffer(&wgpu::BufferDescriptor {
-                    label: Some(&b.name),
-                    size: 4 * b.words as u64,
-                    usage,
-                    mapped_at_creation: false,
-                })
-            })
-            .collect();
-        for (id, data) in &plan.statics {
-            self.ctx
-                .queue
-                .write_buffer(&buffers[*id], 0, bytemuck::cast_slice(data));
-        }
-        let slot = (limits.min_uniform_buffer_offset_alignment as u64).max(UNIFORM_BYTES);
-        let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("uniforms"),
-            size: slot * all_steps(plan).count().max(1) as u64,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let mut bind_groups = Vec::with_capacity(all_steps(plan).count());
-        for (i, step) in all_steps(plan).enumerate() {
-            self.ctx.queue.write_buffer(
-                &uniforms,
-                i as u64 * slot,
-                bytemuck::cast_slice(&step.params),
-            );
-            let mut entries = vec![wgpu::BindGroupEntry {
-                binding: 0,
-                resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
-                    buffer: &uniforms,
-                    offset: i as u64 * slot,
-                    size: wgpu::BufferSize::new(UNIFORM_BYTES),
-                }),
-            }];
-            for (j, &b) in step.buffers.iter().enumerate() {
-                entries.push(wgpu::BindGroupEntry {
-                    binding: 1 + j as u32,
-                    resource: buffers[b].as_entire_binding(),
-                });
-            }
-            bind_groups.push(device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some(&step.label),
-                layout: &self.pipelines[&step.kernel].layout,
-                entries: &entries,
-            }));
-        }
-        if let Some(e) = pollster::block_on(scope.pop()) {
-            return Err(Error::Gpu(format!(
-                "preparing a {}x{} plan: {e}",
-                plan.width, plan.height
-            )));
-        }
-        self.plans.insert(
-            id,
-            GpuPlan {
-                buffers,
-                staging: HashMap::new(),
-                slot: 0,
-                batch: None,
-                bind_groups,
-                _uniforms: uniforms,
-            },
-        );
+        let gp = GpuPlan::new(&self.ctx, &self.pipelines, plan)?;
+        self.plans.insert(id, gp);
         Ok(())
     }
 
@@ -357,7 +161,12 @@ impl GpuBackend {
             .ctx
             .device
             .push_error_scope(wgpu::ErrorFilter::Validation);
-        self.make_batch(id, plan, frames.len(), read);
+        self.plans.get_mut(&id).expect("prepared").make_batch(
+            &self.ctx.device,
+            plan,
+            frames.len(),
+            read,
+        );
         let frame_bytes = 4 * plan.buffers[plan.rgb].words as u64;
         let gp = &self.plans[&id];
         let batch = gp.batch.as_ref().expect("made above");
@@ -404,42 +213,6 @@ impl GpuBackend {
             back.unmap();
         }
         Ok(out)
-    }
-
-    /// Makes the plan's batch buffers for `frames` frames and `read`,
-    /// unless the last batch's fit.
-    fn make_batch(&mut self, id: PlanId, plan: &Plan, frames: usize, read: &[BufId]) {
-        let device = &self.ctx.device;
-        let gp = self.plans.get_mut(&id).expect("prepared");
-        if gp
-            .batch
-            .as_ref()
-            .is_some_and(|b| b.frames == frames && b.read == read)
-        {
-            return;
-        }
-        let buffer = |label, size, usage| {
-            device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some(label),
-                size,
-                usage,
-                mapped_at_creation: false,
-            })
-        };
-        let n = frames as u64;
-        let frame_bytes = 4 * plan.buffers[plan.rgb].words as u64;
-        let up = wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST;
-        let back = wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST;
-        let backs = read
-            .iter()
-            .map(|&b| buffer("batch read back", n * gp.buffers[b].size(), back))
-            .collect();
-        gp.batch = Some(Batch {
-            frames,
-            read: read.to_vec(),
-            upload: buffer("batch upload", n * frame_bytes, up),
-            backs,
-        });
     }
 
     /// Writes the frame's inputs into a prepared plan's buffers.

@@ -4,6 +4,8 @@
 
 mod context;
 mod executor;
+mod pipelines;
+mod resources;
 
 pub use context::{list_adapters, GpuContext, ADAPTER_ENV};
 pub use executor::{GpuBackend, DEPTH};
