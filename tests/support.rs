@@ -226,7 +226,8 @@ pub fn random_frame(seed: u64, width: u32, height: u32, block: u32) -> groundseg
 /// ranges; and a network of random int8 weights (`cnn:random-…`), whose
 /// activations saturate at both ends.
 pub fn methods_for(params: &Params) -> Vec<groundseg::Method> {
-    use groundseg::learn::model::{random_file, FeatureSpec, Model};
+    use groundseg::learn::model::testing::random_file;
+    use groundseg::learn::model::{FeatureSpec, Model};
     use groundseg::methods::learned::{vector_names, Learned, LEARNED};
     let names = vector_names(params);
     let mut methods: Vec<groundseg::Method> = groundseg::Method::all()

@@ -304,7 +304,7 @@ mod tests {
             ..Settings::default()
         };
         let trees = train(&b, &s.labels, &settings, |_| {});
-        let file = crate::learn::model::random_file(
+        let file = crate::learn::model::testing::random_file(
             crate::learn::model::FeatureSpec::of(
                 &crate::params::Params::default(),
                 vec!["x".into()],

@@ -293,7 +293,8 @@ impl Recipe for Learned {
 mod tests {
     use crate::cpu::tree_score::Params;
     use crate::fused::trees::score;
-    use crate::learn::model::{random_file, FeatureKind, FeatureSpec, Model};
+    use crate::learn::model::testing::random_file;
+    use crate::learn::model::{FeatureKind, FeatureSpec, Model};
     use crate::params::Params as EngineParams;
 
     #[test]
