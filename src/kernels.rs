@@ -227,7 +227,7 @@ pub fn validate(kernel: Kernel) -> Result<naga::Module, String> {
 /// kernel's module (its own source and the common prelude), counted in
 /// naga's IR: divisions by a positive literal and by `max(x, positive literal)` are not
 /// counted. The GPU builds its pipelines without wgpu's zero-divisor
-/// guards (`gpu::executor`), so each of these divisors was checked to be
+/// guards (`gpu::pipelines`), so each of these divisors was checked to be
 /// non-zero (docs/SPEC.md, "Shader run-time checks"); a test holds the
 /// counts, so that a new division fails it until it is checked and counted
 /// here. Where no comment says otherwise, the divisors are a frame's width,
