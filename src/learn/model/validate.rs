@@ -139,7 +139,8 @@ mod tests {
     #[test]
     fn bad_files_are_refused_naming_the_field() {
         let good = random_file(spec(), 2, 3);
-        let cases: Vec<(Box<dyn Fn(&mut ModelFile)>, &str)> = vec![
+        type Break = Box<dyn Fn(&mut ModelFile)>;
+        let cases: Vec<(Break, &str)> = vec![
             (Box::new(|m| m.format = "x".into()), "format"),
             (Box::new(|m| m.version = 2), "version"),
             (Box::new(|m| m.kind = "forest".into()), "kind"),
