@@ -4,6 +4,8 @@
 
 mod context;
 mod executor;
+mod pipelines;
+mod resources;
 
 pub use context::{adapter_kinds, list_adapters, quiet_loader_environment, GpuContext, ADAPTER_ENV};
 pub use executor::{GpuBackend, DEPTH};
