@@ -49,7 +49,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     if p.problems > 0 {
         return Err(bad(format!("{} problem(s) in the recording (listed above)", p.problems)).into());
     }
-    if p.text.starts_with("PaVE video: 0 frames") {
+    if p.kind == groundseg::drone::probe::RecordingKind::Unknown {
         return Err(bad("neither PaVE video nor navdata".into()).into());
     }
     Ok(())
