@@ -91,9 +91,17 @@ pub enum Error {
     /// No GPU adapter could be found or opened.
     #[error("no GPU adapter: {0}")]
     NoAdapter(String),
-    /// The GPU reported an error while running the engine.
-    #[error("GPU: {0}")]
-    Gpu(String),
+    /// The GPU reported an error while running the engine: what was being
+    /// done, and wgpu's own error as the source when it gave one (a
+    /// report that prints the chain, as the CLI does, shows both).
+    #[error("GPU: {what}")]
+    Gpu {
+        /// What the engine was doing, e.g. `running a 640x360 plan`.
+        what: String,
+        /// wgpu's error.
+        #[source]
+        source: Option<Box<dyn std::error::Error + Send + Sync>>,
+    },
     /// A backend was driven out of order (collect before submit, two submits).
     #[error("backend: {0}")]
     Backend(String),
@@ -123,6 +131,22 @@ impl Error {
             | Error::Recording { reason, .. }
             | Error::Model { reason, .. } => reason,
             other => other.to_string(),
+        }
+    }
+
+    /// A GPU error while doing `what`, with wgpu's error as its source.
+    pub fn gpu(what: impl Into<String>, source: impl std::error::Error + Send + Sync + 'static) -> Self {
+        Error::Gpu {
+            what: what.into(),
+            source: Some(Box::new(source)),
+        }
+    }
+
+    /// A GPU error with no error of wgpu's behind it.
+    pub fn gpu_failed(what: impl Into<String>) -> Self {
+        Error::Gpu {
+            what: what.into(),
+            source: None,
         }
     }
 

@@ -192,10 +192,8 @@ impl GpuBackend {
         queue.submit([encoder.finish()]);
         let mapped = map_all(batch.backs.iter());
         if let Some(e) = pollster::block_on(scope.pop()) {
-            return Err(Error::Gpu(format!(
-                "running a batch of {}x{} frames: {e}",
-                plan.width, plan.height
-            )));
+            let what = format!("running a batch of {}x{} frames", plan.width, plan.height);
+            return Err(Error::gpu(what, e));
         }
         self.wait_mapped(&mapped, batch.backs.len(), None)?;
         let mut out: Vec<Vec<Vec<u32>>> = vec![Vec::with_capacity(read.len()); frames.len()];
@@ -204,7 +202,7 @@ impl GpuBackend {
             {
                 let view = back
                     .get_mapped_range(..)
-                    .map_err(|e| Error::Gpu(format!("reading a batch back: {e:?}")))?;
+                    .map_err(|e| Error::gpu("reading a batch back", e))?;
                 let all = bytemuck::cast_slice::<u8, u32>(&view);
                 for (i, frame) in out.iter_mut().enumerate() {
                     frame.push(all[i * words..(i + 1) * words].to_vec());
@@ -274,12 +272,12 @@ impl GpuBackend {
                 submission_index: index,
                 timeout: None,
             })
-            .map_err(|e| Error::Gpu(format!("waiting for the queue: {e}")))?;
+            .map_err(|e| Error::gpu("waiting for the queue", e))?;
         for _ in 0..count {
             let (i, r) = mapped
                 .recv()
-                .map_err(|_| Error::Gpu("a read-back mapping never completed".into()))?;
-            r.map_err(|e| Error::Gpu(format!("mapping read-back buffer {i}: {e}")))?;
+                .map_err(|_| Error::gpu_failed("a read-back mapping never completed"))?;
+            r.map_err(|e| Error::gpu(format!("mapping read-back buffer {i}"), e))?;
         }
         Ok(())
     }
@@ -291,7 +289,7 @@ impl GpuBackend {
         for s in &pending.backs {
             let view = s
                 .get_mapped_range(..)
-                .map_err(|e| Error::Gpu(format!("reading back: {e:?}")))?;
+                .map_err(|e| Error::gpu("reading back", e))?;
             out.push(bytemuck::cast_slice::<u8, u32>(&view).to_vec());
             drop(view);
             s.unmap();
@@ -338,10 +336,8 @@ impl Backend for GpuBackend {
             // resources; the next run of the plan makes them again.
             drop(pending);
             self.plans.remove(&id);
-            return Err(Error::Gpu(format!(
-                "running a {}x{} plan: {e}",
-                plan.width, plan.height
-            )));
+            let what = format!("running a {}x{} plan", plan.width, plan.height);
+            return Err(Error::gpu(what, e));
         }
         self.pending.push_back(pending);
         Ok(())
@@ -424,10 +420,8 @@ impl Backend for GpuBackend {
         }
         if let Some(e) = pollster::block_on(scope.pop()) {
             self.plans.remove(&id);
-            return Err(Error::Gpu(format!(
-                "tracing a {}x{} plan: {e}",
-                plan.width, plan.height
-            )));
+            let what = format!("tracing a {}x{} plan", plan.width, plan.height);
+            return Err(Error::gpu(what, e));
         }
         Ok(trace)
     }
@@ -466,14 +460,12 @@ impl Backend for GpuBackend {
                     submission_index: None,
                     timeout: None,
                 })
-                .map_err(|e| Error::Gpu(format!("waiting for the queue: {e}")))?;
+                .map_err(|e| Error::gpu("waiting for the queue", e))?;
             out.push((label, start.elapsed().as_secs_f64() * 1e3));
         }
         if let Some(e) = pollster::block_on(scope.pop()) {
-            return Err(Error::Gpu(format!(
-                "profiling a {}x{} plan: {e}",
-                plan.width, plan.height
-            )));
+            let what = format!("profiling a {}x{} plan", plan.width, plan.height);
+            return Err(Error::gpu(what, e));
         }
         Ok(out)
     }

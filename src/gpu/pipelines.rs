@@ -95,7 +95,7 @@ pub(super) fn build_pipelines(device: &wgpu::Device) -> Result<HashMap<Kernel, P
         pipelines.insert(kernel, Pipeline { layout, pipeline });
     }
     if let Some(e) = pollster::block_on(scope.pop()) {
-        return Err(Error::Gpu(format!("building the pipelines: {e}")));
+        return Err(Error::gpu("building the pipelines", e));
     }
     Ok(pipelines)
 }

@@ -128,10 +128,8 @@ impl GpuPlan {
             }));
         }
         if let Some(e) = pollster::block_on(scope.pop()) {
-            return Err(Error::Gpu(format!(
-                "preparing a {}x{} plan: {e}",
-                plan.width, plan.height
-            )));
+            let what = format!("preparing a {}x{} plan", plan.width, plan.height);
+            return Err(Error::gpu(what, e));
         }
         Ok(GpuPlan {
             buffers,
