@@ -592,12 +592,14 @@ fn node_ar_drone_flies_the_emulator() {
 
 #[test]
 fn a_recorded_flight_replays_to_the_same_bytes() {
-    use groundseg::station::record::{read, replay, Recorder};
+    use groundseg::station::record::{read, replay, Header, Recorder};
     let dir = std::env::temp_dir().join(format!("groundseg-rec-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("flight.rec");
     let spec = demo_spec(Faults::default(), 9.0);
-    let mut rec = Recorder::create(&path, &serde_json::json!({"method": "hsv-outlier"})).unwrap();
+    let method = groundseg::Method::parse("hsv-outlier").unwrap();
+    let header = Header::new(method, Default::default(), PilotParams::default());
+    let mut rec = Recorder::create(&path, &header).unwrap();
     demo(
         &spec,
         cpu("hsv-outlier"),
@@ -607,7 +609,7 @@ fn a_recorded_flight_replays_to_the_same_bytes() {
     .unwrap();
     rec.finish().unwrap();
     let (header, records) = read(&path).unwrap();
-    assert_eq!(header["method"], "hsv-outlier");
+    assert_eq!(header.method, "hsv-outlier");
     let report = replay(&records, PilotParams::default(), cpu("hsv-outlier")).unwrap();
     assert!(report.identical(), "{report:?}");
     assert!(

@@ -69,6 +69,11 @@ pub fn start_pose(room: &Room) -> Option<Pose> {
     None
 }
 
+/// The start pose of a room (`start_pose`), or an error saying there is none.
+pub fn clear_start(room: &Room) -> Result<Pose> {
+    start_pose(room).ok_or_else(|| Error::param("room", "no clear start near the south wall"))
+}
+
 /// Flies a spec with `method` on `engine`; `seen` gets each front result
 /// and the command of the tick it arrived in (for overlay frames).
 pub fn fly(
@@ -161,4 +166,21 @@ pub fn fly(
         wall.elapsed().as_secs_f64(),
     );
     Ok(log)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_room_too_small_for_the_body_has_no_clear_start() {
+        let room = Room::from_seed(3);
+        let start = clear_start(&room).unwrap();
+        assert_eq!(Some(start), start_pose(&room));
+        let mut cell = room;
+        cell.obstacles.clear();
+        cell.size = [1.0, 1.0, 2.8];
+        let e = clear_start(&cell).unwrap_err().to_string();
+        assert!(e.contains("room") && e.contains("no clear start"), "{e}");
+    }
 }

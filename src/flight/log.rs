@@ -1,7 +1,9 @@
 //! What a flight leaves: the trajectory, the commands, the frames and the
-//! summary (docs/SPEC.md, "The closed-loop measure").
+//! summary (docs/SPEC.md, "The closed-loop measure"); the summary as the
+//! flying commands print it, and the check that a flight measured anything.
 
 use crate::emulator::{Collision, Emulator};
+use crate::error::{Error, Result};
 use crate::scene::geometry::Contact;
 use crate::scene::path::Pose;
 use crate::scene::room::Room;
@@ -230,5 +232,137 @@ impl FlightLog {
             .iter()
             .filter(|c| c.forward() && c.frame_age.is_none_or(|a| a > fresh + 1e-9))
             .count() as u64
+    }
+}
+
+/// A flight's summary as `demo` prints it: a `summary:` line, then one
+/// line a figure (and one a collision), each ending in a newline.
+pub fn summary_text(log: &FlightLog) -> String {
+    use std::fmt::Write as _;
+    let s = &log.summary;
+    let ms = |v: Option<f64>| v.map_or("-".into(), |v| format!("{:.0} ms", v * 1e3));
+    let mut t = String::from("summary:\n");
+    let _ = writeln!(t, "  in the air        {:.1} s", s.flight_time);
+    let _ = writeln!(
+        t,
+        "  distance flown    {:.2} m (mean {:.2} m/s)",
+        s.distance, s.mean_speed
+    );
+    let _ = writeln!(
+        t,
+        "  collisions        {}{}",
+        s.collisions,
+        s.first_collision
+            .map_or(String::new(), |t| format!(" (first at {t:.1} s)"))
+    );
+    for c in &log.collisions {
+        let _ = writeln!(
+            t,
+            "    {:6.1} s  {} at ({:.2}, {:.2}) m, {:.2} m/s",
+            c.time, c.what, c.at[0], c.at[1], c.speed
+        );
+    }
+    let _ = writeln!(
+        t,
+        "  frames            {} segmented, {} dropped, {:.1} per second",
+        s.processed, s.dropped, s.fps
+    );
+    let _ = writeln!(
+        t,
+        "  frame to command  p50 {}, p99 {}",
+        ms(s.latency_p50),
+        ms(s.latency_p99)
+    );
+    let _ = writeln!(t, "  bottom refreshes  {}", s.refreshes);
+    let _ = writeln!(
+        t,
+        "  stale forward     {} (forward commands from a frame older than the bound)",
+        s.stale_forward
+    );
+    t
+}
+
+/// A flight (or set of flights, `what`) that segmented no front frame
+/// measured nothing of the vision: `Error::NothingMeasured`, saying so.
+pub fn check_segmented(processed: u64, what: &str) -> Result<()> {
+    if processed == 0 {
+        return Err(Error::NothingMeasured(format!(
+            "{what} segmented no front frame (too short, or no bottom reference was taken): it measured nothing of the vision"
+        )));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn log() -> FlightLog {
+        let room = Room::from_seed(1);
+        let start = Pose {
+            x: 1.0,
+            y: 1.0,
+            height: 0.8,
+            yaw_deg: 0.0,
+        };
+        let mut log = FlightLog::new(room, start);
+        log.summary = Summary {
+            flight_time: 12.34,
+            distance: 3.456,
+            mean_speed: 0.28,
+            collisions: 1,
+            first_collision: Some(7.31),
+            processed: 90,
+            dropped: 4,
+            fps: 7.29,
+            latency_p50: Some(0.0904),
+            latency_p99: None,
+            refreshes: 2,
+            ..Summary::default()
+        };
+        log.collisions.push(CollisionRecord {
+            time: 7.31,
+            what: "table 0".into(),
+            at: [1.5, 2.25],
+            speed: 0.4,
+        });
+        log
+    }
+
+    #[test]
+    fn the_summary_reads_line_by_line() {
+        let text = summary_text(&log());
+        let lines: Vec<&str> = text.lines().collect();
+        assert_eq!(
+            lines,
+            [
+                "summary:",
+                "  in the air        12.3 s",
+                "  distance flown    3.46 m (mean 0.28 m/s)",
+                "  collisions        1 (first at 7.3 s)",
+                "       7.3 s  table 0 at (1.50, 2.25) m, 0.40 m/s",
+                "  frames            90 segmented, 4 dropped, 7.3 per second",
+                "  frame to command  p50 90 ms, p99 -",
+                "  bottom refreshes  2",
+                "  stale forward     0 (forward commands from a frame older than the bound)",
+            ]
+        );
+        assert!(text.ends_with('\n'));
+        let mut calm = log();
+        calm.collisions.clear();
+        calm.summary.collisions = 0;
+        calm.summary.first_collision = None;
+        assert!(summary_text(&calm).contains("  collisions        0\n  frames"));
+    }
+
+    #[test]
+    fn a_flight_that_segmented_nothing_measured_nothing() {
+        assert!(check_segmented(1, "the flight").is_ok());
+        match check_segmented(0, "the flight") {
+            Err(Error::NothingMeasured(m)) => {
+                assert!(m.starts_with("the flight segmented no front frame"), "{m}")
+            }
+            other => panic!("{other:?}"),
+        }
     }
 }

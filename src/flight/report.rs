@@ -1,5 +1,6 @@
-//! Writing a flight: trajectory.svg/png (top-down over the room's map),
-//! summary.json, commands.csv, overlay frames and index.html.
+//! Writing a flight: its report folder staged (`stage_report`),
+//! trajectory.svg/png (top-down over the room's map), summary.json,
+//! commands.csv, overlay frames and index.html.
 
 use super::log::FlightLog;
 use crate::error::{Error, Result};
@@ -11,6 +12,41 @@ use std::path::Path;
 
 pub use crate::files::make_dir;
 use crate::files::write_text as write;
+use crate::files::{OutputDir, OutputKind};
+use crate::frame::save_rgb;
+
+/// Stages a flight report folder (`--out`, `files::OutputDir`), checked
+/// before the flight against the run's `inputs` and, with a recording
+/// (`--record`), that the recording may be written and lies outside the
+/// folder (which is replaced whole).
+pub fn stage_report(
+    out: &Path,
+    force: bool,
+    inputs: &[&Path],
+    record: Option<&Path>,
+) -> Result<OutputDir> {
+    if let Some(rec) = record {
+        crate::station::record::check_output(rec, inputs)?;
+        if crate::files::resolve(rec).starts_with(crate::files::resolve(out)) {
+            let why = format!("{} is inside the report folder, which is replaced", rec.display());
+            return Err(Error::param("record", why));
+        }
+    }
+    OutputDir::stage("out", out, OutputKind::Flight, force, inputs)
+}
+
+/// Writes the overlay frames a flight kept (seconds, picture) as
+/// `out/frames/<seconds, 0000.00>.png`; their names, in order.
+pub fn write_frames(out: &Path, frames: &[(f64, image::RgbImage)]) -> Result<Vec<String>> {
+    make_dir(&out.join("frames"))?;
+    let mut names = Vec::new();
+    for (t, img) in frames {
+        let name = format!("{:07.2}.png", t);
+        save_rgb(&out.join("frames").join(&name), img)?;
+        names.push(name);
+    }
+    Ok(names)
+}
 
 fn hex(c: [f64; 3]) -> String {
     let b = |v: f64| (v.clamp(0.0, 1.0).powf(1.0 / 2.2) * 255.0).round() as u8;
@@ -280,4 +316,36 @@ fn index_html(log: &FlightLog, title: &str, frames: &[String]) -> String {
         "<p>commands.csv holds every 30 ms tick; summary.json the figures above.</p></body></html>",
     );
     h
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn temp(name: &str) -> std::path::PathBuf {
+        std::env::temp_dir().join(format!("groundseg-report-{}-{name}", std::process::id()))
+    }
+
+    #[test]
+    fn frames_are_named_by_their_seconds() {
+        let out = temp("frames");
+        let img = image::RgbImage::new(4, 2);
+        let names = write_frames(&out, &[(1.0, img.clone()), (12.5, img)]).unwrap();
+        assert_eq!(names, ["0001.00.png", "0012.50.png"]);
+        assert!(out.join("frames/0012.50.png").is_file());
+        std::fs::remove_dir_all(&out).unwrap();
+    }
+
+    #[test]
+    fn a_recording_inside_the_report_folder_is_refused() {
+        let out = temp("staged");
+        let inside = out.join("flight.rec");
+        let e = stage_report(&out, false, &[], Some(&inside)).err().expect("refused");
+        assert!(e.to_string().contains("inside the report folder"), "{e}");
+        let beside = temp("beside.rec");
+        let staged = stage_report(&out, false, &[], Some(&beside)).unwrap();
+        let done = staged.commit().unwrap();
+        assert!(done.is_dir());
+        std::fs::remove_dir_all(&out).unwrap();
+    }
 }

@@ -8,6 +8,7 @@ pub mod noise;
 pub mod path;
 pub mod render;
 pub mod room;
+pub mod room_source;
 pub mod shade;
 
 use crate::error::{Error, Result};

@@ -3,8 +3,9 @@
 //!
 //! A recording is one file: the magic `GSREC01\n`, then records of
 //! `kind` (u8), `time` (f64, station seconds, little-endian), `length`
-//! (u32 LE) and `length` bytes. The first record is the header (JSON: the
-//! method, the engine's and the pilot's parameters). Then, in the order
+//! (u32 LE) and `length` bytes. The first record is the `Header` (JSON:
+//! the groundseg version, the method, the engine's and the pilot's
+//! parameters). Then, in the order
 //! the station's main loop saw them: navdata datagrams and video bytes as
 //! received, video (re)connections, the engine's results (JSON: the
 //! frame's arrival and the decision), bottom frames added, landing
@@ -16,13 +17,16 @@
 //! segmented (the engine is bit-exact, so on any backend it gives the same
 //! masks), delivers each result where the live loop did, ticks at the
 //! recorded ticks, and compares every AT datagram and tick record with
-//! the recording.
+//! the recording. `ReplaySetup` says how a replay flies: the recorded
+//! method and parameters unless others are asked for.
 
 use super::net::Observer;
 use super::vision::{Seen, Vision};
 use super::{Command, Job, Pilot, PilotParams, Station};
 use crate::error::{Error, Result};
-use serde::Serialize;
+use crate::methods::Method;
+use crate::params::Params;
+use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
@@ -98,6 +102,45 @@ pub struct Record {
     pub bytes: Vec<u8>,
 }
 
+/// A recording's first record: what `replay` needs to fly the same way.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Header {
+    /// The version of groundseg that recorded the flight.
+    pub groundseg: String,
+    /// The segmentation method's name.
+    pub method: String,
+    /// The engine's parameters.
+    pub params: Params,
+    /// The pilot's parameters.
+    pub pilot: PilotParams,
+}
+
+impl Header {
+    /// The header of a flight of this groundseg with `method`, the
+    /// engine's `params` and the `pilot`'s.
+    pub fn new(method: Method, params: Params, pilot: PilotParams) -> Header {
+        Header {
+            groundseg: env!("CARGO_PKG_VERSION").to_string(),
+            method: method.name().to_string(),
+            params,
+            pilot,
+        }
+    }
+
+    /// The header's JSON as every recording holds it: one line, the keys
+    /// of each object in sorted order.
+    pub fn to_json(&self) -> Result<String> {
+        serde_json::to_value(self)
+            .map(|v| v.to_string())
+            .map_err(|e| Error::param("record", format!("header: {e}")))
+    }
+
+    /// Parses a header record; the error names the field.
+    pub fn parse(bytes: &[u8]) -> std::result::Result<Header, String> {
+        serde_json::from_slice(bytes).map_err(|e| format!("header: {e}"))
+    }
+}
+
 /// Checks that a recording may be written at `path`: absent, or an
 /// earlier recording (never another file).
 pub fn check_target(path: &Path) -> Result<()> {
@@ -123,6 +166,14 @@ pub fn check_target(path: &Path) -> Result<()> {
     }
 }
 
+/// Checks, before a flight, that a recording (`--record`) may be written
+/// at `path`: not one of the run's `inputs`, and absent or an earlier
+/// recording.
+pub fn check_output(path: &Path, inputs: &[&Path]) -> Result<()> {
+    crate::files::check_not_input("record", path, inputs)?;
+    check_target(path)
+}
+
 /// Writes a recording as the flight goes (an `Observer`).
 pub struct Recorder {
     path: PathBuf,
@@ -136,11 +187,12 @@ impl Recorder {
     /// `path` and renamed onto it by `finish`, so an earlier recording
     /// stays whole until the new one is; an existing file that is not a
     /// recording is refused.
-    pub fn create(path: &Path, header: &serde_json::Value) -> Result<Recorder> {
+    pub fn create(path: &Path, header: &Header) -> Result<Recorder> {
         let io = |source| Error::Io {
             path: path.to_path_buf(),
             source,
         };
+        let header = header.to_json()?;
         check_target(path)?;
         crate::files::make_parent(path)?;
         let partial = crate::files::sibling(path, "partial");
@@ -152,7 +204,7 @@ impl Recorder {
             error: None,
         };
         r.out.write_all(MAGIC).map_err(io)?;
-        r.put(Kind::Header, 0.0, header.to_string().as_bytes());
+        r.put(Kind::Header, 0.0, header.as_bytes());
         Ok(r)
     }
 
@@ -221,13 +273,14 @@ impl Observer for Recorder {
     }
 }
 
-/// Reads a recording: its header and records, or an error naming the file
-/// and the offset of the first bad record.
-pub fn read(path: &Path) -> Result<(serde_json::Value, Vec<Record>)> {
+/// Reads a recording: its header and records, or an `Error::Recording`
+/// naming the file and the offset of the first bad record (and, for the
+/// header, the field).
+pub fn read(path: &Path) -> Result<(Header, Vec<Record>)> {
     const MAX_RECORDING: u64 = 2 << 30;
     let len = crate::files::regular_file(path)?;
     if len > MAX_RECORDING {
-        return Err(Error::Dataset {
+        return Err(Error::Recording {
             path: path.to_path_buf(),
             reason: format!("{len} bytes: over the 2 GiB a recording may hold"),
         });
@@ -236,7 +289,7 @@ pub fn read(path: &Path) -> Result<(serde_json::Value, Vec<Record>)> {
         path: path.to_path_buf(),
         source,
     })?;
-    let bad = |at: usize, reason: String| Error::Dataset {
+    let bad = |at: usize, reason: String| Error::Recording {
         path: path.to_path_buf(),
         reason: format!("byte {at}: {reason}"),
     };
@@ -271,8 +324,9 @@ pub fn read(path: &Path) -> Result<(serde_json::Value, Vec<Record>)> {
         i += 13 + len;
     }
     let header = match records.first() {
-        Some(r) if r.kind == Kind::Header => serde_json::from_slice(&r.bytes)
-            .map_err(|e| bad(MAGIC.len(), format!("header: {e}")))?,
+        Some(r) if r.kind == Kind::Header => {
+            Header::parse(&r.bytes).map_err(|e| bad(MAGIC.len(), e))?
+        }
         _ => {
             return Err(bad(
                 MAGIC.len(),
@@ -312,6 +366,84 @@ impl ReplayReport {
 
     fn differ(&mut self, what: String) {
         self.first_difference.get_or_insert(what);
+    }
+
+    /// The counts, in one line.
+    pub fn counts(&self) -> String {
+        format!(
+            "replayed {} ticks: {} records equal; {} AT datagrams: {} equal; {} results: {} with the recorded decision",
+            self.ticks, self.ticks_equal, self.at_datagrams, self.at_equal, self.results, self.results_equal
+        )
+    }
+
+    /// Whether it equals the recording, or where it first differs, in one line.
+    pub fn outcome(&self) -> String {
+        match &self.first_difference {
+            None => "the replay equals the recording".to_string(),
+            Some(d) => format!("first difference: {d}"),
+        }
+    }
+
+    /// A replay of no tick compared nothing: an error naming the recording.
+    pub fn check_ticks(&self, path: &Path) -> Result<()> {
+        if self.ticks == 0 {
+            return Err(Error::Recording {
+                path: path.to_path_buf(),
+                reason: "the recording holds no tick: there is nothing to compare".into(),
+            });
+        }
+        Ok(())
+    }
+}
+
+/// How a replay flies: the recorded method and parameters unless others
+/// are asked for.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ReplaySetup {
+    /// The method: the asked-for one, else the recorded one.
+    pub method: Method,
+    /// The pilot's parameters: the asked-for ones, else the recorded ones.
+    pub pilot: PilotParams,
+    /// The engine's parameters to fly with: the recorded ones, or None
+    /// where the caller's engine keeps its own (a parameter file given).
+    pub params: Option<Params>,
+    /// Whether it flies with the recorded method and pilot, so that any
+    /// difference from the recording is an error.
+    pub same_setup: bool,
+}
+
+impl ReplaySetup {
+    /// The setup of a replay of `header` with another `method` or `pilot`
+    /// where given; `own_params`: the engine keeps its own parameters.
+    pub fn from_header(
+        header: &Header,
+        method: Option<Method>,
+        pilot: Option<PilotParams>,
+        own_params: bool,
+    ) -> Result<ReplaySetup> {
+        let same_setup = method.is_none() && pilot.is_none();
+        Ok(ReplaySetup {
+            method: match method {
+                Some(m) => m,
+                None => Method::parse(&header.method)?,
+            },
+            pilot: pilot.unwrap_or_else(|| header.pilot.clone()),
+            params: (!own_params).then(|| header.params.clone()),
+            same_setup,
+        })
+    }
+
+    /// The verdict on a replay of the recording at `path`: with the
+    /// recorded setup, a replay that differs is an error.
+    pub fn verdict(&self, report: &ReplayReport, path: &Path) -> Result<()> {
+        if self.same_setup && !report.identical() {
+            let why = format!(
+                "{} differs from its replay with the recorded method and parameters",
+                path.display()
+            );
+            return Err(Error::param("replay", why));
+        }
+        Ok(())
     }
 }
 
@@ -436,4 +568,126 @@ pub fn replay(records: &[Record], params: PilotParams, mut vision: Vision) -> Re
         }
     }
     Ok(report)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn header() -> Header {
+        let method = Method::parse("hsv-outlier").unwrap();
+        Header::new(method, Params::default(), PilotParams::default())
+    }
+
+    fn temp(name: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("groundseg-record-{}-{name}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        dir.join("flight.rec")
+    }
+
+    #[test]
+    fn the_header_keeps_the_layout_of_earlier_recordings() {
+        let h = header();
+        // What recordings held before the header was typed.
+        let earlier = serde_json::json!({
+            "groundseg": env!("CARGO_PKG_VERSION"),
+            "method": "hsv-outlier",
+            "params": Params::default(),
+            "pilot": PilotParams::default(),
+        })
+        .to_string();
+        assert_eq!(h.to_json().unwrap(), earlier);
+        assert_eq!(Header::parse(earlier.as_bytes()).unwrap(), h);
+        let no_pilot = earlier.replace("\"pilot\"", "\"pilots\"");
+        let e = Header::parse(no_pilot.as_bytes()).unwrap_err();
+        assert!(e.starts_with("header: ") && e.contains("`pilot`"), "{e}");
+    }
+
+    #[test]
+    fn a_recording_reads_back_its_header_and_a_bad_header_is_named() {
+        let path = temp("header");
+        let rec = Recorder::create(&path, &header()).unwrap();
+        rec.finish().unwrap();
+        let (h, records) = read(&path).unwrap();
+        assert_eq!((h, records.len()), (header(), 1));
+        let mut bytes = MAGIC.to_vec();
+        let text = br#"{"groundseg":"0","params":{},"pilot":{}}"#;
+        bytes.push(0);
+        bytes.extend(0f64.to_le_bytes());
+        bytes.extend((text.len() as u32).to_le_bytes());
+        bytes.extend(text);
+        std::fs::write(&path, &bytes).unwrap();
+        match read(&path) {
+            Err(Error::Recording { path: p, reason }) => {
+                assert_eq!(p, path);
+                assert!(reason.contains("header") && reason.contains("`method`"), "{reason}");
+            }
+            other => panic!("{other:?}"),
+        }
+        std::fs::write(&path, &bytes[..bytes.len() - 1]).unwrap();
+        let e = read(&path).unwrap_err();
+        assert!(matches!(e, Error::Recording { .. }) && e.to_string().contains("cut short"), "{e}");
+        std::fs::remove_dir_all(path.parent().unwrap()).unwrap();
+    }
+
+    #[test]
+    fn a_recording_may_replace_only_an_earlier_recording_and_no_input() {
+        let path = temp("output");
+        assert!(check_output(&path, &[]).is_ok());
+        let e = check_output(&path, &[path.as_path()]).unwrap_err().to_string();
+        assert!(e.contains("record"), "{e}");
+        std::fs::write(&path, "not a recording").unwrap();
+        let e = check_output(&path, &[]).unwrap_err().to_string();
+        assert!(e.contains("is not a groundseg recording"), "{e}");
+        assert!(Recorder::create(&path, &header()).is_err());
+        std::fs::write(&path, MAGIC).unwrap();
+        assert!(check_output(&path, &[]).is_ok());
+        std::fs::remove_dir_all(path.parent().unwrap()).unwrap();
+    }
+
+    #[test]
+    fn a_replay_flies_the_recorded_setup_unless_told_otherwise() {
+        let mut h = header();
+        h.pilot.fresh = 0.5;
+        h.params.navigation.min_region = 0.125;
+        let recorded = ReplaySetup::from_header(&h, None, None, false).unwrap();
+        assert_eq!(recorded.method.name(), "hsv-outlier");
+        assert_eq!((&recorded.pilot, recorded.params.as_ref()), (&h.pilot, Some(&h.params)));
+        assert!(recorded.same_setup);
+        let edges = Method::parse("edges-outlier").unwrap();
+        let other = ReplaySetup::from_header(&h, Some(edges), None, true).unwrap();
+        assert_eq!((other.method, other.params, other.same_setup), (edges, None, false));
+        let pilot = ReplaySetup::from_header(&h, None, Some(PilotParams::default()), false).unwrap();
+        assert_eq!((pilot.pilot, pilot.same_setup), (PilotParams::default(), false));
+        h.method = "no-such-method".into();
+        assert!(ReplaySetup::from_header(&h, None, None, false).is_err());
+        assert!(ReplaySetup::from_header(&h, Some(edges), None, false).is_ok());
+    }
+
+    #[test]
+    fn the_verdict_refuses_a_differing_replay_only_with_the_recorded_setup() {
+        let path = Path::new("f.rec");
+        let same = ReplaySetup::from_header(&header(), None, None, false).unwrap();
+        let other = ReplaySetup {
+            same_setup: false,
+            ..same.clone()
+        };
+        let mut report = ReplayReport {
+            ticks: 2,
+            ticks_equal: 2,
+            ..Default::default()
+        };
+        assert!(same.verdict(&report, path).is_ok() && report.check_ticks(path).is_ok());
+        assert_eq!(report.outcome(), "the replay equals the recording");
+        report.ticks_equal = 1;
+        report.differ("the tick of 0.030 s".into());
+        let e = same.verdict(&report, path).unwrap_err().to_string();
+        assert!(e.contains("f.rec differs from its replay"), "{e}");
+        assert!(other.verdict(&report, path).is_ok());
+        assert_eq!(report.outcome(), "first difference: the tick of 0.030 s");
+        assert!(report.counts().starts_with("replayed 2 ticks: 1 records equal; 0 AT"));
+        let empty = ReplayReport::default();
+        let e = empty.check_ticks(path).unwrap_err().to_string();
+        assert!(e.contains("f.rec") && e.contains("no tick"), "{e}");
+    }
 }

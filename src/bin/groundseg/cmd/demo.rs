@@ -1,15 +1,14 @@
 //! `groundseg demo` (and the bare `cargo run`): a real-time closed-loop
 //! flight of the emulated drone over loopback, with its report.
 
-use super::flying::{load_room, nothing_segmented, observed, print_summary, record_header};
-use super::flying::{ctrl_c, stage_report, vision, write_frames};
+use super::flying::{ctrl_c, load_room, observed, record_header, vision};
 use crate::args::{seconds, EngineArgs, ForceArg, LiveArgs, PilotArgs, RoomArgs, Size};
 use groundseg::drone::Ports;
 use groundseg::emulator::net::Faults;
+use groundseg::flight::clear_start;
 use groundseg::flight::live::{demo, DemoSpec, Printer};
-use groundseg::flight::report::write_flight;
-use groundseg::flight::start_pose;
-use groundseg::Error;
+use groundseg::flight::log::{check_segmented, summary_text};
+use groundseg::flight::report::{stage_report, write_flight, write_frames};
 use std::path::PathBuf;
 
 /// The main job's flight.
@@ -60,8 +59,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     inputs.extend(a.engine.inputs());
     let report = stage_report(&a.out, a.force.force, &inputs, a.live.record.as_deref())?;
     let (room, seed) = load_room(&a.room)?;
-    let start =
-        start_pose(&room).ok_or_else(|| Error::param("room", "no clear start near the south wall"))?;
+    let start = clear_start(&room)?;
     let spec = DemoSpec {
         room,
         seed,
@@ -84,11 +82,11 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let (log, _) = observed(&mut printer, &a.live, header, columns, |o| {
         demo(&spec, vision, stop, o)
     })?;
-    print_summary(&log);
+    print!("{}", summary_text(&log));
     let frames = write_frames(report.path(), &printer.frames)?;
     let title = "groundseg demo: a closed-loop flight";
     write_flight(&log, report.path(), title, columns, &frames)?;
     let out = report.commit()?;
     println!("report: {}", out.join("index.html").display());
-    nothing_segmented(log.summary.processed, "the flight")
+    Ok(check_segmented(log.summary.processed, "the flight")?)
 }

@@ -5,7 +5,7 @@ use crate::args::{port, seconds, RoomArgs, Size};
 use groundseg::drone::Ports;
 use groundseg::emulator::net::{Faults, Server};
 use groundseg::emulator::EmulatorConfig;
-use groundseg::flight::start_pose;
+use groundseg::flight::clear_start;
 use groundseg::Error;
 use std::net::IpAddr;
 use std::sync::atomic::Ordering;
@@ -32,8 +32,7 @@ pub struct Args {
 /// Runs `emulate`.
 pub fn run(a: Args) -> anyhow::Result<()> {
     let (room, seed) = load_room(&a.room)?;
-    let start =
-        start_pose(&room).ok_or_else(|| Error::param("room", "no clear start near the south wall"))?;
+    let start = clear_start(&room)?;
     let mut config = EmulatorConfig::new(room, seed, start);
     config.size = a.size.pair();
     let (bind, base) = (a.bind, a.port);

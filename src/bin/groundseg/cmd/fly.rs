@@ -1,6 +1,6 @@
 //! `groundseg fly`: the station against a drone (or an emulator) on the network.
 
-use super::flying::{check_record, ctrl_c, observed, record_header, vision};
+use super::flying::{ctrl_c, observed, record_header, vision};
 use crate::args::{port, seconds, EngineArgs, LiveArgs, PilotArgs};
 use groundseg::drone::Ports;
 use groundseg::flight::live::Printer;
@@ -32,7 +32,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     if let Some(rec) = &a.live.record {
         let mut inputs: Vec<&std::path::Path> = a.pilot.pilot.iter().map(|p| p.as_path()).collect();
         inputs.extend(a.engine.inputs());
-        check_record(rec, &inputs)?;
+        groundseg::station::record::check_output(rec, &inputs)?;
     }
     let params = a.pilot.params()?;
     let vision = vision(&a.engine, a.pilot.method)?;
