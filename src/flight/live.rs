@@ -11,6 +11,7 @@ use crate::eval::report::draw_decision;
 use crate::frame::overlay;
 use crate::scene::path::Pose;
 use crate::scene::room::Room;
+use crate::scene::room_source::RoomSource;
 use crate::station::net::{fly, LinkConfig, LiveReport, Observer};
 use crate::station::vision::{decision_name, Seen, Vision};
 use crate::station::{Command, Pilot, PilotParams};
@@ -37,6 +38,26 @@ pub struct DemoSpec {
     pub faults: Faults,
     /// Ports on 127.0.0.1 (0: free ones).
     pub ports: Ports,
+}
+
+impl DemoSpec {
+    /// A flight of `seconds` in `source`'s room from its clear start
+    /// (`lockstep::clear_start`), at stream size `size`, with the default
+    /// pilot, no faults, on free ports.
+    pub fn from_source(source: &RoomSource, seconds: f64, size: (u32, u32)) -> Result<DemoSpec> {
+        let (room, seed) = source.load()?;
+        let start = super::lockstep::clear_start(&room)?;
+        Ok(DemoSpec {
+            room,
+            seed,
+            start,
+            seconds,
+            size,
+            pilot: PilotParams::default(),
+            faults: Faults::default(),
+            ports: Ports::from_base(0),
+        })
+    }
 }
 
 /// Prints the steering once a second and keeps an overlay frame a second.
@@ -158,4 +179,24 @@ pub fn demo(
         wall,
     );
     Ok((log, report))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_demo_spec_flies_the_source_room_from_its_clear_start() {
+        let spec = DemoSpec::from_source(&RoomSource::Seed(3), 5.0, (320, 180)).unwrap();
+        let room = Room::from_seed(3);
+        assert_eq!(spec.start, crate::flight::clear_start(&room).unwrap());
+        assert_eq!((spec.room, spec.seed, spec.seconds), (room, 3, 5.0));
+        assert_eq!(
+            (spec.ports, spec.pilot),
+            (Ports::from_base(0), PilotParams::default())
+        );
+        let missing = RoomSource::File("no-such-room.toml".into());
+        let e = DemoSpec::from_source(&missing, 5.0, (320, 180)).unwrap_err();
+        assert!(e.to_string().contains("no-such-room.toml"), "{e}");
+    }
 }

@@ -138,9 +138,19 @@ mod tests {
     fn an_address_it_cannot_serve_on_is_named() {
         let first = Observers::serve(Some("127.0.0.1:0".parse().unwrap()), 3).unwrap();
         let url = first.view_url().unwrap();
-        let addr: SocketAddr = url.trim_start_matches("http://").trim_end_matches('/').parse().unwrap();
-        let e = Observers::serve(Some(addr), 3).err().expect("in use").to_string();
-        assert!(e.contains(&addr.to_string()) && e.contains("cannot serve"), "{e}");
+        let addr: SocketAddr = url
+            .trim_start_matches("http://")
+            .trim_end_matches('/')
+            .parse()
+            .unwrap();
+        let e = Observers::serve(Some(addr), 3)
+            .err()
+            .expect("in use")
+            .to_string();
+        assert!(
+            e.contains(&addr.to_string()) && e.contains("cannot serve"),
+            "{e}"
+        );
     }
 
     fn header() -> Header {

@@ -28,7 +28,10 @@ pub fn stage_report(
     if let Some(rec) = record {
         crate::station::record::check_output(rec, inputs)?;
         if crate::files::resolve(rec).starts_with(crate::files::resolve(out)) {
-            let why = format!("{} is inside the report folder, which is replaced", rec.display());
+            let why = format!(
+                "{} is inside the report folder, which is replaced",
+                rec.display()
+            );
             return Err(Error::param("record", why));
         }
     }
@@ -222,6 +225,21 @@ pub fn commands_csv(log: &FlightLog, columns: u32) -> String {
     s
 }
 
+/// The title of `demo`'s report.
+pub const DEMO_TITLE: &str = "groundseg demo: a closed-loop flight";
+
+/// Writes a live flight's report into `out`: the overlay frames it kept
+/// (`write_frames`), then `write_flight`'s files under `DEMO_TITLE`.
+pub fn write_demo(
+    log: &FlightLog,
+    out: &Path,
+    columns: u32,
+    frames: &[(f64, image::RgbImage)],
+) -> Result<()> {
+    let names = write_frames(out, frames)?;
+    write_flight(log, out, DEMO_TITLE, columns, &names)
+}
+
 /// Writes trajectory.svg/png, summary.json, commands.csv into `out`; `frames`
 /// are the overlay PNGs already written under out/frames (names), shown in index.html.
 pub fn write_flight(
@@ -340,7 +358,9 @@ mod tests {
     fn a_recording_inside_the_report_folder_is_refused() {
         let out = temp("staged");
         let inside = out.join("flight.rec");
-        let e = stage_report(&out, false, &[], Some(&inside)).err().expect("refused");
+        let e = stage_report(&out, false, &[], Some(&inside))
+            .err()
+            .expect("refused");
         assert!(e.to_string().contains("inside the report folder"), "{e}");
         let beside = temp("beside.rec");
         let staged = stage_report(&out, false, &[], Some(&beside)).unwrap();

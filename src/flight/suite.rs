@@ -348,8 +348,20 @@ mod tests {
         };
         assert!(last.check().is_ok());
         assert_eq!(field(SuiteSpec { rooms: 2, ..last }), "seed");
-        assert_eq!(field(SuiteSpec { engine_ms: -1.0, ..spec(1, 1.0) }), "engine_ms");
-        assert_eq!(field(SuiteSpec { engine_ms: f64::NAN, ..spec(1, 1.0) }), "engine_ms");
+        assert_eq!(
+            field(SuiteSpec {
+                engine_ms: -1.0,
+                ..spec(1, 1.0)
+            }),
+            "engine_ms"
+        );
+        assert_eq!(
+            field(SuiteSpec {
+                engine_ms: f64::NAN,
+                ..spec(1, 1.0)
+            }),
+            "engine_ms"
+        );
     }
 
     #[test]
@@ -358,8 +370,14 @@ mod tests {
         let md = r.markdown();
         let lines: Vec<&str> = md.lines().collect();
         assert_eq!(lines.len(), 5);
-        assert_eq!(lines[2], "| 0 | 7 | wood | 3 | 10.0 | 2.50 | 1 | 3.0 | 0.25 | 1 | 40 | 90 |");
-        assert_eq!(lines[3], "| 1 | 8 | wood | 3 | 10.0 | 2.50 | 0 | – | 0.25 | 1 | 0 | – |");
+        assert_eq!(
+            lines[2],
+            "| 0 | 7 | wood | 3 | 10.0 | 2.50 | 1 | 3.0 | 0.25 | 1 | 40 | 90 |"
+        );
+        assert_eq!(
+            lines[3],
+            "| 1 | 8 | wood | 3 | 10.0 | 2.50 | 0 | – | 0.25 | 1 | 0 | – |"
+        );
         assert_eq!(lines[4], "| total | | | | 20.0 | 5.00 | 1 | | | | | |");
         assert_eq!(
             r.total_line(),
@@ -369,18 +387,27 @@ mod tests {
             RoomEvent::Flown(&r.rooms[0]).to_string(),
             "   0        7       wood   10.0     2.50      1        3.0        1"
         );
-        assert_eq!(console_head().len(), RoomEvent::Flown(&r.rooms[1]).to_string().len());
+        assert_eq!(
+            console_head().len(),
+            RoomEvent::Flown(&r.rooms[1]).to_string().len()
+        );
         let skipped = RoomEvent::Skipped { room: 4, seed: 9 }.to_string();
         assert_eq!(skipped, "room 4 (seed 9): no clear start, skipped");
         let json: serde_json::Value = serde_json::from_str(&r.json().unwrap()).unwrap();
         assert_eq!(json["rooms"][1]["seed"], 8);
         assert_eq!(json["total"]["collisions"], 1);
         let keys: Vec<&String> = json.as_object().unwrap().keys().collect();
-        assert_eq!(keys, ["engine_ms", "method", "rooms", "seconds", "size", "total"]);
+        assert_eq!(
+            keys,
+            ["engine_ms", "method", "rooms", "seconds", "size", "total"]
+        );
         assert_eq!(r.processed(), 40);
         assert!(r.check_measured().is_ok());
         let none = result(vec![row(0, 0, None)]);
-        assert!(matches!(none.check_measured(), Err(Error::NothingMeasured(_))));
+        assert!(matches!(
+            none.check_measured(),
+            Err(Error::NothingMeasured(_))
+        ));
     }
 
     #[test]

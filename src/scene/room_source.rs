@@ -72,14 +72,18 @@ mod tests {
         let (generated, seed) = RoomSource::Seed(7).load().unwrap();
         assert_eq!(seed, 7);
         assert_eq!(generated, Room::from_seed(7));
-        let dir = std::env::temp_dir().join(format!("groundseg-room-source-{}", std::process::id()));
+        let dir =
+            std::env::temp_dir().join(format!("groundseg-room-source-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let path = dir.join("room.toml");
         std::fs::write(&path, DEMO_ROOM).unwrap();
         let (from_file, seed) = RoomSource::File(path.clone()).load().unwrap();
         assert_eq!((from_file, seed), (built_in, DEMO_SEED));
         std::fs::write(&path, "size = 3\n").unwrap();
-        let e = RoomSource::File(path.clone()).load().unwrap_err().to_string();
+        let e = RoomSource::File(path.clone())
+            .load()
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("room.toml"), "{e}");
         std::fs::remove_dir_all(&dir).unwrap();
     }

@@ -1,14 +1,11 @@
 //! `groundseg demo` (and the bare `cargo run`): a real-time closed-loop
 //! flight of the emulated drone over loopback, with its report.
 
-use super::flying::{ctrl_c, load_room, observed, record_header, vision};
+use super::flying::{ctrl_c, observed, record_header, room_source, vision};
 use crate::args::{seconds, EngineArgs, ForceArg, LiveArgs, PilotArgs, RoomArgs, Size};
-use groundseg::drone::Ports;
-use groundseg::emulator::net::Faults;
-use groundseg::flight::clear_start;
 use groundseg::flight::live::{demo, DemoSpec, Printer};
 use groundseg::flight::log::{check_segmented, summary_text};
-use groundseg::flight::report::{stage_report, write_flight, write_frames};
+use groundseg::flight::report::{stage_report, write_demo};
 use std::path::PathBuf;
 
 /// The main job's flight.
@@ -58,18 +55,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     inputs.extend(a.pilot.pilot.as_deref());
     inputs.extend(a.engine.inputs());
     let report = stage_report(&a.out, a.force.force, &inputs, a.live.record.as_deref())?;
-    let (room, seed) = load_room(&a.room)?;
-    let start = clear_start(&room)?;
-    let spec = DemoSpec {
-        room,
-        seed,
-        start,
-        seconds: a.seconds,
-        size: a.size.pair(),
-        pilot: a.pilot.params()?,
-        faults: Faults::default(),
-        ports: Ports::from_base(0),
-    };
+    let mut spec = DemoSpec::from_source(&room_source(&a.room), a.seconds, a.size.pair())?;
+    spec.pilot = a.pilot.params()?;
     let vision = vision(&a.engine, a.pilot.method)?;
     let columns = vision.columns();
     println!(
@@ -83,9 +70,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         demo(&spec, vision, stop, o)
     })?;
     print!("{}", summary_text(&log));
-    let frames = write_frames(report.path(), &printer.frames)?;
-    let title = "groundseg demo: a closed-loop flight";
-    write_flight(&log, report.path(), title, columns, &frames)?;
+    write_demo(&log, report.path(), columns, &printer.frames)?;
     let out = report.commit()?;
     println!("report: {}", out.join("index.html").display());
     Ok(check_segmented(log.summary.processed, "the flight")?)

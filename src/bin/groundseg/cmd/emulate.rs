@@ -1,6 +1,6 @@
 //! `groundseg emulate`: the fake AR.Drone 2 on the network until Ctrl-C.
 
-use super::flying::{ctrl_c, load_room};
+use super::flying::{ctrl_c, room_source};
 use crate::args::{port, seconds, RoomArgs, Size};
 use groundseg::drone::Ports;
 use groundseg::emulator::net::{Faults, Server};
@@ -31,7 +31,7 @@ pub struct Args {
 
 /// Runs `emulate`.
 pub fn run(a: Args) -> anyhow::Result<()> {
-    let (room, seed) = load_room(&a.room)?;
+    let (room, seed) = room_source(&a.room).load()?;
     let start = clear_start(&room)?;
     let mut config = EmulatorConfig::new(room, seed, start);
     config.size = a.size.pair();
@@ -57,7 +57,9 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             );
         }
     }
-    let finished = server.stop().map_err(|e| Error::param("emulate", e.to_string()))?;
+    let finished = server
+        .stop()
+        .map_err(|e| Error::param("emulate", e.to_string()))?;
     println!("{} commands received", finished.emulator.log().len());
     Ok(())
 }

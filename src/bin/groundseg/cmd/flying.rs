@@ -5,7 +5,6 @@
 use crate::args::{EngineArgs, LiveArgs, RoomArgs};
 use groundseg::flight::live::Printer;
 use groundseg::flight::observers::Observers;
-use groundseg::scene::room::Room;
 use groundseg::scene::room_source::RoomSource;
 use groundseg::station::record::Header;
 use groundseg::station::vision::Vision;
@@ -14,9 +13,10 @@ use groundseg::Method;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
-/// The room and its texture seed: the file's, the seed's, or the built-in one.
-pub fn load_room(args: &RoomArgs) -> anyhow::Result<(Room, u64)> {
-    Ok(RoomSource::new(args.room.as_deref(), args.seed).load()?)
+/// Where `--room` and `--seed` say the room comes from: the file's room,
+/// the seed's, or the built-in one.
+pub fn room_source(args: &RoomArgs) -> RoomSource {
+    RoomSource::new(args.room.as_deref(), args.seed)
 }
 
 /// The station's vision on the engine the arguments open.
@@ -64,7 +64,11 @@ pub fn observed<T>(
     observers.record(live.record.as_deref(), &header)?;
     let flown = observers.run(printer, f);
     if let Some(p) = observers.finish()? {
-        println!("recording: {} (groundseg replay {})", p.display(), p.display());
+        println!(
+            "recording: {} (groundseg replay {})",
+            p.display(),
+            p.display()
+        );
     }
     Ok(flown?)
 }

@@ -61,10 +61,15 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     inputs.extend(a.engine.inputs());
     let report = stage_report(&a.out, a.force.force, &inputs, None)?;
     println!("{}", console_head());
-    let result = run_suite(&spec, report.path(), || a.engine.open(), |event| match event {
-        RoomEvent::Flown(_) => println!("{event}"),
-        RoomEvent::Skipped { .. } => eprintln!("{event}"),
-    })?;
+    let result = run_suite(
+        &spec,
+        report.path(),
+        || a.engine.open(),
+        |event| match event {
+            RoomEvent::Flown(_) => println!("{event}"),
+            RoomEvent::Skipped { .. } => eprintln!("{event}"),
+        },
+    )?;
     println!("{}", result.total_line());
     write_suite(&result, report.path())?;
     let out = report.commit()?;
