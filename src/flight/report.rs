@@ -358,9 +358,7 @@ mod tests {
     fn a_recording_inside_the_report_folder_is_refused() {
         let out = temp("staged");
         let inside = out.join("flight.rec");
-        let e = stage_report(&out, false, &[], Some(&inside))
-            .err()
-            .expect("refused");
+        let e = stage_report(&out, false, &[], Some(&inside)).expect_err("refused");
         assert!(e.to_string().contains("inside the report folder"), "{e}");
         let beside = temp("beside.rec");
         let staged = stage_report(&out, false, &[], Some(&beside)).unwrap();
