@@ -3,8 +3,9 @@
 //!
 //! A recording is one file: the magic `GSREC01\n`, then records of
 //! `kind` (u8), `time` (f64, station seconds, little-endian), `length`
-//! (u32 LE) and `length` bytes. The first record is the header (JSON: the
-//! method, the engine's and the pilot's parameters). Then, in the order
+//! (u32 LE) and `length` bytes. The first record is the `Header` (JSON:
+//! the groundseg version, the method, the engine's and the pilot's
+//! parameters). Then, in the order
 //! the station's main loop saw them: navdata datagrams and video bytes as
 //! received, video (re)connections, the engine's results (JSON: the
 //! frame's arrival and the decision), bottom frames added, landing
@@ -16,7 +17,8 @@
 //! segmented (the engine is bit-exact, so on any backend it gives the same
 //! masks), delivers each result where the live loop did, ticks at the
 //! recorded ticks, and compares every AT datagram and tick record with
-//! the recording.
+//! the recording. `ReplaySetup` says how a replay flies: the recorded
+//! method and parameters unless others are asked for.
 
 use super::net::Observer;
 use super::vision::{Seen, Vision};
@@ -26,6 +28,9 @@ use serde::Serialize;
 use std::collections::HashMap;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
+
+mod setup;
+pub use setup::{Header, ReplaySetup};
 
 /// The file's first bytes.
 pub const MAGIC: &[u8; 8] = b"GSREC01\n";
@@ -123,6 +128,14 @@ pub fn check_target(path: &Path) -> Result<()> {
     }
 }
 
+/// Checks, before a flight, that a recording (`--record`) may be written
+/// at `path`: not one of the run's `inputs`, and absent or an earlier
+/// recording.
+pub fn check_output(path: &Path, inputs: &[&Path]) -> Result<()> {
+    crate::files::check_not_input("record", path, inputs)?;
+    check_target(path)
+}
+
 /// Writes a recording as the flight goes (an `Observer`).
 pub struct Recorder {
     path: PathBuf,
@@ -136,11 +149,12 @@ impl Recorder {
     /// `path` and renamed onto it by `finish`, so an earlier recording
     /// stays whole until the new one is; an existing file that is not a
     /// recording is refused.
-    pub fn create(path: &Path, header: &serde_json::Value) -> Result<Recorder> {
+    pub fn create(path: &Path, header: &Header) -> Result<Recorder> {
         let io = |source| Error::Io {
             path: path.to_path_buf(),
             source,
         };
+        let header = header.to_json()?;
         check_target(path)?;
         crate::files::make_parent(path)?;
         let partial = crate::files::sibling(path, "partial");
@@ -152,7 +166,7 @@ impl Recorder {
             error: None,
         };
         r.out.write_all(MAGIC).map_err(io)?;
-        r.put(Kind::Header, 0.0, header.to_string().as_bytes());
+        r.put(Kind::Header, 0.0, header.as_bytes());
         Ok(r)
     }
 
@@ -221,13 +235,14 @@ impl Observer for Recorder {
     }
 }
 
-/// Reads a recording: its header and records, or an error naming the file
-/// and the offset of the first bad record.
-pub fn read(path: &Path) -> Result<(serde_json::Value, Vec<Record>)> {
+/// Reads a recording: its header and records, or an `Error::Recording`
+/// naming the file and the offset of the first bad record (and, for the
+/// header, the field).
+pub fn read(path: &Path) -> Result<(Header, Vec<Record>)> {
     const MAX_RECORDING: u64 = 2 << 30;
     let len = crate::files::regular_file(path)?;
     if len > MAX_RECORDING {
-        return Err(Error::Dataset {
+        return Err(Error::Recording {
             path: path.to_path_buf(),
             reason: format!("{len} bytes: over the 2 GiB a recording may hold"),
         });
@@ -236,7 +251,7 @@ pub fn read(path: &Path) -> Result<(serde_json::Value, Vec<Record>)> {
         path: path.to_path_buf(),
         source,
     })?;
-    let bad = |at: usize, reason: String| Error::Dataset {
+    let bad = |at: usize, reason: String| Error::Recording {
         path: path.to_path_buf(),
         reason: format!("byte {at}: {reason}"),
     };
@@ -271,8 +286,9 @@ pub fn read(path: &Path) -> Result<(serde_json::Value, Vec<Record>)> {
         i += 13 + len;
     }
     let header = match records.first() {
-        Some(r) if r.kind == Kind::Header => serde_json::from_slice(&r.bytes)
-            .map_err(|e| bad(MAGIC.len(), format!("header: {e}")))?,
+        Some(r) if r.kind == Kind::Header => {
+            Header::parse(&r.bytes).map_err(|e| bad(MAGIC.len(), e))?
+        }
         _ => {
             return Err(bad(
                 MAGIC.len(),
@@ -312,6 +328,33 @@ impl ReplayReport {
 
     fn differ(&mut self, what: String) {
         self.first_difference.get_or_insert(what);
+    }
+
+    /// The counts, in one line.
+    pub fn counts(&self) -> String {
+        format!(
+            "replayed {} ticks: {} records equal; {} AT datagrams: {} equal; {} results: {} with the recorded decision",
+            self.ticks, self.ticks_equal, self.at_datagrams, self.at_equal, self.results, self.results_equal
+        )
+    }
+
+    /// Whether it equals the recording, or where it first differs, in one line.
+    pub fn outcome(&self) -> String {
+        match &self.first_difference {
+            None => "the replay equals the recording".to_string(),
+            Some(d) => format!("first difference: {d}"),
+        }
+    }
+
+    /// A replay of no tick compared nothing: an error naming the recording.
+    pub fn check_ticks(&self, path: &Path) -> Result<()> {
+        if self.ticks == 0 {
+            return Err(Error::Recording {
+                path: path.to_path_buf(),
+                reason: "the recording holds no tick: there is nothing to compare".into(),
+            });
+        }
+        Ok(())
     }
 }
 
@@ -436,4 +479,73 @@ pub fn replay(records: &[Record], params: PilotParams, mut vision: Vision) -> Re
         }
     }
     Ok(report)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::methods::Method;
+    use crate::params::Params;
+
+    fn header() -> Header {
+        let method = Method::parse("hsv-outlier").unwrap();
+        Header::new(method, Params::default(), PilotParams::default())
+    }
+
+    fn temp(name: &str) -> PathBuf {
+        let dir =
+            std::env::temp_dir().join(format!("groundseg-record-{}-{name}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        dir.join("flight.rec")
+    }
+
+    #[test]
+    fn a_recording_reads_back_its_header_and_a_bad_header_is_named() {
+        let path = temp("header");
+        let rec = Recorder::create(&path, &header()).unwrap();
+        rec.finish().unwrap();
+        let (h, records) = read(&path).unwrap();
+        assert_eq!((h, records.len()), (header(), 1));
+        let mut bytes = MAGIC.to_vec();
+        let text = br#"{"groundseg":"0","params":{},"pilot":{}}"#;
+        bytes.push(0);
+        bytes.extend(0f64.to_le_bytes());
+        bytes.extend((text.len() as u32).to_le_bytes());
+        bytes.extend(text);
+        std::fs::write(&path, &bytes).unwrap();
+        match read(&path) {
+            Err(Error::Recording { path: p, reason }) => {
+                assert_eq!(p, path);
+                assert!(
+                    reason.contains("header") && reason.contains("`method`"),
+                    "{reason}"
+                );
+            }
+            other => panic!("{other:?}"),
+        }
+        std::fs::write(&path, &bytes[..bytes.len() - 1]).unwrap();
+        let e = read(&path).unwrap_err();
+        assert!(
+            matches!(e, Error::Recording { .. }) && e.to_string().contains("cut short"),
+            "{e}"
+        );
+        std::fs::remove_dir_all(path.parent().unwrap()).unwrap();
+    }
+
+    #[test]
+    fn a_recording_may_replace_only_an_earlier_recording_and_no_input() {
+        let path = temp("output");
+        assert!(check_output(&path, &[]).is_ok());
+        let e = check_output(&path, &[path.as_path()])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("record"), "{e}");
+        std::fs::write(&path, "not a recording").unwrap();
+        let e = check_output(&path, &[]).unwrap_err().to_string();
+        assert!(e.contains("is not a groundseg recording"), "{e}");
+        assert!(Recorder::create(&path, &header()).is_err());
+        std::fs::write(&path, MAGIC).unwrap();
+        assert!(check_output(&path, &[]).is_ok());
+        std::fs::remove_dir_all(path.parent().unwrap()).unwrap();
+    }
 }
