@@ -92,9 +92,9 @@ pub enum Error {
     #[error("no GPU adapter: {0}")]
     NoAdapter(String),
     /// The GPU reported an error while running the engine: what was being
-    /// done, and wgpu's own error as the source when it gave one (a
-    /// report that prints the chain, as the CLI does, shows both).
-    #[error("GPU: {what}")]
+    /// done, and wgpu's own error as the source when it gave one (shown
+    /// in the message too).
+    #[error("GPU: {what}{}", source.as_ref().map_or(String::new(), |s| format!(": {s}")))]
     Gpu {
         /// What the engine was doing, e.g. `running a 640x360 plan`.
         what: String,

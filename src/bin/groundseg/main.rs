@@ -121,8 +121,42 @@ fn main() -> ExitCode {
     match run(command) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            eprintln!("error: {}", chain(&e));
             ExitCode::FAILURE
         }
+    }
+}
+
+/// An error and its causes in one line, each cause once: a cause whose
+/// text its error already shows (as `path: io error` does) is not repeated.
+fn chain(e: &anyhow::Error) -> String {
+    let mut text = String::new();
+    for cause in e.chain() {
+        let s = cause.to_string();
+        if !text.contains(&s) {
+            if !text.is_empty() {
+                text.push_str(": ");
+            }
+            text.push_str(&s);
+        }
+    }
+    text
+}
+
+#[cfg(test)]
+mod tests {
+    use super::chain;
+
+    #[test]
+    fn each_cause_is_shown_once() {
+        let io = std::io::Error::new(std::io::ErrorKind::NotFound, "gone");
+        let e = groundseg::Error::Io {
+            path: "f.png".into(),
+            source: io,
+        };
+        let e = anyhow::Error::new(e).context("--front");
+        assert_eq!(chain(&e), "--front: f.png: gone");
+        let plain = anyhow::anyhow!("nothing behind it");
+        assert_eq!(chain(&plain), "nothing behind it");
     }
 }
