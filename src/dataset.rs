@@ -305,4 +305,31 @@ impl Dataset {
     pub fn frame_count(&self) -> usize {
         self.sequences.iter().map(|s| s.frames.len()).sum()
     }
+
+    /// The dataset's name: its root folder's name, or `dataset` for a
+    /// root that has none (such as `/` or `..`).
+    pub fn name(&self) -> String {
+        self.root
+            .file_name()
+            .map_or("dataset".into(), |n| n.to_string_lossy().into_owned())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_dataset_is_named_by_its_folder() {
+        let named = |root: &str| {
+            let d = Dataset {
+                root: PathBuf::from(root),
+                sequences: Vec::new(),
+            };
+            d.name()
+        };
+        assert_eq!(named("fixtures/scenes/patchwork"), "patchwork");
+        assert_eq!(named("fixtures/scenes/patchwork/"), "patchwork");
+        assert_eq!(named(".."), "dataset");
+    }
 }

@@ -22,7 +22,7 @@
 //! 6. `gpu`;
 //! 7. `engine`: the plan cache and the runs;
 //! 8. `session`: the per-sequence policy over an engine;
-//! 9. `eval` (with training); `station`: the ground station; `bench`: the benchmarks;
+//! 9. `eval`; `training` (sampling, trainers' runs, the `cnn` data); `station`: the ground station; `bench`: the benchmarks;
 //! 10. `flight`: closed-loop flights (lock-step and live); the binary parses
 //!     arguments and prints.
 
@@ -54,6 +54,7 @@ pub mod scene;
 pub mod score;
 pub mod session;
 pub mod station;
+pub mod training;
 pub mod uniform;
 
 pub use engine::{BackendChoice, Engine, Output, Segmentation};

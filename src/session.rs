@@ -10,6 +10,11 @@
 //!   is there (skipped while no method's is: a bottom method waits for its
 //!   first bottom frame, Ulrich's does not), and then joins the trapezoid
 //!   history (the previous front frames are the next reference).
+//!
+//! `walk` runs a session over a dataset's frames, with one policy for the
+//! frames that cannot be used.
+
+pub mod walk;
 
 use crate::engine::{Engine, Output, Segmentation};
 use crate::error::Result;
@@ -219,6 +224,8 @@ fn vote(recent: &mut VecDeque<Mask>, size: (u32, u32), mask: Vec<u8>, keep: usiz
 
 #[cfg(test)]
 mod tests {
+    use super::{Engine, Method, Session};
+
     #[test]
     fn only_the_bottom_frames_the_reference_keeps_are_taken() {
         let engine = || Engine::reference(crate::params::Params::default()).unwrap();

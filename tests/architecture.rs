@@ -24,7 +24,7 @@ const LAYERS: &[&[&str]] = &[
     &["gpu"],
     &["engine"],
     &["session"],
-    &["eval", "station", "bench"],
+    &["eval", "training", "station", "bench"],
     &["flight"],
 ];
 

@@ -7,19 +7,18 @@
 //! frame. `report` writes it out; `calibrate` searches thresholds.
 
 pub mod calibrate;
-pub mod cnn_data;
 pub mod metrics;
 pub mod report;
 pub mod svg;
-pub mod train;
 
 use crate::dataset::Dataset;
 use crate::engine::Output;
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::frame::Frame;
 use crate::methods::Method;
 use crate::nav::{navigate, outcome, Decision, Outcome};
 use crate::score::Score;
+use crate::session::walk::{walk, BadFrame, OnBadFrame, Step};
 use crate::session::{FrontOutcome, Session};
 use metrics::MethodMetrics;
 
@@ -186,10 +185,9 @@ pub const SAMPLES: usize = 6;
 pub fn evaluate(
     session: &mut Session,
     dataset: &Dataset,
-    mut progress: impl FnMut(usize, usize),
+    progress: impl FnMut(usize, usize),
 ) -> Result<Evaluation> {
-    let total = dataset.frame_count();
-    let every = (total / SAMPLES).max(1);
+    let every = (dataset.frame_count() / SAMPLES).max(1);
     let nav = session.engine().params().navigation.clone();
     let methods = session.methods().to_vec();
     let mut ev = Evaluation {
@@ -210,102 +208,96 @@ pub fn evaluate(
             .count(),
         warnings: Vec::new(),
     };
-    let mut done = 0;
-    for seq in &dataset.sequences {
-        session.start_sequence();
-        for i in 0..seq.frames.len() {
-            done += 1;
-            let what = format!("{}/{}", seq.name, seq.frames[i].name);
-            // A frame that cannot be loaded or segmented (unreadable, not
-            // a regular file, over the size bounds, a bad label) is
-            // skipped and named; the run goes on.
-            let step = seq.load(i).and_then(|f| {
-                if let Some(b) = &f.bottom {
-                    session.observe_bottom(b)?;
+    // Frames that cannot be loaded or segmented (unreadable, not a
+    // regular file, over the size bounds, a bad label) are skipped and
+    // named; the run goes on.
+    let mut waiting = Vec::new();
+    let bad = walk(session, dataset, OnBadFrame::Skip, progress, |session, step| {
+        let Step {
+            sequence: seq,
+            index,
+            frame: f,
+        } = step;
+        let results = match session.front(&f.front, Output::MASK)? {
+            FrontOutcome::Skipped(reason) => {
+                for m in &mut ev.methods {
+                    m.unready += 1;
                 }
-                let outcome = session.front(&f.front, Output::MASK)?;
-                Ok((f, outcome))
-            });
-            let (f, front_outcome) = match step {
-                Ok(x) => x,
-                Err(
-                    e @ (Error::Image { .. } | Error::Dataset { .. } | Error::FrameSize { .. }),
-                ) => {
-                    ev.skipped.push(Skipped {
-                        what,
-                        reason: e.to_string(),
-                        failed: true,
-                    });
-                    progress(done, total);
-                    continue;
-                }
-                Err(e) => return Err(e),
-            };
-            let results = match front_outcome {
-                FrontOutcome::Skipped(reason) => {
-                    for m in &mut ev.methods {
-                        m.unready += 1;
-                    }
-                    ev.skipped.push(Skipped {
-                        what,
-                        reason,
-                        failed: false,
-                    });
-                    progress(done, total);
-                    continue;
-                }
-                FrontOutcome::Segmented(results) => results,
-            };
-            let (w, h) = (f.front.width, f.front.height);
-            let truth = f.label.as_ref().map(|l| navigate(l, w, h, &nav));
-            let keep = (done - 1) % every == 0 && ev.samples.len() < SAMPLES;
-            let mut sample_masks = Vec::new();
-            for k in 0..methods.len() {
-                if !results.iter().any(|r| r.method == methods[k]) {
-                    ev.methods[k].unready += 1;
-                }
+                let what = format!("{}/{}", seq.name, f.name);
+                waiting.push((index, Skipped { what, reason, failed: false }));
+                return Ok(());
             }
-            for r in results {
-                let k = methods
-                    .iter()
-                    .position(|&m| m == r.method)
-                    .expect("a session method");
-                let mask = r.segmentation.mask;
-                let n = navigate(&mask, w, h, &nav);
-                let record = FrameRecord {
-                    sequence: seq.name.clone(),
-                    frame: f.name.clone(),
-                    method: r.method,
-                    score: f.label.as_ref().map(|l| Score::of(&mask, l)),
-                    decision: n.decision,
-                    truth: truth.as_ref().map(|t| t.decision),
-                    outcome: truth.as_ref().map(|t| outcome(n.decision, t, &nav)),
-                    ms: r.ms,
-                };
-                ev.methods[k].add(&record);
-                ev.records.push(record);
-                if keep {
-                    sample_masks.push((r.method, mask, n.decision));
-                }
+            FrontOutcome::Segmented(results) => results,
+        };
+        let (w, h) = (f.front.width, f.front.height);
+        let truth = f.label.as_ref().map(|l| navigate(l, w, h, &nav));
+        let keep = index % every == 0 && ev.samples.len() < SAMPLES;
+        let mut sample_masks = Vec::new();
+        for k in 0..methods.len() {
+            if !results.iter().any(|r| r.method == methods[k]) {
+                ev.methods[k].unready += 1;
             }
-            if let Some(l) = &f.label {
-                ev.labelled_pixels += l.iter().filter(|&&v| v == 0 || v == 255).count() as u64;
-                ev.floor_pixels += l.iter().filter(|&&v| v == 255).count() as u64;
-            }
-            if keep {
-                ev.samples.push(Sample {
-                    sequence: seq.name.clone(),
-                    frame: f.name.clone(),
-                    front: f.front.clone(),
-                    label: f.label.clone(),
-                    truth: truth.map(|t| t.decision),
-                    masks: sample_masks,
-                });
-            }
-            ev.frames += 1;
-            progress(done, total);
         }
-    }
+        for r in results {
+            let k = methods
+                .iter()
+                .position(|&m| m == r.method)
+                .expect("a session method");
+            let mask = r.segmentation.mask;
+            let n = navigate(&mask, w, h, &nav);
+            let record = FrameRecord {
+                sequence: seq.name.clone(),
+                frame: f.name.clone(),
+                method: r.method,
+                score: f.label.as_ref().map(|l| Score::of(&mask, l)),
+                decision: n.decision,
+                truth: truth.as_ref().map(|t| t.decision),
+                outcome: truth.as_ref().map(|t| outcome(n.decision, t, &nav)),
+                ms: r.ms,
+            };
+            ev.methods[k].add(&record);
+            ev.records.push(record);
+            if keep {
+                sample_masks.push((r.method, mask, n.decision));
+            }
+        }
+        if let Some(l) = &f.label {
+            ev.labelled_pixels += l.iter().filter(|&&v| v == 0 || v == 255).count() as u64;
+            ev.floor_pixels += l.iter().filter(|&&v| v == 255).count() as u64;
+        }
+        if keep {
+            ev.samples.push(Sample {
+                sequence: seq.name.clone(),
+                frame: f.name,
+                front: f.front,
+                label: f.label,
+                truth: truth.map(|t| t.decision),
+                masks: sample_masks,
+            });
+        }
+        ev.frames += 1;
+        Ok(())
+    })?;
+    ev.skipped = merge_skipped(bad, waiting);
     ev.collect_warnings();
     Ok(ev)
+}
+
+/// The frames that could not be used and those that waited for their
+/// reference, in the walk's order.
+fn merge_skipped(bad: Vec<BadFrame>, waiting: Vec<(usize, Skipped)>) -> Vec<Skipped> {
+    let mut all: Vec<(usize, Skipped)> = bad
+        .into_iter()
+        .map(|b| {
+            let skipped = Skipped {
+                what: b.what,
+                reason: b.reason,
+                failed: true,
+            };
+            (b.index, skipped)
+        })
+        .chain(waiting)
+        .collect();
+    all.sort_by_key(|&(index, _)| index);
+    all.into_iter().map(|(_, s)| s).collect()
 }

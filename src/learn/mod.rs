@@ -4,7 +4,7 @@
 //! the trainers (histogram gradient boosting; the thesis's REP tree).
 //! Pure computation on arrays: the engine side (the recipe, the kernels)
 //! is `methods::learned`, the dataset side (sampling frames, `train`) is
-//! `eval::train`. docs/SPEC.md, "Learned classifiers".
+//! `training`. docs/SPEC.md, "Learned classifiers".
 
 pub mod boost;
 pub mod cnn;

@@ -4,7 +4,8 @@ use crate::args::{load_params, ForceArg};
 use groundseg::dataset::Dataset;
 use groundseg::engine::BackendChoice;
 use groundseg::files::{check_not_input, OutputDir, OutputKind};
-use groundseg::{Engine, Error, Method, Session};
+use groundseg::training::cnn_data::{check_distinct_names, export, summary};
+use groundseg::{Engine, Method, Session};
 use std::path::{Path, PathBuf};
 
 /// Writes the `cnn` method's training data.
@@ -33,33 +34,16 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     check_not_input("out", &a.out, &inputs)?;
     let engine = Engine::open(&BackendChoice::Fast, load_params(a.params.as_deref())?)?;
     let mut session = Session::new(engine, &[Method::parse("cnn")?]);
-    let names: Vec<String> = a
-        .dataset
-        .iter()
-        .map(|p| p.file_name().map_or("dataset".into(), |n| n.to_string_lossy().into_owned()))
-        .collect();
-    for (i, n) in names.iter().enumerate() {
-        if names[..i].contains(n) {
-            let why = format!("two datasets are named `{n}`: each is written to OUT/<its folder name>");
-            return Err(Error::param("dataset", why).into());
-        }
-    }
-    for (ds, name) in sets.iter().zip(&names) {
-        let dir = a.out.join(name);
+    check_distinct_names(&sets)?;
+    for ds in &sets {
+        let dir = a.out.join(ds.name());
         let staged = OutputDir::stage("out", &dir, OutputKind::CnnData, a.force.force, &inputs)?;
         let bar = indicatif::ProgressBar::new(ds.frame_count() as u64);
-        let (written, left_out) =
-            groundseg::eval::cnn_data::export(&mut session, ds, name, staged.path(), |d, _| {
-                bar.set_position(d as u64)
-            })?;
+        let (written, left_out) = export(&mut session, ds, &ds.name(), staged.path(), |d, _| {
+            bar.set_position(d as u64)
+        })?;
         bar.finish_and_clear();
-        let dir = staged.commit()?;
-        let left = if left_out > 0 {
-            format!(", {left_out} left out (no bottom frame yet)")
-        } else {
-            String::new()
-        };
-        println!("{}: {written} labelled frames{left}", dir.display());
+        println!("{}", summary(&staged.commit()?, written, left_out));
     }
     Ok(())
 }

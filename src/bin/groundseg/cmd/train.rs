@@ -3,10 +3,10 @@
 
 use crate::args::{BackendArg, EngineArgs};
 use groundseg::dataset::Dataset;
-use groundseg::eval::train::{feature_method, sample_accuracy, sample_dataset, write_csv, Trainer};
-use groundseg::files::{check_not_input, make_dir};
 use groundseg::learn::samples::Samples;
-use groundseg::{Error, Session};
+use groundseg::training::sampling::{sample_datasets, Progress};
+use groundseg::training::trees::{check_model_out, export_csv, feature_method, train, Fit, Trainer};
+use groundseg::Session;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -91,68 +91,45 @@ impl Args {
     }
 }
 
-fn open_all(paths: &[PathBuf]) -> anyhow::Result<Vec<(PathBuf, Dataset)>> {
-    Ok(paths
-        .iter()
-        .map(|p| Dataset::open(p).map(|ds| (p.clone(), ds)))
-        .collect::<Result<_, _>>()?)
+fn open_all(paths: &[PathBuf]) -> anyhow::Result<Vec<Dataset>> {
+    Ok(paths.iter().map(|p| Dataset::open(p)).collect::<Result<_, _>>()?)
+}
+
+/// Samples `sets` with a progress bar and a summary line each, `what` (train, test) first.
+fn sample(session: &mut Session, sets: &[Dataset], a: &Args, what: &str) -> anyhow::Result<Samples> {
+    let mut bar = indicatif::ProgressBar::hidden();
+    let sampled = sample_datasets(session, sets, a.samples as usize, a.seed, |p| match p {
+        Progress::Start(ds) => {
+            bar = indicatif::ProgressBar::new(ds.frame_count() as u64);
+            bar.set_message(format!("{what}: {}", ds.root.display()));
+            let style = "{bar:40} {pos}/{len} frames {msg} {elapsed}";
+            bar.set_style(indicatif::ProgressStyle::with_template(style).expect("template"));
+        }
+        Progress::Frames(done, _) => bar.set_position(done as u64),
+        Progress::Done(count) => {
+            bar.finish_and_clear();
+            eprintln!("{what}: {count}");
+        }
+    })?;
+    Ok(sampled.samples)
 }
 
 /// Runs `train`.
 pub fn run(a: Args) -> anyhow::Result<()> {
     let trainer = a.trainer();
     let out = a.out.as_path();
-    if out.extension().is_none_or(|e| e != "json") {
-        let why = format!("{}: the model file must end in .json", out.display());
-        return Err(Error::param("out", why).into());
-    }
-    let train_sets = open_all(&a.dataset)?;
-    let test_sets = open_all(&a.test)?;
     let mut inputs: Vec<&Path> = a.dataset.iter().chain(&a.test).map(PathBuf::as_path).collect();
     inputs.extend(a.params.as_deref());
-    check_not_input("out", out, &inputs)?;
-    groundseg::files::check_writable(out)?;
+    check_model_out(out, &inputs)?;
+    let (train_sets, test_sets) = (open_all(&a.dataset)?, open_all(&a.test)?);
     let engine = a.engine().open()?;
     let params = engine.params().clone();
     eprintln!("backend: {}", engine.backend_name());
     let mut session = Session::new(engine, &[feature_method(&params)?]);
-    let mut sample = |sets: &[(PathBuf, Dataset)], what: &str| -> anyhow::Result<Samples> {
-        let mut all = Samples::default();
-        for (path, ds) in sets {
-            let bar = indicatif::ProgressBar::new(ds.frame_count() as u64);
-            bar.set_message(format!("{what}: {}", path.display()));
-            bar.set_style(
-                indicatif::ProgressStyle::with_template(
-                    "{bar:40} {pos}/{len} frames {msg} {elapsed}",
-                )
-                .expect("template"),
-            );
-            let name = path
-                .file_name()
-                .map_or("dataset".into(), |n| n.to_string_lossy().into_owned());
-            let s = sample_dataset(&mut session, ds, &name, a.samples as usize, a.seed, |d, _| {
-                bar.set_position(d as u64)
-            })?;
-            bar.finish_and_clear();
-            eprintln!(
-                "{what}: {} — {} frames, {} floor and {} obstacle pixels",
-                path.display(),
-                s.frames.len(),
-                s.classes()[0],
-                s.classes()[1]
-            );
-            all.extend(s);
-        }
-        Ok(all)
-    };
-    let train_samples = sample(&train_sets, "train")?;
-    let test_samples = sample(&test_sets, "test")?;
+    let train_samples = sample(&mut session, &train_sets, &a, "train")?;
+    let test_samples = sample(&mut session, &test_sets, &a, "test")?;
     if let Some(dir) = &a.export {
-        make_dir(dir)?;
-        write_csv(&train_samples, &params, &dir.join("train.csv"))?;
-        if !test_samples.is_empty() {
-            write_csv(&test_samples, &params, &dir.join("test.csv"))?;
-        }
+        export_csv(dir, &train_samples, &test_samples, &params)?;
         eprintln!("samples: {}", dir.display());
     }
     let provenance = groundseg::learn::model::Provenance {
@@ -161,30 +138,15 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         ..Default::default()
     };
     let started = Instant::now();
-    let bar = indicatif::ProgressBar::new(match &trainer {
-        Trainer::Boosted(s) => s.trees as u64,
-        Trainer::RepTree(_) => 1,
-    });
-    let model =
-        groundseg::eval::train::train(out, &train_samples, &params, &trainer, provenance, |t| {
-            bar.set_position(t as u64)
-        })?;
+    let bar = indicatif::ProgressBar::new(trainer.steps() as u64);
+    let model = train(out, &train_samples, &params, &trainer, provenance, |t| {
+        bar.set_position(t as u64)
+    })?;
     bar.finish_and_clear();
     groundseg::files::write_text(out, &model.to_json())?;
-    let (acc, bal) = sample_accuracy(&model, &train_samples);
-    println!(
-        "{}: {} trees, {} nodes, trained in {:.1} s on {} samples of {} frames",
-        out.display(),
-        model.trees(),
-        model.nodes(),
-        started.elapsed().as_secs_f64(),
-        train_samples.len(),
-        train_samples.frames.len()
-    );
-    println!("training samples: accuracy {acc:.3}, balanced {bal:.3} (seen in training)");
-    if !test_samples.is_empty() {
-        let (acc, bal) = sample_accuracy(&model, &test_samples);
-        println!("held-out samples: accuracy {acc:.3}, balanced {bal:.3}");
+    let seconds = started.elapsed().as_secs_f64();
+    for line in Fit::of(&model, &train_samples, &test_samples).lines(out, seconds) {
+        println!("{line}");
     }
     Ok(())
 }

@@ -1,25 +1,16 @@
-//! Training the learned classifiers on datasets: labelled pixels sampled
-//! from every frame (the engine's feature vector, the bottom-relative
-//! forms from the sequence's bottom frames, the row position), the
-//! trainers of `learn`, the model file, and the figures on held-out
-//! samples. `groundseg train` is this module.
-//!
-//! Sampling: per labelled frame, up to `per_frame / 2` floor and as many
-//! obstacle pixels, drawn uniformly without replacement (all of a class
-//! when it has fewer), seeded by the run's seed and the frame's number,
-//! so a run is reproducible and the classes are balanced within a frame.
+//! Training the learned classifiers on sampled pixels (`sampling`): the
+//! trainers of `learn`, the model file, the figures on the training and
+//! held-out samples, and the samples as CSV for the peers. `groundseg
+//! train` is this module and `sampling`.
 
-use crate::dataset::Dataset;
-use crate::engine::Output;
 use crate::error::{Error, Result};
+use crate::files::{check_not_input, check_writable, make_dir};
 use crate::learn::model::{FeatureSpec, Model, ModelFile, Node, Provenance, FORMAT, VERSION};
-use crate::learn::relative::relative;
 use crate::learn::samples::{Binned, Samples};
 use crate::learn::{boost, rep_tree};
-use crate::methods::learned::{plane_quartiles, vector_names, Learned};
+use crate::methods::learned::{vector_names, Learned};
 use crate::methods::Method;
 use crate::params::Params;
-use crate::session::{FrontOutcome, Session};
 use std::path::Path;
 
 /// Which trainer.
@@ -44,6 +35,15 @@ impl Trainer {
         match self {
             Trainer::Boosted(s) => s.describe(),
             Trainer::RepTree(s) => s.describe(),
+        }
+    }
+
+    /// The steps training reports progress in: a tree each for boosting,
+    /// one for the REP tree.
+    pub fn steps(&self) -> usize {
+        match self {
+            Trainer::Boosted(s) => s.trees,
+            Trainer::RepTree(_) => 1,
         }
     }
 
@@ -87,95 +87,6 @@ fn model_file(
         trees,
         provenance,
     }
-}
-
-fn mix(mut x: u64) -> u64 {
-    x = (x ^ (x >> 30)).wrapping_mul(0xbf58476d1ce4e5b9);
-    x = (x ^ (x >> 27)).wrapping_mul(0x94d049bb133111eb);
-    x ^ (x >> 31)
-}
-
-/// Up to `k` of `items`, uniformly without replacement, by a seeded shuffle.
-fn choose(items: &mut [u32], k: usize, seed: u64) -> &[u32] {
-    let k = k.min(items.len());
-    let mut s = seed;
-    for i in 0..k {
-        s = mix(s.wrapping_add(0x9e3779b97f4a7c15));
-        let j = i + (s % (items.len() - i) as u64) as usize;
-        items.swap(i, j);
-    }
-    &items[..k]
-}
-
-/// Samples the labelled frames of a dataset with `session` (whose one
-/// method is `feature_method`). `name` prefixes the frames' names;
-/// `progress` gets (done, total). Frames that cannot be loaded are errors
-/// naming the file (training on a silently partial set is worse).
-pub fn sample_dataset(
-    session: &mut Session,
-    dataset: &Dataset,
-    name: &str,
-    per_frame: usize,
-    seed: u64,
-    mut progress: impl FnMut(usize, usize),
-) -> Result<Samples> {
-    let params = session.engine().params().clone();
-    let method = session.methods()[0];
-    let planes = vector_names(&params).len();
-    let mut out = Samples::new(2 * planes + 1);
-    let total = dataset.frame_count();
-    let mut done = 0;
-    for seq in &dataset.sequences {
-        session.start_sequence();
-        for i in 0..seq.frames.len() {
-            done += 1;
-            let f = seq.load(i)?;
-            if let Some(b) = &f.bottom {
-                session.observe_bottom(b)?;
-            }
-            let Some(label) = &f.label else {
-                progress(done, total);
-                continue;
-            };
-            let results = match session.front(&f.front, Output::ALL)? {
-                FrontOutcome::Segmented(r) => r,
-                FrontOutcome::Skipped(_) => {
-                    progress(done, total);
-                    continue;
-                }
-            };
-            let features = &results[0].segmentation.features;
-            let quartiles = (0..planes)
-                .map(|k| plane_quartiles(session.reference(), k, &params, method.name()))
-                .collect::<Result<Vec<_>>>()?;
-            let frame_no = out.frames.len() as u32;
-            let seed = mix(seed ^ mix(frame_no as u64 + 1));
-            let h = f.front.height;
-            let mut picked = Vec::new();
-            for (class, value) in [(1u8, 255u8), (0, 0)] {
-                let mut of: Vec<u32> = (0..label.len() as u32)
-                    .filter(|&q| label[q as usize] == value)
-                    .collect();
-                let chosen = choose(&mut of, per_frame / 2, seed + class as u64).to_vec();
-                picked.extend(chosen.into_iter().map(|q| (q, class)));
-            }
-            for (q, class) in picked {
-                for (k, (_, plane)) in features.iter().take(planes).enumerate() {
-                    let v = plane[q as usize];
-                    let (a, c) = quartiles[k];
-                    out.columns[k].push(v.min(i32::MAX as u32) as i32);
-                    let r = relative(v, a, c).clamp(i32::MIN as i64, i32::MAX as i64);
-                    out.columns[planes + k].push(r as i32);
-                }
-                out.columns[2 * planes].push(((q / f.front.width) * 1024 / h) as i32);
-                out.labels.push(class);
-                out.frame.push(frame_no);
-            }
-            out.frames.push(format!("{name}/{}/{}", seq.name, f.name));
-            progress(done, total);
-        }
-    }
-    Ok(out)
 }
 
 /// Trains a model on samples; `origin` (the file it will be written to)
@@ -267,4 +178,131 @@ pub fn write_csv(samples: &Samples, params: &Params, path: &Path) -> Result<()> 
         let _ = writeln!(text, "{},{}", samples.labels[i], samples.frame[i]);
     }
     crate::files::write_text(path, &text)
+}
+
+/// Checks the model file to write before any work: a .json name, not one
+/// of the `inputs`, writable.
+pub fn check_model_out(out: &Path, inputs: &[&Path]) -> Result<()> {
+    if out.extension().is_none_or(|e| e != "json") {
+        let why = format!("{}: the model file must end in .json", out.display());
+        return Err(Error::param("out", why));
+    }
+    check_not_input("out", out, inputs)?;
+    check_writable(out)
+}
+
+/// Writes the samples as CSV into `dir` (made if absent) for the peers:
+/// train.csv, and test.csv when there are test samples.
+pub fn export_csv(dir: &Path, train: &Samples, test: &Samples, params: &Params) -> Result<()> {
+    make_dir(dir)?;
+    write_csv(train, params, &dir.join("train.csv"))?;
+    if !test.is_empty() {
+        write_csv(test, params, &dir.join("test.csv"))?;
+    }
+    Ok(())
+}
+
+/// What `groundseg train` reports of a trained model: its size, what it
+/// was trained on, and its accuracy on the training and held-out samples.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Fit {
+    /// Trees in the model.
+    pub trees: u32,
+    /// Nodes in the model.
+    pub nodes: u32,
+    /// Training samples.
+    pub samples: usize,
+    /// Frames they come from.
+    pub frames: usize,
+    /// On the training samples: (accuracy, balanced accuracy).
+    pub train: (f64, f64),
+    /// On the held-out samples, when there are any.
+    pub test: Option<(f64, f64)>,
+}
+
+impl Fit {
+    /// The figures of `model` on its training and held-out samples.
+    pub fn of(model: &Model, train: &Samples, test: &Samples) -> Fit {
+        Fit {
+            trees: model.trees(),
+            nodes: model.nodes(),
+            samples: train.len(),
+            frames: train.frames.len(),
+            train: sample_accuracy(model, train),
+            test: (!test.is_empty()).then(|| sample_accuracy(model, test)),
+        }
+    }
+
+    /// The lines printed for the model written to `out`, trained in `seconds`.
+    pub fn lines(&self, out: &Path, seconds: f64) -> Vec<String> {
+        let mut lines = vec![
+            format!(
+                "{}: {} trees, {} nodes, trained in {seconds:.1} s on {} samples of {} frames",
+                out.display(),
+                self.trees,
+                self.nodes,
+                self.samples,
+                self.frames
+            ),
+            format!(
+                "training samples: accuracy {:.3}, balanced {:.3} (seen in training)",
+                self.train.0, self.train.1
+            ),
+        ];
+        if let Some((acc, bal)) = self.test {
+            lines.push(format!("held-out samples: accuracy {acc:.3}, balanced {bal:.3}"));
+        }
+        lines
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_model_file_must_be_json_and_not_an_input() {
+        let dir = std::env::temp_dir().join(format!("groundseg-trees-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let e = check_model_out(&dir.join("m.toml"), &[]).unwrap_err();
+        assert!(e.to_string().contains("must end in .json"), "{e}");
+        let e = check_model_out(&dir.join("m.json"), &[dir.as_path()]).unwrap_err();
+        assert!(e.to_string().contains("out"), "{e}");
+        check_model_out(&dir.join("m.json"), &[]).unwrap();
+        std::fs::remove_dir_all(dir).unwrap();
+    }
+
+    #[test]
+    fn the_fit_prints_held_out_figures_only_with_held_out_samples() {
+        let fit = Fit {
+            trees: 5,
+            nodes: 57,
+            samples: 3100,
+            frames: 16,
+            train: (0.9924, 0.99),
+            test: None,
+        };
+        let lines = fit.lines(Path::new("m.json"), 0.04);
+        assert_eq!(
+            lines,
+            [
+                "m.json: 5 trees, 57 nodes, trained in 0.0 s on 3100 samples of 16 frames",
+                "training samples: accuracy 0.992, balanced 0.990 (seen in training)",
+            ]
+        );
+        let fit = Fit { test: Some((0.4461, 0.5)), ..fit };
+        let lines = fit.lines(Path::new("m.json"), 1.26);
+        assert_eq!(lines[2], "held-out samples: accuracy 0.446, balanced 0.500");
+        assert!(lines[0].contains("trained in 1.3 s"), "{}", lines[0]);
+    }
+
+    #[test]
+    fn the_steps_are_the_trees_or_one() {
+        let boosted = Trainer::Boosted(boost::Settings {
+            trees: 7,
+            ..Default::default()
+        });
+        assert_eq!(boosted.steps(), 7);
+        assert_eq!(Trainer::RepTree(Default::default()).steps(), 1);
+    }
 }
