@@ -6,6 +6,10 @@
 //! outlier counts; the integer distances D), which is what the mask kernel
 //! would decide for each candidate; the IQR factor and the edges, Laws and
 //! Ulrich thresholds are swept by running the engine once per candidate.
+//! Frames that cannot be used are left out and named. `report` scores the
+//! given and the calibrated thresholds side by side and writes them out.
+
+pub mod report;
 
 use crate::dataset::Dataset;
 use crate::engine::{Engine, Output};
@@ -13,6 +17,7 @@ use crate::error::{Error, Result};
 use crate::methods::{Method, Tunables};
 use crate::params::{to_q16, FloorRegion, Params};
 use crate::score::Score;
+use crate::session::walk::{walk, BadFrame, OnBadFrame};
 use crate::session::{FrontOutcome, Session};
 
 /// What calibration maximises.
@@ -68,7 +73,8 @@ pub struct Calibrated {
     pub score: Score,
     /// What was chosen, in words.
     pub summary: String,
-    /// Frames of the calibration set that could not be used (`Survey`).
+    /// Frames of the calibration set that could not be used and were
+    /// left out, as `sequence/frame: reason`.
     pub skipped: Vec<String>,
 }
 
@@ -81,56 +87,57 @@ struct FrameData {
 }
 
 /// Runs the method over the dataset and keeps, per labelled frame, the
-/// outlier counts (`planes` empty: [counts]) or the named feature planes.
-fn collect(session: &mut Session, data: &Dataset, planes: &[String]) -> Result<Vec<FrameData>> {
+/// outlier counts (`planes` empty: [counts]) or the named feature planes;
+/// with the frames that could not be used, named (`sequence/frame: reason`).
+fn collect(
+    session: &mut Session,
+    data: &Dataset,
+    planes: &[String],
+) -> Result<(Vec<FrameData>, Vec<String>)> {
     let output = if planes.is_empty() {
         Output::COUNTS
     } else {
         Output::ALL
     };
     let mut out = Vec::new();
-    for seq in &data.sequences {
-        session.start_sequence();
-        for i in 0..seq.frames.len() {
-            // Frames that cannot be used were named by `survey`.
-            let Ok(f) = seq.load(i) else { continue };
-            if let Some(b) = &f.bottom {
-                session.observe_bottom(b)?;
-            }
-            let FrontOutcome::Segmented(mut results) = session.front(&f.front, output)? else {
-                continue;
-            };
-            let Some(label) = f.label else { continue };
-            let seg = results.remove(0).segmentation;
-            let planes = if planes.is_empty() {
-                vec![seg.outliers]
-            } else {
-                planes
-                    .iter()
-                    .map(|name| {
-                        seg.features
-                            .iter()
-                            .find(|(n, _)| n == name)
-                            .map(|(_, p)| p.clone())
-                            .expect("plane exists")
-                    })
-                    .collect()
-            };
-            out.push(FrameData {
-                label,
-                planes,
-                width: f.front.width as usize,
-                height: f.front.height as usize,
-            });
-        }
-    }
+    let bad = walk(session, data, OnBadFrame::Skip, |_, _| {}, |session, step| {
+        let f = step.frame;
+        let FrontOutcome::Segmented(mut results) = session.front(&f.front, output)? else {
+            return Ok(());
+        };
+        let Some(label) = f.label else {
+            return Ok(());
+        };
+        let seg = results.remove(0).segmentation;
+        let planes = if planes.is_empty() {
+            vec![seg.outliers]
+        } else {
+            planes
+                .iter()
+                .map(|name| {
+                    seg.features
+                        .iter()
+                        .find(|(n, _)| n == name)
+                        .map(|(_, p)| p.clone())
+                        .expect("plane exists")
+                })
+                .collect()
+        };
+        out.push(FrameData {
+            label,
+            planes,
+            width: f.front.width as usize,
+            height: f.front.height as usize,
+        });
+        Ok(())
+    })?;
     if out.is_empty() {
         return Err(Error::Dataset {
             path: data.root.clone(),
             reason: "calibration needs labelled frames".into(),
         });
     }
-    Ok(out)
+    Ok((out, bad.iter().map(BadFrame::to_string).collect()))
 }
 
 fn score_of(
@@ -164,9 +171,23 @@ pub fn engine_score(
     data: &Dataset,
     method: Method,
 ) -> Result<(Engine, Score)> {
+    let (engine, score, _) = scored(engine, params, data, method)?;
+    Ok((engine, score))
+}
+
+/// `engine_score` with the frames that could not be used, named
+/// (`sequence/frame: reason`).
+fn scored(
+    engine: Engine,
+    params: Params,
+    data: &Dataset,
+    method: Method,
+) -> Result<(Engine, Score, Vec<String>)> {
     let mut session = Session::new(engine.with_params(params)?, &[method]);
     let ev = super::evaluate(&mut session, data, |_, _| {})?;
-    Ok((session.into_engine(), ev.methods[0].score))
+    let bad = ev.skipped.iter().filter(|s| s.failed);
+    let bad = bad.map(|s| format!("{}: {}", s.what, s.reason)).collect();
+    Ok((session.into_engine(), ev.methods[0].score, bad))
 }
 
 /// Every combination of the axes' values, the first axis outermost.
@@ -239,9 +260,11 @@ pub fn calibrate(
     method: Method,
     metric: Metric,
 ) -> Result<(Engine, Calibrated)> {
-    let found = survey(data)?;
+    survey(data)?;
     let mut engine = engine.with_params(base.clone())?;
     let mut best: Option<Calibrated> = None;
+    // The frames the first run left out (every run leaves out the same).
+    let mut skipped: Option<Vec<String>> = None;
     let mut consider = |params: Params, score: Score, summary: String| {
         if best
             .as_ref()
@@ -264,8 +287,9 @@ pub fn calibrate(
             for values in combinations(&axes) {
                 let mut p = base.clone();
                 set(&mut p, &values);
-                let (e, s) = engine_score(engine, p.clone(), data, method)?;
+                let (e, s, bad) = scored(engine, p.clone(), data, method)?;
                 engine = e;
+                skipped.get_or_insert(bad);
                 consider(p, s, describe(&values));
             }
         }
@@ -276,7 +300,8 @@ pub fn calibrate(
                 let mut session = Session::new(engine.with_params(p.clone())?, &[method]);
                 let frames = collect(&mut session, data, &[]);
                 engine = session.into_engine();
-                let frames = frames?;
+                let (frames, bad) = frames?;
+                skipped.get_or_insert(bad);
                 for m in 0..=most {
                     let s = score_of(&frames, base.floor_region, |f, q| f.planes[0][q] <= m);
                     let mut pm = p.clone();
@@ -296,7 +321,8 @@ pub fn calibrate(
             let mut session = Session::new(engine, &[method]);
             let frames = collect(&mut session, data, &planes);
             engine = session.into_engine();
-            let frames = frames?;
+            let (frames, bad) = frames?;
+            skipped.get_or_insert(bad);
             let area = (base.window * base.window) as u64;
             let grid: Vec<f64> = (1..=40).map(|k| k as f64 * 0.05).collect();
             let mut t = start;
@@ -335,6 +361,47 @@ pub fn calibrate(
         }
     }
     let mut best = best.expect("at least one candidate");
-    best.skipped = found.skipped;
+    best.skipped = skipped.unwrap_or_default();
     Ok((engine, best))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::Path;
+
+    fn png(path: &Path, shade: impl Fn(u32, u32) -> [u8; 3]) {
+        std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+        image::RgbImage::from_fn(64, 48, |x, y| image::Rgb(shade(x, y)))
+            .save(path)
+            .unwrap();
+    }
+
+    #[test]
+    fn a_frame_that_cannot_be_used_is_left_out_and_named() {
+        let root = std::env::temp_dir().join(format!("groundseg-calibrate-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&root);
+        // A grey floor, a red block on the right; frame b's label is the wrong size.
+        let front = |x: u32, y: u32| if x > 40 { [200, 20, 20] } else { [90 + (x * y % 7) as u8, 90, 90] };
+        for f in ["a", "b", "c"] {
+            png(&root.join(format!("front/{f}.png")), front);
+            png(&root.join(format!("bottom/{f}.png")), |x, y| [90 + ((x + y) % 5) as u8, 90, 90]);
+            let (w, h) = if f == "b" { (32, 24) } else { (64, 48) };
+            std::fs::create_dir_all(root.join("label")).unwrap();
+            image::GrayImage::from_fn(w, h, |x, _| image::Luma([if x > 40 { 0 } else { 255 }]))
+                .save(root.join(format!("label/{f}.png")))
+                .unwrap();
+        }
+        let data = Dataset::open(&root).unwrap();
+        let base = Params::default();
+        let engine = Engine::reference(base.clone()).unwrap();
+        let method = Method::parse("hsv-outlier").unwrap();
+        let (_, best) = calibrate(engine, &base, &data, method, Metric::Balanced).unwrap();
+        assert_eq!(best.skipped.len(), 1, "{:?}", best.skipped);
+        let name = &data.sequences[0].name;
+        assert!(best.skipped[0].starts_with(&format!("{name}/b: ")), "{}", best.skipped[0]);
+        assert!(best.skipped[0].contains("label is 32x24"), "{}", best.skipped[0]);
+        assert!(best.score.total() > 0);
+        std::fs::remove_dir_all(root).unwrap();
+    }
 }
