@@ -17,12 +17,13 @@
 pub mod walk;
 
 use crate::engine::{Engine, Output, Segmentation};
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::family::Family;
 use crate::frame::Frame;
 use crate::methods::Method;
 use crate::reference::Reference;
 use std::collections::VecDeque;
+use std::path::PathBuf;
 use std::time::Instant;
 
 /// One method's result on one front frame.
@@ -147,6 +148,30 @@ impl Session {
         method.families().iter().all(|&f| self.reference.len(f) > 0)
     }
 
+    /// Adds the bottom image files `paths` (oldest first) to the reference,
+    /// reading only those it keeps (`bottoms_kept`).
+    pub fn observe_bottom_files(&mut self, paths: &[PathBuf]) -> Result<()> {
+        for path in &paths[self.bottoms_kept(paths.len())] {
+            self.observe_bottom(&Frame::load(path)?)?;
+        }
+        Ok(())
+    }
+
+    /// Segments one front frame with the session's method (a session of
+    /// one method, as `groundseg segment` runs): its segmentation, or an
+    /// error naming `bottom` when the method cannot run yet.
+    pub fn segment_one(&mut self, frame: &Frame, output: Output) -> Result<Segmentation> {
+        match self.front(frame, output)? {
+            // Never empty: a frame no method can segment is skipped.
+            FrontOutcome::Segmented(mut results) => Ok(results.remove(0).segmentation),
+            FrontOutcome::Skipped(why) => {
+                let names: Vec<String> = self.methods.iter().map(Method::to_string).collect();
+                let reason = format!("{} cannot run: {why}", names.join(", "));
+                Err(Error::param("bottom", reason))
+            }
+        }
+    }
+
     /// Runs every method on a front frame, by the policy above.
     pub fn front(&mut self, frame: &Frame, output: Output) -> Result<FrontOutcome> {
         if self.trapezoid && self.reference.front_len() == 0 {
@@ -224,7 +249,32 @@ fn vote(recent: &mut VecDeque<Mask>, size: (u32, u32), mask: Vec<u8>, keep: usiz
 
 #[cfg(test)]
 mod tests {
-    use super::{Engine, Method, Session};
+    use super::{Engine, Frame, Method, Output, Session};
+
+    #[test]
+    fn one_method_segments_once_its_bottom_frames_are_in_and_says_why_not_before() {
+        let dir = std::env::temp_dir().join(format!("groundseg-session-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let img = image::RgbImage::from_fn(48, 32, |x, y| image::Rgb([x as u8, y as u8, 60]));
+        let files: Vec<_> = (0..3).map(|i| dir.join(format!("b{i}.png"))).collect();
+        for f in &files {
+            img.save(f).unwrap();
+        }
+        let front = Frame::load(&files[0]).unwrap();
+        let engine = Engine::reference(crate::params::Params::default()).unwrap();
+        let mut s = Session::new(engine, &[Method::parse("hsv-outlier").unwrap()]);
+        let e = s.segment_one(&front, Output::MASK).unwrap_err().to_string();
+        assert!(e.contains("bottom") && e.contains("hsv-outlier cannot run: no bottom frame yet"), "{e}");
+        // A file the reference would not keep is not even read.
+        let mut given = vec![dir.join("absent.png")];
+        given.extend(files.iter().cloned());
+        assert_eq!(s.engine().params().bottom_history, 3);
+        s.observe_bottom_files(&given).unwrap();
+        let seg = s.segment_one(&front, Output::MASK).unwrap();
+        assert_eq!(seg.mask.len(), 48 * 32);
+        assert!(s.observe_bottom_files(&[dir.join("absent.png")]).is_err());
+        std::fs::remove_dir_all(dir).unwrap();
+    }
 
     #[test]
     fn only_the_bottom_frames_the_reference_keeps_are_taken() {

@@ -4,11 +4,13 @@
 //! label's, the time. Per method: pixel accuracy, TP and FP rates per
 //! class, balanced accuracy, floor IoU, the mean and variance of the
 //! per-frame normalised error, navigation ideal / neutral / wrong, ms per
-//! frame. `report` writes it out; `calibrate` searches thresholds.
+//! frame. `report` writes it out, `summary` tabulates it and judges the
+//! run; `calibrate` searches thresholds.
 
 pub mod calibrate;
 pub mod metrics;
 pub mod report;
+pub mod summary;
 pub mod svg;
 
 use crate::dataset::Dataset;

@@ -3,10 +3,9 @@
 
 use crate::args::{EngineArgs, ForceArg, Methods};
 use groundseg::dataset::Dataset;
-use groundseg::eval::Evaluation;
 use groundseg::files::{OutputDir, OutputKind};
-use groundseg::{Error, Session};
-use std::path::{Path, PathBuf};
+use groundseg::Session;
+use std::path::PathBuf;
 
 /// Evaluates methods on a labelled dataset.
 #[derive(clap::Args, Debug)]
@@ -84,7 +83,9 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let columns = session.engine().params().navigation.columns;
     groundseg::eval::report::write_report(&ev, report.path(), columns)?;
     let out = report.commit()?;
-    print_table(&ev);
+    for line in groundseg::eval::summary::table(&ev) {
+        println!("{line}");
+    }
     if ev.labelled_frames == 0 {
         println!(
             "no labels in {}: accuracy needs labels (timing and decisions only)",
@@ -98,49 +99,5 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     for w in &ev.warnings {
         eprintln!("warning: {w}");
     }
-    verdict(&ev, &a.dataset)
-}
-
-/// The table of figures, a row a method; a figure over nothing is a dash.
-fn print_table(ev: &Evaluation) {
-    println!(
-        "{:<15} {:>8} {:>8} {:>8} {:>7} {:>7} {:>7} {:>8}",
-        "method", "pixel", "balanced", "floorIoU", "ideal", "wrong", "error", "ms/frame"
-    );
-    for m in &ev.methods {
-        let j = m.to_json(true);
-        let cell = |v: &serde_json::Value, width: usize, digits: usize| {
-            v.as_f64().map_or(format!("{:>width$}", "–"), |f| {
-                format!("{f:>width$.digits$}")
-            })
-        };
-        println!(
-            "{:<15} {} {} {} {} {} {} {:>8.1}",
-            m.method.to_string(),
-            cell(&j["pixel_accuracy"], 8, 3),
-            cell(&j["balanced_accuracy"], 8, 3),
-            cell(&j["floor_iou"], 8, 3),
-            cell(&j["navigation"]["ideal"], 7, 2),
-            cell(&j["navigation"]["wrong"], 7, 2),
-            cell(&j["error_mean"], 7, 3),
-            m.ms_per_frame()
-        );
-    }
-}
-
-/// An error when the evaluation scored nothing or skipped a frame that failed.
-fn verdict(ev: &Evaluation, dataset: &Path) -> anyhow::Result<()> {
-    let bad = |reason| Error::Dataset {
-        path: dataset.to_path_buf(),
-        reason,
-    };
-    if let Some(why) = ev.scored_nothing() {
-        return Err(bad(why).into());
-    }
-    let failed = ev.skipped.iter().filter(|s| s.failed).count();
-    if failed > 0 {
-        let why = format!("{failed} frame(s) could not be used and were skipped");
-        return Err(bad(why).into());
-    }
-    Ok(())
+    Ok(groundseg::eval::summary::verdict(&ev, &a.dataset)?)
 }

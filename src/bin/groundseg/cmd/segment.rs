@@ -3,7 +3,7 @@
 use crate::args::{method, EngineArgs};
 use groundseg::files::{check_not_input, check_png_name, OutputDir, OutputKind};
 use groundseg::frame::{overlay, save_mask, save_rgb};
-use groundseg::{Error, Frame, FrontOutcome, Method, Output, Session};
+use groundseg::{Error, Frame, Method, Output, Session};
 use std::path::{Path, PathBuf};
 
 /// Segments one front image against one or more bottom images.
@@ -74,19 +74,10 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let front = Frame::load(&a.front)?;
     let engine = a.engine.open()?;
     let mut session = Session::new(engine, &[a.method]);
-    // Only the bottom frames the reference keeps are read.
-    for b in &a.bottom[session.bottoms_kept(a.bottom.len())] {
-        session.observe_bottom(&Frame::load(b)?)?;
-    }
+    session.observe_bottom_files(&a.bottom)?;
     eprintln!("backend: {}", session.engine().backend_name());
     let output = if a.features.is_some() { Output::ALL } else { Output::MASK };
-    let seg = match session.front(&front, output)? {
-        FrontOutcome::Segmented(mut r) => r.remove(0).segmentation,
-        FrontOutcome::Skipped(why) => {
-            let reason = format!("{} cannot run: {why}", a.method);
-            return Err(Error::param("bottom", reason).into());
-        }
-    };
+    let seg = session.segment_one(&front, output)?;
     save_mask(&a.out, seg.width, seg.height, &seg.mask)?;
     if let Some(o) = &a.overlay {
         save_rgb(o, &overlay(&front, &seg.mask))?;
