@@ -156,7 +156,7 @@ fn bad_models_and_flags_are_refused_naming_them() {
     fails_with(&eval_with(&other), &["rep-tree.json", "bins = 8"]);
     // Flags.
     let (_, o) = train(&dir, "forest", &[]);
-    fails_with(&o, &["forest", "boosted or rep-tree"]);
+    fails_with(&o, &["forest", "boosted, rep-tree"]);
     let (_, o) = train(&dir, "boosted", &["--samples", "0"]);
     fails_with(&o, &["samples"]);
     let o = groundseg(&[
