@@ -301,6 +301,11 @@ impl Dataset {
         })
     }
 
+    /// Opens every dataset of a list, in order; the first that fails is the error.
+    pub fn open_all(roots: &[PathBuf]) -> Result<Vec<Dataset>> {
+        roots.iter().map(|r| Dataset::open(r)).collect()
+    }
+
     /// Frames in all sequences.
     pub fn frame_count(&self) -> usize {
         self.sequences.iter().map(|s| s.frames.len()).sum()
@@ -331,5 +336,23 @@ mod tests {
         assert_eq!(named("fixtures/scenes/patchwork"), "patchwork");
         assert_eq!(named("fixtures/scenes/patchwork/"), "patchwork");
         assert_eq!(named(".."), "dataset");
+    }
+
+    #[test]
+    fn a_list_opens_in_order_and_fails_at_its_first_bad_dataset() {
+        let base = std::env::temp_dir().join(format!("groundseg-open-all-{}", std::process::id()));
+        for d in ["one", "two"] {
+            std::fs::create_dir_all(base.join(d).join("front")).unwrap();
+            image::RgbImage::new(8, 8)
+                .save(base.join(d).join("front/a.png"))
+                .unwrap();
+        }
+        let sets = Dataset::open_all(&[base.join("two"), base.join("one")]).unwrap();
+        let names: Vec<String> = sets.iter().map(Dataset::name).collect();
+        assert_eq!(names, ["two", "one"]);
+        assert!(Dataset::open_all(&[]).unwrap().is_empty());
+        let e = Dataset::open_all(&[base.join("one"), base.join("absent")]).unwrap_err();
+        assert!(e.to_string().contains("absent"), "{e}");
+        std::fs::remove_dir_all(base).unwrap();
     }
 }

@@ -264,7 +264,10 @@ mod tests {
         let engine = Engine::reference(crate::params::Params::default()).unwrap();
         let mut s = Session::new(engine, &[Method::parse("hsv-outlier").unwrap()]);
         let e = s.segment_one(&front, Output::MASK).unwrap_err().to_string();
-        assert!(e.contains("bottom") && e.contains("hsv-outlier cannot run: no bottom frame yet"), "{e}");
+        assert!(
+            e.contains("bottom") && e.contains("hsv-outlier cannot run: no bottom frame yet"),
+            "{e}"
+        );
         // A file the reference would not keep is not even read.
         let mut given = vec![dir.join("absent.png")];
         given.extend(files.iter().cloned());

@@ -214,72 +214,85 @@ pub fn evaluate(
     // regular file, over the size bounds, a bad label) are skipped and
     // named; the run goes on.
     let mut waiting = Vec::new();
-    let bad = walk(session, dataset, OnBadFrame::Skip, progress, |session, step| {
-        let Step {
-            sequence: seq,
-            index,
-            frame: f,
-        } = step;
-        let results = match session.front(&f.front, Output::MASK)? {
-            FrontOutcome::Skipped(reason) => {
-                for m in &mut ev.methods {
-                    m.unready += 1;
+    let bad = walk(
+        session,
+        dataset,
+        OnBadFrame::Skip,
+        progress,
+        |session, step| {
+            let Step {
+                sequence: seq,
+                index,
+                frame: f,
+            } = step;
+            let results = match session.front(&f.front, Output::MASK)? {
+                FrontOutcome::Skipped(reason) => {
+                    for m in &mut ev.methods {
+                        m.unready += 1;
+                    }
+                    let what = format!("{}/{}", seq.name, f.name);
+                    waiting.push((
+                        index,
+                        Skipped {
+                            what,
+                            reason,
+                            failed: false,
+                        },
+                    ));
+                    return Ok(());
                 }
-                let what = format!("{}/{}", seq.name, f.name);
-                waiting.push((index, Skipped { what, reason, failed: false }));
-                return Ok(());
-            }
-            FrontOutcome::Segmented(results) => results,
-        };
-        let (w, h) = (f.front.width, f.front.height);
-        let truth = f.label.as_ref().map(|l| navigate(l, w, h, &nav));
-        let keep = index % every == 0 && ev.samples.len() < SAMPLES;
-        let mut sample_masks = Vec::new();
-        for k in 0..methods.len() {
-            if !results.iter().any(|r| r.method == methods[k]) {
-                ev.methods[k].unready += 1;
-            }
-        }
-        for r in results {
-            let k = methods
-                .iter()
-                .position(|&m| m == r.method)
-                .expect("a session method");
-            let mask = r.segmentation.mask;
-            let n = navigate(&mask, w, h, &nav);
-            let record = FrameRecord {
-                sequence: seq.name.clone(),
-                frame: f.name.clone(),
-                method: r.method,
-                score: f.label.as_ref().map(|l| Score::of(&mask, l)),
-                decision: n.decision,
-                truth: truth.as_ref().map(|t| t.decision),
-                outcome: truth.as_ref().map(|t| outcome(n.decision, t, &nav)),
-                ms: r.ms,
+                FrontOutcome::Segmented(results) => results,
             };
-            ev.methods[k].add(&record);
-            ev.records.push(record);
-            if keep {
-                sample_masks.push((r.method, mask, n.decision));
+            let (w, h) = (f.front.width, f.front.height);
+            let truth = f.label.as_ref().map(|l| navigate(l, w, h, &nav));
+            let keep = index % every == 0 && ev.samples.len() < SAMPLES;
+            let mut sample_masks = Vec::new();
+            for (metrics, &m) in ev.methods.iter_mut().zip(&methods) {
+                if !results.iter().any(|r| r.method == m) {
+                    metrics.unready += 1;
+                }
             }
-        }
-        if let Some(l) = &f.label {
-            ev.labelled_pixels += l.iter().filter(|&&v| v == 0 || v == 255).count() as u64;
-            ev.floor_pixels += l.iter().filter(|&&v| v == 255).count() as u64;
-        }
-        if keep {
-            ev.samples.push(Sample {
-                sequence: seq.name.clone(),
-                frame: f.name,
-                front: f.front,
-                label: f.label,
-                truth: truth.map(|t| t.decision),
-                masks: sample_masks,
-            });
-        }
-        ev.frames += 1;
-        Ok(())
-    })?;
+            for r in results {
+                let k = methods
+                    .iter()
+                    .position(|&m| m == r.method)
+                    .expect("a session method");
+                let mask = r.segmentation.mask;
+                let n = navigate(&mask, w, h, &nav);
+                let record = FrameRecord {
+                    sequence: seq.name.clone(),
+                    frame: f.name.clone(),
+                    method: r.method,
+                    score: f.label.as_ref().map(|l| Score::of(&mask, l)),
+                    decision: n.decision,
+                    truth: truth.as_ref().map(|t| t.decision),
+                    outcome: truth.as_ref().map(|t| outcome(n.decision, t, &nav)),
+                    ms: r.ms,
+                };
+                ev.methods[k].add(&record);
+                ev.records.push(record);
+                if keep {
+                    sample_masks.push((r.method, mask, n.decision));
+                }
+            }
+            if let Some(l) = &f.label {
+                ev.labelled_pixels += l.iter().filter(|&&v| v == 0 || v == 255).count() as u64;
+                ev.floor_pixels += l.iter().filter(|&&v| v == 255).count() as u64;
+            }
+            if keep {
+                ev.samples.push(Sample {
+                    sequence: seq.name.clone(),
+                    frame: f.name,
+                    front: f.front,
+                    label: f.label,
+                    truth: truth.map(|t| t.decision),
+                    masks: sample_masks,
+                });
+            }
+            ev.frames += 1;
+            Ok(())
+        },
+    )?;
     ev.skipped = merge_skipped(bad, waiting);
     ev.collect_warnings();
     Ok(ev)

@@ -95,9 +95,17 @@ mod tests {
         let t = table(&evaluation());
         assert_eq!(t.len(), 3);
         assert!(t[0].starts_with("method          "), "{}", t[0]);
-        assert!(t[1].starts_with("hsv-outlier        0.800    0.792    0.600"), "{}", t[1]);
+        assert!(
+            t[1].starts_with("hsv-outlier        0.800    0.792    0.600"),
+            "{}",
+            t[1]
+        );
         assert!(t[1].ends_with("     2.5"), "{}", t[1]);
-        assert!(t[2].starts_with("ulrich                 –        –        –"), "{}", t[2]);
+        assert!(
+            t[2].starts_with("ulrich                 –        –        –"),
+            "{}",
+            t[2]
+        );
     }
 
     #[test]
@@ -117,7 +125,10 @@ mod tests {
             ..waited
         });
         let e = verdict(&ev, d).unwrap_err().to_string();
-        assert!(e.contains("scenes/x") && e.contains("1 frame(s) could not be used"), "{e}");
+        assert!(
+            e.contains("scenes/x") && e.contains("1 frame(s) could not be used"),
+            "{e}"
+        );
         ev.frames = 0;
         let e = verdict(&ev, d).unwrap_err().to_string();
         assert!(e.contains("no frame was segmented (2 skipped)"), "{e}");

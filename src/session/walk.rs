@@ -127,7 +127,8 @@ mod tests {
     /// A dataset of one sequence, frames a..d: b's front is not an image,
     /// c has a bottom frame; every frame has a front.
     fn tiny(name: &str) -> PathBuf {
-        let root = std::env::temp_dir().join(format!("groundseg-walk-{}-{name}", std::process::id()));
+        let root =
+            std::env::temp_dir().join(format!("groundseg-walk-{}-{name}", std::process::id()));
         let _ = std::fs::remove_dir_all(&root);
         for f in ["a", "c", "d"] {
             png(&root.join(format!("front/{f}.png")), 32, 24);
@@ -163,10 +164,16 @@ mod tests {
         .unwrap();
         assert_eq!(calls, vec![(1, 4), (2, 4), (3, 4), (4, 4)]);
         let want = [(0, "a", false), (2, "c", true), (3, "d", true)];
-        let want: Vec<_> = want.iter().map(|&(i, n, r)| (i, n.to_string(), r)).collect();
+        let want: Vec<_> = want
+            .iter()
+            .map(|&(i, n, r)| (i, n.to_string(), r))
+            .collect();
         assert_eq!(seen, want);
         assert_eq!(bad.len(), 1);
-        assert_eq!((bad[0].index, bad[0].what.as_str()), (1, format!("{}/b", data.sequences[0].name).as_str()));
+        assert_eq!(
+            (bad[0].index, bad[0].what.as_str()),
+            (1, format!("{}/b", data.sequences[0].name).as_str())
+        );
         assert!(bad[0].reason.contains("b.png"), "{}", bad[0]);
         assert!(bad[0].to_string().ends_with(&bad[0].reason));
         std::fs::remove_dir_all(root).unwrap();
@@ -179,10 +186,16 @@ mod tests {
         let mut s = session();
         let mut calls = 0;
         let mut steps = 0;
-        let e = walk(&mut s, &data, OnBadFrame::Abort, |_, _| calls += 1, |_, _| {
-            steps += 1;
-            Ok(())
-        })
+        let e = walk(
+            &mut s,
+            &data,
+            OnBadFrame::Abort,
+            |_, _| calls += 1,
+            |_, _| {
+                steps += 1;
+                Ok(())
+            },
+        )
         .unwrap_err();
         assert!(e.to_string().contains("b.png"), "{e}");
         assert_eq!((steps, calls), (1, 1), "only frame a was walked");
@@ -194,22 +207,30 @@ mod tests {
         let root = tiny("step");
         let data = Dataset::open(&root).unwrap();
         let mut s = session();
-        let bad = walk(&mut s, &data, OnBadFrame::Skip, |_, _| {}, |_, step| {
-            match step.frame.name.as_str() {
+        let bad = walk(
+            &mut s,
+            &data,
+            OnBadFrame::Skip,
+            |_, _| {},
+            |_, step| match step.frame.name.as_str() {
                 "d" => Err(Error::param("out", "not about the frame")),
                 _ => Ok(()),
-            }
-        });
+            },
+        );
         assert!(bad.unwrap_err().to_string().contains("not about the frame"));
-        let bad = walk(&mut s, &data, OnBadFrame::Skip, |_, _| {}, |_, step| {
-            match step.frame.name.as_str() {
+        let bad = walk(
+            &mut s,
+            &data,
+            OnBadFrame::Skip,
+            |_, _| {},
+            |_, step| match step.frame.name.as_str() {
                 "d" => Err(Error::Dataset {
                     path: step.sequence.dir.join("label/d.png"),
                     reason: "a bad label".into(),
                 }),
                 _ => Ok(()),
-            }
-        })
+            },
+        )
         .unwrap();
         let named: Vec<usize> = bad.iter().map(|b| b.index).collect();
         assert_eq!(named, vec![1, 3]);

@@ -64,7 +64,8 @@ pub fn check_distinct_names(sets: &[Dataset]) -> Result<()> {
     let names: Vec<String> = sets.iter().map(Dataset::name).collect();
     for (i, n) in names.iter().enumerate() {
         if names[..i].contains(n) {
-            let why = format!("two datasets are named `{n}`: each is written to OUT/<its folder name>");
+            let why =
+                format!("two datasets are named `{n}`: each is written to OUT/<its folder name>");
             return Err(Error::param("dataset", why));
         }
     }
@@ -103,36 +104,42 @@ pub fn export(
         frames: Vec::new(),
     };
     let mut left_out = 0;
-    walk(session, dataset, OnBadFrame::Abort, progress, |session, step| {
-        let Step {
-            sequence: seq,
-            frame: f,
-            ..
-        } = step;
-        let Some(label) = &f.label else {
-            return Ok(());
-        };
-        let Ok(bottom) = bottom_values(session.reference(), &params, "cnn") else {
-            left_out += 1;
-            return Ok(());
-        };
-        let stem = format!("frames/f{:05}", index.frames.len());
-        let grid_words = input_grid(&f.front, bottom);
-        let bytes: Vec<u8> = grid_words.iter().map(|&v| v as u8).collect();
-        crate::files::write_atomic(&dir.join(format!("{stem}.in")), &bytes)?;
-        crate::files::write_atomic(&dir.join(format!("{stem}.label")), label)?;
-        index.frames.push(Entry {
-            name: format!("{name}/{}/{}", seq.name, f.name),
-            width: f.front.width,
-            height: f.front.height,
-            grid_width: grid(f.front.width, cell_side(f.front.width)),
-            grid_height: grid(f.front.height, cell_side(f.front.width)),
-            cell: cell_side(f.front.width),
-            input: format!("{stem}.in"),
-            label: format!("{stem}.label"),
-        });
-        Ok(())
-    })?;
+    walk(
+        session,
+        dataset,
+        OnBadFrame::Abort,
+        progress,
+        |session, step| {
+            let Step {
+                sequence: seq,
+                frame: f,
+                ..
+            } = step;
+            let Some(label) = &f.label else {
+                return Ok(());
+            };
+            let Ok(bottom) = bottom_values(session.reference(), &params, "cnn") else {
+                left_out += 1;
+                return Ok(());
+            };
+            let stem = format!("frames/f{:05}", index.frames.len());
+            let grid_words = input_grid(&f.front, bottom);
+            let bytes: Vec<u8> = grid_words.iter().map(|&v| v as u8).collect();
+            crate::files::write_atomic(&dir.join(format!("{stem}.in")), &bytes)?;
+            crate::files::write_atomic(&dir.join(format!("{stem}.label")), label)?;
+            index.frames.push(Entry {
+                name: format!("{name}/{}/{}", seq.name, f.name),
+                width: f.front.width,
+                height: f.front.height,
+                grid_width: grid(f.front.width, cell_side(f.front.width)),
+                grid_height: grid(f.front.height, cell_side(f.front.width)),
+                cell: cell_side(f.front.width),
+                input: format!("{stem}.in"),
+                label: format!("{stem}.label"),
+            });
+            Ok(())
+        },
+    )?;
     let text = serde_json::to_string_pretty(&index).expect("an index serialises") + "\n";
     crate::files::write_text(&dir.join("index.json"), &text)?;
     Ok((index.frames.len(), left_out))
@@ -162,7 +169,10 @@ mod tests {
         let open = |d: &str| Dataset::open(&base.join(d)).unwrap();
         check_distinct_names(&[open("x/same"), open("y/other")]).unwrap();
         let e = check_distinct_names(&[open("x/same"), open("y/same")]).unwrap_err();
-        assert!(e.to_string().contains("two datasets are named `same`"), "{e}");
+        assert!(
+            e.to_string().contains("two datasets are named `same`"),
+            "{e}"
+        );
         assert_eq!(summary(Path::new("o/s"), 3, 0), "o/s: 3 labelled frames");
         assert_eq!(
             summary(Path::new("o/s"), 3, 2),
@@ -173,7 +183,8 @@ mod tests {
 
     #[test]
     fn labelled_frames_with_a_bottom_frame_are_written_the_others_counted() {
-        let base = std::env::temp_dir().join(format!("groundseg-cnn-export-{}", std::process::id()));
+        let base =
+            std::env::temp_dir().join(format!("groundseg-cnn-export-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&base);
         let root = base.join("set");
         for f in ["a", "b", "c"] {
@@ -191,12 +202,16 @@ mod tests {
         let mut session = Session::new(engine, &[Method::parse("cnn").unwrap()]);
         let out = base.join("out");
         let mut calls = 0;
-        let (written, left_out) = export(&mut session, &data, "set", &out, |_, _| calls += 1).unwrap();
+        let (written, left_out) =
+            export(&mut session, &data, "set", &out, |_, _| calls += 1).unwrap();
         // a: labelled, no bottom yet; b: written; c: no label.
         assert_eq!((written, left_out, calls), (1, 1, 3));
         let index = std::fs::read_to_string(out.join("index.json")).unwrap();
         assert!(index.contains("set/set/b"), "{index}");
-        assert_eq!(std::fs::read(out.join("frames/f00000.label")).unwrap(), vec![255; 32 * 24]);
+        assert_eq!(
+            std::fs::read(out.join("frames/f00000.label")).unwrap(),
+            vec![255; 32 * 24]
+        );
         std::fs::remove_dir_all(base).unwrap();
     }
 }

@@ -52,49 +52,55 @@ pub fn sample_dataset(
     let method = session.methods()[0];
     let planes = vector_names(&params).len();
     let mut out = Samples::new(2 * planes + 1);
-    walk(session, dataset, OnBadFrame::Abort, progress, |session, step| {
-        let Step {
-            sequence: seq,
-            frame: f,
-            ..
-        } = step;
-        let Some(label) = &f.label else {
-            return Ok(());
-        };
-        let results = match session.front(&f.front, Output::ALL)? {
-            FrontOutcome::Segmented(r) => r,
-            FrontOutcome::Skipped(_) => return Ok(()),
-        };
-        let features = &results[0].segmentation.features;
-        let quartiles = (0..planes)
-            .map(|k| plane_quartiles(session.reference(), k, &params, method.name()))
-            .collect::<Result<Vec<_>>>()?;
-        let frame_no = out.frames.len() as u32;
-        let seed = mix(seed ^ mix(frame_no as u64 + 1));
-        let h = f.front.height;
-        let mut picked = Vec::new();
-        for (class, value) in [(1u8, 255u8), (0, 0)] {
-            let mut of: Vec<u32> = (0..label.len() as u32)
-                .filter(|&q| label[q as usize] == value)
-                .collect();
-            let chosen = choose(&mut of, per_frame / 2, seed + class as u64).to_vec();
-            picked.extend(chosen.into_iter().map(|q| (q, class)));
-        }
-        for (q, class) in picked {
-            for (k, (_, plane)) in features.iter().take(planes).enumerate() {
-                let v = plane[q as usize];
-                let (a, c) = quartiles[k];
-                out.columns[k].push(v.min(i32::MAX as u32) as i32);
-                let r = relative(v, a, c).clamp(i32::MIN as i64, i32::MAX as i64);
-                out.columns[planes + k].push(r as i32);
+    walk(
+        session,
+        dataset,
+        OnBadFrame::Abort,
+        progress,
+        |session, step| {
+            let Step {
+                sequence: seq,
+                frame: f,
+                ..
+            } = step;
+            let Some(label) = &f.label else {
+                return Ok(());
+            };
+            let results = match session.front(&f.front, Output::ALL)? {
+                FrontOutcome::Segmented(r) => r,
+                FrontOutcome::Skipped(_) => return Ok(()),
+            };
+            let features = &results[0].segmentation.features;
+            let quartiles = (0..planes)
+                .map(|k| plane_quartiles(session.reference(), k, &params, method.name()))
+                .collect::<Result<Vec<_>>>()?;
+            let frame_no = out.frames.len() as u32;
+            let seed = mix(seed ^ mix(frame_no as u64 + 1));
+            let h = f.front.height;
+            let mut picked = Vec::new();
+            for (class, value) in [(1u8, 255u8), (0, 0)] {
+                let mut of: Vec<u32> = (0..label.len() as u32)
+                    .filter(|&q| label[q as usize] == value)
+                    .collect();
+                let chosen = choose(&mut of, per_frame / 2, seed + class as u64).to_vec();
+                picked.extend(chosen.into_iter().map(|q| (q, class)));
             }
-            out.columns[2 * planes].push(((q / f.front.width) * 1024 / h) as i32);
-            out.labels.push(class);
-            out.frame.push(frame_no);
-        }
-        out.frames.push(format!("{name}/{}/{}", seq.name, f.name));
-        Ok(())
-    })?;
+            for (q, class) in picked {
+                for (k, (_, plane)) in features.iter().take(planes).enumerate() {
+                    let v = plane[q as usize];
+                    let (a, c) = quartiles[k];
+                    out.columns[k].push(v.min(i32::MAX as u32) as i32);
+                    let r = relative(v, a, c).clamp(i32::MIN as i64, i32::MAX as i64);
+                    out.columns[planes + k].push(r as i32);
+                }
+                out.columns[2 * planes].push(((q / f.front.width) * 1024 / h) as i32);
+                out.labels.push(class);
+                out.frame.push(frame_no);
+            }
+            out.frames.push(format!("{name}/{}/{}", seq.name, f.name));
+            Ok(())
+        },
+    )?;
     Ok(out)
 }
 
@@ -208,7 +214,9 @@ mod tests {
         for f in ["a", "b"] {
             png(&root.join(format!("front/{f}.png")), w, h);
             png(&root.join(format!("bottom/{f}.png")), w, h);
-            let label = image::GrayImage::from_fn(w, h, |x, _| image::Luma([if x < w / 2 { 255 } else { 0 }]));
+            let label = image::GrayImage::from_fn(w, h, |x, _| {
+                image::Luma([if x < w / 2 { 255 } else { 0 }])
+            });
             std::fs::create_dir_all(root.join("label")).unwrap();
             label.save(root.join(format!("label/{f}.png"))).unwrap();
         }
@@ -235,11 +243,22 @@ mod tests {
             })
         })
         .unwrap();
-        let want = ["start one", "1/2", "2/2", "done 2", "start two", "1/2", "2/2", "done 2"];
+        let want = [
+            "start one",
+            "1/2",
+            "2/2",
+            "done 2",
+            "start two",
+            "1/2",
+            "2/2",
+            "done 2",
+        ];
         assert_eq!(events, want);
         assert_eq!(got.sets.len(), 2);
         assert_eq!((got.sets[1].floor, got.sets[1].obstacle), (10, 10));
-        assert!(got.sets[0].to_string().ends_with("one — 2 frames, 10 floor and 10 obstacle pixels"));
+        assert!(got.sets[0]
+            .to_string()
+            .ends_with("one — 2 frames, 10 floor and 10 obstacle pixels"));
         assert_eq!(got.samples.len(), 40);
         assert_eq!(got.samples.frames[2], "two/two/a");
         // The same run gives the same samples.

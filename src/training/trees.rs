@@ -250,7 +250,9 @@ impl Fit {
             ),
         ];
         if let Some((acc, bal)) = self.test {
-            lines.push(format!("held-out samples: accuracy {acc:.3}, balanced {bal:.3}"));
+            lines.push(format!(
+                "held-out samples: accuracy {acc:.3}, balanced {bal:.3}"
+            ));
         }
         lines
     }
@@ -290,7 +292,10 @@ mod tests {
                 "training samples: accuracy 0.992, balanced 0.990 (seen in training)",
             ]
         );
-        let fit = Fit { test: Some((0.4461, 0.5)), ..fit };
+        let fit = Fit {
+            test: Some((0.4461, 0.5)),
+            ..fit
+        };
         let lines = fit.lines(Path::new("m.json"), 1.26);
         assert_eq!(lines[2], "held-out samples: accuracy 0.446, balanced 0.500");
         assert!(lines[0].contains("trained in 1.3 s"), "{}", lines[0]);

@@ -100,37 +100,43 @@ fn collect(
         Output::ALL
     };
     let mut out = Vec::new();
-    let bad = walk(session, data, OnBadFrame::Skip, |_, _| {}, |session, step| {
-        let f = step.frame;
-        let FrontOutcome::Segmented(mut results) = session.front(&f.front, output)? else {
-            return Ok(());
-        };
-        let Some(label) = f.label else {
-            return Ok(());
-        };
-        let seg = results.remove(0).segmentation;
-        let planes = if planes.is_empty() {
-            vec![seg.outliers]
-        } else {
-            planes
-                .iter()
-                .map(|name| {
-                    seg.features
-                        .iter()
-                        .find(|(n, _)| n == name)
-                        .map(|(_, p)| p.clone())
-                        .expect("plane exists")
-                })
-                .collect()
-        };
-        out.push(FrameData {
-            label,
-            planes,
-            width: f.front.width as usize,
-            height: f.front.height as usize,
-        });
-        Ok(())
-    })?;
+    let bad = walk(
+        session,
+        data,
+        OnBadFrame::Skip,
+        |_, _| {},
+        |session, step| {
+            let f = step.frame;
+            let FrontOutcome::Segmented(mut results) = session.front(&f.front, output)? else {
+                return Ok(());
+            };
+            let Some(label) = f.label else {
+                return Ok(());
+            };
+            let seg = results.remove(0).segmentation;
+            let planes = if planes.is_empty() {
+                vec![seg.outliers]
+            } else {
+                planes
+                    .iter()
+                    .map(|name| {
+                        seg.features
+                            .iter()
+                            .find(|(n, _)| n == name)
+                            .map(|(_, p)| p.clone())
+                            .expect("plane exists")
+                    })
+                    .collect()
+            };
+            out.push(FrameData {
+                label,
+                planes,
+                width: f.front.width as usize,
+                height: f.front.height as usize,
+            });
+            Ok(())
+        },
+    )?;
     if out.is_empty() {
         return Err(Error::Dataset {
             path: data.root.clone(),
@@ -382,10 +388,18 @@ mod tests {
         let root = std::env::temp_dir().join(format!("groundseg-calibrate-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&root);
         // A grey floor, a red block on the right; frame b's label is the wrong size.
-        let front = |x: u32, y: u32| if x > 40 { [200, 20, 20] } else { [90 + (x * y % 7) as u8, 90, 90] };
+        let front = |x: u32, y: u32| {
+            if x > 40 {
+                [200, 20, 20]
+            } else {
+                [90 + (x * y % 7) as u8, 90, 90]
+            }
+        };
         for f in ["a", "b", "c"] {
             png(&root.join(format!("front/{f}.png")), front);
-            png(&root.join(format!("bottom/{f}.png")), |x, y| [90 + ((x + y) % 5) as u8, 90, 90]);
+            png(&root.join(format!("bottom/{f}.png")), |x, y| {
+                [90 + ((x + y) % 5) as u8, 90, 90]
+            });
             let (w, h) = if f == "b" { (32, 24) } else { (64, 48) };
             std::fs::create_dir_all(root.join("label")).unwrap();
             image::GrayImage::from_fn(w, h, |x, _| image::Luma([if x > 40 { 0 } else { 255 }]))
@@ -399,8 +413,16 @@ mod tests {
         let (_, best) = calibrate(engine, &base, &data, method, Metric::Balanced).unwrap();
         assert_eq!(best.skipped.len(), 1, "{:?}", best.skipped);
         let name = &data.sequences[0].name;
-        assert!(best.skipped[0].starts_with(&format!("{name}/b: ")), "{}", best.skipped[0]);
-        assert!(best.skipped[0].contains("label is 32x24"), "{}", best.skipped[0]);
+        assert!(
+            best.skipped[0].starts_with(&format!("{name}/b: ")),
+            "{}",
+            best.skipped[0]
+        );
+        assert!(
+            best.skipped[0].contains("label is 32x24"),
+            "{}",
+            best.skipped[0]
+        );
         assert!(best.score.total() > 0);
         std::fs::remove_dir_all(root).unwrap();
     }

@@ -19,7 +19,10 @@ use std::path::{Path, PathBuf};
 /// .toml name, neither one an input, both writable. Returns the report's
 /// path (the parameter file's, ending in .md).
 pub fn check_outputs(out: &Path, inputs: &[&Path]) -> Result<PathBuf> {
-    if !out.extension().is_some_and(|e| e.eq_ignore_ascii_case("toml")) {
+    if !out
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("toml"))
+    {
         let why = format!(
             "{}: the parameter file is TOML; give it a .toml name (its report goes beside it as .md)",
             out.display()
@@ -225,7 +228,12 @@ mod tests {
         );
         let md = r.markdown();
         assert!(md.starts_with("# Calibration of hsv-outlier\n\nChosen on `scenes/patchwork` for balanced accuracy: iqr_factor = 1, max_outliers = 12.\n\n"));
-        assert!(md.ends_with("| scenes/patchwork (calibration set) | calibrated | 0.800 | 0.792 | 0.600 |\n"), "{md}");
+        assert!(
+            md.ends_with(
+                "| scenes/patchwork (calibration set) | calibrated | 0.800 | 0.792 | 0.600 |\n"
+            ),
+            "{md}"
+        );
         assert!(!md.contains("could not be used"));
     }
 
@@ -246,7 +254,10 @@ mod tests {
         assert!(e.to_string().contains("give it a .toml name"), "{e}");
         let e = check_outputs(&dir.join("p.toml"), &[dir.join("p.md").as_path()]).unwrap_err();
         assert!(e.to_string().contains("is also an input"), "{e}");
-        assert_eq!(check_outputs(&dir.join("p.TOML"), &[]).unwrap(), dir.join("p.md"));
+        assert_eq!(
+            check_outputs(&dir.join("p.TOML"), &[]).unwrap(),
+            dir.join("p.md")
+        );
         let best = Calibrated {
             params: Params::default(),
             score: Score::default(),
@@ -259,9 +270,15 @@ mod tests {
         };
         let text = parameter_file(&best, &data, Method::parse("hsv-outlier").unwrap()).unwrap();
         let (header, body) = text.split_once('\n').unwrap();
-        assert_eq!(header, "# groundseg calibrate --dataset a b --method hsv-outlier: iqr_factor = 2");
+        assert_eq!(
+            header,
+            "# groundseg calibrate --dataset a b --method hsv-outlier: iqr_factor = 2"
+        );
         let back: Params = toml::from_str(body).unwrap();
-        assert_eq!(toml::to_string(&back).unwrap(), toml::to_string(&Params::default()).unwrap());
+        assert_eq!(
+            toml::to_string(&back).unwrap(),
+            toml::to_string(&Params::default()).unwrap()
+        );
         std::fs::remove_dir_all(dir).unwrap();
     }
 }

@@ -47,7 +47,10 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let base = a.engine.params()?;
     let engine = a.engine.open()?;
     let backend = engine.backend_name();
-    eprintln!("backend: {backend}; calibrating {method} on {}", a.dataset.display());
+    eprintln!(
+        "backend: {backend}; calibrating {method} on {}",
+        a.dataset.display()
+    );
     let (engine, best) = calibrate(engine, &base, &data, method, metric)?;
     for s in &best.skipped {
         eprintln!("skipped {s}");
@@ -55,7 +58,15 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     groundseg::files::write_text(out, &parameter_file(&best, &data, method)?)?;
     println!("{method}: {}", best.summary);
     println!("wrote {}", out.display());
-    let (_, report) = Report::score(engine, &base, &best, &data, test_data.as_ref(), method, metric)?;
+    let (_, report) = Report::score(
+        engine,
+        &base,
+        &best,
+        &data,
+        test_data.as_ref(),
+        method,
+        metric,
+    )?;
     for line in report.lines() {
         println!("{line}");
     }

@@ -28,7 +28,7 @@ pub struct Args {
 
 /// Runs `cnn-data`.
 pub fn run(a: Args) -> anyhow::Result<()> {
-    let sets: Vec<Dataset> = a.dataset.iter().map(|p| Dataset::open(p)).collect::<Result<_, _>>()?;
+    let sets = Dataset::open_all(&a.dataset)?;
     let mut inputs: Vec<&Path> = a.dataset.iter().map(PathBuf::as_path).collect();
     inputs.extend(a.params.as_deref());
     check_not_input("out", &a.out, &inputs)?;

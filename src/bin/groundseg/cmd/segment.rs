@@ -58,7 +58,13 @@ fn check_outputs(a: &Args) -> anyhow::Result<Option<OutputDir>> {
                 }
             }
             // Staged and swapped whole: no plane of an earlier method stays.
-            Some(OutputDir::stage("features", dir, OutputKind::Features, false, &inputs)?)
+            Some(OutputDir::stage(
+                "features",
+                dir,
+                OutputKind::Features,
+                false,
+                &inputs,
+            )?)
         }
         None => None,
     };
@@ -76,7 +82,11 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let mut session = Session::new(engine, &[a.method]);
     session.observe_bottom_files(&a.bottom)?;
     eprintln!("backend: {}", session.engine().backend_name());
-    let output = if a.features.is_some() { Output::ALL } else { Output::MASK };
+    let output = if a.features.is_some() {
+        Output::ALL
+    } else {
+        Output::MASK
+    };
     let seg = session.segment_one(&front, output)?;
     save_mask(&a.out, seg.width, seg.height, &seg.mask)?;
     if let Some(o) = &a.overlay {

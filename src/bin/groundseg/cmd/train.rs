@@ -5,7 +5,9 @@ use crate::args::{BackendArg, EngineArgs};
 use groundseg::dataset::Dataset;
 use groundseg::learn::samples::Samples;
 use groundseg::training::sampling::{sample_datasets, Progress};
-use groundseg::training::trees::{check_model_out, export_csv, feature_method, train, Fit, Trainer};
+use groundseg::training::trees::{
+    check_model_out, export_csv, feature_method, train, Fit, Trainer,
+};
 use groundseg::Session;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -91,12 +93,13 @@ impl Args {
     }
 }
 
-fn open_all(paths: &[PathBuf]) -> anyhow::Result<Vec<Dataset>> {
-    Ok(paths.iter().map(|p| Dataset::open(p)).collect::<Result<_, _>>()?)
-}
-
 /// Samples `sets` with a progress bar and a summary line each, `what` (train, test) first.
-fn sample(session: &mut Session, sets: &[Dataset], a: &Args, what: &str) -> anyhow::Result<Samples> {
+fn sample(
+    session: &mut Session,
+    sets: &[Dataset],
+    a: &Args,
+    what: &str,
+) -> anyhow::Result<Samples> {
     let mut bar = indicatif::ProgressBar::hidden();
     let sampled = sample_datasets(session, sets, a.samples as usize, a.seed, |p| match p {
         Progress::Start(ds) => {
@@ -118,10 +121,15 @@ fn sample(session: &mut Session, sets: &[Dataset], a: &Args, what: &str) -> anyh
 pub fn run(a: Args) -> anyhow::Result<()> {
     let trainer = a.trainer();
     let out = a.out.as_path();
-    let mut inputs: Vec<&Path> = a.dataset.iter().chain(&a.test).map(PathBuf::as_path).collect();
+    let mut inputs: Vec<&Path> = a
+        .dataset
+        .iter()
+        .chain(&a.test)
+        .map(PathBuf::as_path)
+        .collect();
     inputs.extend(a.params.as_deref());
     check_model_out(out, &inputs)?;
-    let (train_sets, test_sets) = (open_all(&a.dataset)?, open_all(&a.test)?);
+    let (train_sets, test_sets) = (Dataset::open_all(&a.dataset)?, Dataset::open_all(&a.test)?);
     let engine = a.engine().open()?;
     let params = engine.params().clone();
     eprintln!("backend: {}", engine.backend_name());
