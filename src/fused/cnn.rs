@@ -6,6 +6,7 @@
 //! of an integer sum does not change it, and every sum stays below 2^26
 //! (`learn::cnn`), so the results are the twin's, word for word.
 
+use super::simd::avx2_build;
 use crate::cpu::conv::Params;
 use crate::cpu::{cnn_expand, cnn_input};
 use rayon::prelude::*;
@@ -117,19 +118,19 @@ pub fn run_build(p: &Params, a: &[u32], b: &[u32], weights: &[u32], out: &mut [u
         });
 }
 
-/// `channel` compiled for AVX2 (8 i32 lanes a multiply), chosen at run time.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,bmi1,bmi2,fma,lzcnt,popcnt")]
-unsafe fn channel_avx2(
-    p: &Params,
-    a: &[u32],
-    b: &[u32],
-    weights: &[u32],
-    o: u32,
-    out: &mut [u32],
-    split: bool,
-) {
-    channel(p, a, b, weights, o, out, split)
+avx2_build! {
+    /// `channel` compiled for AVX2 (8 i32 lanes a multiply), chosen at run time.
+    unsafe fn channel_avx2(
+        p: &Params,
+        a: &[u32],
+        b: &[u32],
+        weights: &[u32],
+        o: u32,
+        out: &mut [u32],
+        split: bool,
+    ) {
+        channel(p, a, b, weights, o, out, split)
+    }
 }
 
 /// The output columns x whose sample s·x + d (d = kx − pad) lies in 0..side.

@@ -6,6 +6,7 @@
 //! column counts slid down the rows of a strip and a run along the row,
 //! the border replicated as everywhere (docs/SPEC.md, "The fused CPU path").
 
+use super::strips::Strips;
 use crate::cpu::colour::rgb_word;
 use rayon::prelude::*;
 
@@ -106,69 +107,54 @@ pub fn run(
         .enumerate()
         .for_each(|(y, e)| edge_row(grey, width, height, y, t2, e));
     let r = (spec.window as usize - 1) / 2;
-    let rows = strip_rows(height, spec.window as usize);
+    let strips = Strips::new(height, 4 * spec.window as usize);
     let edges = &ws.edges;
-    let mut edgeness = edgeness.map(|e| e.chunks_mut(rows * width));
-    let (fence, max, mut mask, mut counts) = match tested {
-        Some(t) => (
-            Some(t.fence),
-            t.max_outliers,
-            Some(t.mask.chunks_mut(rows * width)),
-            t.counts.map(|c| c.chunks_mut(rows * width)),
-        ),
+    let (fence, max, mask, counts) = match tested {
+        Some(t) => (Some(t.fence), t.max_outliers, Some(t.mask), t.counts),
         None => (None, 0, None, None),
     };
-    let mut jobs = Vec::new();
-    for y0 in (0..height).step_by(rows) {
-        let e = edgeness.as_mut().and_then(|c| c.next());
-        let m = mask.as_mut().and_then(|c| c.next());
-        let c = counts.as_mut().and_then(|c| c.next());
-        jobs.push((y0, e, m, c));
-    }
-    jobs.into_par_iter().for_each(|(y0, mut e, mut m, mut c)| {
-        let y1 = (y0 + rows).min(height);
-        let mut columns = vec![0u16; width];
-        let clamp = |y: isize| y.clamp(0, height as isize - 1) as usize;
-        for j in y0 as isize - r as isize..=y0 as isize + r as isize {
-            for (col, &v) in columns.iter_mut().zip(&edges[clamp(j) * width..][..width]) {
-                *col += v as u16;
-            }
-        }
-        let mut row = vec![0u32; width];
-        for y in y0..y1 {
-            if y > y0 {
-                let enter = &edges[clamp(y as isize + r as isize) * width..][..width];
-                let leave = &edges[clamp(y as isize - r as isize - 1) * width..][..width];
-                for ((col, &a), &b) in columns.iter_mut().zip(enter).zip(leave) {
-                    *col = *col + a as u16 - b as u16;
+    let jobs = strips
+        .parts(width, edgeness)
+        .zip(strips.parts(width, mask))
+        .zip(strips.parts(width, counts));
+    strips
+        .jobs(jobs)
+        .for_each(|(rows, ((mut e, mut m), mut c))| {
+            let (y0, y1) = (rows.start, rows.end);
+            let mut columns = vec![0u16; width];
+            let clamp = |y: isize| y.clamp(0, height as isize - 1) as usize;
+            for j in y0 as isize - r as isize..=y0 as isize + r as isize {
+                for (col, &v) in columns.iter_mut().zip(&edges[clamp(j) * width..][..width]) {
+                    *col += v as u16;
                 }
             }
-            window_row(&columns, r, &mut row);
-            let at = (y - y0) * width;
-            if let Some(e) = e.as_deref_mut() {
-                e[at..at + width].copy_from_slice(&row);
-            }
-            if let (Some([lo, hi]), Some(m)) = (fence, m.as_deref_mut()) {
-                let m = &mut m[at..at + width];
-                let mut c = c.as_deref_mut().map(|c| &mut c[at..at + width]);
-                for (x, &v) in row.iter().enumerate() {
-                    let fails = u32::from(v < lo || v > hi);
-                    m[x] = if fails <= max { 255 } else { 0 };
-                    if let Some(c) = c.as_deref_mut() {
-                        c[x] = fails;
+            let mut row = vec![0u32; width];
+            for y in y0..y1 {
+                if y > y0 {
+                    let enter = &edges[clamp(y as isize + r as isize) * width..][..width];
+                    let leave = &edges[clamp(y as isize - r as isize - 1) * width..][..width];
+                    for ((col, &a), &b) in columns.iter_mut().zip(enter).zip(leave) {
+                        *col = *col + a as u16 - b as u16;
+                    }
+                }
+                window_row(&columns, r, &mut row);
+                let at = (y - y0) * width;
+                if let Some(e) = e.as_deref_mut() {
+                    e[at..at + width].copy_from_slice(&row);
+                }
+                if let (Some([lo, hi]), Some(m)) = (fence, m.as_deref_mut()) {
+                    let m = &mut m[at..at + width];
+                    let mut c = c.as_deref_mut().map(|c| &mut c[at..at + width]);
+                    for (x, &v) in row.iter().enumerate() {
+                        let fails = u32::from(v < lo || v > hi);
+                        m[x] = if fails <= max { 255 } else { 0 };
+                        if let Some(c) = c.as_deref_mut() {
+                            c[x] = fails;
+                        }
                     }
                 }
             }
-        }
-    });
-}
-
-/// Rows of each strip: one strip a thread, each at least four windows high.
-fn strip_rows(height: usize, window: usize) -> usize {
-    let strips = rayon::current_num_threads()
-        .min(height.div_ceil(4 * window))
-        .max(1);
-    height.div_ceil(strips)
+        });
 }
 
 /// Row y's edge bits: 1 where gx² + gy² ≥ T².

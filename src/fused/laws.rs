@@ -22,6 +22,8 @@
 //! ≤ 961·65 280, maps ≤ 2·that < 2^27: all in u32.
 
 use super::fences::Divider;
+use super::simd::avx2_build;
+use super::strips::Strips;
 use crate::cpu::laws_combine::{ratio256, PAIRS};
 use crate::cpu::laws_filter::LAWS;
 use rayon::prelude::*;
@@ -118,56 +120,42 @@ pub fn run(
             }
         });
     let radius = (spec.window as usize).div_ceil(2);
-    let strips = rayon::current_num_threads()
-        .min(height.div_ceil(4 * radius.max(1)))
-        .max(1);
-    let rows = height.div_ceil(strips);
-    let strips = height.div_ceil(rows);
-    ws.strips
-        .resize_with(strips.max(ws.strips.len()), Scratch::default);
+    let strips = Strips::new(height, 4 * radius.max(1));
     let grey = &ws.grey;
     let avx2 = !portable && super::avx2_enabled();
     let (fences, max, counts, mask) = match tested {
         Some(t) => (Some(t.fences), t.max_outliers, t.counts, Some(t.mask)),
         None => (None, 0, None, None),
     };
-    type Job<'a> = (
-        usize,
-        &'a mut Scratch,
-        Option<&'a mut [u8]>,
-        Option<&'a mut [u32]>,
-    );
-    let mut jobs: Vec<Job> = Vec::new();
-    let mut mask = mask.map(|m| m.chunks_mut(rows * width));
-    let mut counts = counts.map(|c| c.chunks_mut(rows * width));
-    for (i, scratch) in ws.strips.iter_mut().take(strips).enumerate() {
-        let m = mask.as_mut().and_then(|m| m.next());
-        let c = counts.as_mut().and_then(|c| c.next());
-        jobs.push((i * rows, scratch, m, c));
-    }
-    jobs.into_par_iter().for_each(|(y0, scratch, m, c)| {
-        let mut out = StripOut {
-            maps,
-            fences: fences.as_ref(),
-            max,
-            mask: m,
-            counts: c,
-        };
-        let y1 = (y0 + rows).min(height);
-        let frame = Frame {
-            grey,
-            width,
-            height,
-        };
-        #[cfg(target_arch = "x86_64")]
-        if avx2 {
-            // SAFETY: the CPU has AVX2 (checked at run time above).
-            unsafe { strip_avx2(spec, &frame, y0, y1, scratch, &mut out) };
-            return;
-        }
-        let _ = avx2;
-        strip(spec, &frame, y0, y1, scratch, &mut out);
-    });
+    let jobs = strips
+        .scratches(&mut ws.strips)
+        .zip(strips.parts(width, mask))
+        .zip(strips.parts(width, counts));
+    strips
+        .jobs(jobs)
+        .for_each(|(rows, ((scratch, mask), counts))| {
+            let mut out = StripOut {
+                maps,
+                fences: fences.as_ref(),
+                max,
+                mask,
+                counts,
+            };
+            let (y0, y1) = (rows.start, rows.end);
+            let frame = Frame {
+                grey,
+                width,
+                height,
+            };
+            #[cfg(target_arch = "x86_64")]
+            if avx2 {
+                // SAFETY: the CPU has AVX2 (checked at run time above).
+                unsafe { strip_avx2(spec, &frame, y0, y1, scratch, &mut out) };
+                return;
+            }
+            let _ = avx2;
+            strip(spec, &frame, y0, y1, scratch, &mut out);
+        });
 }
 
 struct Frame<'a> {
@@ -184,17 +172,18 @@ struct StripOut<'a, 'b> {
     counts: Option<&'a mut [u32]>,
 }
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,bmi1,bmi2,fma,lzcnt,popcnt")]
-unsafe fn strip_avx2(
-    spec: &LawsSpec,
-    frame: &Frame,
-    y0: usize,
-    y1: usize,
-    s: &mut Scratch,
-    out: &mut StripOut,
-) {
-    strip(spec, frame, y0, y1, s, out)
+avx2_build! {
+    /// `strip` in AVX2 code.
+    unsafe fn strip_avx2(
+        spec: &LawsSpec,
+        frame: &Frame,
+        y0: usize,
+        y1: usize,
+        s: &mut Scratch,
+        out: &mut StripOut,
+    ) {
+        strip(spec, frame, y0, y1, s, out)
+    }
 }
 
 fn clamp(v: isize, n: usize) -> usize {

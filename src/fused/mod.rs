@@ -18,15 +18,12 @@ pub mod edges;
 pub mod fences;
 pub mod laws;
 pub mod pixels;
+pub mod simd;
+pub mod strips;
 pub mod trees;
 
 use colour::ColourSpec;
-
-/// Whether the fused passes run their AVX2 builds: the CPU has AVX2 and
-/// `GROUNDSEG_SIMD=0` does not keep them portable.
-pub fn avx2_enabled() -> bool {
-    colour::simd_allowed() && colour::avx2_detected()
-}
+pub use simd::avx2_enabled;
 
 /// Index of a buffer in a plan (as `plan::BufId`).
 pub type BufId = usize;
