@@ -58,8 +58,9 @@ impl Workspace {
     }
 }
 
-/// The frame's channel planes, its strips (one a thread, each at least
-/// four windows high) and a scratch a strip.
+/// The frame's channel planes (of its blur, when the spec asks for one),
+/// its strips (one a thread, at most one per four windows' rows) and a
+/// scratch a strip.
 pub(super) fn prepare<'w>(
     prepared: &Prepared,
     rgb: &[u32],
