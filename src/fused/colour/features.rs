@@ -98,7 +98,7 @@ pub(super) fn feature_row<const L: usize>(
         let q = y * width + x;
         if let Some(stats) = stats {
             let counts = win.iter().take(bins).map(|&k| k as u32);
-            let [mean16, std16, ent] = window_stats::stats(p.area, s1, s2, counts, &p.nlogn[..]);
+            let [mean16, std16, ent] = stats_out_of_line(p.area, s1, s2, counts, &p.nlogn[..]);
             put(stats, q, mean16);
             put(stats, n + q, std16);
             put(stats, 2 * n + q, ent);
@@ -122,4 +122,21 @@ pub(super) fn feature_row<const L: usize>(
             }
         }
     });
+}
+
+/// `window_stats::stats`, kept out of line in both builds (as it was before
+/// the colour pass was split into files): inlined into the AVX2 strip
+/// pass, it cost that build's mask runs 0.6 % more instructions a frame
+/// (cachegrind, 640x360 hsv-outlier; register spills in the window slide),
+/// and the strips' dispatch holds the mask, features and distributions
+/// paths in one function.
+#[inline(never)]
+fn stats_out_of_line(
+    area: u32,
+    s1: u32,
+    s2: u32,
+    counts: impl Iterator<Item = u32>,
+    nlogn: &[u32],
+) -> [u32; 3] {
+    window_stats::stats(area, s1, s2, counts, nlogn)
 }

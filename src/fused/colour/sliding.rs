@@ -18,7 +18,9 @@ pub(super) struct Row<'a, const L: usize> {
 
 impl<const L: usize> Row<'_, L> {
     /// The window counts and sums of every pixel of the row, slid along it
-    /// (a loop of plain adds over arrays, which the compiler vectorises).
+    /// (a loop of plain adds over arrays, which the compiler vectorises;
+    /// the lanes by index, as the slide's lanes below).
+    #[allow(clippy::needless_range_loop)]
     #[inline(always)]
     pub(super) fn windows(&self, counts: &mut [[u16; L]], s1: &mut [u32], s2: &mut [u32]) {
         let d = 2 * self.r + 1;
