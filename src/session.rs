@@ -290,7 +290,7 @@ mod tests {
         assert_eq!(ulrich.bottoms_kept(5), 5..5);
     }
 
-    use super::{vote, Engine, Method, Session};
+    use super::vote;
     use std::collections::VecDeque;
 
     #[test]
