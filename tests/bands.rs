@@ -3,10 +3,14 @@
 //! either side, and gives what the whole frame gives, word for word: every
 //! row-local method and bottom family on every backend, against the
 //! oracle run whole (the learned methods' row position included); the
-//! network, not row-local, refused by name;
-//! and a 4096x2160 frame on the GPU, over lavapipe's 128 MiB binding limit.
+//! network, not row-local, refused by name; one test per backend
+//! (`bands::front_frames_in_row_bands_equal_the_frame_whole::gpu`). The
+//! heavy tier (`--ignored`) adds a 4096x2160 frame on the GPU, over
+//! lavapipe's 128 MiB binding limit, and a 4096x4096 frame on the oracle.
 
-use crate::support::{assert_segmentations_equal, candidates, gpu_engine, oracle, random_frame};
+use crate::support::{
+    assert_segmentations_equal, gpu_engine, oracle, per_backend, random_frame, BackendKind,
+};
 use groundseg::engine::{Output, WHOLE_PLAN_BYTES};
 use groundseg::methods::{build_plan, PlanKey, Role};
 use groundseg::{Engine, Family, Frame, Method, Params, Reference};
@@ -28,13 +32,10 @@ fn sizes(width: u32, height: u32, role: Role, params: &Params) -> (u64, u64) {
     (most.unwrap(), plan.bytes())
 }
 
-/// Every backend, the oracle first, each holding at most `limit` bytes in
-/// one buffer.
-fn limited(params: &Params, limit: u64) -> Vec<Engine> {
-    std::iter::once(oracle(params))
-        .chain(candidates(params))
-        .map(|e| e.with_buffer_limit(limit))
-        .collect()
+/// Backend `kind` holding at most `limit` bytes in one buffer (None only
+/// for a GPU skipped under ALLOW_NO_GPU=1).
+fn limited(kind: BackendKind, params: &Params, limit: u64) -> Option<Engine> {
+    crate::support::engine(kind, params).map(|e| e.with_buffer_limit(limit))
 }
 
 const BAND: u32 = 90;
@@ -58,119 +59,121 @@ fn band_params() -> Vec<Params> {
     ]
 }
 
-#[test]
-fn bottom_frames_in_row_bands_equal_the_frame_whole() {
-    let (front, bottom) = frames();
-    for params in band_params() {
-        let mut whole = oracle(&params);
-        for family in Family::BOTTOM {
-            let role = Role::Bottom(family);
-            let limit = largest(bottom.width, BAND, role, &params);
-            let expected = whole.bottom_features(&bottom, family).unwrap();
-            for mut e in limited(&params, limit) {
-                let case = format!(
-                    "{} bottom {} w{}",
-                    e.backend_name(),
-                    family.name(),
-                    params.window
-                );
-                let rows = e.band_rows(bottom.width, bottom.height, role).unwrap();
-                assert!(
-                    rows.is_some_and(|r| r < bottom.height),
-                    "{case}: runs in bands"
-                );
-                let got = e.bottom_features(&bottom, family).unwrap();
-                assert_eq!(expected.features, got.features, "{case}: distributions");
+per_backend! { every
+    fn bottom_frames_in_row_bands_equal_the_frame_whole(kind) {
+        let (front, bottom) = frames();
+        for params in band_params() {
+            let mut whole = oracle(&params);
+            for family in Family::BOTTOM {
+                let role = Role::Bottom(family);
+                let limit = largest(bottom.width, BAND, role, &params);
+                let expected = whole.bottom_features(&bottom, family).unwrap();
+                if let Some(mut e) = limited(kind, &params, limit) {
+                    let case = format!(
+                        "{} bottom {} w{}",
+                        e.backend_name(),
+                        family.name(),
+                        params.window
+                    );
+                    let rows = e.band_rows(bottom.width, bottom.height, role).unwrap();
+                    assert!(
+                        rows.is_some_and(|r| r < bottom.height),
+                        "{case}: runs in bands"
+                    );
+                    let got = e.bottom_features(&bottom, family).unwrap();
+                    assert_eq!(expected.features, got.features, "{case}: distributions");
+                    assert_eq!(
+                        (
+                            &expected.whole_hist,
+                            expected.gradient_sum,
+                            expected.edge_pixels,
+                            &expected.map_sums
+                        ),
+                        (
+                            &got.whole_hist,
+                            got.gradient_sum,
+                            got.edge_pixels,
+                            &got.map_sums
+                        ),
+                        "{case}: summaries"
+                    );
+                }
+            }
+            // Ulrich's trapezoid, from the blurred channel plane in bands.
+            let role = Role::Bottom(Family::Ulrich);
+            let limit = largest(front.width, BAND, role, &params);
+            let mut expected = Reference::new(3);
+            whole.observe_front(&mut expected, &front).unwrap();
+            if let Some(mut e) = limited(kind, &params, limit) {
+                assert!(e
+                    .band_rows(front.width, front.height, role)
+                    .unwrap()
+                    .is_some());
+                let mut got = Reference::new(3);
+                e.observe_front(&mut got, &front).unwrap();
                 assert_eq!(
-                    (
-                        &expected.whole_hist,
-                        expected.gradient_sum,
-                        expected.edge_pixels,
-                        &expected.map_sums
-                    ),
-                    (
-                        &got.whole_hist,
-                        got.gradient_sum,
-                        got.edge_pixels,
-                        &got.map_sums
-                    ),
-                    "{case}: summaries"
+                    expected.trapezoids(),
+                    got.trapezoids(),
+                    "{}",
+                    e.backend_name()
                 );
             }
-        }
-        // Ulrich's trapezoid, from the blurred channel plane in bands.
-        let role = Role::Bottom(Family::Ulrich);
-        let limit = largest(front.width, BAND, role, &params);
-        let mut expected = Reference::new(3);
-        whole.observe_front(&mut expected, &front).unwrap();
-        for mut e in limited(&params, limit) {
-            assert!(e
-                .band_rows(front.width, front.height, role)
-                .unwrap()
-                .is_some());
-            let mut got = Reference::new(3);
-            e.observe_front(&mut got, &front).unwrap();
-            assert_eq!(
-                expected.trapezoids(),
-                got.trapezoids(),
-                "{}",
-                e.backend_name()
-            );
         }
     }
 }
 
-#[test]
-fn front_frames_in_row_bands_equal_the_frame_whole() {
-    let (front, bottom) = frames();
-    for params in band_params() {
-        let mut whole = oracle(&params);
-        let mut reference = Reference::new(params.bottom_history as usize);
-        whole
-            .observe_bottom(&mut reference, &bottom, &Family::BOTTOM)
-            .unwrap();
-        whole.observe_front(&mut reference, &front).unwrap();
-        // Every method, the learned ones with random trees on position
-        // features among them, except the networks (not row-local:
-        // refused below).
-        for method in crate::support::methods_for(&params) {
-            if method.name().starts_with("cnn") {
-                continue;
-            }
-            let role = Role::Front(method);
-            let limit = largest(front.width, BAND, role, &params);
-            let expected = whole
-                .segment(&front, &reference, method, Output::ALL)
+per_backend! { every
+    fn front_frames_in_row_bands_equal_the_frame_whole(kind) {
+        let (front, bottom) = frames();
+        for params in band_params() {
+            let mut whole = oracle(&params);
+            let mut reference = Reference::new(params.bottom_history as usize);
+            whole
+                .observe_bottom(&mut reference, &bottom, &Family::BOTTOM)
                 .unwrap();
-            for mut e in limited(&params, limit) {
-                let case = format!("{} {method} w{}", e.backend_name(), params.window);
-                let rows = e.band_rows(front.width, front.height, role).unwrap();
-                assert!(
-                    rows.is_some_and(|r| r < front.height),
-                    "{case}: runs in bands"
-                );
-                for output in [Output::MASK, Output::COUNTS, Output::ALL] {
-                    let got = e.segment(&front, &reference, method, output).unwrap();
-                    let mut want = expected.clone();
-                    if !output.counts {
-                        want.outliers.clear();
-                    }
-                    if !output.features {
-                        want.features.clear();
-                    }
-                    assert_segmentations_equal(&format!("{case} {output:?}"), &want, &got);
+            whole.observe_front(&mut reference, &front).unwrap();
+            // Every method, the learned ones with random trees on position
+            // features among them, except the networks (not row-local:
+            // refused below).
+            for method in crate::support::methods_for(&params) {
+                if method.name().starts_with("cnn") {
+                    continue;
                 }
-                // A batch of banded frames is the frames one by one.
-                let other = random_frame(33, front.width, front.height, 3);
-                let alone = whole
-                    .segment(&other, &reference, method, Output::ALL)
+                let role = Role::Front(method);
+                let limit = largest(front.width, BAND, role, &params);
+                let expected = whole
+                    .segment(&front, &reference, method, Output::ALL)
                     .unwrap();
-                let batch = e
-                    .segment_batch(&[&front, &other], &reference, method, Output::ALL)
-                    .unwrap();
-                assert_eq!(batch.len(), 2);
-                assert_segmentations_equal(&format!("{case} batch 0"), &expected, &batch[0]);
-                assert_segmentations_equal(&format!("{case} batch 1"), &alone, &batch[1]);
+                if let Some(mut e) = limited(kind, &params, limit) {
+                    let case = format!("{} {method} w{}", e.backend_name(), params.window);
+                    let rows = e.band_rows(front.width, front.height, role).unwrap();
+                    assert!(
+                        rows.is_some_and(|r| r < front.height),
+                        "{case}: runs in bands"
+                    );
+                    for output in [Output::MASK, Output::COUNTS, Output::ALL] {
+                        let got = e.segment(&front, &reference, method, output).unwrap();
+                        let mut want = expected.clone();
+                        if !output.counts {
+                            want.outliers.clear();
+                        }
+                        if !output.features {
+                            want.features.clear();
+                        }
+                        assert_segmentations_equal(&format!("{case} {output:?}"), &want, &got);
+                    }
+                    // A batch of banded frames is the frames one by one.
+                    let other = random_frame(33, front.width, front.height, 3);
+                    let alone = whole
+                        .segment(&other, &reference, method, Output::ALL)
+                        .unwrap();
+                    let batch = e
+                        .segment_batch(&[&front, &other], &reference, method, Output::ALL)
+                        .unwrap();
+                    assert_eq!(batch.len(), 2);
+                    assert_segmentations_equal(&format!("{case} batch 0"), &expected, &batch[0]);
+                    assert_segmentations_equal(&format!("{case} batch 1"), &alone, &batch[1]);
+                }
             }
         }
     }
@@ -226,6 +229,7 @@ fn fast_whole(
 }
 
 #[test]
+#[ignore = "heavy: a 4096x4096 frame on the scalar reference (about 55 s, 2 cores); the band cases above cover bands on every backend"]
 fn a_4096_by_4096_frame_in_bands_on_the_oracle_equals_the_fast_path() {
     // The largest frame the engine takes, on the oracle in bands of 64 MiB
     // buffers (its memory bounded by them), against the fused pass whole.
@@ -270,6 +274,7 @@ fn a_4096_by_4096_frame_in_bands_on_the_oracle_equals_the_fast_path() {
 }
 
 #[test]
+#[ignore = "heavy: a 4096x2160 frame over lavapipe's binding limit (about 50 s, 2 cores); the band cases above cover bands on every backend"]
 fn a_4096_by_2160_frame_on_the_gpu_equals_the_fast_path() {
     let params = Params::default();
     let Some(mut gpu) = gpu_engine(params.clone()) else {

@@ -1,9 +1,10 @@
 //! Values worked out by hand on tiny images, checked on every backend of
-//! the harness (the scalar reference and each candidate). Together with the
+//! the harness (the scalar reference and each candidate), one test per
+//! backend (`by_hand::bin_boundaries::gpu`). Together with the
 //! exactness tests, a change of any constant in a kernel, on either side,
 //! fails a test.
 
-use crate::support::every_backend;
+use crate::support::{oracle, per_backend, BackendKind};
 use groundseg::cpu::{colour, laws_combine, laws_filter, sobel};
 use groundseg::frame::pack;
 use groundseg::{Frame, FrontOutcome, Method, Output, Params, Session};
@@ -24,13 +25,23 @@ fn feature<'a>(seg: &'a groundseg::Segmentation, name: &str) -> &'a [u32] {
         .1
 }
 
-/// The segmentation with every feature, on every backend; the backends
-/// must agree exactly, and the scalar reference's result is returned for
-/// the hand-worked checks.
-fn inspect(front: &Frame, bottom: &Frame, method: &str, params: Params) -> groundseg::Segmentation {
+/// The segmentation with every feature, on the scalar reference and on
+/// backend `kind`; the two must agree exactly, and `kind`'s result (the
+/// reference's where a GPU is skipped) is returned for the hand-worked checks.
+fn inspect(
+    kind: BackendKind,
+    front: &Frame,
+    bottom: &Frame,
+    method: &str,
+    params: Params,
+) -> groundseg::Segmentation {
     let method = Method::parse(method).unwrap();
     let mut results = Vec::new();
-    for engine in every_backend(&params) {
+    let mut engines = vec![oracle(&params)];
+    if kind != BackendKind::Reference {
+        engines.extend(crate::support::engine(kind, &params));
+    }
+    for engine in engines {
         let name = engine.backend_name();
         let mut session = Session::new(engine, &[method]);
         session.observe_bottom(bottom).unwrap();
@@ -44,94 +55,99 @@ fn inspect(front: &Frame, bottom: &Frame, method: &str, params: Params) -> groun
         assert_eq!(first.features, seg.features, "{method}: features on {name}");
         assert_eq!(first.mask, seg.mask, "{method}: mask on {name}");
     }
-    results.swap_remove(0).1
+    results.pop().expect("the reference ran").1
 }
 
 /// The 3x3 image of the worked example in docs/SPEC.md.
 const IMAGE: [u8; 9] = [10, 200, 30, 140, 50, 250, 0, 128, 127];
 
-#[test]
-fn window_histogram_3x3() {
-    let f = grey_frame(3, &IMAGE);
-    let seg = inspect(
-        &f,
-        &f,
-        "hsv-outlier",
-        Params {
-            window: 3,
-            bins: 2,
-            ..Params::default()
-        },
-    );
-    // Centre: the whole image; values below 128 in bin 0.
-    assert_eq!(feature(&seg, "V bin 0")[4], 5);
-    assert_eq!(feature(&seg, "V bin 1")[4], 4);
-    // Corner (0,0), replicate border: (0,0) x4, (1,0) x2, (0,1) x2, (1,1) x1.
-    assert_eq!(feature(&seg, "V bin 0")[0], 5); // 10 x4, 50 x1
-    assert_eq!(feature(&seg, "V bin 1")[0], 4); // 200 x2, 140 x2
-                                                // Corner (2,2): 127 x4, 128 x2, 250 x2, 50 x1.
-    assert_eq!(feature(&seg, "V bin 0")[8], 5);
-    assert_eq!(feature(&seg, "V bin 1")[8], 4);
-    // Grey pixels: H and S are 0 everywhere, all nine in bin 0.
-    assert!(feature(&seg, "H bin 0").iter().all(|&c| c == 9));
-    assert!(feature(&seg, "S bin 1").iter().all(|&c| c == 0));
+per_backend! { every
+    fn window_histogram_3x3(kind) {
+        let f = grey_frame(3, &IMAGE);
+        let seg = inspect(
+            kind,
+            &f,
+            &f,
+            "hsv-outlier",
+            Params {
+                window: 3,
+                bins: 2,
+                ..Params::default()
+            },
+        );
+        // Centre: the whole image; values below 128 in bin 0.
+        assert_eq!(feature(&seg, "V bin 0")[4], 5);
+        assert_eq!(feature(&seg, "V bin 1")[4], 4);
+        // Corner (0,0), replicate border: (0,0) x4, (1,0) x2, (0,1) x2, (1,1) x1.
+        assert_eq!(feature(&seg, "V bin 0")[0], 5); // 10 x4, 50 x1
+        assert_eq!(feature(&seg, "V bin 1")[0], 4); // 200 x2, 140 x2
+                                                    // Corner (2,2): 127 x4, 128 x2, 250 x2, 50 x1.
+        assert_eq!(feature(&seg, "V bin 0")[8], 5);
+        assert_eq!(feature(&seg, "V bin 1")[8], 4);
+        // Grey pixels: H and S are 0 everywhere, all nine in bin 0.
+        assert!(feature(&seg, "H bin 0").iter().all(|&c| c == 9));
+        assert!(feature(&seg, "S bin 1").iter().all(|&c| c == 0));
+    }
 }
 
-#[test]
-fn window_statistics_3x3() {
-    let f = grey_frame(3, &IMAGE);
-    let seg = inspect(
-        &f,
-        &f,
-        "hsv-outlier",
-        Params {
-            window: 3,
-            bins: 2,
-            ..Params::default()
-        },
-    );
-    // Sum 935: mean16 = floor(16 * 935 / 9) = 1662.
-    assert_eq!(feature(&seg, "V mean")[4], 1662);
-    // Sum of squares 158113, m = 103: centred = 158113 + 9*103^2 - 2*103*935 = 60984,
-    // std16 = isqrt(floor(256 * 60984 / 9)) = isqrt(1734656) = 1317.
-    assert_eq!(feature(&seg, "V std")[4], 1317);
-    // Counts (5, 4): (T[9] - T[5] - T[4]) / 9 = (1869698 - 760849 - 524288) / 9 = 64951.
-    assert_eq!(feature(&seg, "V entropy")[4], 64951);
-    // Corner (0,0): sum 40 + 400 + 280 + 50 = 770 -> mean16 1368.
-    assert_eq!(feature(&seg, "V mean")[0], 1368);
-    // A uniform window has no spread and no entropy.
-    assert_eq!(feature(&seg, "H std")[4], 0);
-    assert_eq!(feature(&seg, "H entropy")[4], 0);
+per_backend! { every
+    fn window_statistics_3x3(kind) {
+        let f = grey_frame(3, &IMAGE);
+        let seg = inspect(
+            kind,
+            &f,
+            &f,
+            "hsv-outlier",
+            Params {
+                window: 3,
+                bins: 2,
+                ..Params::default()
+            },
+        );
+        // Sum 935: mean16 = floor(16 * 935 / 9) = 1662.
+        assert_eq!(feature(&seg, "V mean")[4], 1662);
+        // Sum of squares 158113, m = 103: centred = 158113 + 9*103^2 - 2*103*935 = 60984,
+        // std16 = isqrt(floor(256 * 60984 / 9)) = isqrt(1734656) = 1317.
+        assert_eq!(feature(&seg, "V std")[4], 1317);
+        // Counts (5, 4): (T[9] - T[5] - T[4]) / 9 = (1869698 - 760849 - 524288) / 9 = 64951.
+        assert_eq!(feature(&seg, "V entropy")[4], 64951);
+        // Corner (0,0): sum 40 + 400 + 280 + 50 = 770 -> mean16 1368.
+        assert_eq!(feature(&seg, "V mean")[0], 1368);
+        // A uniform window has no spread and no entropy.
+        assert_eq!(feature(&seg, "H std")[4], 0);
+        assert_eq!(feature(&seg, "H entropy")[4], 0);
+    }
 }
 
-#[test]
-fn bin_boundaries() {
-    // Hue 17 (34 degrees) is bin 0 of 10, hue 18 bin 1 (range 180);
-    // value 25 is bin 0 of 10, 26 bin 1 (range 256).
-    assert_eq!(colour::hsv(255, 141, 0)[0], 17);
-    assert_eq!(colour::hsv(255, 149, 0)[0], 18);
-    let p = Params {
-        window: 3,
-        bins: 10,
-        ..Params::default()
-    };
-    let a = Frame::new(1, 1, vec![pack(255, 141, 0)]);
-    let b = Frame::new(1, 1, vec![pack(255, 149, 0)]);
-    assert_eq!(
-        feature(&inspect(&a, &a, "hsv-outlier", p.clone()), "H bin 0")[0],
-        9
-    );
-    assert_eq!(
-        feature(&inspect(&b, &b, "hsv-outlier", p.clone()), "H bin 1")[0],
-        9
-    );
-    let c = grey_frame(1, &[25]);
-    let d = grey_frame(1, &[26]);
-    assert_eq!(
-        feature(&inspect(&c, &c, "rgb-outlier", p.clone()), "R bin 0")[0],
-        9
-    );
-    assert_eq!(feature(&inspect(&d, &d, "rgb-outlier", p), "R bin 1")[0], 9);
+per_backend! { every
+    fn bin_boundaries(kind) {
+        // Hue 17 (34 degrees) is bin 0 of 10, hue 18 bin 1 (range 180);
+        // value 25 is bin 0 of 10, 26 bin 1 (range 256).
+        assert_eq!(colour::hsv(255, 141, 0)[0], 17);
+        assert_eq!(colour::hsv(255, 149, 0)[0], 18);
+        let p = Params {
+            window: 3,
+            bins: 10,
+            ..Params::default()
+        };
+        let a = Frame::new(1, 1, vec![pack(255, 141, 0)]);
+        let b = Frame::new(1, 1, vec![pack(255, 149, 0)]);
+        assert_eq!(
+            feature(&inspect(kind, &a, &a, "hsv-outlier", p.clone()), "H bin 0")[0],
+            9
+        );
+        assert_eq!(
+            feature(&inspect(kind, &b, &b, "hsv-outlier", p.clone()), "H bin 1")[0],
+            9
+        );
+        let c = grey_frame(1, &[25]);
+        let d = grey_frame(1, &[26]);
+        assert_eq!(
+            feature(&inspect(kind, &c, &c, "rgb-outlier", p.clone()), "R bin 0")[0],
+            9
+        );
+        assert_eq!(feature(&inspect(kind, &d, &d, "rgb-outlier", p), "R bin 1")[0], 9);
+    }
 }
 
 #[test]
@@ -279,62 +295,64 @@ fn sobel_step_edge() {
     assert_eq!(g[4], 424);
 }
 
-#[test]
-fn outlier_fences_on_a_known_bottom() {
-    // Bottom: V values 0, 10, ..., 70 in a 8x1 strip; window 3. Front pixel
-    // far brighter: its V mean is an outlier, a front equal to the bottom is not.
-    let bottom = grey_frame(8, &[0, 10, 20, 30, 40, 50, 60, 70]);
-    let p = Params {
-        window: 3,
-        bins: 2,
-        max_outliers: groundseg::params::MaxOutliers {
-            hsv: 0,
-            ..Default::default()
-        },
-        ..Params::default()
-    };
-    let same = inspect(&bottom, &bottom, "hsv-outlier", p.clone());
-    // Interior pixels have the bottom's own features; the two ends have a
-    // smaller spread than the six equal interior windows, below the fence.
-    assert_eq!(&same.outliers[1..7], &[0; 6], "{:?}", same.outliers);
-    assert_eq!(&same.mask[1..7], &[255; 6]);
-    assert!(
-        same.outliers[0] > 0 && same.outliers[7] > 0,
-        "{:?}",
-        same.outliers
-    );
-    let bright = grey_frame(1, &[250]);
-    let other = inspect(&bright, &bottom, "hsv-outlier", p);
-    // V bin 0 (0, fence [9, 9]), V bin 1 (9, fence [0, 0]) and the V mean are outliers.
-    assert!(other.outliers[0] >= 3, "{:?}", other.outliers);
-    assert_eq!(other.mask, vec![0]);
+per_backend! { every
+    fn outlier_fences_on_a_known_bottom(kind) {
+        // Bottom: V values 0, 10, ..., 70 in a 8x1 strip; window 3. Front pixel
+        // far brighter: its V mean is an outlier, a front equal to the bottom is not.
+        let bottom = grey_frame(8, &[0, 10, 20, 30, 40, 50, 60, 70]);
+        let p = Params {
+            window: 3,
+            bins: 2,
+            max_outliers: groundseg::params::MaxOutliers {
+                hsv: 0,
+                ..Default::default()
+            },
+            ..Params::default()
+        };
+        let same = inspect(kind, &bottom, &bottom, "hsv-outlier", p.clone());
+        // Interior pixels have the bottom's own features; the two ends have a
+        // smaller spread than the six equal interior windows, below the fence.
+        assert_eq!(&same.outliers[1..7], &[0; 6], "{:?}", same.outliers);
+        assert_eq!(&same.mask[1..7], &[255; 6]);
+        assert!(
+            same.outliers[0] > 0 && same.outliers[7] > 0,
+            "{:?}",
+            same.outliers
+        );
+        let bright = grey_frame(1, &[250]);
+        let other = inspect(kind, &bright, &bottom, "hsv-outlier", p);
+        // V bin 0 (0, fence [9, 9]), V bin 1 (9, fence [0, 0]) and the V mean are outliers.
+        assert!(other.outliers[0] >= 3, "{:?}", other.outliers);
+        assert_eq!(other.mask, vec![0]);
+    }
 }
 
-#[test]
-fn histogram_distance_extremes() {
-    let p = Params {
-        window: 3,
-        bins: 10,
-        ..Params::default()
-    };
-    let a = grey_frame(1, &[40]);
-    let b = grey_frame(1, &[200]);
-    let same = inspect(&a, &a, "hsv-distance", p.clone());
-    assert_eq!(feature(&same, "V distance")[0], 0);
-    assert_eq!(same.mask, vec![255]);
-    // Disjoint histograms: the L1 distance is 2, i.e. 2 * 65536 * 9.
-    let far = inspect(&a, &b, "hsv-distance", p.clone());
-    assert_eq!(feature(&far, "V distance")[0], 2 * 65536 * 9);
-    // The default V threshold is 2 (always passes), H and S pass (grey): floor.
-    assert_eq!(far.mask, vec![255]);
-    let strict = Params {
-        distance: groundseg::params::Distance {
-            hsv: [2.0, 2.0, 1.99],
-            ..Default::default()
-        },
-        ..p
-    };
-    assert_eq!(inspect(&a, &b, "hsv-distance", strict).mask, vec![0]);
+per_backend! { every
+    fn histogram_distance_extremes(kind) {
+        let p = Params {
+            window: 3,
+            bins: 10,
+            ..Params::default()
+        };
+        let a = grey_frame(1, &[40]);
+        let b = grey_frame(1, &[200]);
+        let same = inspect(kind, &a, &a, "hsv-distance", p.clone());
+        assert_eq!(feature(&same, "V distance")[0], 0);
+        assert_eq!(same.mask, vec![255]);
+        // Disjoint histograms: the L1 distance is 2, i.e. 2 * 65536 * 9.
+        let far = inspect(kind, &a, &b, "hsv-distance", p.clone());
+        assert_eq!(feature(&far, "V distance")[0], 2 * 65536 * 9);
+        // The default V threshold is 2 (always passes), H and S pass (grey): floor.
+        assert_eq!(far.mask, vec![255]);
+        let strict = Params {
+            distance: groundseg::params::Distance {
+                hsv: [2.0, 2.0, 1.99],
+                ..Default::default()
+            },
+            ..p
+        };
+        assert_eq!(inspect(kind, &a, &b, "hsv-distance", strict).mask, vec![0]);
+    }
 }
 
 #[test]

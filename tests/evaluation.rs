@@ -2,13 +2,14 @@
 //! answers are worked out by hand; identical metrics from GPU and CPU on the
 //! built-in scenes; bad input.
 
-use crate::support::{candidates, oracle};
+use crate::support::{oracle, per_backend, BackendKind};
 use groundseg::dataset::Dataset;
 use groundseg::eval::{evaluate, report};
 use groundseg::frame::{save_mask, save_rgb, Frame};
 use groundseg::params::MaxOutliers;
 use groundseg::{Engine, Method, Params};
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 
 fn temp(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("groundseg-eval-{}-{name}", std::process::id()));
@@ -164,31 +165,75 @@ fn a_way_into_a_blocked_column_is_wrong() {
     assert_eq!(r.outcome.unwrap().to_string(), "wrong");
 }
 
-#[test]
-fn every_backend_gives_the_oracles_metrics_on_the_built_in_scenes() {
-    let data =
-        Dataset::open(&Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/scenes")).unwrap();
+/// The built-in scenes (3 sequences of 8 frames at 320x180), each cut to
+/// its first `frames` frames.
+fn built_in_scenes(frames: usize) -> Dataset {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/scenes");
+    let mut data = Dataset::open(&root).unwrap();
+    assert_eq!(data.frame_count(), 24);
+    for sequence in &mut data.sequences {
+        sequence.frames.truncate(frames);
+    }
+    data
+}
+
+/// The oracle's evaluation of every method on the first `frames` frames
+/// of each built-in scene, made once per test process: the per-backend
+/// tests of one run share it (the second waits for the first to make it).
+fn oracle_evaluation(frames: usize) -> groundseg::eval::Evaluation {
+    static MADE: Mutex<Vec<(usize, groundseg::eval::Evaluation)>> = Mutex::new(Vec::new());
+    let mut made = MADE.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+    if let Some((_, evaluation)) = made.iter().find(|(n, _)| *n == frames) {
+        return evaluation.clone();
+    }
+    let data = built_in_scenes(frames);
+    let evaluation = run_eval(oracle(&Params::default()), &data, &Method::all());
+    made.push((frames, evaluation.clone()));
+    evaluation
+}
+
+/// Every method on `frames` frames of each built-in scene on backend
+/// `kind` gives the oracle's metrics and per-frame records.
+fn the_oracles_metrics(kind: BackendKind, frames: usize) {
+    let data = built_in_scenes(frames);
     let methods = Method::all();
-    let a = run_eval(oracle(&Params::default()), &data, &methods);
-    assert_eq!(a.frames, 24);
-    for other in candidates(&Params::default()) {
-        let name = other.backend_name();
-        let b = run_eval(other, &data, &methods);
+    let a = oracle_evaluation(frames);
+    assert_eq!(a.frames, 3 * frames);
+    let Some(other) = crate::support::engine(kind, &Params::default()) else {
+        return;
+    };
+    let name = format!("{} ({})", kind.name(), other.backend_name());
+    let b = run_eval(other, &data, &methods);
+    assert_eq!(
+        report::metrics_json(&a, false),
+        report::metrics_json(&b, false),
+        "{name}"
+    );
+    for (x, y) in a.records.iter().zip(&b.records) {
         assert_eq!(
-            report::metrics_json(&a, false),
-            report::metrics_json(&b, false),
-            "{name}"
+            (x.score, x.decision, x.outcome),
+            (y.score, y.decision, y.outcome),
+            "{name}: {}/{} {}",
+            x.sequence,
+            x.frame,
+            x.method
         );
-        for (x, y) in a.records.iter().zip(&b.records) {
-            assert_eq!(
-                (x.score, x.decision, x.outcome),
-                (y.score, y.decision, y.outcome),
-                "{name}: {}/{} {}",
-                x.sequence,
-                x.frame,
-                x.method
-            );
-        }
+    }
+}
+
+per_backend! { candidates
+    /// The first 3 frames of each scene: every method from a sequence's
+    /// start until its bottom history (3) is full, every sequence, every
+    /// backend; the whole 24 frames are the heavy tier's.
+    fn every_backend_gives_the_oracles_metrics_on_the_built_in_scenes(kind) {
+        the_oracles_metrics(kind, 3);
+    }
+}
+
+per_backend! { candidates
+    #[ignore = "heavy: every frame of the built-in scenes (about 190 s on lavapipe, 2 cores)"]
+    fn every_backend_gives_the_oracles_metrics_on_every_frame_of_the_built_in_scenes(kind) {
+        the_oracles_metrics(kind, 8);
     }
 }
 

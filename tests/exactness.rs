@@ -6,11 +6,14 @@
 //! bottom feature and in Ulrich's trapezoid reference. Seeded random
 //! frames, odd sizes, the smallest and largest windows and bin counts,
 //! black, white and saturated frames, and a 1920x1080 frame at the largest window and bins.
-//! The backends come from the one harness (`support::candidates`).
+//! Each case is one test per backend (`support::per_backend!`:
+//! `exactness::one_by_one::fast`, `...::gpu`); the HD, full-HD and
+//! 641x359 cases are the heavy tier's (`--ignored`), the tier-1
+//! `odd_sizes` case crosses the same tile bounds on smaller frames.
 
 use crate::support::{
     assert_buffers_equal, assert_planes_equal, assert_segmentations_equal, assert_traces_equal,
-    candidates, oracle, random_frame, runs_the_steps,
+    oracle, per_backend, random_frame, runs_the_steps, BackendKind,
 };
 use groundseg::engine::Output;
 use groundseg::frame::pack;
@@ -83,10 +86,17 @@ fn references(
 }
 
 /// Runs every family's bottom features and every method's front plan on
-/// the oracle once and on every candidate, and compares everything each
-/// candidate shares with it.
-fn check_methods(case: &str, front: &Frame, bottom: &Frame, params: Params, methods: &[Method]) {
-    let mut others = candidates(&params);
+/// the oracle once and on backend `kind`, and compares everything the
+/// backend shares with it.
+fn check_methods(
+    kind: BackendKind,
+    case: &str,
+    front: &Frame,
+    bottom: &Frame,
+    params: Params,
+    methods: &[Method],
+) {
+    let mut others: Vec<Engine> = crate::support::engine(kind, &params).into_iter().collect();
     let mut cpu = oracle(&params);
     let reference = references(case, &mut cpu, &mut others, front, bottom, &params);
     for &method in methods {
@@ -125,72 +135,95 @@ fn check_methods(case: &str, front: &Frame, bottom: &Frame, params: Params, meth
     }
 }
 
-fn check(case: &str, front: &Frame, bottom: &Frame, params: Params) {
+/// `check_methods` on every method of `support::methods_for`.
+fn check(kind: BackendKind, case: &str, front: &Frame, bottom: &Frame, params: Params) {
     let methods = crate::support::methods_for(&params);
-    check_methods(case, front, bottom, params, &methods);
+    check_methods(kind, case, front, bottom, params, &methods);
 }
 
-#[test]
-fn one_by_one() {
-    let f = random_frame(1, 1, 1, 1);
-    let b = random_frame(2, 1, 1, 1);
-    check("1x1 w3 b2", &f, &b, params(3, 2));
-    check("1x1 w31 b32", &f, &b, params(31, 32));
+per_backend! { candidates
+    fn one_by_one(kind) {
+        let f = random_frame(1, 1, 1, 1);
+        let b = random_frame(2, 1, 1, 1);
+        check(kind, "1x1 w3 b2", &f, &b, params(3, 2));
+        check(kind, "1x1 w31 b32", &f, &b, params(31, 32));
+    }
 }
 
-#[test]
-fn seven_by_five() {
-    let f = random_frame(3, 7, 5, 2);
-    let b = random_frame(4, 5, 7, 2);
-    check("7x5 w3 b10", &f, &b, params(3, 10));
-    let p = Params {
-        laws_remove_mean: false,
-        laws_normalise: true,
-        laws_maps: vec![1, 5, 9],
-        ..params(31, 32)
-    };
-    check("7x5 w31 b32 laws raw normalised", &f, &b, p);
+per_backend! { candidates
+    fn seven_by_five(kind) {
+        let f = random_frame(3, 7, 5, 2);
+        let b = random_frame(4, 5, 7, 2);
+        check(kind, "7x5 w3 b10", &f, &b, params(3, 10));
+        let p = Params {
+            laws_remove_mean: false,
+            laws_normalise: true,
+            laws_maps: vec![1, 5, 9],
+            ..params(31, 32)
+        };
+        check(kind, "7x5 w31 b32 laws raw normalised", &f, &b, p);
+    }
 }
 
-#[test]
-fn odd_641_by_359() {
-    let s = render_default(3, (641, 359), (320, 240)).unwrap();
-    check("641x359 scene w15 b10", &s.front, &s.bottom, params(15, 10));
-    let r = random_frame(5, 641, 359, 23);
-    check("641x359 random w3 b32", &r, &s.bottom, params(3, 32));
+per_backend! { candidates
+    /// Odd sizes, cheaper than `odd_641_by_359` (a fifteenth of its
+    /// pixels) and crossing the same bounds: odd sides over several
+    /// 64-column by 32-row workgroup tiles (a partial tile at each edge)
+    /// and 8-row Laws runs, every method, a scene at w15 b10 and a random
+    /// frame at w3 b32.
+    fn odd_sizes(kind) {
+        let s = render_default(3, (161, 91), (160, 90)).unwrap();
+        check(kind, "161x91 scene w15 b10", &s.front, &s.bottom, params(15, 10));
+        let r = random_frame(5, 131, 67, 23);
+        check(kind, "131x67 random w3 b32", &r, &s.bottom, params(3, 32));
+    }
 }
 
-#[test]
-fn full_hd_at_the_largest_window_and_bins() {
-    // 1920x1080 at the largest window and bin count, on the methods whose
-    // sums grow with them (docs/SPEC.md proves the overflow rules at
-    // 4096x4096; tests/bands.rs runs 4096x2160).
-    let key = PlanKey {
-        width: 1920,
-        height: 1080,
-        role: Role::Front(Method::parse("hsv-outlier").unwrap()),
-    };
-    assert!(groundseg::methods::build_plan(key, &Params::default()).is_ok());
-    let s = render_default(7, (1920, 1080), (320, 240)).unwrap();
-    let p = Params {
-        bottom_history: 1,
-        ..params(31, 32)
-    };
-    let methods: Vec<Method> = ["hsv-outlier", "laws-outlier", "rgb-distance", "ulrich"]
-        .iter()
-        .map(|m| Method::parse(m).unwrap())
-        .collect();
-    check_methods("1920x1080 scene w31 b32", &s.front, &s.bottom, p, &methods);
+per_backend! { candidates
+    #[ignore = "heavy: every method at 641x359 (about 340 s on lavapipe, 2 cores); tier 1 runs odd_sizes"]
+    fn odd_641_by_359(kind) {
+        let s = render_default(3, (641, 359), (320, 240)).unwrap();
+        check(kind, "641x359 scene w15 b10", &s.front, &s.bottom, params(15, 10));
+        let r = random_frame(5, 641, 359, 23);
+        check(kind, "641x359 random w3 b32", &r, &s.bottom, params(3, 32));
+    }
 }
 
-#[test]
-fn hd_1280_by_720() {
-    let s = render_default(5, (1280, 720), (640, 360)).unwrap();
-    let p = Params {
-        bottom_history: 1,
-        ..params(31, 32)
-    };
-    check("1280x720 scene w31 b32", &s.front, &s.bottom, p);
+per_backend! { candidates
+    #[ignore = "heavy: 1920x1080 at w31 b32 (about 450 s on lavapipe, 2 cores)"]
+    fn full_hd_at_the_largest_window_and_bins(kind) {
+        // 1920x1080 at the largest window and bin count, on the methods whose
+        // sums grow with them (docs/SPEC.md proves the overflow rules at
+        // 4096x4096; tests/bands.rs runs 4096x2160).
+        let key = PlanKey {
+            width: 1920,
+            height: 1080,
+            role: Role::Front(Method::parse("hsv-outlier").unwrap()),
+        };
+        assert!(groundseg::methods::build_plan(key, &Params::default()).is_ok());
+        let s = render_default(7, (1920, 1080), (320, 240)).unwrap();
+        let p = Params {
+            bottom_history: 1,
+            ..params(31, 32)
+        };
+        let methods: Vec<Method> = ["hsv-outlier", "laws-outlier", "rgb-distance", "ulrich"]
+            .iter()
+            .map(|m| Method::parse(m).unwrap())
+            .collect();
+        check_methods(kind, "1920x1080 scene w31 b32", &s.front, &s.bottom, p, &methods);
+    }
+}
+
+per_backend! { candidates
+    #[ignore = "heavy: every method at 1280x720, w31 b32 (about 660 s on lavapipe, 2 cores)"]
+    fn hd_1280_by_720(kind) {
+        let s = render_default(5, (1280, 720), (640, 360)).unwrap();
+        let p = Params {
+            bottom_history: 1,
+            ..params(31, 32)
+        };
+        check(kind, "1280x720 scene w31 b32", &s.front, &s.bottom, p);
+    }
 }
 
 fn flat(width: u32, height: u32, rgb: (u8, u8, u8)) -> Frame {
@@ -201,40 +234,43 @@ fn flat(width: u32, height: u32, rgb: (u8, u8, u8)) -> Frame {
     )
 }
 
-#[test]
-fn black_white_saturated() {
-    let black = flat(64, 48, (0, 0, 0));
-    let white = flat(64, 48, (255, 255, 255));
-    // Saturated primaries and secondaries in vertical bands.
-    let colours = [
-        (255, 0, 0),
-        (0, 255, 0),
-        (0, 0, 255),
-        (255, 255, 0),
-        (0, 255, 255),
-        (255, 0, 255),
-        (255, 255, 255),
-        (0, 0, 0),
-    ];
-    let pixels = (0..64 * 48).map(|i| {
-        let (r, g, b) = colours[(i % 64) / 8];
-        pack(r, g, b)
-    });
-    let saturated = Frame::new(64, 48, pixels.collect());
-    check("black on white w3 b10", &black, &white, params(3, 10));
-    check("white on black w31 b2", &white, &black, params(31, 2));
-    check(
-        "saturated on black w3 b10",
-        &saturated,
-        &black,
-        params(3, 10),
-    );
-    check(
-        "saturated on itself w31 b32",
-        &saturated,
-        &saturated,
-        params(31, 32),
-    );
+per_backend! { candidates
+    fn black_white_saturated(kind) {
+        let black = flat(64, 48, (0, 0, 0));
+        let white = flat(64, 48, (255, 255, 255));
+        // Saturated primaries and secondaries in vertical bands.
+        let colours = [
+            (255, 0, 0),
+            (0, 255, 0),
+            (0, 0, 255),
+            (255, 255, 0),
+            (0, 255, 255),
+            (255, 0, 255),
+            (255, 255, 255),
+            (0, 0, 0),
+        ];
+        let pixels = (0..64 * 48).map(|i| {
+            let (r, g, b) = colours[(i % 64) / 8];
+            pack(r, g, b)
+        });
+        let saturated = Frame::new(64, 48, pixels.collect());
+        check(kind, "black on white w3 b10", &black, &white, params(3, 10));
+        check(kind, "white on black w31 b2", &white, &black, params(31, 2));
+        check(
+            kind,
+            "saturated on black w3 b10",
+            &saturated,
+            &black,
+            params(3, 10),
+        );
+        check(
+            kind,
+            "saturated on itself w31 b32",
+            &saturated,
+            &saturated,
+            params(31, 32),
+        );
+    }
 }
 
 /// Fences at the edges of their ranges: kept, all-open, empty, a single
@@ -542,16 +578,18 @@ fn multi_frame_cases(engine: &mut Engine, bottom: &Frame) -> Vec<(Method, Refere
         .collect()
 }
 
-/// A batch (`Engine::segment_batch`: on a GPU, every frame in one
-/// submission) segments each frame as `segment` does one by one, on every
-/// backend, for the fused count-and-mask runs and the full ones; frames of
-/// two sizes in one batch are refused with an error.
-#[test]
-fn a_batch_equals_its_frames_one_by_one() {
-    let (w, h) = (67, 45);
-    let frames: Vec<Frame> = (0..3).map(|k| random_frame(80 + k, w, h, 3)).collect();
-    let bottom = random_frame(90, w, h, 5);
-    for mut engine in crate::support::every_backend(&Params::default()) {
+per_backend! { every
+    /// A batch (`Engine::segment_batch`: on a GPU, every frame in one
+    /// submission) segments each frame as `segment` does one by one, on every
+    /// backend, for the fused count-and-mask runs and the full ones; frames of
+    /// two sizes in one batch are refused with an error.
+    fn a_batch_equals_its_frames_one_by_one(kind) {
+        let (w, h) = (67, 45);
+        let frames: Vec<Frame> = (0..3).map(|k| random_frame(80 + k, w, h, 3)).collect();
+        let bottom = random_frame(90, w, h, 5);
+        let Some(mut engine) = crate::support::engine(kind, &Params::default()) else {
+            return;
+        };
         let name = engine.backend_name();
         for (method, reference) in multi_frame_cases(&mut engine, &bottom) {
             for output in [Output::MASK, Output::COUNTS, Output::ALL] {
@@ -587,15 +625,17 @@ fn a_batch_equals_its_frames_one_by_one() {
     }
 }
 
-#[test]
-fn a_stream_with_runs_in_flight_equals_its_frames_one_by_one() {
-    // On a GPU two runs are in flight (frame N+1 uploaded and queued
-    // behind frame N, read back into its own slot); the CPU backends hold
-    // one. Either way the masks come back in order, each its frame's own.
-    let (w, h) = (67, 45);
-    let frames: Vec<Frame> = (0..5).map(|k| random_frame(70 + k, w, h, 3)).collect();
-    let bottom = random_frame(79, w, h, 5);
-    for mut engine in crate::support::every_backend(&Params::default()) {
+per_backend! { every
+    fn a_stream_with_runs_in_flight_equals_its_frames_one_by_one(kind) {
+        // On a GPU two runs are in flight (frame N+1 uploaded and queued
+        // behind frame N, read back into its own slot); the CPU backends hold
+        // one. Either way the masks come back in order, each its frame's own.
+        let (w, h) = (67, 45);
+        let frames: Vec<Frame> = (0..5).map(|k| random_frame(70 + k, w, h, 3)).collect();
+        let bottom = random_frame(79, w, h, 5);
+        let Some(mut engine) = crate::support::engine(kind, &Params::default()) else {
+            return;
+        };
         let name = engine.backend_name();
         for (method, reference) in multi_frame_cases(&mut engine, &bottom) {
             for output in [Output::MASK, Output::COUNTS, Output::ALL] {
@@ -660,36 +700,38 @@ fn a_stream_with_runs_in_flight_equals_its_frames_one_by_one() {
     }
 }
 
-#[test]
-fn a_stream_of_frames_in_row_bands_equals_its_frames_one_by_one() {
-    // A banded frame runs whole at `submit`, so a stream of them on a GPU
-    // waits for each before the next.
-    let params = Params::default();
-    let (w, h) = (67, 45);
-    let frames: Vec<Frame> = (0..3).map(|k| random_frame(60 + k, w, h, 3)).collect();
-    let bottom = random_frame(69, w, h, 5);
-    let method = Method::parse("hsv-outlier").unwrap();
-    let mut cpu = oracle(&params);
-    let mut reference = Reference::new(3);
-    cpu.observe_bottom(&mut reference, &bottom, method.families())
-        .unwrap();
-    let alone: Vec<_> = frames
-        .iter()
-        .map(|f| cpu.segment(f, &reference, method, Output::COUNTS).unwrap())
-        .collect();
-    let key = PlanKey {
-        width: w,
-        height: 20,
-        role: Role::Front(method),
-    };
-    let plan = groundseg::methods::build_plan(key, &params).unwrap();
-    let limit = plan
-        .buffers
-        .iter()
-        .map(|b| 4 * b.words as u64)
-        .max()
-        .unwrap();
-    for engine in crate::support::every_backend(&params) {
+per_backend! { every
+    fn a_stream_of_frames_in_row_bands_equals_its_frames_one_by_one(kind) {
+        // A banded frame runs whole at `submit`, so a stream of them on a GPU
+        // waits for each before the next.
+        let params = Params::default();
+        let (w, h) = (67, 45);
+        let frames: Vec<Frame> = (0..3).map(|k| random_frame(60 + k, w, h, 3)).collect();
+        let bottom = random_frame(69, w, h, 5);
+        let method = Method::parse("hsv-outlier").unwrap();
+        let mut cpu = oracle(&params);
+        let mut reference = Reference::new(3);
+        cpu.observe_bottom(&mut reference, &bottom, method.families())
+            .unwrap();
+        let alone: Vec<_> = frames
+            .iter()
+            .map(|f| cpu.segment(f, &reference, method, Output::COUNTS).unwrap())
+            .collect();
+        let key = PlanKey {
+            width: w,
+            height: 20,
+            role: Role::Front(method),
+        };
+        let plan = groundseg::methods::build_plan(key, &params).unwrap();
+        let limit = plan
+            .buffers
+            .iter()
+            .map(|b| 4 * b.words as u64)
+            .max()
+            .unwrap();
+        let Some(engine) = crate::support::engine(kind, &params) else {
+            return;
+        };
         let mut engine = engine.with_buffer_limit(limit);
         let name = engine.backend_name();
         assert!(engine

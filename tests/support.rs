@@ -64,6 +64,56 @@ pub fn every_backend(params: &Params) -> Vec<Engine> {
     v
 }
 
+pub use groundseg::backend::BackendKind;
+
+/// The engine of backend `kind` on `params`: the scalar reference, the
+/// fast CPU path or the GPU (None only for a GPU skipped under
+/// ALLOW_NO_GPU=1). The per-backend tests (`per_backend!`) open theirs here.
+pub fn engine(kind: BackendKind, params: &Params) -> Option<Engine> {
+    let engine = match kind {
+        BackendKind::Reference => oracle(params),
+        BackendKind::Fast => Engine::fast(params.clone()).expect("valid params"),
+        BackendKind::Gpu => return gpu_engine(params.clone()),
+    };
+    assert_eq!(engine.backend_kind(), kind, "the engine opened for {}", kind.name());
+    Some(engine)
+}
+
+/// One `#[test]` per backend, named after it, as cubecl's per-backend
+/// tests are: `per_backend! { candidates fn name(kind) { body } }` makes
+/// module `name` with tests `name::fast` and `name::gpu` (`every` adds
+/// `name::reference`, for values worked out by hand), each running `body`
+/// with `kind: BackendKind`, so that a failure's name says which backend
+/// failed. Attributes before `fn` (docs, `#[ignore = "heavy: ..."]`) go on
+/// every generated test. The body sees the enclosing module's items.
+macro_rules! per_backend {
+    (candidates $(#[$meta:meta])* fn $name:ident($kind:ident) $body:block) => {
+        $crate::support::per_backend!(@module [fast Fast, gpu Gpu] $(#[$meta])* fn $name($kind) $body);
+    };
+    (every $(#[$meta:meta])* fn $name:ident($kind:ident) $body:block) => {
+        $crate::support::per_backend!(@module [reference Reference, fast Fast, gpu Gpu] $(#[$meta])* fn $name($kind) $body);
+    };
+    (@module [$($test:ident $variant:ident),*] $(#[$meta:meta])* fn $name:ident($kind:ident) $body:block) => {
+        #[allow(unused_imports)]
+        mod $name {
+            use super::*;
+            use $crate::support::BackendKind;
+            fn run($kind: BackendKind) $body
+            $crate::support::per_backend!(@tests [$(#[$meta])*] $($test $variant),*);
+        }
+    };
+    (@tests [$($attrs:tt)*]) => {};
+    (@tests [$($attrs:tt)*] $test:ident $variant:ident $(, $more:ident $kinds:ident)*) => {
+        $($attrs)*
+        #[test]
+        fn $test() {
+            run(BackendKind::$variant)
+        }
+        $crate::support::per_backend!(@tests [$($attrs)*] $($more $kinds),*);
+    };
+}
+pub(crate) use per_backend;
+
 /// Where word `i` of a buffer sits, in words a reader can check.
 fn locate(plan: &Plan, buffer: &str, i: usize) -> String {
     let (w, h) = (plan.width as usize, plan.height as usize);
