@@ -99,6 +99,9 @@ fn check_methods(
     let mut others: Vec<Engine> = crate::support::engine(kind, &params).into_iter().collect();
     let mut cpu = oracle(&params);
     let reference = references(case, &mut cpu, &mut others, front, bottom, &params);
+    // The oracle's buffers and trace are made only for a backend that has
+    // its own to compare (the fast path fuses the steps).
+    let steps = others.iter().any(runs_the_steps);
     for &method in methods {
         // The counts-only run is the fast path's strip pass; the full one
         // its features pass.
@@ -107,15 +110,20 @@ fn check_methods(
             .iter()
             .map(|&o| cpu.segment(front, &reference, method, o).unwrap())
             .collect();
-        // The real path, on the plan's fresh buffers, before any trace.
-        let bc = cpu.all_buffers(front, &reference, method).unwrap();
-        let tc = cpu.trace(front, &reference, method).unwrap();
+        let traced = steps.then(|| {
+            // The real path, on the plan's fresh buffers, before any trace.
+            let bc = cpu.all_buffers(front, &reference, method).unwrap();
+            let tc = cpu.trace(front, &reference, method).unwrap();
+            (bc, tc)
+        });
         let plan = cpu
             .plan(front.width, front.height, Role::Front(method))
             .unwrap()
             .clone();
-        // Every kernel of the plan ran and the trace saw each step.
-        assert_eq!(tc.entries.len(), plan.steps.len());
+        if let Some((_, tc)) = &traced {
+            // Every kernel of the plan ran and the trace saw each step.
+            assert_eq!(tc.entries.len(), plan.steps.len());
+        }
         for other in others.iter_mut() {
             let case = format!("{case} [{}] {method}", other.backend_name());
             // What every backend shares: the mask, the counts and every
@@ -124,13 +132,13 @@ fn check_methods(
                 let sg = other.segment(front, &reference, method, output).unwrap();
                 assert_segmentations_equal(&format!("{case} {output:?}"), sc, &sg);
             }
-            if !runs_the_steps(other) {
+            let Some((bc, tc)) = traced.as_ref().filter(|_| runs_the_steps(other)) else {
                 continue;
-            }
+            };
             let bg = other.all_buffers(front, &reference, method).unwrap();
-            assert_buffers_equal(&case, &plan, &bc, &bg);
+            assert_buffers_equal(&case, &plan, bc, &bg);
             let tg = other.trace(front, &reference, method).unwrap();
-            assert_traces_equal(&case, &plan, &tc, &tg);
+            assert_traces_equal(&case, &plan, tc, &tg);
         }
     }
 }
@@ -189,6 +197,10 @@ per_backend! { candidates
     }
 }
 
+/// The methods the full-HD case runs: those whose sums grow with the
+/// window and the bins.
+const FULL_HD_METHODS: [&str; 4] = ["hsv-outlier", "laws-outlier", "rgb-distance", "ulrich"];
+
 per_backend! { candidates
     #[ignore = "heavy: 1920x1080 at w31 b32 (about 450 s on lavapipe, 2 cores)"]
     fn full_hd_at_the_largest_window_and_bins(kind) {
@@ -206,7 +218,7 @@ per_backend! { candidates
             bottom_history: 1,
             ..params(31, 32)
         };
-        let methods: Vec<Method> = ["hsv-outlier", "laws-outlier", "rgb-distance", "ulrich"]
+        let methods: Vec<Method> = FULL_HD_METHODS
             .iter()
             .map(|m| Method::parse(m).unwrap())
             .collect();
@@ -215,6 +227,8 @@ per_backend! { candidates
 }
 
 per_backend! { candidates
+    /// Every method but the four that `full_hd_at_the_largest_window_and_bins`
+    /// runs at the same window, bins and history on a larger frame.
     #[ignore = "heavy: every method at 1280x720, w31 b32 (about 660 s on lavapipe, 2 cores)"]
     fn hd_1280_by_720(kind) {
         let s = render_default(5, (1280, 720), (640, 360)).unwrap();
@@ -222,7 +236,11 @@ per_backend! { candidates
             bottom_history: 1,
             ..params(31, 32)
         };
-        check(kind, "1280x720 scene w31 b32", &s.front, &s.bottom, p);
+        let methods: Vec<Method> = crate::support::methods_for(&p)
+            .into_iter()
+            .filter(|m| !FULL_HD_METHODS.contains(&m.name()))
+            .collect();
+        check_methods(kind, "1280x720 scene w31 b32", &s.front, &s.bottom, p, &methods);
     }
 }
 
