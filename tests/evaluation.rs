@@ -231,7 +231,7 @@ per_backend! { candidates
 }
 
 per_backend! { candidates
-    #[ignore = "heavy: every frame of the built-in scenes (about 190 s on lavapipe, 2 cores)"]
+    #[ignore = "heavy: every frame of the built-in scenes (minutes on lavapipe); tier 1 runs 3 frames a scene"]
     fn every_backend_gives_the_oracles_metrics_on_every_frame_of_the_built_in_scenes(kind) {
         the_oracles_metrics(kind, 8);
     }

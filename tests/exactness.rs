@@ -188,7 +188,7 @@ per_backend! { candidates
 }
 
 per_backend! { candidates
-    #[ignore = "heavy: every method at 641x359 (about 340 s on lavapipe, 2 cores); tier 1 runs odd_sizes"]
+    #[ignore = "heavy: every method at 641x359 (minutes on lavapipe); tier 1 runs odd_sizes"]
     fn odd_641_by_359(kind) {
         let s = render_default(3, (641, 359), (320, 240)).unwrap();
         check(kind, "641x359 scene w15 b10", &s.front, &s.bottom, params(15, 10));
@@ -202,7 +202,7 @@ per_backend! { candidates
 const FULL_HD_METHODS: [&str; 4] = ["hsv-outlier", "laws-outlier", "rgb-distance", "ulrich"];
 
 per_backend! { candidates
-    #[ignore = "heavy: 1920x1080 at w31 b32 (about 450 s on lavapipe, 2 cores)"]
+    #[ignore = "heavy: 1920x1080 at w31 b32 (minutes on lavapipe); tier 1 runs w31 b32 on small frames"]
     fn full_hd_at_the_largest_window_and_bins(kind) {
         // 1920x1080 at the largest window and bin count, on the methods whose
         // sums grow with them (docs/SPEC.md proves the overflow rules at
@@ -229,7 +229,7 @@ per_backend! { candidates
 per_backend! { candidates
     /// Every method but the four that `full_hd_at_the_largest_window_and_bins`
     /// runs at the same window, bins and history on a larger frame.
-    #[ignore = "heavy: every method at 1280x720, w31 b32 (about 660 s on lavapipe, 2 cores)"]
+    #[ignore = "heavy: 1280x720 at w31 b32 (minutes on lavapipe); tier 1 runs w31 b32 on small frames"]
     fn hd_1280_by_720(kind) {
         let s = render_default(5, (1280, 720), (640, 360)).unwrap();
         let p = Params {
