@@ -45,7 +45,7 @@ for t in "${TARGETS[@]}"; do
     esac
     echo "== $t: $RUNS runs"
     start=$(date +%s)
-    if ! cargo +nightly fuzz run "$t" -- -runs="$RUNS" -max_len=65536 -timeout=10 \
+    if ! cargo +nightly fuzz run --codegen-units 16 "$t" -- -runs="$RUNS" -max_len=65536 -timeout=10 \
         -print_final_stats=1 > "logs/$t.log" 2>&1; then
         failed=1
         echo "== $t FAILED (fuzz/logs/$t.log):"
