@@ -7,7 +7,7 @@
 //!     cargo bench --bench engine
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use groundseg::{Engine, Method, Output, Params, Reference};
+use groundseg::{Engine, Method, Output, Params, FloorModel};
 
 fn engines() -> Vec<Engine> {
     let mut v = vec![Engine::fast(Params::default()).expect("default params")];
@@ -40,7 +40,7 @@ fn bench(c: &mut Criterion) {
             "learned",
         ] {
             let method = Method::parse(method).unwrap();
-            let mut reference = Reference::new(3);
+            let mut reference = FloorModel::new(3);
             engine
                 .observe_bottom(&mut reference, &s.bottom, method.families())
                 .unwrap();
@@ -49,7 +49,7 @@ fn bench(c: &mut Criterion) {
                 .unwrap();
             group.bench_function(format!("{method} refresh of 3 / {short}"), |b| {
                 b.iter(|| {
-                    let mut r = Reference::new(3);
+                    let mut r = FloorModel::new(3);
                     for _ in 0..3 {
                         engine
                             .observe_bottom(&mut r, &s.bottom, method.families())

@@ -9,7 +9,7 @@
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use groundseg::methods::Role;
-use groundseg::{Engine, Family, Method, Output, Params, Reference};
+use groundseg::{Engine, Family, Method, Output, Params, FloorModel};
 use std::time::Duration;
 
 const METHODS: [&str; 4] = [
@@ -23,7 +23,7 @@ fn bench(c: &mut Criterion) {
     let s = groundseg::scene::render_default(2, (640, 360), (640, 360)).expect("built-in room");
     let params = Params::default();
     let mut cpu = Engine::reference(params.clone()).expect("default params");
-    let mut reference = Reference::new(params.bottom_history as usize);
+    let mut reference = FloorModel::new(params.bottom_history as usize);
     cpu.observe_bottom(&mut reference, &s.bottom, &Family::BOTTOM)
         .expect("bottom frame");
 

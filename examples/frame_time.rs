@@ -10,7 +10,7 @@
 
 mod support;
 
-use groundseg::{Engine, Family, Method, Output, Params, Reference};
+use groundseg::{Engine, Family, Method, Output, Params, FloorModel};
 use std::process::ExitCode;
 use std::time::Instant;
 
@@ -24,7 +24,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     let scene = groundseg::scene::render_default(2, (width, height), (640, 360))?;
     let params = Params::default();
     let mut fast = Engine::fast(params.clone())?;
-    let mut reference = Reference::new(params.bottom_history as usize);
+    let mut reference = FloorModel::new(params.bottom_history as usize);
     fast.observe_bottom(&mut reference, &scene.bottom, &Family::BOTTOM)?;
     let method = Method::parse(&args.method)?;
     if method.needs_trapezoid() {

@@ -13,7 +13,7 @@
 mod support;
 
 use groundseg::methods::{ref_layout, Role};
-use groundseg::{Engine, Method, Params, Reference};
+use groundseg::{Engine, Method, Params, FloorModel};
 use std::process::ExitCode;
 use std::time::Instant;
 
@@ -31,7 +31,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         .map(|seed| Ok(groundseg::scene::render_default(seed, size, size)?.bottom))
         .collect::<groundseg::Result<Vec<_>>>()?;
     let mut fast = Engine::fast(params.clone())?;
-    let mut reference = Reference::new(history);
+    let mut reference = FloorModel::new(history);
     for b in &bottoms[..history] {
         fast.observe_bottom(&mut reference, b, method.families())?;
     }

@@ -12,7 +12,7 @@ use crate::error::{Error, Result};
 use crate::frame::Frame;
 use crate::methods::{Method, Role};
 use crate::params::Params;
-use crate::reference::Reference;
+use crate::floor::FloorModel;
 use serde::Serialize;
 use std::time::{Duration, Instant};
 
@@ -119,10 +119,10 @@ fn frames(size: (u32, u32), history: u32) -> Result<(Vec<Frame>, Vec<Frame>)> {
 fn refresh(
     engine: &mut Engine,
     method: Method,
-    held: &Reference,
+    held: &FloorModel,
     bottoms: &[Frame],
     front: &Frame,
-) -> Result<(Reference, f64)> {
+) -> Result<(FloorModel, f64)> {
     let layout = crate::methods::ref_layout(Role::Front(method), engine.params());
     let start = Instant::now();
     let mut reference = held.clone();
@@ -207,7 +207,7 @@ pub fn profile_steps(
         for &(w, h) in &spec.sizes {
             let s = crate::scene::render_default(0, (w, h), (w, h))?;
             for &method in &spec.methods {
-                let mut reference = Reference::new(spec.params.bottom_history as usize);
+                let mut reference = FloorModel::new(spec.params.bottom_history as usize);
                 engine.observe_bottom(&mut reference, &s.bottom, method.families())?;
                 let steps = engine.profile(&s.front, &reference, method)?;
                 let p = StepProfile {
@@ -244,7 +244,7 @@ pub fn run(spec: &BenchSpec, mut progress: impl FnMut(&BenchRow)) -> Result<Vec<
                 let before = rss().map(|r| r.0);
                 reset_peak();
                 // Warm-up: plans, buffers, pipelines and the reference data.
-                let empty = Reference::new(history as usize);
+                let empty = FloorModel::new(history as usize);
                 refresh(&mut engine, method, &empty, bottoms, &fronts[0])?;
                 let (reference, refresh_ms) =
                     refresh(&mut engine, method, &empty, bottoms, &fronts[0])?;
@@ -341,7 +341,7 @@ pub fn run(spec: &BenchSpec, mut progress: impl FnMut(&BenchRow)) -> Result<Vec<
 fn stream(
     engine: &mut Engine,
     fronts: &[Frame],
-    reference: &Reference,
+    reference: &FloorModel,
     method: Method,
     runs: usize,
     budget: std::time::Duration,

@@ -28,7 +28,7 @@
 
 pub mod backend;
 pub mod bench;
-pub mod cpu;
+pub mod twin;
 pub mod dataset;
 pub mod drone;
 pub mod emulator;
@@ -49,7 +49,7 @@ pub mod methods;
 pub mod nav;
 pub mod params;
 pub mod plan;
-pub mod reference;
+pub mod floor;
 pub mod scene;
 pub mod score;
 pub mod session;
@@ -63,5 +63,5 @@ pub use family::Family;
 pub use frame::Frame;
 pub use methods::Method;
 pub use params::Params;
-pub use reference::Reference;
+pub use floor::FloorModel;
 pub use session::{FrontOutcome, Session};

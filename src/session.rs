@@ -21,7 +21,7 @@ use crate::error::{Error, Result};
 use crate::family::Family;
 use crate::frame::Frame;
 use crate::methods::Method;
-use crate::reference::Reference;
+use crate::floor::FloorModel;
 use std::collections::VecDeque;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -53,7 +53,7 @@ pub struct Session {
     methods: Vec<Method>,
     families: Vec<Family>,
     trapezoid: bool,
-    reference: Reference,
+    reference: FloorModel,
     /// Per method (session order), its last masks of the sequence.
     masks: Vec<VecDeque<Mask>>,
 }
@@ -67,7 +67,7 @@ impl Session {
             .collect();
         families.sort();
         families.dedup();
-        let reference = Reference::new(engine.params().bottom_history as usize);
+        let reference = FloorModel::new(engine.params().bottom_history as usize);
         Session {
             trapezoid: methods.iter().any(|m| m.needs_trapezoid()),
             methods: methods.to_vec(),
@@ -117,7 +117,7 @@ impl Session {
     }
 
     /// The reference as it stands.
-    pub fn reference(&self) -> &Reference {
+    pub fn reference(&self) -> &FloorModel {
         &self.reference
     }
 

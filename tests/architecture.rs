@@ -8,7 +8,7 @@ use std::path::Path;
 const LAYERS: &[&[&str]] = &[
     &["error", "fixed", "uniform", "family", "score", "html"],
     &["files"],
-    &["frame", "params", "cpu"],
+    &["frame", "params", "twin"],
     &[
         "kernels",
         "fused",
@@ -16,7 +16,7 @@ const LAYERS: &[&[&str]] = &[
         "nav",
         "dataset",
         "scene",
-        "reference",
+        "floor",
         "drone",
     ],
     &["plan", "emulator"],

@@ -13,7 +13,7 @@ use crate::support::{
 };
 use groundseg::engine::{Output, WHOLE_PLAN_BYTES};
 use groundseg::methods::{build_plan, PlanKey, Role};
-use groundseg::{Engine, Family, Frame, Method, Params, Reference};
+use groundseg::{Engine, Family, Frame, Method, Params, FloorModel};
 
 /// The largest buffer of a role's plan at a size, in bytes.
 fn largest(width: u32, height: u32, role: Role, params: &Params) -> u64 {
@@ -102,14 +102,14 @@ per_backend! { every
             // Ulrich's trapezoid, from the blurred channel plane in bands.
             let role = Role::Bottom(Family::Ulrich);
             let limit = largest(front.width, BAND, role, &params);
-            let mut expected = Reference::new(3);
+            let mut expected = FloorModel::new(3);
             whole.observe_front(&mut expected, &front).unwrap();
             if let Some(mut e) = limited(kind, &params, limit) {
                 assert!(e
                     .band_rows(front.width, front.height, role)
                     .unwrap()
                     .is_some());
-                let mut got = Reference::new(3);
+                let mut got = FloorModel::new(3);
                 e.observe_front(&mut got, &front).unwrap();
                 assert_eq!(
                     expected.trapezoids(),
@@ -127,7 +127,7 @@ per_backend! { every
         let (front, bottom) = frames();
         for params in band_params() {
             let mut whole = oracle(&params);
-            let mut reference = Reference::new(params.bottom_history as usize);
+            let mut reference = FloorModel::new(params.bottom_history as usize);
             whole
                 .observe_bottom(&mut reference, &bottom, &Family::BOTTOM)
                 .unwrap();
@@ -184,7 +184,7 @@ fn plans_that_are_not_row_local_are_refused_by_name_when_too_large() {
     let params = Params::default();
     let (front, bottom) = frames();
     let mut whole = oracle(&params);
-    let mut reference = Reference::new(params.bottom_history as usize);
+    let mut reference = FloorModel::new(params.bottom_history as usize);
     whole
         .observe_bottom(&mut reference, &bottom, &Family::BOTTOM)
         .unwrap();
@@ -212,14 +212,14 @@ fn fast_whole(
     bottom: &Frame,
     method: Method,
     params: &Params,
-) -> (Reference, groundseg::Segmentation) {
+) -> (FloorModel, groundseg::Segmentation) {
     let mut fast = Engine::fast(params.clone()).unwrap();
     let role = Role::Front(method);
     assert_eq!(
         fast.band_rows(front.width, front.height, role).unwrap(),
         None
     );
-    let mut reference = Reference::new(params.bottom_history as usize);
+    let mut reference = FloorModel::new(params.bottom_history as usize);
     fast.observe_bottom(&mut reference, bottom, method.families())
         .unwrap();
     let seg = fast

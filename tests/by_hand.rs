@@ -5,7 +5,7 @@
 //! fails a test.
 
 use crate::support::{oracle, per_backend, BackendKind};
-use groundseg::cpu::{colour, laws_combine, laws_filter, sobel};
+use groundseg::twin::{colour, laws_combine, laws_filter, sobel};
 use groundseg::frame::pack;
 use groundseg::{Frame, FrontOutcome, Method, Output, Params, Session};
 
@@ -357,7 +357,7 @@ per_backend! { every
 
 #[test]
 fn ulrich_pieces_by_hand() {
-    use groundseg::cpu::{ulrich_blur, ulrich_classify};
+    use groundseg::twin::{ulrich_blur, ulrich_classify};
     use groundseg::methods::ulrich::{in_trapezoid, smooth_bins};
     use groundseg::params::UlrichParams;
     // A 5x5 blur of one 255 pixel: the centre keeps 36/256 of it, rounded.

@@ -321,7 +321,7 @@ fn bottom_connected_keeps_only_the_floor_that_reaches_the_bottom_row() {
             ..params()
         };
         let mut engine = Engine::reference(p.clone()).unwrap();
-        let mut reference = groundseg::Reference::new(3);
+        let mut reference = groundseg::FloorModel::new(3);
         engine
             .observe_bottom(&mut reference, &bottom, method.families())
             .unwrap();

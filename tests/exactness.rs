@@ -19,7 +19,7 @@ use groundseg::engine::Output;
 use groundseg::frame::pack;
 use groundseg::methods::{PlanKey, Role};
 use groundseg::scene::render_default;
-use groundseg::{Engine, Family, Frame, Method, Params, Reference};
+use groundseg::{Engine, Family, Frame, Method, Params, FloorModel};
 
 /// The window and the bins of the colour families and of ulrich-window.
 fn params(window: u32, bins: u32) -> Params {
@@ -43,8 +43,8 @@ fn references(
     front: &Frame,
     bottom: &Frame,
     params: &Params,
-) -> Reference {
-    let mut reference = Reference::new(params.bottom_history as usize);
+) -> FloorModel {
+    let mut reference = FloorModel::new(params.bottom_history as usize);
     for family in Family::BOTTOM {
         let c = cpu.bottom_features(bottom, family).unwrap();
         for other in others.iter_mut() {
@@ -353,7 +353,7 @@ fn fenced_plan(
     bottom: &Frame,
     (w, h): (u32, u32),
 ) -> (groundseg::plan::Plan, [(&'static str, Vec<u32>); 3]) {
-    let mut reference = Reference::new(3);
+    let mut reference = FloorModel::new(3);
     engine
         .observe_bottom(&mut reference, bottom, method.families())
         .unwrap();
@@ -507,7 +507,7 @@ fn fused_colour_pass_portable_and_simd_equal_the_reference() {
                 assert_eq!(d.whole, want.whole_hist, "{case}: whole-frame bins");
                 assert_eq!(d.features.len(), want.features.len(), "{case}: features");
                 for (k, (dense, hist)) in d.features.iter().zip(&want.features).enumerate() {
-                    let got = groundseg::reference::ValueHist::from_dense(dense);
+                    let got = groundseg::floor::ValueHist::from_dense(dense);
                     assert_eq!(&got, hist, "{case}: feature {k}'s distribution");
                 }
             }
@@ -582,12 +582,12 @@ fn fused_gpu_list_on_the_twins_equals_the_full_plan() {
 
 /// The methods the multi-frame tests (batches, streams) run, each with
 /// the reference of `bottom` made on the engine under test.
-fn multi_frame_cases(engine: &mut Engine, bottom: &Frame) -> Vec<(Method, Reference)> {
+fn multi_frame_cases(engine: &mut Engine, bottom: &Frame) -> Vec<(Method, FloorModel)> {
     ["hsv-outlier", "laws-outlier", "learned"]
         .iter()
         .map(|name| {
             let method = Method::parse(name).unwrap();
-            let mut reference = Reference::new(3);
+            let mut reference = FloorModel::new(3);
             engine
                 .observe_bottom(&mut reference, bottom, method.families())
                 .unwrap();
@@ -631,7 +631,7 @@ per_backend! { every
         let err = engine
             .segment_batch(
                 &[&frames[0], &odd],
-                &Reference::new(3),
+                &FloorModel::new(3),
                 Method::parse("hsv-outlier").unwrap(),
                 Output::MASK,
             )
@@ -728,7 +728,7 @@ per_backend! { every
         let bottom = random_frame(69, w, h, 5);
         let method = Method::parse("hsv-outlier").unwrap();
         let mut cpu = oracle(&params);
-        let mut reference = Reference::new(3);
+        let mut reference = FloorModel::new(3);
         cpu.observe_bottom(&mut reference, &bottom, method.families())
             .unwrap();
         let alone: Vec<_> = frames

@@ -9,7 +9,7 @@ use groundseg::error::Result;
 use groundseg::frame::pack;
 use groundseg::methods::{colour, Recipe, Tunables};
 use groundseg::plan::{Builder, FeatureBuf, RefLayout};
-use groundseg::{Family, Frame, FrontOutcome, Method, Output, Params, Reference, Session};
+use groundseg::{Family, Frame, FrontOutcome, Method, Output, Params, FloorModel, Session};
 
 struct HsvStats;
 
@@ -44,7 +44,7 @@ impl Recipe for HsvStats {
 
     fn refdata(
         &self,
-        reference: &Reference,
+        reference: &FloorModel,
         params: &Params,
         _layout: &RefLayout,
         data: &mut [u32],
@@ -83,7 +83,7 @@ fn a_recipe_is_all_a_new_method_needs() {
         fn tunables(&self, params: &Params) -> Tunables {
             HSV_STATS.tunables(params)
         }
-        fn refdata(&self, r: &Reference, p: &Params, l: &RefLayout, d: &mut [u32]) -> Result<()> {
+        fn refdata(&self, r: &FloorModel, p: &Params, l: &RefLayout, d: &mut [u32]) -> Result<()> {
             HSV_STATS.refdata(r, p, l, d)
         }
     }

@@ -14,7 +14,7 @@ use crate::fused::laws::{self, Tested};
 use crate::fused::{pack_mask, ColourFusion, EdgesFusion, FeaturePass, Fusion, LawsFusion};
 use crate::kernels::Kernel;
 use crate::plan::{BufId, Plan, Step};
-use crate::reference::ValueHist;
+use crate::floor::ValueHist;
 use rayon::prelude::*;
 use std::collections::HashMap;
 use std::sync::atomic::AtomicU32;
@@ -288,7 +288,7 @@ fn read_out(
     if read.contains(&plan.channels) {
         let mut ch = vec![0u32; 2 * rgb.len()];
         for (d, &px) in ch.chunks_exact_mut(2).zip(rgb) {
-            d.copy_from_slice(&crate::cpu::colour::channel_words(px));
+            d.copy_from_slice(&crate::twin::colour::channel_words(px));
         }
         buffers.insert(plan.channels, ch);
     }

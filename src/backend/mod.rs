@@ -15,7 +15,7 @@ pub mod scalar;
 
 use crate::error::Result;
 use crate::plan::{BufId, Plan};
-use crate::reference::ValueHist;
+use crate::floor::ValueHist;
 
 /// One buffer's contents after one step, recorded when tracing.
 #[derive(Clone, Debug)]

@@ -5,14 +5,14 @@
 
 use super::Engine;
 use crate::backend::Distributions;
-use crate::cpu::common::channel_value;
-use crate::cpu::hist_columns::bin_of;
+use crate::twin::common::channel_value;
+use crate::twin::hist_columns::bin_of;
 use crate::error::Result;
 use crate::family::Family;
 use crate::frame::Frame;
 use crate::methods::{PlanKey, Role};
 use crate::plan::unpack_plane;
-use crate::reference::{BottomFrame, Reference, ValueHist};
+use crate::floor::{BottomFrame, FloorModel, ValueHist};
 use rayon::prelude::*;
 
 impl Engine {
@@ -123,7 +123,7 @@ impl Engine {
     /// Adds a front frame's trapezoid to the reference of Ulrich's methods
     /// (the trapezoid of the previous `ulrich.history` front frames is the
     /// reference of the next).
-    pub fn observe_front(&mut self, reference: &mut Reference, frame: &Frame) -> Result<()> {
+    pub fn observe_front(&mut self, reference: &mut FloorModel, frame: &Frame) -> Result<()> {
         let key = Engine::key(frame, Role::Bottom(Family::Ulrich));
         let (out, _) = self.run_rows(frame, key, None, |p| vec![p.channels])?;
         let u = &self.params.ulrich;
@@ -135,7 +135,7 @@ impl Engine {
     /// Adds a bottom frame to the reference, for each family given.
     pub fn observe_bottom(
         &mut self,
-        reference: &mut Reference,
+        reference: &mut FloorModel,
         frame: &Frame,
         families: &[Family],
     ) -> Result<()> {

@@ -16,7 +16,7 @@ use crate::gpu::{GpuBackend, GpuContext};
 use crate::methods::{Method, PlanKey, Role};
 use crate::params::Params;
 use crate::plan::{unpack_plane, BufId, Plan};
-use crate::reference::Reference;
+use crate::floor::FloorModel;
 use std::collections::HashMap;
 use std::time::Instant;
 
@@ -231,7 +231,7 @@ impl Engine {
 
     /// The front plan of a method for this frame, and its reference data
     /// made again only when the reference has changed.
-    fn front(&mut self, frame: &Frame, reference: &Reference, method: Method) -> Result<PlanKey> {
+    fn front(&mut self, frame: &Frame, reference: &FloorModel, method: Method) -> Result<PlanKey> {
         self.front_plan(Engine::key(frame, Role::Front(method)), reference, method)
     }
 
@@ -239,7 +239,7 @@ impl Engine {
     fn front_plan(
         &mut self,
         key: PlanKey,
-        reference: &Reference,
+        reference: &FloorModel,
         method: Method,
     ) -> Result<PlanKey> {
         self.idle()?;
@@ -250,7 +250,7 @@ impl Engine {
 
     /// Remakes the method's reference data for the cached plan of `key`
     /// when the reference has changed since it was made.
-    fn fresh_refdata(&mut self, key: PlanKey, reference: &Reference, method: Method) -> Result<()> {
+    fn fresh_refdata(&mut self, key: PlanKey, reference: &FloorModel, method: Method) -> Result<()> {
         let fresh = self
             .refdata
             .get(&method)
@@ -284,7 +284,7 @@ impl Engine {
     pub fn submit(
         &mut self,
         frame: &Frame,
-        reference: &Reference,
+        reference: &FloorModel,
         method: Method,
         output: Output,
     ) -> Result<Submitted> {
@@ -337,7 +337,7 @@ impl Engine {
     pub fn submit_next(
         &mut self,
         frame: &Frame,
-        reference: &Reference,
+        reference: &FloorModel,
         method: Method,
         output: Output,
     ) -> Result<Submitted> {
@@ -370,7 +370,7 @@ impl Engine {
     pub fn segment_stream(
         &mut self,
         frames: &[&Frame],
-        reference: &Reference,
+        reference: &FloorModel,
         method: Method,
         output: Output,
     ) -> Result<Vec<Segmentation>> {
@@ -487,7 +487,7 @@ impl Engine {
     pub fn segment(
         &mut self,
         frame: &Frame,
-        reference: &Reference,
+        reference: &FloorModel,
         method: Method,
         output: Output,
     ) -> Result<Segmentation> {
@@ -501,7 +501,7 @@ impl Engine {
     pub fn segment_batch(
         &mut self,
         frames: &[&Frame],
-        reference: &Reference,
+        reference: &FloorModel,
         method: Method,
         output: Output,
     ) -> Result<Vec<Segmentation>> {
@@ -545,7 +545,7 @@ impl Engine {
 
     /// Runs a method's front plan step by step and returns every step's
     /// output buffer (the exactness tests compare these across backends).
-    pub fn trace(&mut self, frame: &Frame, reference: &Reference, method: Method) -> Result<Trace> {
+    pub fn trace(&mut self, frame: &Frame, reference: &FloorModel, method: Method) -> Result<Trace> {
         self.whole(Engine::key(frame, Role::Front(method)), "a trace")?;
         let key = self.front(frame, reference, method)?;
         let (backend, c, refdata) = self.front_inputs(key, method);
@@ -557,7 +557,7 @@ impl Engine {
     pub fn all_buffers(
         &mut self,
         frame: &Frame,
-        reference: &Reference,
+        reference: &FloorModel,
         method: Method,
     ) -> Result<Vec<Vec<u32>>> {
         self.whole(Engine::key(frame, Role::Front(method)), "every buffer")?;
@@ -572,7 +572,7 @@ impl Engine {
     pub fn profile(
         &mut self,
         frame: &Frame,
-        reference: &Reference,
+        reference: &FloorModel,
         method: Method,
     ) -> Result<Vec<(String, f64)>> {
         self.whole(Engine::key(frame, Role::Front(method)), "a profile")?;

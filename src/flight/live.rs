@@ -14,7 +14,7 @@ use crate::scene::room::Room;
 use crate::scene::room_source::RoomSource;
 use crate::station::net::{fly, LinkConfig, LiveReport, Observer};
 use crate::station::vision::{decision_name, Seen, Vision};
-use crate::station::{Command, Pilot, PilotParams};
+use crate::station::{TickRecord, Pilot, PilotParams};
 use std::net::{IpAddr, Ipv4Addr};
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
@@ -86,7 +86,7 @@ impl Printer {
     }
 
     /// Takes a tick's command (and the result that arrived before it).
-    pub fn on_command(&mut self, c: &Command, battery: Option<u32>, altitude: f64) {
+    pub fn on_command(&mut self, c: &TickRecord, battery: Option<u32>, altitude: f64) {
         if let Some(seen) = self.pending.take() {
             if c.time - self.last_frame >= 1.0 {
                 self.last_frame = c.time;
@@ -122,7 +122,7 @@ impl Printer {
 }
 
 impl Observer for Printer {
-    fn command(&mut self, command: &Command, pilot: &Pilot) {
+    fn command(&mut self, command: &TickRecord, pilot: &Pilot) {
         self.on_command(command, pilot.battery(), pilot.motion().altitude);
     }
     fn seen(&mut self, seen: &Seen) {

@@ -20,7 +20,7 @@ use crate::scene::geometry::Body;
 use crate::scene::path::Pose;
 use crate::scene::room::Room;
 use crate::station::vision::{Seen, Vision};
-use crate::station::{Command, Job, Pilot, PilotParams, Station};
+use crate::station::{TickRecord, Job, Pilot, PilotParams, Station};
 
 /// What to fly.
 #[derive(Clone, Debug)]
@@ -80,7 +80,7 @@ pub fn fly(
     spec: &FlightSpec,
     engine: Engine,
     method: Method,
-    mut seen: impl FnMut(&Seen, &Command),
+    mut seen: impl FnMut(&Seen, &TickRecord),
 ) -> Result<FlightLog> {
     let wall = std::time::Instant::now();
     let mut config = EmulatorConfig::new(spec.room.clone(), spec.seed, spec.start);

@@ -7,7 +7,7 @@ use crate::error::{Error, Result};
 use crate::scene::geometry::Contact;
 use crate::scene::path::Pose;
 use crate::scene::room::Room;
-use crate::station::{Command, LinkStats, PilotStats};
+use crate::station::{TickRecord, LinkStats, PilotStats};
 use serde::Serialize;
 
 /// Where the drone was after a tick.
@@ -93,7 +93,7 @@ pub struct FlightLog {
     /// The trajectory, one sample a tick.
     pub samples: Vec<Sample>,
     /// Every tick's command record.
-    pub commands: Vec<Command>,
+    pub commands: Vec<TickRecord>,
     /// Every collision.
     pub collisions: Vec<CollisionRecord>,
     /// Front frames segmented.
@@ -139,7 +139,7 @@ impl FlightLog {
     }
 
     /// Records a tick's command.
-    pub fn command(&mut self, c: Command) {
+    pub fn command(&mut self, c: TickRecord) {
         self.commands.push(c);
     }
 

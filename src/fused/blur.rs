@@ -1,5 +1,5 @@
 //! Ulrich & Nourbakhsh's 5x5 binomial blur of an RGB frame
-//! (`cpu::ulrich_blur`) in two passes over row strips: per output row, the
+//! (`twin::ulrich_blur`) in two passes over row strips: per output row, the
 //! vertical sums of the five rows above and below (taps 1 4 6 4 1, rows
 //! clamped to the frame) into one row of column sums, then the horizontal
 //! sums of those (columns clamped) and the rounding. Every tap product and
@@ -8,7 +8,7 @@
 //! the blurred frame is the reference's, bit for bit (docs/SPEC.md,
 //! "The fused CPU path").
 
-use crate::cpu::ulrich_blur::TAPS;
+use crate::twin::ulrich_blur::TAPS;
 use rayon::prelude::*;
 
 /// Blurs `rgb` (W x H, packed R | G<<8 | B<<16) into `out`.
@@ -64,7 +64,7 @@ pub fn binomial_into(rgb: &[u32], width: usize, height: usize, out: &mut [u32]) 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::cpu::ulrich_blur::{self, Params};
+    use crate::twin::ulrich_blur::{self, Params};
 
     /// Equal to the twin on random frames of odd, thin and tiny sizes
     /// (where every pixel is near a border and clamped on both axes).

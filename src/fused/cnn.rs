@@ -1,14 +1,14 @@
 //! The fast forms of the convolutional classifier's kernels: `cnn_input`
 //! and `cnn_expand` by rows on every core, and `conv` (a layer): the
-//! same i32 sums as the twin (`cpu::conv`), tap by tap over whole rows
+//! same i32 sums as the twin (`twin::conv`), tap by tap over whole rows
 //! instead of value by value, so the inner loop is a multiply-add along a
 //! row that the compiler vectorises (plain sources at stride 1). The order
 //! of an integer sum does not change it, and every sum stays below 2^26
 //! (`learn::cnn`), so the results are the twin's, word for word.
 
 use super::simd::avx2_build;
-use crate::cpu::conv::Params;
-use crate::cpu::{cnn_expand, cnn_input};
+use crate::twin::conv::Params;
+use crate::twin::{cnn_expand, cnn_input};
 use rayon::prelude::*;
 
 /// `cnn_input`, a row of cells a task (each cell as the twin computes it).
@@ -142,7 +142,7 @@ fn columns(stride: i32, d: i32, side: i32, outs: i32) -> std::ops::Range<usize> 
     lo as usize..hi.max(lo) as usize
 }
 
-/// Output channel o, as `cpu::conv::channel` computes it; with `split`
+/// Output channel o, as `twin::conv::channel` computes it; with `split`
 /// (stride 2) the sources' rows are split into even and odd columns.
 #[inline(always)]
 fn channel(

@@ -7,7 +7,7 @@
 //! the border replicated as everywhere (docs/SPEC.md, "The fused CPU path").
 
 use super::strips::Strips;
-use crate::cpu::colour::rgb_word;
+use crate::twin::colour::rgb_word;
 use rayon::prelude::*;
 
 /// What an edges plan computes, as the fused pass needs it.
@@ -201,7 +201,7 @@ mod tests {
 
     #[test]
     fn the_f64_root_is_the_integer_root_over_every_sobel_magnitude() {
-        use crate::cpu::common::isqrt;
+        use crate::twin::common::isqrt;
         for s in 0..=2 * 1020 * 1020 + 1 {
             assert_eq!(isqrt_f64(s), isqrt(s), "{s}");
         }
@@ -212,7 +212,7 @@ mod tests {
     /// threshold at 0, a typical value and past every magnitude.
     #[test]
     fn the_pass_equals_the_direct_sums() {
-        use crate::cpu::common::isqrt;
+        use crate::twin::common::isqrt;
         let mut seed = 0x2545_F491_4F6C_DD1Du64;
         let mut next = move || {
             seed ^= seed << 13;

@@ -11,7 +11,7 @@
 //! tests agree for every q in the domain (checked in the tests below at
 //! the boundaries and exhaustively where the domain allows).
 
-use crate::cpu::common::isqrt;
+use crate::twin::common::isqrt;
 
 /// An interval of the held quantity: a pixel fails the test when q < lo or
 /// q > hi. The empty preimage is (1, 0), which every q fails.

@@ -24,8 +24,8 @@
 use super::fences::Divider;
 use super::simd::avx2_build;
 use super::strips::Strips;
-use crate::cpu::laws_combine::{ratio256, PAIRS};
-use crate::cpu::laws_filter::LAWS;
+use crate::twin::laws_combine::{ratio256, PAIRS};
+use crate::twin::laws_filter::LAWS;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicU32, Ordering};
 
@@ -116,7 +116,7 @@ pub fn run(
         .zip(rgb.par_chunks(width.max(1) * 16))
         .for_each(|(g, px)| {
             for (g, &p) in g.iter_mut().zip(px) {
-                *g = (crate::cpu::colour::rgb_word(p) >> 24) as u8;
+                *g = (crate::twin::colour::rgb_word(p) >> 24) as u8;
             }
         });
     let radius = (spec.window as usize).div_ceil(2);
@@ -456,7 +456,7 @@ fn energies_row(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::cpu::laws_combine;
+    use crate::twin::laws_combine;
 
     /// The reference's stage 4 on a grey image, straight from the twins'
     /// formulas (per pixel, no sliding): the 9 maps.
@@ -560,7 +560,7 @@ mod tests {
             let rgb = noise(k as u64 + 3, w * h);
             let grey: Vec<u8> = rgb
                 .iter()
-                .map(|&p| (crate::cpu::colour::rgb_word(p) >> 24) as u8)
+                .map(|&p| (crate::twin::colour::rgb_word(p) >> 24) as u8)
                 .collect();
             let want = reference_maps(&spec, &grey, w, h);
             let n = w * h;

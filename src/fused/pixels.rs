@@ -4,14 +4,14 @@
 //! chunks of pixels on rayon's pool: the same words as the twins, in
 //! parallel.
 
-use crate::cpu::colour::channel_words;
-use crate::cpu::{colour, ulrich_blur, ulrich_classify};
+use crate::twin::colour::channel_words;
+use crate::twin::{colour, ulrich_blur, ulrich_classify};
 use rayon::prelude::*;
 
 /// Pixels a job.
 const CHUNK: usize = 4096;
 
-/// `cpu::colour::run`: the two channel words of every pixel.
+/// `twin::colour::run`: the two channel words of every pixel.
 pub fn colour(p: &colour::Params, rgb: &[u32], channels: &mut [u32]) {
     let n = p.n as usize;
     channels[..2 * n]
@@ -24,7 +24,7 @@ pub fn colour(p: &colour::Params, rgb: &[u32], channels: &mut [u32]) {
         });
 }
 
-/// `cpu::ulrich_blur::run`, by `fused::blur` (rows in parallel).
+/// `twin::ulrich_blur::run`, by `fused::blur` (rows in parallel).
 pub fn ulrich_blur(p: &ulrich_blur::Params, rgb: &[u32], blurred: &mut [u32]) {
     let n = p.n as usize;
     super::blur::binomial_into(
@@ -35,7 +35,7 @@ pub fn ulrich_blur(p: &ulrich_blur::Params, rgb: &[u32], blurred: &mut [u32]) {
     );
 }
 
-/// `cpu::ulrich_classify::run`: each pixel's failed tests.
+/// `twin::ulrich_classify::run`: each pixel's failed tests.
 pub fn ulrich_classify(
     p: &ulrich_classify::Params,
     channels: &[u32],

@@ -1,5 +1,5 @@
 //! The fast form of `tree_score` (the learned classifiers' scoring): the
-//! same scores as the twin (`cpu::tree_score`), on every core. Ensembles of
+//! same scores as the twin (`twin::tree_score`), on every core. Ensembles of
 //! trees of at most 64 leaves are scored by QuickScorer (below); others by
 //! walks without a branch per node:
 //!
@@ -14,7 +14,7 @@
 //! Values are first copied per block into a small feature-major table
 //! (the planes, then the row position), so the walk reads only L1.
 
-use crate::cpu::tree_score::{position, Params, LEAF, OFFSET};
+use crate::twin::tree_score::{position, Params, LEAF, OFFSET};
 use rayon::prelude::*;
 
 /// Pixels scored together.
@@ -168,7 +168,7 @@ fn quick(p: &Params, model: &[u32], refdata: &[u32]) -> Option<Quick> {
     })
 }
 
-/// Scores every pixel as `cpu::tree_score::run` does (same count words):
+/// Scores every pixel as `twin::tree_score::run` does (same count words):
 /// by QuickScorer when every tree has at most 64 leaves, else by walks.
 pub fn score(p: &Params, vector: &[u32], model: &[u32], refdata: &[u32], count: &mut [u32]) {
     match quick(p, model, refdata) {
@@ -264,7 +264,7 @@ pub fn score_walk(p: &Params, vector: &[u32], model: &[u32], refdata: &[u32], co
 
 /// `gather_planes` in its fast form: the same words, a row at a time on
 /// every core (a band starts at a row: `first` is a multiple of the width).
-pub fn gather(p: &crate::cpu::gather_planes::Params, features: &[u32], vector: &mut [u32]) {
+pub fn gather(p: &crate::twin::gather_planes::Params, features: &[u32], vector: &mut [u32]) {
     let (n, width) = (p.n as usize, p.width as usize);
     let pixels = width * p.height as usize;
     let (row0, band_rows) = (p.first as usize / width, n / width);

@@ -9,7 +9,7 @@
 
 use super::model::{Node, MAX_LEAF};
 use super::samples::{Binned, MAX_BINS};
-use crate::cpu::tree_score::MAX_DEPTH;
+use crate::twin::tree_score::MAX_DEPTH;
 use rayon::prelude::*;
 
 /// The trainer's settings.

@@ -10,7 +10,7 @@
 
 use super::model::{Node, MAX_LEAF, MAX_NODES};
 use super::samples::{Binned, MAX_BINS};
-use crate::cpu::tree_score::MAX_DEPTH;
+use crate::twin::tree_score::MAX_DEPTH;
 use rayon::prelude::*;
 
 /// The trainer's settings.

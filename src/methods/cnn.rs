@@ -13,14 +13,14 @@
 //! docs/MODEL.md); `--model FILE` with a `groundseg-cnn` file replaces it.
 
 use super::{Recipe, Tunables};
-use crate::cpu::{cnn_expand, cnn_input, conv};
+use crate::twin::{cnn_expand, cnn_input, conv};
 use crate::error::{Error, Result};
 use crate::family::Family;
 use crate::kernels::Kernel;
 use crate::learn::cnn::{cell_side, grid, level_side, Cnn, Layer, LayerGeometry};
 use crate::params::Params;
 use crate::plan::{Builder, FeatureBuf, RefLayout};
-use crate::reference::{quartiles_x4_of_hists, Reference, ValueHist};
+use crate::floor::{quartiles_x4_of_hists, FloorModel, ValueHist};
 use std::path::Path;
 use std::sync::OnceLock;
 
@@ -88,7 +88,7 @@ impl CnnMethod {
 /// The bottom frames' value of R, G and B: the centre of the quartiles of
 /// the RGB family's window means (1/16 units), in channel units,
 /// ⌊(4·Q1 + 4·Q3)/128⌋ clamped to 0..=255.
-pub fn bottom_values(reference: &Reference, params: &Params, method: &str) -> Result<[u32; 3]> {
+pub fn bottom_values(reference: &FloorModel, params: &Params, method: &str) -> Result<[u32; 3]> {
     let frames = reference.frames(Family::Rgb, method)?;
     let per_channel = params.bins + 3;
     let mut out = [0u32; 3];
@@ -181,7 +181,7 @@ impl Recipe for CnnMethod {
 
     fn refdata(
         &self,
-        reference: &Reference,
+        reference: &FloorModel,
         params: &Params,
         layout: &RefLayout,
         data: &mut [u32],
@@ -265,7 +265,7 @@ mod tests {
                 let bsrc = second.map_or(first, |s| s.from as usize);
                 let (sa, sb) = (&acts[first], &acts[bsrc]);
                 let mut want = vec![0u32; p.n as usize];
-                crate::cpu::conv::run(&p, sa, sb, &cnn.flat, &mut want);
+                crate::twin::conv::run(&p, sa, sb, &cnn.flat, &mut want);
                 for simd in [false, true] {
                     let mut got = vec![0u32; p.n as usize];
                     crate::fused::cnn::run_build(&p, sa, sb, &cnn.flat, &mut got, simd);

@@ -6,7 +6,7 @@
 //! frames' whole-image histogram.
 
 use super::{Recipe, Tunables};
-use crate::cpu::{box_columns, window_stats};
+use crate::twin::{box_columns, window_stats};
 use crate::error::Result;
 use crate::family::Family;
 use crate::fixed::nlogn_table;
@@ -15,7 +15,7 @@ use crate::fused::{ColourFusion, Fusion};
 use crate::kernels::Kernel;
 use crate::params::{to_q16, Params, WINDOW_RANGE};
 use crate::plan::{BufId, Builder, FeatureBuf, RefLayout};
-use crate::reference::Reference;
+use crate::floor::FloorModel;
 
 /// A colour family's feature buffers.
 pub struct ColourFeatures {
@@ -201,7 +201,7 @@ impl Recipe for ColourOutlier {
 
     fn refdata(
         &self,
-        reference: &Reference,
+        reference: &FloorModel,
         params: &Params,
         _layout: &RefLayout,
         data: &mut [u32],
@@ -303,7 +303,7 @@ impl Recipe for ColourDistance {
 
     fn refdata(
         &self,
-        reference: &Reference,
+        reference: &FloorModel,
         params: &Params,
         layout: &RefLayout,
         data: &mut [u32],

@@ -5,7 +5,7 @@
 //! edge fraction plus or minus `distance.edges` (`edges-distance`).
 
 use super::{Recipe, Tunables};
-use crate::cpu::{box_columns, sobel};
+use crate::twin::{box_columns, sobel};
 use crate::error::Result;
 use crate::family::Family;
 use crate::fused::edges::EdgesSpec;
@@ -13,7 +13,7 @@ use crate::fused::{EdgesFusion, Fusion};
 use crate::kernels::Kernel;
 use crate::params::{to_q16, Params};
 use crate::plan::{BufId, Builder, FeatureBuf, RefLayout};
-use crate::reference::{ceil_div, clamp_u32, Reference};
+use crate::floor::{ceil_div, clamp_u32, FloorModel};
 
 /// The fused form of an edges plan (front or bottom): the edgeness in
 /// `edgeness`, floor where at most `max_outliers` tests fail, the edge
@@ -126,7 +126,7 @@ impl Recipe for Edges {
 
     fn refdata(
         &self,
-        reference: &Reference,
+        reference: &FloorModel,
         params: &Params,
         _layout: &RefLayout,
         data: &mut [u32],

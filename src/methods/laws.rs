@@ -6,7 +6,7 @@
 //! of it (`laws-distance`).
 
 use super::{Recipe, Tunables, OPEN};
-use crate::cpu::{box_columns, laws_combine, laws_filter};
+use crate::twin::{box_columns, laws_combine, laws_filter};
 use crate::error::Result;
 use crate::family::Family;
 use crate::fused::laws::LawsSpec;
@@ -14,7 +14,7 @@ use crate::fused::{Fusion, LawsFusion};
 use crate::kernels::Kernel;
 use crate::params::{to_q16, Params};
 use crate::plan::{BufId, Builder, FeatureBuf, RefLayout};
-use crate::reference::{ceil_div, clamp_u32, Reference};
+use crate::floor::{ceil_div, clamp_u32, FloorModel};
 
 /// The 9 Laws maps (the channel plane must be written).
 pub fn features(b: &mut Builder, params: &Params) -> FeatureBuf {
@@ -178,7 +178,7 @@ impl Recipe for Laws {
 
     fn refdata(
         &self,
-        reference: &Reference,
+        reference: &FloorModel,
         params: &Params,
         _layout: &RefLayout,
         data: &mut [u32],

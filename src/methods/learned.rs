@@ -12,7 +12,7 @@
 //! in docs/MODEL.md); `Learned::loaded` makes a method of a model file.
 
 use super::{colour, edges, laws, Recipe, Tunables};
-use crate::cpu::{gather_planes, tree_score};
+use crate::twin::{gather_planes, tree_score};
 use crate::error::{Error, Result};
 use crate::family::Family;
 use crate::fused::{FeaturePass, FusedFeatures, Fusion};
@@ -21,7 +21,7 @@ use crate::learn::model::{FeatureKind, Model};
 use crate::learn::relative::raw_threshold;
 use crate::params::Params;
 use crate::plan::{Builder, FeatureBuf, RefLayout};
-use crate::reference::{quartiles_x4_of_hists, Reference, ValueHist};
+use crate::floor::{quartiles_x4_of_hists, FloorModel, ValueHist};
 use std::path::Path;
 use std::sync::OnceLock;
 
@@ -163,7 +163,7 @@ pub fn plane_source(k: usize, params: &Params) -> (Family, usize) {
 
 /// Quartiles×4 of vector plane k over the reference's bottom frames.
 pub fn plane_quartiles(
-    reference: &Reference,
+    reference: &FloorModel,
     k: usize,
     params: &Params,
     method: &str,
@@ -259,7 +259,7 @@ impl Recipe for Learned {
 
     fn refdata(
         &self,
-        reference: &Reference,
+        reference: &FloorModel,
         params: &Params,
         layout: &RefLayout,
         data: &mut [u32],
@@ -291,7 +291,7 @@ impl Recipe for Learned {
 
 #[cfg(test)]
 mod tests {
-    use crate::cpu::tree_score::Params;
+    use crate::twin::tree_score::Params;
     use crate::fused::trees::score;
     use crate::learn::model::testing::random_file;
     use crate::learn::model::{FeatureKind, FeatureSpec, Model};
@@ -341,7 +341,7 @@ mod tests {
             };
             let mut a = vec![7u32; (width * height) as usize];
             let mut b = a.clone();
-            crate::cpu::tree_score::run(&p, &vector, &model.flat, &refdata, &mut a);
+            crate::twin::tree_score::run(&p, &vector, &model.flat, &refdata, &mut a);
             score(&p, &vector, &model.flat, &refdata, &mut b);
             assert_eq!(a, b, "seed {seed}: quick");
             let mut c = vec![7u32; (width * height) as usize];
@@ -352,7 +352,7 @@ mod tests {
 
     #[test]
     fn the_fast_gathering_equals_the_twin_on_every_band() {
-        use crate::cpu::gather_planes::{run, Params as G};
+        use crate::twin::gather_planes::{run, Params as G};
         use crate::fused::trees::gather;
         let (w, h) = (7u32, 5u32);
         let pairs = w.div_ceil(2);

@@ -2,7 +2,7 @@
 //! itself, says which reference it needs (the bottom families it tests
 //! against, or the trapezoid of previous front frames), lays out its
 //! reference data, builds its front plan from the `plan::Builder` blocks
-//! and fills its reference data from a `Reference`. `Method` is the
+//! and fills its reference data from a `FloorModel`. `Method` is the
 //! descriptor the rest of the crate passes around (copyable, compared by
 //! name); `Method::all` is the registry.
 //!
@@ -22,7 +22,7 @@ use crate::error::{Error, Result};
 use crate::family::Family;
 use crate::params::Params;
 use crate::plan::{Builder, FeatureBuf, Plan, RefLayout};
-use crate::reference::Reference;
+use crate::floor::FloorModel;
 use std::fmt;
 
 /// What a method is: everything the plan builder, the reference and the
@@ -53,7 +53,7 @@ pub trait Recipe: Sync {
     /// Fills the reference data (`data` is zeroed, `layout.len` words).
     fn refdata(
         &self,
-        reference: &Reference,
+        reference: &FloorModel,
         params: &Params,
         layout: &RefLayout,
         data: &mut [u32],
@@ -186,7 +186,7 @@ impl Method {
     /// The reference data of its front plan for this frame.
     pub fn refdata(
         self,
-        reference: &Reference,
+        reference: &FloorModel,
         params: &Params,
         layout: &RefLayout,
     ) -> Result<Vec<u32>> {

@@ -7,7 +7,7 @@
 //! histograms' L1 distances, obstacle only when both H and I fail.
 
 use super::{Recipe, Tunables};
-use crate::cpu::ulrich_classify::{self, hsi_saturation};
+use crate::twin::ulrich_classify::{self, hsi_saturation};
 use crate::error::{Error, Result};
 use crate::family::Family;
 use crate::fixed::nlogn_table;
@@ -16,7 +16,7 @@ use crate::fused::{ColourFusion, Fusion};
 use crate::kernels::Kernel;
 use crate::params::{to_q16, Params, UlrichParams, WINDOW_RANGE};
 use crate::plan::{Builder, FeatureBuf, RefLayout};
-use crate::reference::{Reference, TrapezoidHist};
+use crate::floor::{FloorModel, TrapezoidHist};
 
 /// Whether pixel (x, y) of a w x h frame lies in the reference trapezoid:
 /// rows from the bottom up to `height * h` (at least one), its width
@@ -87,7 +87,7 @@ pub fn smooth_bins(c: &[u64], circular: bool) -> Vec<u64> {
 
 /// The smoothed hue and intensity counts summed over the held trapezoids.
 fn reference_counts(
-    reference: &Reference,
+    reference: &FloorModel,
     u: &UlrichParams,
     method: &str,
 ) -> Result<[Vec<u64>; 2]> {
@@ -171,7 +171,7 @@ impl Recipe for UlrichBins {
 
     fn refdata(
         &self,
-        reference: &Reference,
+        reference: &FloorModel,
         params: &Params,
         layout: &RefLayout,
         data: &mut [u32],
@@ -274,7 +274,7 @@ impl Recipe for UlrichWindow {
 
     fn refdata(
         &self,
-        reference: &Reference,
+        reference: &FloorModel,
         params: &Params,
         layout: &RefLayout,
         data: &mut [u32],

@@ -3,7 +3,7 @@
 //! and box sums, histogram distances, the outlier count and the mask).
 
 use super::{check_size, BufId, BufferSpec, FeatureBuf, Plan, RefLayout, Step, SEGMENT};
-use crate::cpu::{
+use crate::twin::{
     box_columns, box_rows, colour, colour_outliers, hist_columns, hist_distance, hist_rows,
     laws_outliers, mask, outlier_count, ulrich_blur,
 };
@@ -38,7 +38,7 @@ pub struct Builder {
     mask_steps: Option<Vec<Step>>,
 }
 
-use crate::cpu::colour_outliers::FUSED_ROWS;
+use crate::twin::colour_outliers::FUSED_ROWS;
 
 impl Builder {
     /// A plan for a frame size (checked) and refdata layout, with its inputs

@@ -214,7 +214,7 @@ pub fn unpack_plane(f: &FeatureBuf, data: &[u32], plane: u32, width: u32, height
     for y in 0..height {
         for x in 0..width {
             let w = data[((plane * height + y) * pairs + x / 2) as usize];
-            out.push(crate::cpu::common::unpack_pair(w, x));
+            out.push(crate::twin::common::unpack_pair(w, x));
         }
     }
     out

@@ -7,7 +7,7 @@
 //! buffers that way (docs/SPEC.md, "Row bands").
 
 use super::{BufId, Plan, Step};
-use crate::cpu::{box_columns, colour_outliers, hist_columns};
+use crate::twin::{box_columns, colour_outliers, hist_columns};
 use crate::kernels::Kernel;
 
 /// Rows a step's output reaches beyond its own row in its inputs, or the

@@ -17,7 +17,7 @@ use crate::drone::navdata::{self, SequenceFilter, Verdict};
 use crate::drone::pave::{FrameType, PaveParser};
 use crate::drone::video::{VideoDecoder, VideoError};
 use crate::frame::Frame;
-pub use pilot::{Command, FlightPhase, FrameUse, FrontResult, Pilot, PilotParams, PilotStats};
+pub use pilot::{TickRecord, FlightPhase, FrameUse, FrontResult, Pilot, PilotParams, PilotStats};
 use serde::Serialize;
 
 /// A decoded frame for the engine.
@@ -153,7 +153,7 @@ impl Station {
     }
 
     /// The AT datagrams of the tick at `now`, and what it decided.
-    pub fn tick(&mut self, now: f64) -> Result<(Vec<Vec<u8>>, Command), AtError> {
+    pub fn tick(&mut self, now: f64) -> Result<(Vec<Vec<u8>>, TickRecord), AtError> {
         let (commands, record) = self.pilot.tick(now);
         let datagrams = self.sender.datagrams(&commands)?;
         self.stats.at_datagrams += datagrams.len() as u64;

@@ -9,7 +9,7 @@
 //! every 30 ms and sends the AT datagrams.
 
 use super::vision::{Seen, Vision};
-use super::{Command, Job, LinkStats, Pilot, PilotParams, PilotStats, Station};
+use super::{TickRecord, Job, LinkStats, Pilot, PilotParams, PilotStats, Station};
 use crate::drone::navdata::HANDSHAKE;
 use crate::drone::Ports;
 use crate::error::{Error, Result};
@@ -67,7 +67,7 @@ enum Event {
 /// Told of every tick and every result, to print, draw or record them.
 pub trait Observer {
     /// A tick's command and the pilot after it.
-    fn command(&mut self, _command: &Command, _pilot: &Pilot) {}
+    fn command(&mut self, _command: &TickRecord, _pilot: &Pilot) {}
     /// A front frame's result.
     fn seen(&mut self, _seen: &Seen) {}
     /// Traffic and events for a recording: `kind` is `navdata`, `video`
@@ -84,7 +84,7 @@ impl Observer for Quiet {}
 pub struct Both<'a>(pub &'a mut dyn Observer, pub &'a mut dyn Observer);
 
 impl Observer for Both<'_> {
-    fn command(&mut self, command: &Command, pilot: &Pilot) {
+    fn command(&mut self, command: &TickRecord, pilot: &Pilot) {
         self.0.command(command, pilot);
         self.1.command(command, pilot);
     }
@@ -102,7 +102,7 @@ impl Observer for Both<'_> {
 #[derive(Clone, Debug)]
 pub struct LiveReport {
     /// Every tick's record.
-    pub commands: Vec<Command>,
+    pub commands: Vec<TickRecord>,
     /// The pilot's counters.
     pub pilot: PilotStats,
     /// The links' counters.

@@ -196,7 +196,7 @@ impl FlightPhase {
 
 /// What a tick decided, for the log and the live view.
 #[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct Command {
+pub struct TickRecord {
     /// Station seconds.
     pub time: f64,
     /// Phase name.
@@ -211,7 +211,7 @@ pub struct Command {
     pub reason: Option<&'static str>,
 }
 
-impl Command {
+impl TickRecord {
     /// Whether it moves the drone forward.
     pub fn forward(&self) -> bool {
         self.stick.is_some_and(|s| s.pitch < 0.0)
@@ -426,7 +426,7 @@ impl Pilot {
     }
 
     /// The commands of one tick at `now`, and the record of what it decided.
-    pub fn tick(&mut self, now: f64) -> (Vec<AtCommand>, Command) {
+    pub fn tick(&mut self, now: f64) -> (Vec<AtCommand>, TickRecord) {
         let mut out = Vec::new();
         if self.state.com_watchdog() {
             out.push(AtCommand::Comwdg);
@@ -539,7 +539,7 @@ impl Pilot {
             },
             None => AtCommand::hover(),
         });
-        let record = Command {
+        let record = TickRecord {
             time: now,
             phase: self.phase.name(),
             decision,

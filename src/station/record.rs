@@ -10,7 +10,7 @@
 //! received, video (re)connections, the engine's results (JSON: the
 //! frame's arrival and the decision), bottom frames added, landing
 //! requests, the AT datagrams each tick sent, and each tick's record (the
-//! `Command` as JSON).
+//! `TickRecord` as JSON).
 //!
 //! Replay runs a fresh station on the recorded navdata and video at the
 //! recorded times, segments exactly the front frames the live engine
@@ -22,7 +22,7 @@
 
 use super::net::Observer;
 use super::vision::{Seen, Vision};
-use super::{Command, Job, Pilot, PilotParams, Station};
+use super::{TickRecord, Job, Pilot, PilotParams, Station};
 use crate::error::{Error, Result};
 use serde::Serialize;
 use std::collections::HashMap;
@@ -213,7 +213,7 @@ struct SeenRecord {
 }
 
 impl Observer for Recorder {
-    fn command(&mut self, command: &Command, _pilot: &Pilot) {
+    fn command(&mut self, command: &TickRecord, _pilot: &Pilot) {
         let json = serde_json::to_string(command).unwrap_or_default();
         self.put(Kind::Command, command.time, json.as_bytes());
     }

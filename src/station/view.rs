@@ -11,7 +11,7 @@
 
 use super::net::Observer;
 use super::vision::{decision_name, Seen};
-use super::{Command, Pilot};
+use super::{TickRecord, Pilot};
 use crate::frame::overlay;
 use crate::html::escape as esc;
 use crate::nav::Decision;
@@ -159,7 +159,7 @@ impl ViewObserver {
 }
 
 impl Observer for ViewObserver {
-    fn command(&mut self, c: &Command, pilot: &Pilot) {
+    fn command(&mut self, c: &TickRecord, pilot: &Pilot) {
         let command = match (c.stick, c.reason) {
             (Some(s), _) => format!("pitch {:+.2} yaw {:+.2}", s.pitch, s.yaw),
             (None, Some(r)) => format!("hover ({r})"),

@@ -10,7 +10,7 @@
 //!     DIR/frames/fNNNNN.label u8, height x width: 255 floor, 0 obstacle, else ignored
 //! ```
 
-use crate::cpu::cnn_input;
+use crate::twin::cnn_input;
 use crate::dataset::Dataset;
 use crate::error::{Error, Result};
 use crate::learn::cnn::{cell_side, grid};

@@ -229,7 +229,7 @@ mod tests {
     /// square for the root.
     #[test]
     fn statistics_in_f64_equal_the_reference_at_every_boundary() {
-        use crate::cpu::common::isqrt;
+        use crate::twin::common::isqrt;
         let table = nlogn_table(961);
         for w in (3..=31u32).step_by(2) {
             let area = w * w;

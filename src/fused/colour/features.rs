@@ -6,7 +6,7 @@ use super::sliding::Windows;
 use super::spec::{ChannelTest, Prepared};
 use super::strip::{lanes_dispatch, Sink};
 use super::workspace::{prepare, Workspace};
-use crate::cpu::window_stats;
+use crate::twin::window_stats;
 use rayon::prelude::*;
 use std::sync::atomic::AtomicU32;
 use std::sync::atomic::Ordering::Relaxed;

@@ -6,11 +6,11 @@
 //! channel words.
 
 use super::spec::ColourSpec;
-use crate::cpu::colour::{hsv_word, rgb_word};
-use crate::cpu::common::channel_value;
+use crate::twin::colour::{hsv_word, rgb_word};
+use crate::twin::common::channel_value;
 use rayon::prelude::*;
 
-/// H, S and V of one pixel as `cpu::colour::hsv` gives them, with the two
+/// H, S and V of one pixel as `twin::colour::hsv` gives them, with the two
 /// divisions done in f32: every dividend is below 2^18 and every divisor
 /// below 2^10, so the correctly rounded f32 quotient never reaches the next
 /// integer and its floor is the integer quotient (the test below checks
@@ -128,7 +128,7 @@ mod tests {
             unsafe { avx2::channel_bytes(true, &mut dst, &src) };
             unsafe { avx2::channel_bytes(false, &mut hi, &src) };
             for ((&px, d), e) in src.iter().zip(&dst).zip(&hi) {
-                let [h, s, v] = crate::cpu::colour::hsv(px & 255, (px >> 8) & 255, px >> 16);
+                let [h, s, v] = crate::twin::colour::hsv(px & 255, (px >> 8) & 255, px >> 16);
                 assert_eq!(*d, [h as u8, s as u8, v as u8, 0], "rgb {px:06x}");
                 let i = hsv_word(px) >> 24;
                 assert_eq!(*e, [h as u8, i as u8, 0, 0], "rgb {px:06x}: H and I");
@@ -143,7 +143,7 @@ mod tests {
                 for b in 0..256u32 {
                     assert_eq!(
                         super::hsv_f32(r, g, b),
-                        crate::cpu::colour::hsv(r, g, b),
+                        crate::twin::colour::hsv(r, g, b),
                         "rgb {r} {g} {b}"
                     );
                 }

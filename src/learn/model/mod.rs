@@ -16,7 +16,7 @@
 //! models for the tests); here the validated model, its flat form and the
 //! score it gives a pixel.
 
-use crate::cpu::tree_score::LEAF;
+use crate::twin::tree_score::LEAF;
 use crate::error::{Error, Result};
 use std::path::{Path, PathBuf};
 

@@ -8,7 +8,7 @@
 use super::format::{
     FeatureKind, ModelFile, Node, FORMAT, MAX_LEAF, MAX_NODES, MAX_TREES, POSITION_RANGE, VERSION,
 };
-use crate::cpu::tree_score::{MAX_DEPTH, OFFSET};
+use crate::twin::tree_score::{MAX_DEPTH, OFFSET};
 
 impl ModelFile {
     /// Checks every field; the error names the field.

@@ -238,17 +238,17 @@ fn fresh_version() -> u64 {
 
 /// The bottom frames seen lately, per family.
 #[derive(Clone, Debug)]
-pub struct Reference {
+pub struct FloorModel {
     history: usize,
     frames: HashMap<Family, VecDeque<BottomFrame>>,
     front: VecDeque<TrapezoidHist>,
     version: u64,
 }
 
-impl Reference {
+impl FloorModel {
     /// An empty reference that keeps the last `history` frames per family.
-    pub fn new(history: usize) -> Reference {
-        Reference {
+    pub fn new(history: usize) -> FloorModel {
+        FloorModel {
             history: history.max(1),
             frames: HashMap::new(),
             front: VecDeque::new(),

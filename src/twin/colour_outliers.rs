@@ -153,7 +153,7 @@ mod tests {
         for range in [180, 256] {
             for bins in 2..=32 {
                 for v in 0..range {
-                    let want = crate::cpu::hist_columns::bin_of(v, bins, range);
+                    let want = crate::twin::hist_columns::bin_of(v, bins, range);
                     assert_eq!(
                         super::bin_of(v, bins, super::bin_mul(range)),
                         want,
