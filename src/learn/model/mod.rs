@@ -151,18 +151,8 @@ fn flatten(file: &ModelFile) -> (Vec<u32>, Vec<Option<(FeatureKind, i64)>>) {
 
 #[cfg(test)]
 mod tests {
-    use super::testing::random_file;
+    use super::testing::{random_file, through_json as load, two_feature_spec as spec};
     use super::*;
-    use crate::params::Params;
-
-    fn spec() -> FeatureSpec {
-        FeatureSpec::of(&Params::default(), vec!["a".into(), "b".into()])
-    }
-
-    fn load(file: &ModelFile) -> std::result::Result<Model, String> {
-        let text = serde_json::to_string(file).unwrap();
-        Model::parse(&text, Path::new("m.json")).map_err(|e| e.to_string())
-    }
 
     #[test]
     fn a_model_round_trips_and_scores_as_its_file_says() {

@@ -121,20 +121,8 @@ impl ModelFile {
 
 #[cfg(test)]
 mod tests {
-    use super::super::testing::random_file;
-    use super::super::{FeatureSpec, Model};
+    use super::super::testing::{random_file, through_json as load, two_feature_spec as spec};
     use super::*;
-    use crate::params::Params;
-    use std::path::Path;
-
-    fn spec() -> FeatureSpec {
-        FeatureSpec::of(&Params::default(), vec!["a".into(), "b".into()])
-    }
-
-    fn load(file: &ModelFile) -> std::result::Result<Model, String> {
-        let text = serde_json::to_string(file).unwrap();
-        Model::parse(&text, Path::new("m.json")).map_err(|e| e.to_string())
-    }
 
     #[test]
     fn bad_files_are_refused_naming_the_field() {
