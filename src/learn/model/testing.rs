@@ -64,6 +64,20 @@ pub fn random_file(spec: FeatureSpec, trees: usize, seed: u64) -> ModelFile {
     }
 }
 
+/// A two-feature spec at the default parameters (the unit tests' own).
+#[cfg(test)]
+pub(crate) fn two_feature_spec() -> FeatureSpec {
+    FeatureSpec::of(&crate::params::Params::default(), vec!["a".into(), "b".into()])
+}
+
+/// A model file through its JSON text and `Model::parse`, as a load does;
+/// the error as its message.
+#[cfg(test)]
+pub(crate) fn through_json(file: &ModelFile) -> Result<super::Model, String> {
+    let text = serde_json::to_string(file).expect("a model file serialises");
+    super::Model::parse(&text, std::path::Path::new("m.json")).map_err(|e| e.to_string())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -79,18 +93,3 @@ mod tests {
         assert_ne!(a, random_file(spec, 3, 2));
     }
 }
-
-/// A two-feature spec at the default parameters (the unit tests' own).
-#[cfg(test)]
-pub(crate) fn two_feature_spec() -> FeatureSpec {
-    FeatureSpec::of(&crate::params::Params::default(), vec!["a".into(), "b".into()])
-}
-
-/// A model file through its JSON text and `Model::parse`, as a load does;
-/// the error as its message.
-#[cfg(test)]
-pub(crate) fn through_json(file: &ModelFile) -> Result<super::Model, String> {
-    let text = serde_json::to_string(file).expect("a model file serialises");
-    super::Model::parse(&text, std::path::Path::new("m.json")).map_err(|e| e.to_string())
-}
-
