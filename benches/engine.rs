@@ -7,7 +7,7 @@
 //!     cargo bench --bench engine
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use groundseg::{Engine, Method, Output, Params, FloorModel};
+use groundseg::{Engine, FloorModel, Method, Output, Params};
 
 fn engines() -> Vec<Engine> {
     let mut v = vec![Engine::fast(Params::default()).expect("default params")];

@@ -9,7 +9,7 @@
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use groundseg::methods::Role;
-use groundseg::{Engine, Family, Method, Output, Params, FloorModel};
+use groundseg::{Engine, Family, FloorModel, Method, Output, Params};
 use std::time::Duration;
 
 const METHODS: [&str; 4] = [

@@ -10,7 +10,7 @@
 
 mod support;
 
-use groundseg::{Engine, Family, Method, Output, Params, FloorModel};
+use groundseg::{Engine, Family, FloorModel, Method, Output, Params};
 use std::process::ExitCode;
 use std::time::Instant;
 

@@ -13,7 +13,7 @@
 mod support;
 
 use groundseg::methods::{ref_layout, Role};
-use groundseg::{Engine, Method, Params, FloorModel};
+use groundseg::{Engine, FloorModel, Method, Params};
 use std::process::ExitCode;
 use std::time::Instant;
 

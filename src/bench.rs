@@ -9,10 +9,10 @@
 
 use crate::engine::{BackendChoice, Engine, Output};
 use crate::error::{Error, Result};
+use crate::floor::FloorModel;
 use crate::frame::Frame;
 use crate::methods::{Method, Role};
 use crate::params::Params;
-use crate::floor::FloorModel;
 use serde::Serialize;
 use std::time::{Duration, Instant};
 
@@ -153,7 +153,9 @@ pub fn parse_backends(list: &str, adapters: usize) -> Result<Vec<BackendChoice>>
             "fast" | "cpu" => out.push(BackendChoice::Fast),
             "reference" => out.push(BackendChoice::Reference),
             "gpu" if adapters == 0 => {
-                return Err(Error::NoAdapter("no compute adapter for `--backends gpu`".into()))
+                return Err(Error::NoAdapter(
+                    "no compute adapter for `--backends gpu`".into(),
+                ))
             }
             "gpu" => out.extend(gpus()),
             g if g.starts_with("gpu:") => {
@@ -456,7 +458,9 @@ mod tests {
         assert_eq!((p.len(), heard), (1, 1));
         assert_eq!(p[0].size, (64, 36));
         assert!(p[0].steps.len() > 3, "{:?}", p[0].steps);
-        assert!(p[0].steps.iter().all(|(label, ms)| !label.is_empty() && *ms >= 0.0));
+        assert!(p[0]
+            .steps
+            .iter()
+            .all(|(label, ms)| !label.is_empty() && *ms >= 0.0));
     }
 }
-

@@ -135,7 +135,10 @@ impl Error {
     }
 
     /// A GPU error while doing `what`, with wgpu's error as its source.
-    pub fn gpu(what: impl Into<String>, source: impl std::error::Error + Send + Sync + 'static) -> Self {
+    pub fn gpu(
+        what: impl Into<String>,
+        source: impl std::error::Error + Send + Sync + 'static,
+    ) -> Self {
         Error::Gpu {
             what: what.into(),
             source: Some(Box::new(source)),

@@ -195,7 +195,10 @@ pub fn save_feature_planes(
         let img = image::ImageBuffer::<image::Luma<u16>, _>::from_raw(width, height, data)
             .ok_or_else(|| Error::Image {
                 path: path.clone(),
-                reason: format!("the plane holds {} values, not {width}x{height}", plane.len()),
+                reason: format!(
+                    "the plane holds {} values, not {width}x{height}",
+                    plane.len()
+                ),
             })?;
         crate::files::write_png(&path, &img)?;
     }
@@ -212,7 +215,9 @@ mod plane_tests {
         std::fs::create_dir_all(&dir).unwrap();
         let planes = vec![("H mean+std".to_string(), vec![0, 70000, 5, 65535])];
         save_feature_planes(&dir, 2, 2, &planes).unwrap();
-        let img = image::open(dir.join("H_mean_std.png")).unwrap().into_luma16();
+        let img = image::open(dir.join("H_mean_std.png"))
+            .unwrap()
+            .into_luma16();
         assert_eq!(img.into_raw(), vec![0, 65535, 5, 65535]);
         let short = vec![("x".to_string(), vec![1])];
         let e = save_feature_planes(&dir, 2, 2, &short).unwrap_err();
@@ -220,4 +225,3 @@ mod plane_tests {
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }
-

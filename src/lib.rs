@@ -28,7 +28,6 @@
 
 pub mod backend;
 pub mod bench;
-pub mod twin;
 pub mod dataset;
 pub mod drone;
 pub mod emulator;
@@ -39,6 +38,7 @@ pub mod family;
 pub mod files;
 pub mod fixed;
 pub mod flight;
+pub mod floor;
 pub mod frame;
 pub mod fused;
 pub mod gpu;
@@ -49,19 +49,19 @@ pub mod methods;
 pub mod nav;
 pub mod params;
 pub mod plan;
-pub mod floor;
 pub mod scene;
 pub mod score;
 pub mod session;
 pub mod station;
 pub mod training;
+pub mod twin;
 pub mod uniform;
 
 pub use engine::{BackendChoice, Engine, Output, Segmentation};
 pub use error::{Error, Result};
 pub use family::Family;
+pub use floor::FloorModel;
 pub use frame::Frame;
 pub use methods::Method;
 pub use params::Params;
-pub use floor::FloorModel;
 pub use session::{FrontOutcome, Session};

@@ -13,7 +13,7 @@ use crate::support::{
 };
 use groundseg::engine::{Output, WHOLE_PLAN_BYTES};
 use groundseg::methods::{build_plan, PlanKey, Role};
-use groundseg::{Engine, Family, Frame, Method, Params, FloorModel};
+use groundseg::{Engine, Family, FloorModel, Frame, Method, Params};
 
 /// The largest buffer of a role's plan at a size, in bytes.
 fn largest(width: u32, height: u32, role: Role, params: &Params) -> u64 {

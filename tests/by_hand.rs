@@ -5,8 +5,8 @@
 //! fails a test.
 
 use crate::support::{oracle, per_backend, BackendKind};
-use groundseg::twin::{colour, laws_combine, laws_filter, sobel};
 use groundseg::frame::pack;
+use groundseg::twin::{colour, laws_combine, laws_filter, sobel};
 use groundseg::{Frame, FrontOutcome, Method, Output, Params, Session};
 
 fn grey_frame(width: u32, values: &[u8]) -> Frame {
@@ -357,9 +357,9 @@ per_backend! { every
 
 #[test]
 fn ulrich_pieces_by_hand() {
-    use groundseg::twin::{ulrich_blur, ulrich_classify};
     use groundseg::methods::ulrich::{in_trapezoid, smooth_bins};
     use groundseg::params::UlrichParams;
+    use groundseg::twin::{ulrich_blur, ulrich_classify};
     // A 5x5 blur of one 255 pixel: the centre keeps 36/256 of it, rounded.
     let mut px = vec![0u32; 49];
     px[24] = 255 | (255 << 8) | (255 << 16);

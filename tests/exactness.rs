@@ -19,7 +19,7 @@ use groundseg::engine::Output;
 use groundseg::frame::pack;
 use groundseg::methods::{PlanKey, Role};
 use groundseg::scene::render_default;
-use groundseg::{Engine, Family, Frame, Method, Params, FloorModel};
+use groundseg::{Engine, Family, FloorModel, Frame, Method, Params};
 
 /// The window and the bins of the colour families and of ulrich-window.
 fn params(window: u32, bins: u32) -> Params {

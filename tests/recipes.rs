@@ -9,7 +9,7 @@ use groundseg::error::Result;
 use groundseg::frame::pack;
 use groundseg::methods::{colour, Recipe, Tunables};
 use groundseg::plan::{Builder, FeatureBuf, RefLayout};
-use groundseg::{Family, Frame, FrontOutcome, Method, Output, Params, FloorModel, Session};
+use groundseg::{Family, FloorModel, Frame, FrontOutcome, Method, Output, Params, Session};
 
 struct HsvStats;
 

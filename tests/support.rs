@@ -75,7 +75,12 @@ pub fn engine(kind: BackendKind, params: &Params) -> Option<Engine> {
         BackendKind::Fast => Engine::fast(params.clone()).expect("valid params"),
         BackendKind::Gpu => return gpu_engine(params.clone()),
     };
-    assert_eq!(engine.backend_kind(), kind, "the engine opened for {}", kind.name());
+    assert_eq!(
+        engine.backend_kind(),
+        kind,
+        "the engine opened for {}",
+        kind.name()
+    );
     Some(engine)
 }
 

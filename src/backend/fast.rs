@@ -8,13 +8,13 @@
 use super::scalar::{bind, run_step, Fill, ScalarBackend};
 use super::{Backend, Distributions, PlanId, Trace};
 use crate::error::{Error, Result};
+use crate::floor::ValueHist;
 use crate::fused::colour::{self, ColourTest, FeatureOut, Prepared, Workspace};
 use crate::fused::edges;
 use crate::fused::laws::{self, Tested};
 use crate::fused::{pack_mask, ColourFusion, EdgesFusion, FeaturePass, Fusion, LawsFusion};
 use crate::kernels::Kernel;
 use crate::plan::{BufId, Plan, Step};
-use crate::floor::ValueHist;
 use rayon::prelude::*;
 use std::collections::HashMap;
 use std::sync::atomic::AtomicU32;

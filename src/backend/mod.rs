@@ -14,8 +14,8 @@ pub mod fast;
 pub mod scalar;
 
 use crate::error::Result;
-use crate::plan::{BufId, Plan};
 use crate::floor::ValueHist;
+use crate::plan::{BufId, Plan};
 
 /// One buffer's contents after one step, recorded when tracing.
 #[derive(Clone, Debug)]

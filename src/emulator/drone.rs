@@ -413,10 +413,16 @@ impl Emulator {
         self.quad.step(self.config.tick, control, &self.world);
         self.ticks += 1;
         let mut out = TickOutput::default();
-        if self.ticks.is_multiple_of(self.config.navdata_every.max(1) as u64) {
+        if self
+            .ticks
+            .is_multiple_of(self.config.navdata_every.max(1) as u64)
+        {
             out.navdata = Some(self.navdata());
         }
-        if self.ticks.is_multiple_of(self.config.video_every.max(1) as u64) {
+        if self
+            .ticks
+            .is_multiple_of(self.config.video_every.max(1) as u64)
+        {
             out.video = Some(self.capture()?);
         }
         Ok(out)
@@ -424,7 +430,9 @@ impl Emulator {
 
     /// Renders and encodes the next frame of the streaming camera.
     fn capture(&mut self) -> Result<SentFrame, VideoError> {
-        let idr = self.frames.is_multiple_of(self.config.idr_period.max(1) as u64);
+        let idr = self
+            .frames
+            .is_multiple_of(self.config.idr_period.max(1) as u64);
         if let Some((camera, ready)) = self.pending {
             if idr && self.time() >= ready {
                 self.camera = camera;

@@ -5,14 +5,14 @@
 
 use super::Engine;
 use crate::backend::Distributions;
-use crate::twin::common::channel_value;
-use crate::twin::hist_columns::bin_of;
 use crate::error::Result;
 use crate::family::Family;
+use crate::floor::{BottomFrame, FloorModel, ValueHist};
 use crate::frame::Frame;
 use crate::methods::{PlanKey, Role};
 use crate::plan::unpack_plane;
-use crate::floor::{BottomFrame, FloorModel, ValueHist};
+use crate::twin::common::channel_value;
+use crate::twin::hist_columns::bin_of;
 use rayon::prelude::*;
 
 impl Engine {

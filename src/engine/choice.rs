@@ -24,11 +24,17 @@ pub enum BackendChoice {
 /// (best first, `gpu::adapter_kinds`): the first hardware adapter, else
 /// the fast CPU path; with the one-line reason printed to the user.
 /// Every other choice resolves to itself.
-pub fn choose(choice: &BackendChoice, adapters: &[(String, wgpu::DeviceType)]) -> (BackendChoice, String) {
+pub fn choose(
+    choice: &BackendChoice,
+    adapters: &[(String, wgpu::DeviceType)],
+) -> (BackendChoice, String) {
     if *choice != BackendChoice::Auto {
         return (choice.clone(), "as asked".into());
     }
-    if let Some(k) = adapters.iter().position(|(_, t)| *t != wgpu::DeviceType::Cpu) {
+    if let Some(k) = adapters
+        .iter()
+        .position(|(_, t)| *t != wgpu::DeviceType::Cpu)
+    {
         return (
             BackendChoice::GpuNumber(k),
             format!("auto: the hardware adapter {}", adapters[k].0),
@@ -57,7 +63,10 @@ mod tests {
 
     #[test]
     fn auto_takes_the_first_hardware_adapter() {
-        let a = offered(&[("llvmpipe", DeviceType::Cpu), ("RTX", DeviceType::DiscreteGpu)]);
+        let a = offered(&[
+            ("llvmpipe", DeviceType::Cpu),
+            ("RTX", DeviceType::DiscreteGpu),
+        ]);
         let (c, why) = choose(&BackendChoice::Auto, &a);
         assert_eq!(c, BackendChoice::GpuNumber(1));
         assert!(why.contains("RTX"), "{why}");
@@ -68,7 +77,10 @@ mod tests {
         let a = offered(&[("llvmpipe (LLVM 15.0.6, 256 bits)", DeviceType::Cpu)]);
         let (c, why) = choose(&BackendChoice::Auto, &a);
         assert_eq!(c, BackendChoice::Fast);
-        assert!(why.contains("llvmpipe") && why.contains("--backend gpu"), "{why}");
+        assert!(
+            why.contains("llvmpipe") && why.contains("--backend gpu"),
+            "{why}"
+        );
         let (c, why) = choose(&BackendChoice::Auto, &[]);
         assert_eq!(c, BackendChoice::Fast);
         assert!(why.contains("no GPU"), "{why}");

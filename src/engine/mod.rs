@@ -11,12 +11,12 @@ use crate::backend::fast::FastBackend;
 use crate::backend::scalar::ScalarBackend;
 use crate::backend::{Backend, Trace};
 use crate::error::{Error, Result};
+use crate::floor::FloorModel;
 use crate::frame::Frame;
 use crate::gpu::{GpuBackend, GpuContext};
 use crate::methods::{Method, PlanKey, Role};
 use crate::params::Params;
 use crate::plan::{unpack_plane, BufId, Plan};
-use crate::floor::FloorModel;
 use std::collections::HashMap;
 use std::time::Instant;
 
@@ -28,8 +28,8 @@ mod output;
 
 pub use bands::{BAND_PLAN_BYTES, WHOLE_PLAN_BYTES};
 pub use cache::PLAN_BUDGET_BYTES;
-pub use choice::{choose, BackendChoice};
 use cache::{Cached, PlanCache};
+pub use choice::{choose, BackendChoice};
 pub use output::{Output, Segmentation, Submitted};
 
 /// The segmentation engine.
@@ -250,7 +250,12 @@ impl Engine {
 
     /// Remakes the method's reference data for the cached plan of `key`
     /// when the reference has changed since it was made.
-    fn fresh_refdata(&mut self, key: PlanKey, reference: &FloorModel, method: Method) -> Result<()> {
+    fn fresh_refdata(
+        &mut self,
+        key: PlanKey,
+        reference: &FloorModel,
+        method: Method,
+    ) -> Result<()> {
         let fresh = self
             .refdata
             .get(&method)
@@ -545,7 +550,12 @@ impl Engine {
 
     /// Runs a method's front plan step by step and returns every step's
     /// output buffer (the exactness tests compare these across backends).
-    pub fn trace(&mut self, frame: &Frame, reference: &FloorModel, method: Method) -> Result<Trace> {
+    pub fn trace(
+        &mut self,
+        frame: &Frame,
+        reference: &FloorModel,
+        method: Method,
+    ) -> Result<Trace> {
         self.whole(Engine::key(frame, Role::Front(method)), "a trace")?;
         let key = self.front(frame, reference, method)?;
         let (backend, c, refdata) = self.front_inputs(key, method);

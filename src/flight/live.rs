@@ -14,7 +14,7 @@ use crate::scene::room::Room;
 use crate::scene::room_source::RoomSource;
 use crate::station::net::{fly, LinkConfig, LiveReport, Observer};
 use crate::station::vision::{decision_name, Seen, Vision};
-use crate::station::{TickRecord, Pilot, PilotParams};
+use crate::station::{Pilot, PilotParams, TickRecord};
 use std::net::{IpAddr, Ipv4Addr};
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;

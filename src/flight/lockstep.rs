@@ -20,7 +20,7 @@ use crate::scene::geometry::Body;
 use crate::scene::path::Pose;
 use crate::scene::room::Room;
 use crate::station::vision::{Seen, Vision};
-use crate::station::{TickRecord, Job, Pilot, PilotParams, Station};
+use crate::station::{Job, Pilot, PilotParams, Station, TickRecord};
 
 /// What to fly.
 #[derive(Clone, Debug)]

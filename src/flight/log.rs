@@ -7,7 +7,7 @@ use crate::error::{Error, Result};
 use crate::scene::geometry::Contact;
 use crate::scene::path::Pose;
 use crate::scene::room::Room;
-use crate::station::{TickRecord, LinkStats, PilotStats};
+use crate::station::{LinkStats, PilotStats, TickRecord};
 use serde::Serialize;
 
 /// Where the drone was after a tick.

@@ -7,5 +7,7 @@ mod executor;
 mod pipelines;
 mod resources;
 
-pub use context::{adapter_kinds, list_adapters, quiet_loader_environment, GpuContext, ADAPTER_ENV};
+pub use context::{
+    adapter_kinds, list_adapters, quiet_loader_environment, GpuContext, ADAPTER_ENV,
+};
 pub use executor::{GpuBackend, DEPTH};

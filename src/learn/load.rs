@@ -78,7 +78,9 @@ mod tests {
     fn the_format_field_picks_the_parser() {
         let n = Classifier::parse(NETWORK, Path::new("n.json")).unwrap();
         assert_eq!(n.method_name(), "cnn");
-        assert!(n.describe(Path::new("n.json")).starts_with("cnn: network n.json ("));
+        assert!(n
+            .describe(Path::new("n.json"))
+            .starts_with("cnn: network n.json ("));
         let m = Classifier::parse(MODEL, Path::new("m.json")).unwrap();
         assert_eq!(m.method_name(), "learned");
     }

@@ -13,14 +13,14 @@
 //! docs/MODEL.md); `--model FILE` with a `groundseg-cnn` file replaces it.
 
 use super::{Recipe, Tunables};
-use crate::twin::{cnn_expand, cnn_input, conv};
 use crate::error::{Error, Result};
 use crate::family::Family;
+use crate::floor::{quartiles_x4_of_hists, FloorModel, ValueHist};
 use crate::kernels::Kernel;
 use crate::learn::cnn::{cell_side, grid, level_side, Cnn, Layer, LayerGeometry};
 use crate::params::Params;
 use crate::plan::{Builder, FeatureBuf, RefLayout};
-use crate::floor::{quartiles_x4_of_hists, FloorModel, ValueHist};
+use crate::twin::{cnn_expand, cnn_input, conv};
 use std::path::Path;
 use std::sync::OnceLock;
 

@@ -6,16 +6,16 @@
 //! frames' whole-image histogram.
 
 use super::{Recipe, Tunables};
-use crate::twin::{box_columns, window_stats};
 use crate::error::Result;
 use crate::family::Family;
 use crate::fixed::nlogn_table;
+use crate::floor::FloorModel;
 use crate::fused::colour::{ColourSpec, ColourTest};
 use crate::fused::{ColourFusion, Fusion};
 use crate::kernels::Kernel;
 use crate::params::{to_q16, Params, WINDOW_RANGE};
 use crate::plan::{BufId, Builder, FeatureBuf, RefLayout};
-use crate::floor::FloorModel;
+use crate::twin::{box_columns, window_stats};
 
 /// A colour family's feature buffers.
 pub struct ColourFeatures {

@@ -5,15 +5,15 @@
 //! edge fraction plus or minus `distance.edges` (`edges-distance`).
 
 use super::{Recipe, Tunables};
-use crate::twin::{box_columns, sobel};
 use crate::error::Result;
 use crate::family::Family;
+use crate::floor::{ceil_div, clamp_u32, FloorModel};
 use crate::fused::edges::EdgesSpec;
 use crate::fused::{EdgesFusion, Fusion};
 use crate::kernels::Kernel;
 use crate::params::{to_q16, Params};
 use crate::plan::{BufId, Builder, FeatureBuf, RefLayout};
-use crate::floor::{ceil_div, clamp_u32, FloorModel};
+use crate::twin::{box_columns, sobel};
 
 /// The fused form of an edges plan (front or bottom): the edgeness in
 /// `edgeness`, floor where at most `max_outliers` tests fail, the edge

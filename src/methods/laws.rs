@@ -6,15 +6,15 @@
 //! of it (`laws-distance`).
 
 use super::{Recipe, Tunables, OPEN};
-use crate::twin::{box_columns, laws_combine, laws_filter};
 use crate::error::Result;
 use crate::family::Family;
+use crate::floor::{ceil_div, clamp_u32, FloorModel};
 use crate::fused::laws::LawsSpec;
 use crate::fused::{Fusion, LawsFusion};
 use crate::kernels::Kernel;
 use crate::params::{to_q16, Params};
 use crate::plan::{BufId, Builder, FeatureBuf, RefLayout};
-use crate::floor::{ceil_div, clamp_u32, FloorModel};
+use crate::twin::{box_columns, laws_combine, laws_filter};
 
 /// The 9 Laws maps (the channel plane must be written).
 pub fn features(b: &mut Builder, params: &Params) -> FeatureBuf {

@@ -12,16 +12,16 @@
 //! in docs/MODEL.md); `Learned::loaded` makes a method of a model file.
 
 use super::{colour, edges, laws, Recipe, Tunables};
-use crate::twin::{gather_planes, tree_score};
 use crate::error::{Error, Result};
 use crate::family::Family;
+use crate::floor::{quartiles_x4_of_hists, FloorModel, ValueHist};
 use crate::fused::{FeaturePass, FusedFeatures, Fusion};
 use crate::kernels::Kernel;
 use crate::learn::model::{FeatureKind, Model};
 use crate::learn::relative::raw_threshold;
 use crate::params::Params;
 use crate::plan::{Builder, FeatureBuf, RefLayout};
-use crate::floor::{quartiles_x4_of_hists, FloorModel, ValueHist};
+use crate::twin::{gather_planes, tree_score};
 use std::path::Path;
 use std::sync::OnceLock;
 
@@ -291,11 +291,11 @@ impl Recipe for Learned {
 
 #[cfg(test)]
 mod tests {
-    use crate::twin::tree_score::Params;
     use crate::fused::trees::score;
     use crate::learn::model::testing::random_file;
     use crate::learn::model::{FeatureKind, FeatureSpec, Model};
     use crate::params::Params as EngineParams;
+    use crate::twin::tree_score::Params;
 
     #[test]
     fn the_fast_scoring_equals_the_twin_on_random_models() {
@@ -352,8 +352,8 @@ mod tests {
 
     #[test]
     fn the_fast_gathering_equals_the_twin_on_every_band() {
-        use crate::twin::gather_planes::{run, Params as G};
         use crate::fused::trees::gather;
+        use crate::twin::gather_planes::{run, Params as G};
         let (w, h) = (7u32, 5u32);
         let pairs = w.div_ceil(2);
         let packed: Vec<u32> = (0..3 * h * pairs).map(|i| i * 65537 + 1).collect();

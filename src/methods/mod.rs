@@ -20,9 +20,9 @@ pub mod ulrich;
 
 use crate::error::{Error, Result};
 use crate::family::Family;
+use crate::floor::FloorModel;
 use crate::params::Params;
 use crate::plan::{Builder, FeatureBuf, Plan, RefLayout};
-use crate::floor::FloorModel;
 use std::fmt;
 
 /// What a method is: everything the plan builder, the reference and the

@@ -7,16 +7,16 @@
 //! histograms' L1 distances, obstacle only when both H and I fail.
 
 use super::{Recipe, Tunables};
-use crate::twin::ulrich_classify::{self, hsi_saturation};
 use crate::error::{Error, Result};
 use crate::family::Family;
 use crate::fixed::nlogn_table;
+use crate::floor::{FloorModel, TrapezoidHist};
 use crate::fused::colour::{ColourSpec, ColourTest};
 use crate::fused::{ColourFusion, Fusion};
 use crate::kernels::Kernel;
 use crate::params::{to_q16, Params, UlrichParams, WINDOW_RANGE};
 use crate::plan::{Builder, FeatureBuf, RefLayout};
-use crate::floor::{FloorModel, TrapezoidHist};
+use crate::twin::ulrich_classify::{self, hsi_saturation};
 
 /// Whether pixel (x, y) of a w x h frame lies in the reference trapezoid:
 /// rows from the bottom up to `height * h` (at least one), its width

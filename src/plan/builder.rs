@@ -3,12 +3,12 @@
 //! and box sums, histogram distances, the outlier count and the mask).
 
 use super::{check_size, BufId, BufferSpec, FeatureBuf, Plan, RefLayout, Step, SEGMENT};
+use crate::error::Result;
+use crate::kernels::{words, Kernel, WORKGROUP};
 use crate::twin::{
     box_columns, box_rows, colour, colour_outliers, hist_columns, hist_distance, hist_rows,
     laws_outliers, mask, outlier_count, ulrich_blur,
 };
-use crate::error::Result;
-use crate::kernels::{words, Kernel, WORKGROUP};
 use crate::uniform::Uniform;
 
 /// A plan under construction.

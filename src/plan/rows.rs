@@ -7,8 +7,8 @@
 //! buffers that way (docs/SPEC.md, "Row bands").
 
 use super::{BufId, Plan, Step};
-use crate::twin::{box_columns, colour_outliers, hist_columns};
 use crate::kernels::Kernel;
+use crate::twin::{box_columns, colour_outliers, hist_columns};
 
 /// Rows a step's output reaches beyond its own row in its inputs, or the
 /// reason it is not row-local.

@@ -17,7 +17,7 @@ use crate::drone::navdata::{self, SequenceFilter, Verdict};
 use crate::drone::pave::{FrameType, PaveParser};
 use crate::drone::video::{VideoDecoder, VideoError};
 use crate::frame::Frame;
-pub use pilot::{TickRecord, FlightPhase, FrameUse, FrontResult, Pilot, PilotParams, PilotStats};
+pub use pilot::{FlightPhase, FrameUse, FrontResult, Pilot, PilotParams, PilotStats, TickRecord};
 use serde::Serialize;
 
 /// A decoded frame for the engine.

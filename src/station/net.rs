@@ -9,7 +9,7 @@
 //! every 30 ms and sends the AT datagrams.
 
 use super::vision::{Seen, Vision};
-use super::{TickRecord, Job, LinkStats, Pilot, PilotParams, PilotStats, Station};
+use super::{Job, LinkStats, Pilot, PilotParams, PilotStats, Station, TickRecord};
 use crate::drone::navdata::HANDSHAKE;
 use crate::drone::Ports;
 use crate::error::{Error, Result};

@@ -22,7 +22,7 @@
 
 use super::net::Observer;
 use super::vision::{Seen, Vision};
-use super::{TickRecord, Job, Pilot, PilotParams, Station};
+use super::{Job, Pilot, PilotParams, Station, TickRecord};
 use crate::error::{Error, Result};
 use serde::Serialize;
 use std::collections::HashMap;

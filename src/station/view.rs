@@ -11,7 +11,7 @@
 
 use super::net::Observer;
 use super::vision::{decision_name, Seen};
-use super::{TickRecord, Pilot};
+use super::{Pilot, TickRecord};
 use crate::frame::overlay;
 use crate::html::escape as esc;
 use crate::nav::Decision;

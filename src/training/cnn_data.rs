@@ -10,13 +10,13 @@
 //!     DIR/frames/fNNNNN.label u8, height x width: 255 floor, 0 obstacle, else ignored
 //! ```
 
-use crate::twin::cnn_input;
 use crate::dataset::Dataset;
 use crate::error::{Error, Result};
 use crate::learn::cnn::{cell_side, grid};
 use crate::methods::cnn::bottom_values;
 use crate::session::walk::{walk, OnBadFrame, Step};
 use crate::session::Session;
+use crate::twin::cnn_input;
 use serde::Serialize;
 use std::path::Path;
 

@@ -81,7 +81,11 @@ impl EngineArgs {
 
     /// The input files it names (outputs must not overwrite them).
     pub fn inputs(&self) -> Vec<&Path> {
-        self.params.iter().chain(&self.model).map(PathBuf::as_path).collect()
+        self.params
+            .iter()
+            .chain(&self.model)
+            .map(PathBuf::as_path)
+            .collect()
     }
 }
 
@@ -157,7 +161,9 @@ impl std::str::FromStr for Methods {
 pub fn port(s: &str) -> Result<u16, String> {
     let p: u16 = s.parse().map_err(|_| format!("`{s}` is not a port"))?;
     if p > u16::MAX - 2 {
-        return Err(format!("{p}: video and AT take the next two ports, so at most 65533"));
+        return Err(format!(
+            "{p}: video and AT take the next two ports, so at most 65533"
+        ));
     }
     Ok(p)
 }

@@ -4,10 +4,10 @@
 //! pass holds (`fences`), or the bottom histogram scaled for the L1
 //! distance; the bin of every channel value; the n·log2 n table.
 
-use crate::twin::hist_columns::bin_of;
 use crate::fixed::nlogn_table;
 use crate::fused::fences::{Divider, QFence, StatFences};
 use crate::fused::simd;
+use crate::twin::hist_columns::bin_of;
 
 /// Largest bin count (and lane count).
 pub const MAX_LANES: usize = 32;

@@ -16,8 +16,8 @@
 //! models for the tests); here the validated model, its flat form and the
 //! score it gives a pixel.
 
-use crate::twin::tree_score::LEAF;
 use crate::error::{Error, Result};
+use crate::twin::tree_score::LEAF;
 use std::path::{Path, PathBuf};
 
 mod format;

@@ -67,7 +67,10 @@ pub fn random_file(spec: FeatureSpec, trees: usize, seed: u64) -> ModelFile {
 /// A two-feature spec at the default parameters (the unit tests' own).
 #[cfg(test)]
 pub(crate) fn two_feature_spec() -> FeatureSpec {
-    FeatureSpec::of(&crate::params::Params::default(), vec!["a".into(), "b".into()])
+    FeatureSpec::of(
+        &crate::params::Params::default(),
+        vec!["a".into(), "b".into()],
+    )
 }
 
 /// A model file through its JSON text and `Model::parse`, as a load does;

@@ -89,7 +89,10 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     print!("{}", groundseg::bench::table(&rows));
     if a.steps {
         groundseg::bench::profile_steps(&spec, |p| {
-            println!("\n{} {}x{}, the plan's steps on {}:", p.method, p.size.0, p.size.1, p.backend);
+            println!(
+                "\n{} {}x{}, the plan's steps on {}:",
+                p.method, p.size.0, p.size.1, p.backend
+            );
             for (label, ms) in &p.steps {
                 println!("  {ms:>8.2} ms  {label}");
             }

@@ -47,7 +47,11 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         println!("wrote {} pictures to {}", p.pictures.len(), dir.display());
     }
     if p.problems > 0 {
-        return Err(bad(format!("{} problem(s) in the recording (listed above)", p.problems)).into());
+        return Err(bad(format!(
+            "{} problem(s) in the recording (listed above)",
+            p.problems
+        ))
+        .into());
     }
     if p.kind == groundseg::drone::probe::RecordingKind::Unknown {
         return Err(bad("neither PaVE video nor navdata".into()).into());

@@ -58,7 +58,9 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         (Some(r), _) => Room::load(r)?,
         (None, Some(s)) if a.wide => Room::from_seed(s).widen(s),
         (None, Some(s)) => Room::from_seed(s),
-        (None, None) => return Err(Error::param("room", "give --room ROOM.toml or --seed N").into()),
+        (None, None) => {
+            return Err(Error::param("room", "give --room ROOM.toml or --seed N").into())
+        }
     };
     let frames = a.frames;
     let spec = SceneSpec {
