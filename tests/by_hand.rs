@@ -61,27 +61,28 @@ fn inspect(
 /// The 3x3 image of the worked example in docs/SPEC.md.
 const IMAGE: [u8; 9] = [10, 200, 30, 140, 50, 250, 0, 128, 127];
 
+/// hsv-outlier's features of the worked example, at window 3 and 2 bins.
+fn hsv_3x3(kind: BackendKind) -> groundseg::Segmentation {
+    let f = grey_frame(3, &IMAGE);
+    let params = Params {
+        window: 3,
+        bins: 2,
+        ..Params::default()
+    };
+    inspect(kind, &f, &f, "hsv-outlier", params)
+}
+
 per_backend! { every
     fn window_histogram_3x3(kind) {
-        let f = grey_frame(3, &IMAGE);
-        let seg = inspect(
-            kind,
-            &f,
-            &f,
-            "hsv-outlier",
-            Params {
-                window: 3,
-                bins: 2,
-                ..Params::default()
-            },
-        );
+        let seg = hsv_3x3(kind);
         // Centre: the whole image; values below 128 in bin 0.
         assert_eq!(feature(&seg, "V bin 0")[4], 5);
         assert_eq!(feature(&seg, "V bin 1")[4], 4);
         // Corner (0,0), replicate border: (0,0) x4, (1,0) x2, (0,1) x2, (1,1) x1.
         assert_eq!(feature(&seg, "V bin 0")[0], 5); // 10 x4, 50 x1
-        assert_eq!(feature(&seg, "V bin 1")[0], 4); // 200 x2, 140 x2
-                                                    // Corner (2,2): 127 x4, 128 x2, 250 x2, 50 x1.
+        // 200 x2, 140 x2.
+        assert_eq!(feature(&seg, "V bin 1")[0], 4);
+        // Corner (2,2): 127 x4, 128 x2, 250 x2, 50 x1.
         assert_eq!(feature(&seg, "V bin 0")[8], 5);
         assert_eq!(feature(&seg, "V bin 1")[8], 4);
         // Grey pixels: H and S are 0 everywhere, all nine in bin 0.
@@ -92,18 +93,7 @@ per_backend! { every
 
 per_backend! { every
     fn window_statistics_3x3(kind) {
-        let f = grey_frame(3, &IMAGE);
-        let seg = inspect(
-            kind,
-            &f,
-            &f,
-            "hsv-outlier",
-            Params {
-                window: 3,
-                bins: 2,
-                ..Params::default()
-            },
-        );
+        let seg = hsv_3x3(kind);
         // Sum 935: mean16 = floor(16 * 935 / 9) = 1662.
         assert_eq!(feature(&seg, "V mean")[4], 1662);
         // Sum of squares 158113, m = 103: centred = 158113 + 9*103^2 - 2*103*935 = 60984,
