@@ -28,6 +28,7 @@
 
 pub mod backend;
 pub mod bench;
+pub mod camera;
 pub mod dataset;
 pub mod drone;
 pub mod emulator;

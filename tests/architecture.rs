@@ -8,7 +8,7 @@ use std::path::Path;
 const LAYERS: &[&[&str]] = &[
     &["error", "fixed", "uniform", "family", "score", "html"],
     &["files"],
-    &["frame", "params", "twin"],
+    &["frame", "params", "twin", "camera"],
     &[
         "kernels", "fused", "learn", "nav", "dataset", "scene", "floor", "drone",
     ],

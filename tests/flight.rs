@@ -11,7 +11,8 @@ use groundseg::emulator::{
     Camera, Control, Emulator, EmulatorConfig, ModelParams, Phase, Quadrotor,
 };
 use groundseg::flight::live::{demo, DemoSpec};
-use groundseg::flight::{fly, start_pose, FlightLog, FlightSpec};
+use groundseg::flight::latency::EngineLatency;
+use groundseg::flight::{fly, start_pose, Eyes, FlightLog, FlightSpec, LinkModel};
 use groundseg::nav::Decision;
 use groundseg::scene::geometry::World;
 use groundseg::scene::path::Pose;
@@ -39,6 +40,7 @@ fn at(pose: [f64; 3], yaw: f64) -> Pose {
         y: pose[1],
         height: pose[2],
         yaw_deg: yaw,
+        attitude: Default::default(),
     }
 }
 
@@ -275,6 +277,7 @@ fn airborne_pilot() -> Pilot {
 fn result(arrival: f64, decision: Decision) -> FrontResult {
     FrontResult {
         arrival,
+        captured: arrival,
         frame: 0,
         decision,
         near_floor: 1.0,
@@ -378,14 +381,16 @@ fn short_spec(seconds: f64) -> FlightSpec {
         seed: 7,
         seconds,
         size: (160, 90),
-        engine_latency: 0.066,
+        engine_latency: EngineLatency::Fixed(0.066),
+        link: LinkModel::wifi(),
         pilot: PilotParams::default(),
     }
 }
 
 fn lockstep(spec: &FlightSpec, method: &str) -> FlightLog {
     let engine = Engine::open(&BackendChoice::Reference, Params::default()).unwrap();
-    fly(spec, engine, Method::parse(method).unwrap(), |_, _| {}).unwrap()
+    let eyes = Eyes::Engine(engine, Method::parse(method).unwrap());
+    fly(spec, eyes, |_, _| {}).unwrap()
 }
 
 #[test]

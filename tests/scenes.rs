@@ -5,7 +5,8 @@
 use groundseg::dataset::Dataset;
 use groundseg::scene::geometry::World;
 use groundseg::scene::path::{PathKind, Pose};
-use groundseg::scene::render::{render, FRONT_FOV_DEG};
+use groundseg::camera::{Attitude, FRONT};
+use groundseg::scene::render::render;
 use groundseg::scene::room::{Rgb, Room};
 use groundseg::scene::{write_sequence, SceneSpec};
 use std::path::PathBuf;
@@ -42,10 +43,11 @@ fn labels_follow_the_geometry() {
         y: 1.0,
         height: 0.5,
         yaw_deg: 0.0,
+        attitude: Default::default(),
     };
     let (w, h) = (640u32, 360u32);
     let r = render(&room, &world, &pose, (w, h), (640, 360), 1, 1);
-    let focal = w as f64 / 2.0 / (FRONT_FOV_DEG / 2.0).to_radians().tan();
+    let focal = FRONT.focal_px(w);
     // A pixel centre k rows below the horizon meets the floor 0.5 * focal / k
     // metres ahead: row h/2 + 10 (k = 10.5) is 19.9 m ahead, inside the 30 m room;
     // the row above the horizon is not floor.
@@ -87,6 +89,57 @@ fn labels_follow_the_geometry() {
     assert!(rr > bb, "bottom centre {rr} vs {bb}");
 }
 
+/// The topmost floor row of column `x` of a label.
+fn first_floor_row(label: &[u8], (w, h): (u32, u32), x: u32) -> Option<u32> {
+    (0..h).find(|&y| label[(y * w + x) as usize] == 255)
+}
+
+#[test]
+fn the_body_fixed_camera_moves_the_horizon_by_the_rows_the_intrinsics_predict() {
+    // The floor meets the far wall 29 m ahead of a camera 0.5 m up: a
+    // depression of atan(0.5 / 29) below the horizon. Pitched by θ (nose
+    // down negative), that line is at row h/2 + f·tan(depression + θ).
+    let room = empty_room();
+    let world = World::new(&room);
+    let size = (320u32, 180u32);
+    let f = FRONT.focal_px(size.0);
+    let depression = (0.5f64 / 29.0).atan();
+    let mut rows = Vec::new();
+    for pitch in [0.0, -0.21, -0.1, 0.08] {
+        let pose = Pose {
+            x: 3.0,
+            y: 1.0,
+            height: 0.5,
+            yaw_deg: 0.0,
+            attitude: Attitude { pitch, roll: 0.0 },
+        };
+        let r = render(&room, &world, &pose, size, (160, 120), 1, 1);
+        let got = first_floor_row(&r.label, size, size.0 / 2).unwrap() as f64;
+        // The first pixel centre (row + 0.5) at or below the line.
+        let line = size.1 as f64 / 2.0 + f * (depression + pitch).tan();
+        let want = (line - 0.5).ceil();
+        assert!((got - want).abs() <= 1.0, "pitch {pitch}: row {got}, predicted {want}");
+        let horizon = FRONT.horizon_row(size, pose.attitude, 160.0).unwrap();
+        assert!(got > horizon, "pitch {pitch}: floor above the horizon");
+        rows.push(got);
+    }
+    // Full forward stick (12 degrees nose down) lifts the line by about 44 rows at 320x180.
+    assert!((rows[0] - rows[1] - 44.0).abs() <= 2.0, "{rows:?}");
+    // Rolled right, the left side of the line is lower than the right.
+    let rolled = Pose {
+        x: 3.0,
+        y: 1.0,
+        height: 0.5,
+        yaw_deg: 0.0,
+        attitude: Attitude { pitch: 0.0, roll: 0.15 },
+    };
+    let r = render(&room, &world, &rolled, size, (160, 120), 1, 1);
+    let left = first_floor_row(&r.label, size, 100).unwrap();
+    let right = first_floor_row(&r.label, size, 220).unwrap();
+    let want = 120.0 * 0.15f64.tan();
+    assert!(((left - right) as f64 - want).abs() <= 2.0, "{left} {right} {want}");
+}
+
 #[test]
 fn same_room_seed_and_path_give_same_bytes() {
     let room = Room::from_seed(7);
@@ -98,6 +151,7 @@ fn same_room_seed_and_path_give_same_bytes() {
         y: 2.0,
         height: 1.5,
         yaw_deg: 30.0,
+        attitude: Default::default(),
     };
     let a = render(&room, &world, &pose, (320, 180), (320, 180), 7, 99);
     let b = render(&room, &world, &pose, (320, 180), (320, 180), 7, 99);

@@ -13,6 +13,7 @@
 //! `watchdog` seconds it hovers and raises state bit 30 until an
 //! AT*COMWDG; after `land_after` seconds it lands itself.
 
+use super::link::{Delivery, SensorNoise, SensorState, VideoLink, VideoLinkState};
 use super::model::{Control, ModelParams, Phase, Quadrotor};
 use crate::drone::at::{self, AtCommand, PCMD_PROGRESSIVE};
 use crate::drone::navdata::{ControlState, Demo, DroneState, NavOption, Navdata};
@@ -63,6 +64,14 @@ pub struct EmulatorConfig {
     pub land_after: f64,
     /// The flight model.
     pub model: ModelParams,
+    /// The Wi-Fi video link's latency and losses (None: every frame
+    /// arrives as it is captured, as the network server sends them).
+    pub link: Option<VideoLink>,
+    /// The navdata sensors' noise, bias and drift (None: exact).
+    pub sensors: Option<SensorNoise>,
+    /// Whether each front frame carries the renderer's floor label (the
+    /// simulation's `truth` oracle).
+    pub labels: bool,
 }
 
 impl EmulatorConfig {
@@ -81,6 +90,9 @@ impl EmulatorConfig {
             watchdog: 0.25,
             land_after: 2.0,
             model: ModelParams::default(),
+            link: None,
+            sensors: None,
+            labels: false,
         }
     }
 }
@@ -115,6 +127,11 @@ pub struct SentFrame {
     pub camera: Camera,
     /// Emulator seconds at capture.
     pub time: f64,
+    /// Emulator seconds when it reaches the station (the capture time
+    /// without a link model).
+    pub arrival: f64,
+    /// The front frame's floor label (255 floor), when the config asks.
+    pub label: Option<Vec<u8>>,
 }
 
 /// What one tick produced.
@@ -147,6 +164,8 @@ pub struct Emulator {
     ticks: u64,
     log: Vec<Received>,
     configs: Vec<(String, String)>,
+    link: Option<VideoLinkState>,
+    sensors: Option<SensorState>,
 }
 
 impl Emulator {
@@ -182,6 +201,11 @@ impl Emulator {
             ticks: 0,
             log: Vec::new(),
             configs: Vec::new(),
+            link: config.link.clone().map(|l| VideoLinkState::new(l, config.seed)),
+            sensors: config
+                .sensors
+                .clone()
+                .map(|n| SensorState::new(n, config.seed)),
             config,
         })
     }
@@ -219,6 +243,11 @@ impl Emulator {
     /// Frames captured by the front and the bottom camera.
     pub fn frames_by_camera(&self) -> [u64; 2] {
         self.sent
+    }
+
+    /// Video frames the link lost.
+    pub fn frames_lost(&self) -> u64 {
+        self.link.as_ref().map_or(0, |l| l.lost())
     }
 
     /// Every AT*CONFIG obeyed: key and value.
@@ -360,14 +389,19 @@ impl Emulator {
             };
             let a = q.yaw_deg.to_radians();
             // Body-frame velocity: x forward, y right.
-            let (vx, vy) = (
+            let (mut vx, mut vy) = (
                 q.velocity[0] * a.sin() + q.velocity[1] * a.cos(),
                 q.velocity[0] * a.cos() - q.velocity[1] * a.sin(),
             );
-            let psi = if q.yaw_deg > 180.0 {
-                q.yaw_deg - 360.0
+            let (mut altitude, mut heading) = (q.position[2], q.yaw_deg);
+            if let Some(sensors) = self.sensors.as_mut() {
+                let r = sensors.read(q.time, [vx, vy], altitude, heading);
+                ([vx, vy], altitude, heading) = (r.velocity, r.altitude, r.heading_deg);
+            }
+            let psi = if heading > 180.0 {
+                heading - 360.0
             } else {
-                q.yaw_deg
+                heading
             };
             let demo = Demo {
                 ctrl_state: major.ctrl_state(0),
@@ -375,7 +409,7 @@ impl Emulator {
                 theta: (q.tilt[0].to_degrees() * 1000.0) as f32,
                 phi: (q.tilt[1].to_degrees() * 1000.0) as f32,
                 psi: (psi * 1000.0) as f32,
-                altitude: (q.position[2] * 1000.0).round() as i32,
+                altitude: (altitude * 1000.0).round() as i32,
                 velocity: [
                     (vx * 1000.0) as f32,
                     (vy * 1000.0) as f32,
@@ -417,19 +451,30 @@ impl Emulator {
             .ticks
             .is_multiple_of(self.config.navdata_every.max(1) as u64)
         {
-            out.navdata = Some(self.navdata());
+            let lost = self.sensors.as_mut().is_some_and(|s| s.lost());
+            let datagram = self.navdata();
+            if !lost {
+                out.navdata = Some(datagram);
+            }
         }
         if self
             .ticks
             .is_multiple_of(self.config.video_every.max(1) as u64)
         {
-            out.video = Some(self.capture()?);
+            out.video = self.capture()?;
         }
         Ok(out)
     }
 
-    /// Renders and encodes the next frame of the streaming camera.
-    fn capture(&mut self) -> Result<SentFrame, VideoError> {
+    /// Renders and encodes the next frame of the streaming camera, unless
+    /// the link loses it (then it is neither rendered nor encoded).
+    fn capture(&mut self) -> Result<Option<SentFrame>, VideoError> {
+        let time = self.time();
+        let arrival = match self.link.as_mut().map(|l| l.frame(time)) {
+            Some(Delivery::Lost) => return Ok(None),
+            Some(Delivery::At(t)) => t,
+            None => time,
+        };
         let idr = self
             .frames
             .is_multiple_of(self.config.idr_period.max(1) as u64);
@@ -442,22 +487,29 @@ impl Emulator {
         let pose = self.quad.pose();
         let frame_seed = self.config.seed ^ ((self.frames + 1) << 20);
         let c = &self.config;
-        let render = match self.camera {
-            Camera::Front => |r, w, p, size, seed, fs| render_front(r, w, p, size, seed, fs).0,
-            Camera::Bottom => render_bottom,
+        let (image, label) = match self.camera {
+            Camera::Front => {
+                let (image, label) =
+                    render_front(&c.room, &self.world, &pose, c.size, c.seed, frame_seed);
+                (image, c.labels.then_some(label))
+            }
+            Camera::Bottom => (
+                render_bottom(&c.room, &self.world, &pose, c.size, c.seed, frame_seed),
+                None,
+            ),
         };
-        let image = render(&c.room, &self.world, &pose, c.size, c.seed, frame_seed);
-        let time = self.time();
         let pave = self
             .encoder
             .encode(&image, (time * 1000.0).round() as u32)?;
         self.frames += 1;
         self.sent[(self.camera == Camera::Bottom) as usize] += 1;
         debug_assert_eq!(pave.header.frame_type == pave::FrameType::Idr, idr);
-        Ok(SentFrame {
+        Ok(Some(SentFrame {
             pave,
             camera: self.camera,
             time,
-        })
+            arrival,
+            label,
+        }))
     }
 }

@@ -2,6 +2,7 @@
 //! (in `net`) the server that speaks it on UDP and TCP.
 
 pub mod drone;
+pub mod link;
 pub mod model;
 pub mod net;
 

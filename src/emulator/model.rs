@@ -105,6 +105,12 @@ pub struct Collision {
     pub at: [f64; 2],
     /// Horizontal speed, m/s.
     pub speed: f64,
+    /// The unit horizontal direction it was moving in (zero if it was not).
+    pub towards: [f64; 2],
+    /// Its height, metres.
+    pub height: f64,
+    /// The body where it touched (the step that was refused).
+    pub body: Body,
 }
 
 /// The drone's state.
@@ -170,6 +176,10 @@ impl Quadrotor {
             y: self.position[1],
             height: self.position[2].max(0.05),
             yaw_deg: self.yaw_deg,
+            attitude: crate::camera::Attitude {
+                pitch: self.tilt[0],
+                roll: self.tilt[1],
+            },
         }
     }
 
@@ -311,11 +321,24 @@ impl Quadrotor {
                     !self.in_contact && self.contact_ended.is_none_or(|t| self.time - t >= 1.0);
                 if new {
                     let [vx, vy, _] = self.velocity;
+                    let speed = (vx * vx + vy * vy).sqrt();
+                    let towards = if speed > 1e-9 {
+                        [vx / speed, vy / speed]
+                    } else {
+                        [0.0; 2]
+                    };
                     self.collisions.push(Collision {
                         time: self.time,
                         contact,
                         at: [here[0], here[1]],
-                        speed: (vx * vx + vy * vy).sqrt(),
+                        speed,
+                        towards,
+                        height: here[2],
+                        body: {
+                            let mut b = self.body_at(next);
+                            b.yaw_deg = yaw_after;
+                            b
+                        },
                     });
                 }
                 self.in_contact = true;

@@ -2,6 +2,7 @@
 //! summary (docs/SPEC.md, "The closed-loop measure"); the summary as the
 //! flying commands print it, and the check that a flight measured anything.
 
+use super::cause::Cause;
 use crate::emulator::{Collision, Emulator};
 use crate::error::{Error, Result};
 use crate::scene::geometry::Contact;
@@ -22,7 +23,7 @@ pub struct Sample {
 }
 
 /// A collision for the report.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, serde::Deserialize)]
 pub struct CollisionRecord {
     /// Seconds.
     pub time: f64,
@@ -32,10 +33,15 @@ pub struct CollisionRecord {
     pub at: [f64; 2],
     /// Horizontal speed, m/s.
     pub speed: f64,
+    /// The kind of what was hit: `wall` or the obstacle's kind.
+    pub kind: String,
+    /// Why it happened (lock-step flights only: docs/SPEC.md, "Collision causes").
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cause: Option<Cause>,
 }
 
 /// The figures of one flight.
-#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, serde::Deserialize)]
 pub struct Summary {
     /// Seconds in the air.
     pub flight_time: f64,
@@ -79,6 +85,18 @@ pub struct Summary {
     pub wall_seconds: f64,
     /// Link counters.
     pub link: LinkStats,
+    /// Passes closer than 0.25 m to something that did not end in a collision.
+    pub near_misses: u64,
+    /// Share of the time in the air spent stopped (under 0.05 m/s, not turning).
+    pub stopped_share: f64,
+    /// Share of the time in the air spent turning in place (under 0.05 m/s, over 10 degrees/s).
+    pub turning_share: f64,
+    /// Video frames the link lost.
+    pub frames_lost: u64,
+    /// Capture of a frame to the first tick its result steered, seconds: median (lock-step flights).
+    pub capture_to_command_p50: Option<f64>,
+    /// ... 99th percentile.
+    pub capture_to_command_p99: Option<f64>,
 }
 
 /// A flight's record.
@@ -100,6 +118,14 @@ pub struct FlightLog {
     pub processed: u64,
     /// Front frames dropped (engine busy).
     pub dropped: u64,
+    /// Each collision's cause, in order (lock-step flights).
+    pub causes: Vec<Cause>,
+    /// Near misses (lock-step flights).
+    pub near_misses: u64,
+    /// Video frames the link lost.
+    pub frames_lost: u64,
+    /// Capture to the tick a result reached the pilot, seconds, per result (lock-step flights).
+    pub capture_latencies: Vec<f64>,
     /// The summary, after `finish`.
     pub summary: Summary,
 }
@@ -110,6 +136,17 @@ fn percentile(sorted: &[f64], p: f64) -> Option<f64> {
     }
     let i = ((sorted.len() - 1) as f64 * p).round() as usize;
     Some(sorted[i])
+}
+
+/// The kind of what a contact touched: `wall` or the obstacle's kind.
+pub fn contact_kind(room: &Room, contact: Contact) -> String {
+    match contact {
+        Contact::Wall(_) => "wall".into(),
+        Contact::Obstacle(i) => room
+            .obstacles
+            .get(i)
+            .map_or("obstacle".into(), |o| format!("{:?}", o.kind).to_lowercase()),
+    }
 }
 
 /// Names a contact for the report.
@@ -134,6 +171,10 @@ impl FlightLog {
             collisions: Vec::new(),
             processed: 0,
             dropped: 0,
+            causes: Vec::new(),
+            near_misses: 0,
+            frames_lost: 0,
+            capture_latencies: Vec::new(),
             summary: Summary::default(),
         }
     }
@@ -161,11 +202,14 @@ impl FlightLog {
         self.collisions = q
             .collisions
             .iter()
-            .map(|c: &Collision| CollisionRecord {
+            .enumerate()
+            .map(|(i, c): (usize, &Collision)| CollisionRecord {
                 time: c.time,
                 what: contact_name(&self.room, c.contact),
                 at: c.at,
                 speed: c.speed,
+                kind: contact_kind(&self.room, c.contact),
+                cause: self.causes.get(i).copied(),
             })
             .collect();
         let tick = emulator.config().tick;
@@ -188,6 +232,9 @@ impl FlightLog {
             }
         }
         latencies.sort_by(f64::total_cmp);
+        let mut from_capture = self.capture_latencies.clone();
+        from_capture.sort_by(f64::total_cmp);
+        let (stopped, turning) = self.still_shares(tick);
         let forward_commands = emulator
             .log()
             .iter()
@@ -223,7 +270,37 @@ impl FlightLog {
             forward_commands,
             wall_seconds: wall,
             link,
+            near_misses: self.near_misses,
+            stopped_share: stopped,
+            turning_share: turning,
+            frames_lost: self.frames_lost,
+            capture_to_command_p50: percentile(&from_capture, 0.5),
+            capture_to_command_p99: percentile(&from_capture, 0.99),
         };
+    }
+
+    /// The shares of the airborne samples spent stopped and turning in place.
+    fn still_shares(&self, tick: f64) -> (f64, f64) {
+        let (mut air, mut stopped, mut turning) = (0u64, 0u64, 0u64);
+        for w in self.samples.windows(2) {
+            let (a, b) = (&w[0], &w[1]);
+            if b.position[2] <= 0.01 {
+                continue;
+            }
+            air += 1;
+            let dt = (b.time - a.time).max(tick * 1e-3);
+            let speed = (b.position[0] - a.position[0]).hypot(b.position[1] - a.position[1]) / dt;
+            let turn = ((b.yaw_deg - a.yaw_deg + 540.0).rem_euclid(360.0) - 180.0).abs() / dt;
+            if speed < 0.05 {
+                if turn > 10.0 {
+                    turning += 1;
+                } else {
+                    stopped += 1;
+                }
+            }
+        }
+        let share = |n: u64| if air > 0 { n as f64 / air as f64 } else { 0.0 };
+        (share(stopped), share(turning))
     }
 
     /// Forward commands from a frame older than `fresh` seconds.
@@ -304,6 +381,7 @@ mod tests {
             y: 1.0,
             height: 0.8,
             yaw_deg: 0.0,
+            attitude: Default::default(),
         };
         let mut log = FlightLog::new(room, start);
         log.summary = Summary {
@@ -325,6 +403,8 @@ mod tests {
             what: "table 0".into(),
             at: [1.5, 2.25],
             speed: 0.4,
+            kind: "table".into(),
+            cause: None,
         });
         log
     }

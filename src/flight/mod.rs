@@ -3,6 +3,8 @@
 //! in generated rooms) or over loopback sockets in real time (`live`, for
 //! `demo`, told of with `observers`), with their logs and reports.
 
+pub mod cause;
+pub mod latency;
 pub mod live;
 pub mod lockstep;
 pub mod log;
@@ -10,5 +12,5 @@ pub mod observers;
 pub mod report;
 pub mod suite;
 
-pub use lockstep::{clear_start, fly, start_pose, FlightSpec};
+pub use lockstep::{clear_start, fly, start_pose, Eyes, FlightSpec, LinkModel};
 pub use log::{FlightLog, Summary};

@@ -425,6 +425,25 @@ impl World {
             .position(|g| g.parts.iter().any(|p| shape_touches(p, body)))
             .map(Contact::Obstacle)
     }
+
+    /// The lowest bottom, metres above the floor, of the parts of obstacle
+    /// `index` that the body touches (None: it touches none of them). A
+    /// part that starts above the floor (a table top, a seat, a crown of
+    /// leaves) stands over floor the front camera can see beneath it.
+    pub fn lowest_touched(&self, body: &Body, index: usize) -> Option<f64> {
+        let bottom = |p: &Shape| match *p {
+            Shape::Aabb { min, .. } => min[2],
+            Shape::Cylinder { z0, .. } => z0,
+            Shape::Sphere { c, r } => c[2] - r,
+        };
+        self.groups
+            .get(index)?
+            .parts
+            .iter()
+            .filter(|p| shape_touches(p, body))
+            .map(bottom)
+            .min_by(f64::total_cmp)
+    }
 }
 
 #[cfg(test)]

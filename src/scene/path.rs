@@ -1,6 +1,7 @@
 //! Drone paths: one pose per frame.
 
 use super::room::Room;
+use crate::camera::Attitude;
 use crate::error::{Error, Result};
 
 /// Where the drone is: position on the floor plan, height, heading.
@@ -14,6 +15,8 @@ pub struct Pose {
     pub height: f64,
     /// Heading, degrees; 0 looks along +y, 90 along +x.
     pub yaw_deg: f64,
+    /// Pitch and roll of the body and its cameras (level on the rendered paths).
+    pub attitude: Attitude,
 }
 
 /// The kinds of path.
@@ -58,6 +61,7 @@ pub fn poses(room: &Room, kind: PathKind, frames: u32, height: f64) -> Vec<Pose>
                     y: 0.8 + s * (d - 2.8),
                     height,
                     yaw_deg: 20.0 * (std::f64::consts::TAU * s).sin(),
+                    attitude: Attitude::default(),
                 },
                 PathKind::Circle => {
                     let a = std::f64::consts::TAU * s;
@@ -67,6 +71,7 @@ pub fn poses(room: &Room, kind: PathKind, frames: u32, height: f64) -> Vec<Pose>
                         y: d / 2.0 + r * a.sin(),
                         height,
                         yaw_deg: -a.to_degrees(),
+                        attitude: Attitude::default(),
                     }
                 }
                 PathKind::Spin => Pose {
@@ -74,6 +79,7 @@ pub fn poses(room: &Room, kind: PathKind, frames: u32, height: f64) -> Vec<Pose>
                     y: d / 2.0,
                     height,
                     yaw_deg: 360.0 * s,
+                    attitude: Attitude::default(),
                 },
             }
         })

@@ -8,15 +8,10 @@ use super::noise;
 use super::path::Pose;
 use super::room::{CameraSpec, Room};
 use super::shade::radiance;
+use crate::camera::{BodyAxes, BOTTOM, BOTTOM_SENSOR, FRONT};
 use crate::frame::{pack, Frame};
 use rayon::prelude::*;
 
-/// Horizontal field of view of the front camera (effective, as the thesis gives).
-pub const FRONT_FOV_DEG: f64 = 75.0;
-/// Horizontal field of view of the bottom camera.
-pub const BOTTOM_FOV_DEG: f64 = 45.0;
-/// The bottom camera's sensor size; the stream is resized from it.
-pub const BOTTOM_SENSOR: (u32, u32) = (320, 240);
 /// Radius of the drone's body for its shadow, metres.
 const DRONE_RADIUS: f64 = 0.2;
 
@@ -28,11 +23,6 @@ pub struct Rendered {
     pub bottom: Frame,
     /// 255 floor, 0 anything else, one byte a front pixel.
     pub label: Vec<u8>,
-}
-
-fn basis(yaw_deg: f64) -> (V3, V3) {
-    let a = yaw_deg.to_radians();
-    ([a.sin(), a.cos(), 0.0], [a.cos(), -a.sin(), 0.0]) // forward, right
 }
 
 /// Linear radiance of every pixel and whether its ray met the floor first.
@@ -215,24 +205,14 @@ pub fn render_front(
     frame_seed: u64,
 ) -> (Frame, Vec<u8>) {
     let eye = [pose.x, pose.y, pose.height];
-    let (fwd, right) = basis(pose.yaw_deg);
-    let up = [0.0, 0.0, 1.0];
-    let (fw, fh) = front_size;
-    let focal = fw as f64 / 2.0 / (FRONT_FOV_DEG / 2.0).to_radians().tan();
-    let (cx, cy) = (fw as f64 / 2.0, fh as f64 / 2.0);
-    let front_dir = move |x: f64, y: f64| -> V3 {
-        let (a, b) = ((x - cx) / focal, (y - cy) / focal);
-        [
-            fwd[0] + a * right[0] - b * up[0],
-            fwd[1] + a * right[1] - b * up[1],
-            fwd[2] + a * right[2] - b * up[2],
-        ]
-    };
-    debug_assert!(dot(fwd, right).abs() < 1e-12);
+    // The camera is fixed to the body: the pose's pitch and roll turn it.
+    let axes = BodyAxes::new(pose.yaw_deg, pose.attitude);
+    let front_dir = move |x: f64, y: f64| -> V3 { FRONT.ray(front_size, &axes, x, y) };
+    debug_assert!(dot(axes.forward, axes.right).abs() < 1e-12);
     let (linear, label) = cast(room, world, eye, front_dir, front_size, seed, false);
     let front = Frame::new(
-        fw,
-        fh,
+        front_size.0,
+        front_size.1,
         develop(&room.front_camera, &linear, front_size, frame_seed ^ 0xF0),
     );
     (front, label)
@@ -248,13 +228,18 @@ pub fn render_bottom(
     frame_seed: u64,
 ) -> Frame {
     let eye = [pose.x, pose.y, pose.height];
-    let (fwd, right) = basis(pose.yaw_deg);
+    let axes = BodyAxes::new(pose.yaw_deg, pose.attitude);
     let (bw, bh) = BOTTOM_SENSOR;
-    let bfocal = bw as f64 / 2.0 / (BOTTOM_FOV_DEG / 2.0).to_radians().tan();
-    let (bcx, bcy) = (bw as f64 / 2.0, bh as f64 / 2.0);
+    // Looking down the body's −up axis, the image's right along the body's
+    // right and its top towards the nose.
     let bottom_dir = move |x: f64, y: f64| -> V3 {
-        let (a, b) = ((x - bcx) / bfocal, (y - bcy) / bfocal);
-        [a * right[0] - b * fwd[0], a * right[1] - b * fwd[1], -1.0]
+        let (a, b) = BOTTOM.plane(BOTTOM_SENSOR, x, y);
+        let (f, r, u) = (axes.forward, axes.right, axes.up);
+        [
+            -u[0] + a * r[0] - b * f[0],
+            -u[1] + a * r[1] - b * f[1],
+            -u[2] + a * r[2] - b * f[2],
+        ]
     };
     let (blinear, _) = cast(room, world, eye, bottom_dir, BOTTOM_SENSOR, seed, true);
     let sensor = Frame::new(

@@ -23,12 +23,15 @@ use serde::Serialize;
 /// A decoded frame for the engine.
 #[derive(Clone, Debug)]
 pub enum Job {
-    /// A front frame, its arrival time (station seconds) and its PaVE frame number.
+    /// A front frame, its arrival and capture times (station seconds) and its PaVE frame number.
     Front {
         /// The frame.
         frame: Frame,
         /// Station seconds when it arrived.
         arrival: f64,
+        /// Station seconds when it was captured, as the capture clock
+        /// estimates it from the PaVE timestamp.
+        captured: f64,
         /// Its PaVE frame number.
         number: u32,
     },
@@ -37,7 +40,7 @@ pub enum Job {
 }
 
 /// Counts of the links' traffic.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, serde::Deserialize)]
 pub struct LinkStats {
     /// Navdata packets used.
     pub navdata: u64,
@@ -59,6 +62,31 @@ pub struct Station {
     decoder: VideoDecoder,
     sender: AtSender,
     stats: LinkStats,
+    clock: CaptureClock,
+}
+
+/// The drone's capture times on the station's clock. The PaVE timestamp
+/// (milliseconds on the drone's clock) differs from the arrival by the
+/// clock offset plus the frame's latency; the smallest difference seen is
+/// the offset plus the link's shortest latency, so a frame's capture is
+/// estimated as its timestamp plus that smallest difference. The estimate
+/// ages a frame by its latency beyond the fastest frame's: a slow frame
+/// is seen to be old however late its last byte arrives. It never makes
+/// a frame older than it is.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct CaptureClock {
+    offset: Option<f64>,
+}
+
+impl CaptureClock {
+    /// The estimated capture time of a frame with PaVE timestamp
+    /// `timestamp_ms` that arrived at `arrival` (station seconds).
+    pub fn captured(&mut self, timestamp_ms: u32, arrival: f64) -> f64 {
+        let stamp = timestamp_ms as f64 / 1e3;
+        let offset = self.offset.map_or(arrival - stamp, |o| o.min(arrival - stamp));
+        self.offset = Some(offset);
+        (stamp + offset).min(arrival)
+    }
 }
 
 impl Station {
@@ -71,6 +99,7 @@ impl Station {
             decoder: VideoDecoder::new()?,
             sender: AtSender::new(),
             stats: LinkStats::default(),
+            clock: CaptureClock::default(),
         })
     }
 
@@ -113,6 +142,7 @@ impl Station {
     pub fn video_restarted(&mut self) -> Result<(), VideoError> {
         self.parser = PaveParser::new();
         self.decoder = VideoDecoder::new()?;
+        self.clock = CaptureClock::default();
         Ok(())
     }
 
@@ -130,6 +160,7 @@ impl Station {
                 }
             };
             let idr = frame.header.frame_type == FrameType::Idr;
+            let captured = self.clock.captured(frame.header.timestamp, now);
             let picture = match self.decoder.push(&frame) {
                 Ok(Some(p)) => p,
                 Ok(None) => continue,
@@ -143,6 +174,7 @@ impl Station {
                 FrameUse::Front => jobs.push(Job::Front {
                     frame: picture.to_frame(),
                     arrival: now,
+                    captured,
                     number: picture.frame_number,
                 }),
                 FrameUse::Bottom => jobs.push(Job::Bottom(picture.to_frame())),

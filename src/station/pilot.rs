@@ -146,6 +146,9 @@ pub enum FrameUse {
 pub struct FrontResult {
     /// Station seconds when the frame arrived.
     pub arrival: f64,
+    /// Station seconds when it was captured (estimated from its PaVE
+    /// timestamp); the frame's age counts from here.
+    pub captured: f64,
     /// Its PaVE frame number.
     pub frame: u32,
     /// Its navigation decision.
@@ -445,7 +448,7 @@ impl Pilot {
         let mut decision = None;
         let mut stick = None;
         let mut reason = None;
-        let frame_age = self.latest.map(|r| now - r.arrival);
+        let frame_age = self.latest.map(|r| now - r.captured);
         let takeoff = match self.phase {
             FlightPhase::Connecting => {
                 reason = Some("connecting");

@@ -376,7 +376,7 @@ pub fn replay(records: &[Record], params: PilotParams, mut vision: Vision) -> Re
     // The engine's work happens where the live engine reported it: a front
     // frame is segmented at its result's record, a bottom frame joins the
     // reference at its record, so the reference evolves in the same order.
-    let mut fronts: HashMap<(u32, u64), crate::frame::Frame> = HashMap::new();
+    let mut fronts: HashMap<(u32, u64), (crate::frame::Frame, f64)> = HashMap::new();
     let mut bottoms: std::collections::VecDeque<crate::frame::Frame> = Default::default();
     let mut sent: Vec<&[u8]> = Vec::new();
     let mut report = ReplayReport::default();
@@ -390,10 +390,11 @@ pub fn replay(records: &[Record], params: PilotParams, mut vision: Vision) -> Re
                         Job::Front {
                             frame,
                             arrival,
+                            captured,
                             number,
                         } => {
                             if wanted.contains_key(&key(number, arrival)) {
-                                fronts.insert(key(number, arrival), frame);
+                                fronts.insert(key(number, arrival), (frame, captured));
                             }
                         }
                         Job::Bottom(b) => bottoms.push_back(b),
@@ -408,9 +409,10 @@ pub fn replay(records: &[Record], params: PilotParams, mut vision: Vision) -> Re
                 let rec: SeenRecord = serde_json::from_slice(&r.bytes)
                     .map_err(|e| Error::param("recording", format!("result record: {e}")))?;
                 let seen = match fronts.remove(&key(rec.frame, r.time)) {
-                    Some(frame) => vision.run(Job::Front {
+                    Some((frame, captured)) => vision.run(Job::Front {
                         frame,
                         arrival: r.time,
+                        captured,
                         number: rec.frame,
                     })?,
                     None => None,

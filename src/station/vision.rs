@@ -73,30 +73,41 @@ impl Vision {
             Job::Front {
                 frame,
                 arrival,
+                captured,
                 number,
             } => match self.session.front(&frame, Output::MASK)? {
                 FrontOutcome::Skipped(_) => Ok(None),
                 FrontOutcome::Segmented(mut results) => {
                     let r = results.remove(0);
-                    let (w, h) = (frame.width, frame.height);
-                    let mask = r.segmentation.mask;
-                    let n = navigate(&mask, w, h, &self.nav);
-                    let result = FrontResult {
-                        arrival,
-                        frame: number,
-                        decision: n.decision,
-                        near_floor: near_floor(&mask, w, h),
-                        region: n.region as f64 / (w as f64 * h as f64),
-                    };
-                    Ok(Some(Seen {
-                        result,
-                        frame,
-                        mask,
-                        ms: r.ms,
-                    }))
+                    let times = (arrival, captured, number);
+                    Ok(Some(seen(frame, r.segmentation.mask, times, r.ms, &self.nav)))
                 }
             },
         }
+    }
+}
+
+/// What a front frame gave: `mask` (255 floor) judged by the navigation
+/// rule `nav`; `times` are the frame's arrival, capture and PaVE number.
+/// The engine's result and the simulation's oracle (the renderer's own
+/// label) both pass through here, so they reach the pilot alike.
+pub fn seen(frame: Frame, mask: Vec<u8>, times: (f64, f64, u32), ms: f64, nav: &NavParams) -> Seen {
+    let (w, h) = (frame.width, frame.height);
+    let n = navigate(&mask, w, h, nav);
+    let (arrival, captured, number) = times;
+    let result = FrontResult {
+        arrival,
+        captured,
+        frame: number,
+        decision: n.decision,
+        near_floor: near_floor(&mask, w, h),
+        region: n.region as f64 / (w as f64 * h as f64),
+    };
+    Seen {
+        result,
+        frame,
+        mask,
+        ms,
     }
 }
 

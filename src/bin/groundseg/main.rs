@@ -33,6 +33,9 @@ enum Command {
     /// (deterministic: the same seed gives the same flights): per room and
     /// in total, as a table, JSON and trajectory plots.
     Sim(cmd::sim::Args),
+    /// Joins `sim --shard I/N` reports into the report one run of the
+    /// whole set would have written.
+    SimMerge(cmd::sim::MergeArgs),
     /// A fake AR.Drone 2 on the network (navdata, video, AT), flying in a
     /// room, until Ctrl-C or --seconds.
     Emulate(cmd::emulate::Args),
@@ -83,6 +86,7 @@ fn run(command: Command) -> anyhow::Result<()> {
         Command::Segment(a) => cmd::segment::run(a),
         Command::Demo(a) => cmd::demo::run(a),
         Command::Sim(a) => cmd::sim::run(a),
+        Command::SimMerge(a) => cmd::sim::run_merge(a),
         Command::Emulate(a) => cmd::emulate::run(a),
         Command::Fly(a) => cmd::fly::run(a),
         Command::Replay(a) => cmd::replay::run(a),
