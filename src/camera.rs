@@ -63,7 +63,11 @@ impl BodyAxes {
     /// renders the same bytes as before the attitude existed.
     pub fn new(yaw_deg: f64, attitude: Attitude) -> BodyAxes {
         let a = yaw_deg.to_radians();
-        let (f, r, u) = ([a.sin(), a.cos(), 0.0], [a.cos(), -a.sin(), 0.0], [0.0, 0.0, 1.0]);
+        let (f, r, u) = (
+            [a.sin(), a.cos(), 0.0],
+            [a.cos(), -a.sin(), 0.0],
+            [0.0, 0.0, 1.0],
+        );
         let (sp, cp) = attitude.pitch.sin_cos();
         // Pitch about the right axis: negative pitch tips the nose down.
         let f1 = [0, 1, 2].map(|i| f[i] * cp + u[i] * sp);
@@ -88,7 +92,9 @@ impl Intrinsics {
 
     /// The vertical field of view, degrees, of a `width` x `height` image.
     pub fn vfov_deg(&self, (width, height): (u32, u32)) -> f64 {
-        2.0 * (height as f64 / 2.0 / self.focal_px(width)).atan().to_degrees()
+        2.0 * (height as f64 / 2.0 / self.focal_px(width))
+            .atan()
+            .to_degrees()
     }
 
     /// The image-plane offsets (a, b) of image point (x, y): right and

@@ -328,6 +328,30 @@ fn sizes_and_counts_are_bounded_before_any_work() {
         &["engine-ms"],
     );
     fails(
+        &run(&["sim", "--shard", "3/3", "--out", s(&d.join("sim"))]),
+        &["shard", "3/3"],
+    );
+    fails(
+        &run(&["sim", "--suite", "easy", "--out", s(&d.join("sim"))]),
+        &["suite", "quick, standard, hard"],
+    );
+    fails(
+        &run(&[
+            "sim",
+            "--suite",
+            "quick",
+            "--rooms",
+            "2",
+            "--out",
+            s(&d.join("sim")),
+        ]),
+        &["--rooms", "--suite"],
+    );
+    fails(
+        &run(&["sim-merge", s(&d), "--out", s(&d.join("merged"))]),
+        &["sim.json"],
+    );
+    fails(
         &run(&["emulate", "--port", "65535", "--seconds", "1"]),
         &["port"],
     );

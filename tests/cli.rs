@@ -233,3 +233,60 @@ fn segment_help_names_every_method() {
         assert!(help.contains(m.name()), "`segment --help` omits {m}");
     }
 }
+
+#[test]
+fn sim_shards_merge_into_the_report_of_one_run() {
+    let d = temp_dir("sim-shards");
+    let sim = |extra: &[&str], out: &Path| {
+        let mut args = vec![
+            "sim",
+            "--rooms",
+            "3",
+            "--seconds",
+            "4",
+            "--seed",
+            "7",
+            "--size",
+            "160x90",
+            "--method",
+            "truth",
+            "--engine-ms",
+            "40",
+            "--force",
+            "--out",
+        ];
+        args.push(out.to_str().unwrap());
+        args.extend_from_slice(extra);
+        let o = groundseg(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        String::from_utf8_lossy(&o.stdout).into_owned()
+    };
+    let whole = sim(&["--jobs", "1"], &d.join("whole"));
+    assert!(whole.contains("x real time"), "{whole}");
+    sim(&["--shard", "0/2"], &d.join("s0"));
+    sim(&["--shard", "1/2", "--jobs", "2"], &d.join("s1"));
+    let o = groundseg(&[
+        "sim-merge",
+        d.join("s0").to_str().unwrap(),
+        d.join("s1").to_str().unwrap(),
+        "--out",
+        d.join("merged").to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let load = |dir: &str| -> serde_json::Value {
+        let mut v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(d.join(dir).join("sim.json")).unwrap())
+                .unwrap();
+        v["wall_seconds"] = 0.into();
+        for r in v["rooms"].as_array_mut().unwrap() {
+            r["summary"]["wall_seconds"] = 0.into();
+        }
+        v
+    };
+    assert_eq!(load("merged"), load("whole"));
+    for k in 0..3 {
+        let room = format!("room-{k:03}/summary.json");
+        assert!(d.join("merged").join(&room).is_file(), "{room}");
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}

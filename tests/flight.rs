@@ -10,8 +10,8 @@ use groundseg::emulator::net::{received_between, Faults, Server};
 use groundseg::emulator::{
     Camera, Control, Emulator, EmulatorConfig, ModelParams, Phase, Quadrotor,
 };
-use groundseg::flight::live::{demo, DemoSpec};
 use groundseg::flight::latency::EngineLatency;
+use groundseg::flight::live::{demo, DemoSpec};
 use groundseg::flight::{fly, start_pose, Eyes, FlightLog, FlightSpec, LinkModel};
 use groundseg::nav::Decision;
 use groundseg::scene::geometry::World;

@@ -2,10 +2,10 @@
 //! determinism, the loader reading back what `scene` writes, and the
 //! loader's errors on broken datasets.
 
+use groundseg::camera::{Attitude, FRONT};
 use groundseg::dataset::Dataset;
 use groundseg::scene::geometry::World;
 use groundseg::scene::path::{PathKind, Pose};
-use groundseg::camera::{Attitude, FRONT};
 use groundseg::scene::render::render;
 use groundseg::scene::room::{Rgb, Room};
 use groundseg::scene::{write_sequence, SceneSpec};
@@ -118,7 +118,10 @@ fn the_body_fixed_camera_moves_the_horizon_by_the_rows_the_intrinsics_predict() 
         // The first pixel centre (row + 0.5) at or below the line.
         let line = size.1 as f64 / 2.0 + f * (depression + pitch).tan();
         let want = (line - 0.5).ceil();
-        assert!((got - want).abs() <= 1.0, "pitch {pitch}: row {got}, predicted {want}");
+        assert!(
+            (got - want).abs() <= 1.0,
+            "pitch {pitch}: row {got}, predicted {want}"
+        );
         let horizon = FRONT.horizon_row(size, pose.attitude, 160.0).unwrap();
         assert!(got > horizon, "pitch {pitch}: floor above the horizon");
         rows.push(got);
@@ -131,13 +134,19 @@ fn the_body_fixed_camera_moves_the_horizon_by_the_rows_the_intrinsics_predict() 
         y: 1.0,
         height: 0.5,
         yaw_deg: 0.0,
-        attitude: Attitude { pitch: 0.0, roll: 0.15 },
+        attitude: Attitude {
+            pitch: 0.0,
+            roll: 0.15,
+        },
     };
     let r = render(&room, &world, &rolled, size, (160, 120), 1, 1);
     let left = first_floor_row(&r.label, size, 100).unwrap();
     let right = first_floor_row(&r.label, size, 220).unwrap();
     let want = 120.0 * 0.15f64.tan();
-    assert!(((left - right) as f64 - want).abs() <= 2.0, "{left} {right} {want}");
+    assert!(
+        ((left - right) as f64 - want).abs() <= 2.0,
+        "{left} {right} {want}"
+    );
 }
 
 #[test]

@@ -201,7 +201,10 @@ impl Emulator {
             ticks: 0,
             log: Vec::new(),
             configs: Vec::new(),
-            link: config.link.clone().map(|l| VideoLinkState::new(l, config.seed)),
+            link: config
+                .link
+                .clone()
+                .map(|l| VideoLinkState::new(l, config.seed)),
             sensors: config
                 .sensors
                 .clone()

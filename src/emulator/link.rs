@@ -22,6 +22,10 @@ pub struct VideoLink {
     pub latency_excess_mean: f64,
     /// How much of the last frame's excess latency the next keeps (0..1).
     pub latency_memory: f64,
+    /// Chance per frame of a latency spike (a retransmission storm).
+    pub spike_chance: f64,
+    /// Smallest and largest jump of a spike, seconds.
+    pub spike: (f64, f64),
     /// Chance per frame that a burst of losses starts.
     pub burst_start: f64,
     /// Chance per frame that a burst ends.
@@ -35,6 +39,8 @@ impl Default for VideoLink {
             latency_max: 0.3,
             latency_excess_mean: 0.05,
             latency_memory: 0.9,
+            spike_chance: 0.02,
+            spike: (0.05, 0.25),
             burst_start: 0.02,
             burst_end: 0.35,
         }
@@ -127,11 +133,17 @@ impl VideoLinkState {
         } else {
             self.rng.range(0.0, 1.0) < p.burst_start
         };
-        // The excess latency: a first-order autoregression around its mean,
-        // exponential innovations so it stays positive and sometimes spikes.
+        // The excess latency: a first-order autoregression around its mean
+        // (exponential innovations, so it stays positive), plus spikes that
+        // jump it up and decay with the same memory.
         let m = p.latency_memory;
         let innovation = -self.rng.range(f64::MIN_POSITIVE, 1.0).ln() * p.latency_excess_mean;
-        self.excess = m * self.excess + (1.0 - m) * innovation;
+        let spike = if self.rng.range(0.0, 1.0) < p.spike_chance {
+            self.rng.range(p.spike.0, p.spike.1)
+        } else {
+            0.0
+        };
+        self.excess = m * self.excess + (1.0 - m) * innovation + spike;
         if self.in_burst {
             self.lost += 1;
             return Delivery::Lost;
@@ -224,7 +236,10 @@ mod tests {
                 Delivery::At(t) => {
                     assert!(t >= last, "in order");
                     let l = t - capture;
-                    assert!((0.05 - 1e-12..=0.3 + 1e-12).contains(&l) || t == last, "{l}");
+                    assert!(
+                        (0.05 - 1e-12..=0.3 + 1e-12).contains(&l) || t == last,
+                        "{l}"
+                    );
                     lat.push(l);
                     last = t;
                     run = 0;
@@ -240,8 +255,19 @@ mod tests {
         }
         assert_eq!(link.lost(), lost);
         lat.sort_by(f64::total_cmp);
-        let (p10, p50, p99) = (lat[lat.len() / 10], lat[lat.len() / 2], lat[lat.len() * 99 / 100]);
-        assert!(p10 > 0.05 && p50 > 0.07 && p50 < 0.14 && p99 > 0.15, "{p10} {p50} {p99}");
+        let (p10, p50, p99) = (
+            lat[lat.len() / 10],
+            lat[lat.len() / 2],
+            lat[lat.len() * 99 / 100],
+        );
+        assert!(
+            p10 > 0.05 && p50 > 0.07 && p50 < 0.16 && p99 > 0.15,
+            "{p10} {p50} {p99}"
+        );
+        assert!(
+            lat[lat.len() - 1] > 0.25,
+            "spikes reach the top of the range"
+        );
         let share = lost as f64 / n as f64;
         assert!((0.03..0.09).contains(&share), "{share}");
         let mean_burst = lost as f64 / bursts as f64;

@@ -121,7 +121,10 @@ fn sight(g: &Glimpse, points: &[[f64; 3]]) -> Sight {
 /// The contact point and the points a glimpse is asked about.
 fn contact_points(c: &Collision, half_side: f64) -> Vec<[f64; 3]> {
     let reach = half_side + 0.03;
-    let p = [c.at[0] + c.towards[0] * reach, c.at[1] + c.towards[1] * reach];
+    let p = [
+        c.at[0] + c.towards[0] * reach,
+        c.at[1] + c.towards[1] * reach,
+    ];
     vec![[p[0], p[1], c.height], [p[0], p[1], 0.15]]
 }
 
@@ -130,7 +133,9 @@ fn contact_points(c: &Collision, half_side: f64) -> Vec<[f64; 3]> {
 fn stands_over_floor(c: &Collision, world: &World) -> bool {
     match c.contact {
         Contact::Wall(_) => false,
-        Contact::Obstacle(i) => world.lowest_touched(&c.body, i).is_some_and(|z| z > OVERHANG),
+        Contact::Obstacle(i) => world
+            .lowest_touched(&c.body, i)
+            .is_some_and(|z| z > OVERHANG),
     }
 }
 

@@ -91,8 +91,9 @@ mod tests {
     fn a_drawn_latency_is_a_function_of_the_seed_and_the_frame() {
         let d = EngineLatency::Drawn(vec![0.01, 0.02, 0.03, 0.04]);
         assert_eq!(d.of(5, 17), d.of(5, 17));
-        let picked: std::collections::BTreeSet<u64> =
-            (0..200).map(|n| (d.of(5, n) * 1e3).round() as u64).collect();
+        let picked: std::collections::BTreeSet<u64> = (0..200)
+            .map(|n| (d.of(5, n) * 1e3).round() as u64)
+            .collect();
         assert_eq!(picked.len(), 4, "every time is drawn");
         assert_eq!(d.median(), 0.03);
         assert_eq!(EngineLatency::Fixed(0.066).of(1, 2), 0.066);

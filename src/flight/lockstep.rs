@@ -173,14 +173,20 @@ pub fn fly(
         let now = k as f64 * tick;
         // Results due now reach the pilot before this tick's commands.
         pending.sort_by(|a, b| a.0.total_cmp(&b.0));
-        while pending.first().is_some_and(|(due, _, _)| *due <= now + 1e-9) {
+        while pending
+            .first()
+            .is_some_and(|(due, _, _)| *due <= now + 1e-9)
+        {
             let (_, s, g) = pending.remove(0);
             log.capture_latencies.push(now - g.captured);
             station.pilot_mut().on_result(s.result);
             glimpses.push_back(g);
             last_seen = Some(s);
         }
-        while glimpses.front().is_some_and(|g| now - g.captured > LOOK_BACK + 1.0) {
+        while glimpses
+            .front()
+            .is_some_and(|g| now - g.captured > LOOK_BACK + 1.0)
+        {
             glimpses.pop_front();
         }
         if now >= spec.seconds && landing_since.is_none() {

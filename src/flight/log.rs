@@ -142,10 +142,9 @@ fn percentile(sorted: &[f64], p: f64) -> Option<f64> {
 pub fn contact_kind(room: &Room, contact: Contact) -> String {
     match contact {
         Contact::Wall(_) => "wall".into(),
-        Contact::Obstacle(i) => room
-            .obstacles
-            .get(i)
-            .map_or("obstacle".into(), |o| format!("{:?}", o.kind).to_lowercase()),
+        Contact::Obstacle(i) => room.obstacles.get(i).map_or("obstacle".into(), |o| {
+            format!("{:?}", o.kind).to_lowercase()
+        }),
     }
 }
 

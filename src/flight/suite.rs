@@ -101,10 +101,14 @@ pub const SUITES: [NamedSuite; 3] = [
 impl NamedSuite {
     /// The suite of this name, or an error listing them.
     pub fn find(name: &str) -> Result<NamedSuite> {
-        SUITES.iter().copied().find(|s| s.name == name).ok_or_else(|| {
-            let names: Vec<&str> = SUITES.iter().map(|s| s.name).collect();
-            Error::param("suite", format!("`{name}`: one of {}", names.join(", ")))
-        })
+        SUITES
+            .iter()
+            .copied()
+            .find(|s| s.name == name)
+            .ok_or_else(|| {
+                let names: Vec<&str> = SUITES.iter().map(|s| s.name).collect();
+                Error::param("suite", format!("`{name}`: one of {}", names.join(", ")))
+            })
     }
 }
 
@@ -123,7 +127,12 @@ impl Shard {
 
     /// Parses `I/N` (0 <= I < N <= 1000).
     pub fn parse(s: &str) -> Result<Shard> {
-        let bad = || Error::param("shard", format!("`{s}`: I/N with 0 <= I < N <= {MAX_ROOMS}"));
+        let bad = || {
+            Error::param(
+                "shard",
+                format!("`{s}`: I/N with 0 <= I < N <= {MAX_ROOMS}"),
+            )
+        };
         let (i, n) = s.split_once('/').ok_or_else(bad)?;
         let (index, count): (u32, u32) = (
             i.trim().parse().map_err(|_| bad())?,
@@ -535,7 +544,10 @@ impl SuiteResult {
             if m.is_empty() {
                 "none".to_string()
             } else {
-                m.iter().map(|(k, v)| format!("{k} {v}")).collect::<Vec<_>>().join(", ")
+                m.iter()
+                    .map(|(k, v)| format!("{k} {v}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
             }
         };
         let mut md = format!(
@@ -561,17 +573,40 @@ impl SuiteResult {
             md,
             "| distance per collision | {} |",
             t.distance_per_collision
-                .map_or(format!("no collision in {:.1} m", t.distance), |d| format!("{d:.2} m"))
+                .map_or(format!("no collision in {:.1} m", t.distance), |d| format!(
+                    "{d:.2} m"
+                ))
         );
         let _ = writeln!(md, "| mean speed | {:.2} m/s |", t.mean_speed);
-        let _ = writeln!(md, "| distance / time in the air | {:.1} m / {:.0} s |", t.distance, t.flight_time);
+        let _ = writeln!(
+            md,
+            "| distance / time in the air | {:.1} m / {:.0} s |",
+            t.distance, t.flight_time
+        );
         let _ = writeln!(md, "| collisions | {} |", t.collisions);
-        let _ = writeln!(md, "| rooms without a collision | {} of {} |", t.collision_free_rooms, t.rooms);
-        let _ = writeln!(md, "| median distance a room | {:.2} m |", t.median_room_distance);
-        let _ = writeln!(md, "| time stopped / turning in place | {} / {} |", pct(t.stopped_share), pct(t.turning_share));
+        let _ = writeln!(
+            md,
+            "| rooms without a collision | {} of {} |",
+            t.collision_free_rooms, t.rooms
+        );
+        let _ = writeln!(
+            md,
+            "| median distance a room | {:.2} m |",
+            t.median_room_distance
+        );
+        let _ = writeln!(
+            md,
+            "| time stopped / turning in place | {} / {} |",
+            pct(t.stopped_share),
+            pct(t.turning_share)
+        );
         let _ = writeln!(md, "| near misses (under 0.25 m) | {} |", t.near_misses);
         let _ = writeln!(md, "| what was hit | {} |", counts(&t.hit_kinds));
-        let _ = writeln!(md, "| why (docs/SPEC.md, \"Collision causes\") | {} |", counts(&t.causes));
+        let _ = writeln!(
+            md,
+            "| why (docs/SPEC.md, \"Collision causes\") | {} |",
+            counts(&t.causes)
+        );
         let _ = writeln!(
             md,
             "| capture to command p50 / worst p99 (ms) | {} / {} |\n",
@@ -603,7 +638,11 @@ impl SuiteResult {
         }
         if !self.skipped.is_empty() {
             let list: Vec<String> = self.skipped.iter().map(|k| k.to_string()).collect();
-            let _ = writeln!(md, "\nLeft out (no clear start): rooms {}.", list.join(", "));
+            let _ = writeln!(
+                md,
+                "\nLeft out (no clear start): rooms {}.",
+                list.join(", ")
+            );
         }
         md += "\n";
         for r in &self.rooms {
@@ -626,9 +665,8 @@ impl SuiteResult {
     /// Reads a `sim.json`.
     pub fn load(path: &Path) -> Result<SuiteResult> {
         let text = crate::files::read_text(path)?;
-        serde_json::from_str(&text).map_err(|e| {
-            Error::param("sim.json", format!("{}: {e}", path.display()))
-        })
+        serde_json::from_str(&text)
+            .map_err(|e| Error::param("sim.json", format!("{}: {e}", path.display())))
     }
 
     /// The same result with its wall-clock fields zeroed (`wall_seconds`,
@@ -652,8 +690,25 @@ pub fn merge(parts: &[(String, SuiteResult)]) -> Result<SuiteResult> {
         return Err(Error::param("shards", "no shard to merge".to_string()));
     };
     let same = |r: &SuiteResult| {
-        (&r.suite, &r.method, r.set_rooms, r.first_seed, r.seconds, &r.engine_latency, r.wifi, r.size)
-            == (&first.suite, &first.method, first.set_rooms, first.first_seed, first.seconds, &first.engine_latency, first.wifi, first.size)
+        (
+            &r.suite,
+            &r.method,
+            r.set_rooms,
+            r.first_seed,
+            r.seconds,
+            &r.engine_latency,
+            r.wifi,
+            r.size,
+        ) == (
+            &first.suite,
+            &first.method,
+            first.set_rooms,
+            first.first_seed,
+            first.seconds,
+            &first.engine_latency,
+            first.wifi,
+            first.size,
+        )
     };
     let mut rows = Vec::new();
     let mut skipped = Vec::new();
@@ -666,13 +721,26 @@ pub fn merge(parts: &[(String, SuiteResult)]) -> Result<SuiteResult> {
                 format!("{name} is of another set or flight than {}", parts[0].0),
             ));
         }
-        for k in r.rooms.iter().map(|row| row.room).chain(r.skipped.iter().copied()) {
+        for k in r
+            .rooms
+            .iter()
+            .map(|row| row.room)
+            .chain(r.skipped.iter().copied())
+        {
             match held.get_mut(k as usize) {
                 Some(h) if !*h => *h = true,
                 Some(_) => {
-                    return Err(Error::param("shards", format!("{name}: room {k} is in two shards")))
+                    return Err(Error::param(
+                        "shards",
+                        format!("{name}: room {k} is in two shards"),
+                    ))
                 }
-                None => return Err(Error::param("shards", format!("{name}: room {k} is not in the set"))),
+                None => {
+                    return Err(Error::param(
+                        "shards",
+                        format!("{name}: room {k} is not in the set"),
+                    ))
+                }
             }
         }
         rows.extend(r.rooms.iter().cloned());

@@ -83,7 +83,9 @@ impl CaptureClock {
     /// `timestamp_ms` that arrived at `arrival` (station seconds).
     pub fn captured(&mut self, timestamp_ms: u32, arrival: f64) -> f64 {
         let stamp = timestamp_ms as f64 / 1e3;
-        let offset = self.offset.map_or(arrival - stamp, |o| o.min(arrival - stamp));
+        let offset = self
+            .offset
+            .map_or(arrival - stamp, |o| o.min(arrival - stamp));
         self.offset = Some(offset);
         (stamp + offset).min(arrival)
     }

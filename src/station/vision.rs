@@ -80,7 +80,13 @@ impl Vision {
                 FrontOutcome::Segmented(mut results) => {
                     let r = results.remove(0);
                     let times = (arrival, captured, number);
-                    Ok(Some(seen(frame, r.segmentation.mask, times, r.ms, &self.nav)))
+                    Ok(Some(seen(
+                        frame,
+                        r.segmentation.mask,
+                        times,
+                        r.ms,
+                        &self.nav,
+                    )))
                 }
             },
         }

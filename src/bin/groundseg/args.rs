@@ -65,15 +65,23 @@ impl EngineArgs {
     /// Opens the engine: installs `--model`'s classifier, then opens the
     /// backend, printing what was loaded and (for `auto`) what was chosen and why.
     pub fn open(&self) -> anyhow::Result<Engine> {
+        self.open_telling(true)
+    }
+
+    /// `open`, saying what it loaded and chose only when `tell` (a command
+    /// that opens an engine per flight says it once).
+    pub fn open_telling(&self, tell: bool) -> anyhow::Result<Engine> {
         let params = self.params()?;
         if let Some(path) = &self.model {
             let classifier = groundseg::learn::load::Classifier::load(path)?;
-            eprintln!("{}", classifier.describe(path));
+            if tell {
+                eprintln!("{}", classifier.describe(path));
+            }
             groundseg::methods::use_classifier(classifier)?;
         }
         let choice = self.backend.choice(self.adapter.as_deref());
         let (engine, why) = Engine::open_explained(&choice, params)?;
-        if choice == BackendChoice::Auto {
+        if tell && choice == BackendChoice::Auto {
             eprintln!("{why}");
         }
         Ok(engine)

@@ -70,7 +70,10 @@ fn shards_and_suites_parse_and_name_their_errors() {
     let standard = NamedSuite::find("standard").unwrap();
     assert!(standard.rooms >= 50 && standard.seconds >= 300);
     for n in SUITES {
-        assert!(n.first_seed + n.rooms as u64 <= 1000, "tuning seeds are below 1000");
+        assert!(
+            n.first_seed + n.rooms as u64 <= 1000,
+            "tuning seeds are below 1000"
+        );
     }
     let e = NamedSuite::find("easy").unwrap_err().to_string();
     assert!(e.contains("quick, standard, hard"), "{e}");
@@ -103,12 +106,19 @@ fn the_total_counts_distance_per_collision_kinds_and_causes() {
             })
             .collect(),
     };
-    let t = SuiteTotal::of(&[row(0, 4.0, &["wall", "table"]), row(1, 2.0, &[]), row(2, 6.0, &["wall"])]);
+    let t = SuiteTotal::of(&[
+        row(0, 4.0, &["wall", "table"]),
+        row(1, 2.0, &[]),
+        row(2, 6.0, &["wall"]),
+    ]);
     assert_eq!((t.rooms, t.collisions, t.collision_free_rooms), (3, 3, 1));
     assert_eq!(t.distance_per_collision, Some(4.0));
     assert!((t.mean_speed - 0.4).abs() < 1e-12 && (t.stopped_share - 0.5).abs() < 1e-12);
     assert_eq!(t.median_room_distance, 4.0);
-    assert_eq!(t.hit_kinds, BTreeMap::from([("table".into(), 1), ("wall".into(), 2)]));
+    assert_eq!(
+        t.hit_kinds,
+        BTreeMap::from([("table".into(), 1), ("wall".into(), 2)])
+    );
     assert_eq!(t.causes, BTreeMap::from([("pilot".into(), 3)]));
     assert_eq!(t.capture_to_command_p50, Some(0.2));
     assert_eq!(SuiteTotal::of(&[]).distance_per_collision, None);
@@ -140,16 +150,29 @@ fn parallel_equals_serial_and_merged_shards_equal_the_whole_set() {
         let r = run(&s, &dir);
         write_suite(&r, &dir).unwrap();
         let back = SuiteResult::load(&dir.join("sim.json")).unwrap();
-        assert_eq!(back.without_wall_clock(), r.without_wall_clock(), "sim.json reads back");
+        assert_eq!(
+            back.without_wall_clock(),
+            r.without_wall_clock(),
+            "sim.json reads back"
+        );
         parts.push((dir.display().to_string(), back));
     }
     let merged = merge(&parts).unwrap();
     assert_eq!(merged.without_wall_clock(), serial.without_wall_clock());
-    assert_eq!(merged.without_wall_clock().markdown(), serial.without_wall_clock().markdown());
+    assert_eq!(
+        merged.without_wall_clock().markdown(),
+        serial.without_wall_clock().markdown()
+    );
     // A shard twice, a shard missing, a shard of another flight: refused.
     let twice = [parts[0].clone(), parts[0].clone(), parts[1].clone()];
-    assert!(merge(&twice).unwrap_err().to_string().contains("two shards"));
-    assert!(merge(&parts[..1]).unwrap_err().to_string().contains("in no shard"));
+    assert!(merge(&twice)
+        .unwrap_err()
+        .to_string()
+        .contains("two shards"));
+    assert!(merge(&parts[..1])
+        .unwrap_err()
+        .to_string()
+        .contains("in no shard"));
     let mut other = parts[1].clone();
     other.1.seconds = 6.0;
     let e = merge(&[parts[0].clone(), other]).unwrap_err().to_string();
@@ -169,7 +192,10 @@ fn the_oracle_flies_on_the_label_without_an_engine() {
     let r = run_suite(&spec(1, 5.0, "truth"), &out, &never, &|_| {}).unwrap();
     assert_eq!(r.method, "truth");
     assert!(r.processed() > 10, "{:?}", r.rooms[0].summary);
-    assert_eq!(r.rooms[0].summary.refreshes, 0, "no bottom reference needed");
+    assert_eq!(
+        r.rooms[0].summary.refreshes, 0,
+        "no bottom reference needed"
+    );
     assert!(out.join("room-000/summary.json").is_file());
     let _ = std::fs::remove_dir_all(out);
 }

@@ -111,19 +111,27 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     if let Some(p) = &a.pilot {
         spec.pilot = PilotParams::load(p)?;
     }
-    if let (None, SuiteEyes::Method(m)) = (a.engine_ms, a.method) {
-        spec.engine_latency = measure(a.engine.open()?, m, spec.size)?;
-        println!(
-            "engine latency: {} measured, median {:.1} ms",
-            m.name(),
-            spec.engine_latency.median() * 1e3
-        );
+    if let SuiteEyes::Method(m) = a.method {
+        // Opened once before any flight: a bad backend or model fails here.
+        let engine = a.engine.open()?;
+        if a.engine_ms.is_none() {
+            spec.engine_latency = measure(engine, m, spec.size)?;
+            println!(
+                "engine latency: {} measured, median {:.1} ms",
+                m.name(),
+                spec.engine_latency.median() * 1e3
+            );
+        }
     }
     let mut inputs: Vec<&Path> = a.pilot.iter().map(|p| p.as_path()).collect();
     inputs.extend(a.engine.inputs());
     let report = stage_report(&a.out, a.force.force, &inputs, None)?;
     println!("{}", console_head());
-    let open = || a.engine.open().map_err(|e| groundseg::Error::param("engine", format!("{e:#}")));
+    let open = || {
+        a.engine
+            .open_telling(false)
+            .map_err(|e| groundseg::Error::param("engine", format!("{e:#}")))
+    };
     let result = run_suite(&spec, report.path(), &open, &|event| match event {
         RoomEvent::Flown(_) => println!("{event}"),
         RoomEvent::Skipped { .. } => eprintln!("{event}"),
@@ -191,8 +199,9 @@ fn copy_dir(from: &Path, to: &Path) -> anyhow::Result<()> {
         if e.file_type()?.is_dir() {
             copy_dir(&e.path(), &target)?;
         } else {
-            std::fs::copy(e.path(), &target)
-                .with_context(|| format!("copying {} to {}", e.path().display(), target.display()))?;
+            std::fs::copy(e.path(), &target).with_context(|| {
+                format!("copying {} to {}", e.path().display(), target.display())
+            })?;
         }
     }
     Ok(())
