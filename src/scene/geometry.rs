@@ -84,6 +84,42 @@ pub struct World {
     groups: Vec<Group>,
 }
 
+/// One part's bounding sphere seen from an eye: the unit direction to
+/// its centre and its angular radius.
+#[derive(Clone, Copy, Debug)]
+struct Seen {
+    dir: V3,
+    phi: f64,
+    cos_phi: f64,
+    sin_phi: f64,
+}
+
+impl Seen {
+    /// A part always tested (the eye at or in its sphere).
+    const ALWAYS: Seen = Seen {
+        dir: [0.0; 3],
+        phi: std::f64::consts::PI,
+        cos_phi: -1.0,
+        sin_phi: 0.0,
+    };
+}
+
+/// The obstacles' parts as seen from one eye (see [`World::view`]).
+#[derive(Clone, Debug)]
+pub struct View {
+    eye: V3,
+    parts: Vec<Vec<Seen>>,
+}
+
+/// The obstacle parts a bundle of rays from one eye may reach (see
+/// [`World::reachable`]); reused from bundle to bundle.
+#[derive(Clone, Debug, Default)]
+pub struct Reach {
+    eye: V3,
+    /// Obstacle index and mask of its parts (bit 31: parts 31 and up).
+    parts: Vec<(usize, u32)>,
+}
+
 const EPS: f64 = 1e-9;
 
 fn slab(o: V3, d: V3, min: V3, max: V3) -> Option<(f64, usize)> {
@@ -232,6 +268,136 @@ impl World {
 
     /// The nearest hit of a ray starting inside the room.
     pub fn cast(&self, o: V3, d: V3) -> Hit {
+        self.nearest(o, d, (0..self.groups.len()).map(|g| (g, u32::MAX)))
+    }
+
+    /// As [`World::cast`] from the eye of `reach`, testing only the
+    /// obstacle parts `reach` lists. With the list [`World::reachable`]
+    /// gives for a bundle of rays holding `d`, the hit is the one `cast`
+    /// finds, bit for bit: the parts left out are certainly missed.
+    pub fn cast_among(&self, d: V3, reach: &Reach) -> Hit {
+        self.nearest(reach.eye, d, reach.parts.iter().copied())
+    }
+
+    /// The bounding spheres of the obstacles' parts as seen from `eye`, for
+    /// [`World::reachable`] (one per frame and camera).
+    pub fn view(&self, eye: V3) -> View {
+        let parts = self
+            .groups
+            .iter()
+            .map(|g| {
+                g.parts
+                    .iter()
+                    .map(|p| {
+                        let (c, r) = match *p {
+                            Shape::Aabb { min, max } => {
+                                let half = [0, 1, 2].map(|k| 0.5 * (max[k] - min[k]));
+                                (
+                                    [0, 1, 2].map(|k| 0.5 * (min[k] + max[k])),
+                                    dot(half, half).sqrt(),
+                                )
+                            }
+                            Shape::Cylinder { c, r, z0, z1 } => {
+                                let hz = 0.5 * (z1 - z0);
+                                ([c[0], c[1], 0.5 * (z0 + z1)], (r * r + hz * hz).sqrt())
+                            }
+                            Shape::Sphere { c, r } => (c, r),
+                        };
+                        let v = sub(c, eye);
+                        let l = dot(v, v).sqrt();
+                        // Outside the sphere by a clear gap, else always kept.
+                        if l > r + 1e-6 && l.is_finite() {
+                            let phi = (r / l).min(1.0).asin();
+                            Seen {
+                                dir: v.map(|x| x / l),
+                                phi,
+                                cos_phi: phi.cos(),
+                                sin_phi: phi.sin(),
+                            }
+                        } else {
+                            Seen::ALWAYS
+                        }
+                    })
+                    .collect()
+            })
+            .collect();
+        View { eye, parts }
+    }
+
+    /// Writes into `out` the obstacle parts whose bounding spheres some ray
+    /// from the view's eye along one of `dirs` may reach. Conservative: a
+    /// left-out part lies outside the cone of the rays by a margin far
+    /// above rounding, so its own test would miss every one of them, and
+    /// [`World::cast_among`] with this list gives [`World::cast`]'s hits.
+    pub fn reachable(&self, view: &View, dirs: &[V3], out: &mut Reach) {
+        out.eye = view.eye;
+        out.parts.clear();
+        let all = |out: &mut Reach| {
+            out.parts
+                .extend(self.groups.iter().enumerate().map(|(i, g)| {
+                    (
+                        i,
+                        if g.parts.len() >= 32 {
+                            u32::MAX
+                        } else {
+                            (1u32 << g.parts.len()) - 1
+                        },
+                    )
+                }))
+        };
+        // The bundle's cone: around its middle ray, as wide as its widest ray.
+        let Some(&mid) = dirs.get(dirs.len() / 2) else {
+            return;
+        };
+        let mn = dot(mid, mid).sqrt();
+        // Short (or non-finite) directions make the slab test's
+        // parallel-axis threshold a wide angle: no culling then.
+        if !(mn >= 1e-3 && mn.is_finite()) {
+            return all(out);
+        }
+        let a = mid.map(|v| v / mn);
+        // The smallest cos^2 of a ray's angle to the axis, as a fraction.
+        let (mut num, mut den) = (1.0, 1.0);
+        for d in dirs {
+            let (dd, ad) = (dot(*d, *d), dot(a, *d));
+            if !(dd >= 1e-6 && dd.is_finite() && ad > 0.0) {
+                return all(out);
+            }
+            if ad * ad * den < num * dd {
+                (num, den) = (ad * ad, dd);
+            }
+        }
+        // Angular margin: far above rounding, and above the 1e-9 / 1e-3
+        // radians the slab test's parallel-axis threshold may add.
+        const MARGIN: f64 = 1e-4;
+        let theta = (num / den).sqrt().min(1.0).acos() + MARGIN;
+        let (ct, st) = (theta.cos(), theta.sin());
+        for (i, parts) in view.parts.iter().enumerate() {
+            let mut mask = 0u32;
+            for (k, p) in parts.iter().enumerate() {
+                // Kept unless the sphere is clearly outside the widened cone
+                // (NaN keeps it); past 32 parts every part is kept.
+                let keep = k >= 32
+                    || theta + p.phi >= std::f64::consts::PI
+                    || !(dot(a, p.dir) < ct * p.cos_phi - st * p.sin_phi);
+                if keep {
+                    mask |= 1u32 << k.min(31);
+                }
+            }
+            if parts.len() > 32 && mask != 0 {
+                mask = u32::MAX;
+            }
+            if mask != 0 {
+                out.parts.push((i, mask));
+            }
+        }
+    }
+
+    /// The nearest hit among the room's box and the obstacles `groups`
+    /// (ascending), in the order and with the operations `cast` always had.
+    /// `groups` pairs an obstacle's index with a mask of the parts to test
+    /// (bit k: part k; bit 31 stands for parts 31 and up).
+    fn nearest(&self, o: V3, d: V3, groups: impl Iterator<Item = (usize, u32)>) -> Hit {
         // Exit of the room's box.
         let (mut t_room, mut surface, mut normal) =
             (f64::INFINITY, Surface::Floor, [0.0, 0.0, 1.0]);
@@ -261,12 +427,16 @@ impl World {
             normal,
             surface,
         };
-        for g in &self.groups {
+        for (gi, mask) in groups {
+            let g = &self.groups[gi];
             let inside = (0..3).all(|i| o[i] >= g.min[i] && o[i] <= g.max[i]);
             if !inside && slab(o, d, g.min, g.max).is_none_or(|(t, _)| t >= best.t) {
                 continue;
             }
-            for p in &g.parts {
+            for (k, p) in g.parts.iter().enumerate() {
+                if mask & (1u32 << k.min(31)) == 0 {
+                    continue;
+                }
                 if let Some((t, n)) = shape_hit(p, o, d) {
                     if t < best.t {
                         let n = if dot(n, d) > 0.0 {

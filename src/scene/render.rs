@@ -3,11 +3,11 @@
 //! balance, a little blur, gamma, sensor noise). The front label comes
 //! from the geometry: 255 where the pixel's ray first meets the floor.
 
-use super::geometry::{along, dot, World, V3};
+use super::geometry::{along, dot, Reach, World, V3};
 use super::noise;
 use super::path::Pose;
 use super::room::{CameraSpec, Room};
-use super::shade::radiance;
+use super::shade::Shading;
 use crate::frame::{pack, Frame};
 use rayon::prelude::*;
 
@@ -59,26 +59,48 @@ fn cast(
     };
     let n = (w * h) as usize;
     let (mut colours, mut labels) = (vec![[0.0; 3]; n], vec![0u8; n]);
+    let shading = Shading::new(room);
+    let view = world.view(eye);
+    let w = w as usize;
     colours
-        .par_chunks_mut(w as usize)
-        .zip(labels.par_chunks_mut(w as usize))
+        .par_chunks_mut(w * TILE.1)
+        .zip(labels.par_chunks_mut(w * TILE.1))
         .enumerate()
-        .for_each(|(y, (colour_row, label_row))| {
-            for x in 0..w as usize {
-                let d = dirs(x as f64 + 0.5, y as f64 + 0.5);
-                let hit = world.cast(eye, d);
-                let floor = hit.surface == super::geometry::Surface::Floor;
-                let s: Option<&dyn Fn(V3, V3) -> bool> = if shadow && floor {
-                    Some(&shadow_fn)
-                } else {
-                    None
-                };
-                colour_row[x] = radiance(room, &hit, eye, seed, s);
-                label_row[x] = if floor { 255 } else { 0 };
+        .for_each(|(band, (colour_band, label_band))| {
+            let (y0, rows) = (band * TILE.1, colour_band.len() / w);
+            let mut tile_dirs = Vec::with_capacity(TILE.0 * TILE.1);
+            let mut reach = Reach::default();
+            for x0 in (0..w).step_by(TILE.0) {
+                let cols = TILE.0.min(w - x0);
+                tile_dirs.clear();
+                for y in 0..rows {
+                    for x in x0..x0 + cols {
+                        tile_dirs.push(dirs(x as f64 + 0.5, (y0 + y) as f64 + 0.5));
+                    }
+                }
+                // Only the obstacle parts this tile's rays may reach are tested.
+                world.reachable(&view, &tile_dirs, &mut reach);
+                for (y, row_dirs) in tile_dirs.chunks(cols).enumerate() {
+                    for (x, &d) in (x0..).zip(row_dirs) {
+                        let i = y * w + x;
+                        let hit = world.cast_among(d, &reach);
+                        let floor = hit.surface == super::geometry::Surface::Floor;
+                        colour_band[i] = if shadow && floor {
+                            shading.radiance(&hit, eye, seed, Some(&shadow_fn))
+                        } else {
+                            shading.radiance::<fn(V3, V3) -> bool>(&hit, eye, seed, None)
+                        };
+                        label_band[i] = if floor { 255 } else { 0 };
+                    }
+                }
             }
         });
     (colours, labels)
 }
+
+/// Pixels of a ray tile (columns, rows): the obstacles its rays may reach
+/// are worked out once per tile; rows of tiles are the parallel work items.
+const TILE: (usize, usize) = (16, 8);
 
 /// Steps of the gamma table over linear 0..1.
 const GAMMA_STEPS: usize = 4096;
