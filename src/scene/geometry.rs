@@ -377,9 +377,12 @@ impl World {
             for (k, p) in parts.iter().enumerate() {
                 // Kept unless the sphere is clearly outside the widened cone
                 // (NaN keeps it); past 32 parts every part is kept.
+                let (c, bound) = (dot(a, p.dir), ct * p.cos_phi - st * p.sin_phi);
                 let keep = k >= 32
                     || theta + p.phi >= std::f64::consts::PI
-                    || !(dot(a, p.dir) < ct * p.cos_phi - st * p.sin_phi);
+                    || c >= bound
+                    || c.is_nan()
+                    || bound.is_nan();
                 if keep {
                     mask |= 1u32 << k.min(31);
                 }
@@ -657,6 +660,78 @@ obstacles = [
         assert_eq!(
             w.contact(&body(1.5, 8.0, 0.7, 0.0)),
             Some(Contact::Obstacle(1))
+        );
+    }
+}
+
+#[cfg(test)]
+mod cull_tests {
+    use super::*;
+    use crate::scene::room::{Rng, Room};
+
+    fn uniform(rng: &mut Rng) -> f64 {
+        (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    fn same(a: &Hit, b: &Hit) -> bool {
+        a.t.to_bits() == b.t.to_bits()
+            && a.point.map(f64::to_bits) == b.point.map(f64::to_bits)
+            && a.normal.map(f64::to_bits) == b.normal.map(f64::to_bits)
+            && a.surface == b.surface
+    }
+
+    /// Bundles of rays (narrow and wide, from eyes in the open, beside
+    /// and inside obstacles) hit with the culled list what `cast` hits.
+    #[test]
+    fn culled_casts_match_full_casts_bit_for_bit() {
+        let (mut culled, mut checked) = (0usize, 0usize);
+        for seed in 1..=12 {
+            let room = Room::from_seed(seed);
+            let world = World::new(&room);
+            let mut rng = Rng::new(seed ^ 0x5eed);
+            let mut reach = Reach::default();
+            for e in 0..24 {
+                let eye = if e % 4 == 0 {
+                    // Inside or at an obstacle's box.
+                    let o = &room.obstacles[e / 4 % room.obstacles.len()];
+                    [o.at[0], o.at[1], o.size[2] * uniform(&mut rng)]
+                } else {
+                    let mut p = [0.0; 3];
+                    for (k, v) in p.iter_mut().enumerate() {
+                        *v = 0.05 + (room.size[k] - 0.1) * uniform(&mut rng);
+                    }
+                    p
+                };
+                let view = world.view(eye);
+                let centre = unit([
+                    uniform(&mut rng) - 0.5,
+                    uniform(&mut rng) - 0.5,
+                    uniform(&mut rng) - 0.5,
+                ]);
+                let spread = [0.005, 0.05, 0.3][e % 3];
+                let dirs: Vec<V3> = (0..64)
+                    .map(|_| {
+                        let j = [0, 1, 2].map(|_| spread * (uniform(&mut rng) - 0.5));
+                        [centre[0] + j[0], centre[1] + j[1], centre[2] + j[2]]
+                    })
+                    .collect();
+                world.reachable(&view, &dirs, &mut reach);
+                let listed: u32 = reach.parts.iter().map(|p| p.1.count_ones()).sum();
+                let total: usize = world.groups.iter().map(|g| g.parts.len()).sum();
+                culled += total - listed as usize;
+                for d in &dirs {
+                    checked += 1;
+                    assert!(
+                        same(&world.cast(eye, *d), &world.cast_among(*d, &reach)),
+                        "seed {seed}, eye {eye:?}, dir {d:?}"
+                    );
+                }
+            }
+        }
+        // The culling did cull (the test compares something).
+        assert!(
+            culled > 100 && checked == 12 * 24 * 64,
+            "{culled} parts culled"
         );
     }
 }

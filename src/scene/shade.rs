@@ -264,7 +264,7 @@ mod tests {
             .enumerate()
         {
             for n in [1, 2, 7, 10, 20, 30, 60, 80] {
-                let want = std::hint::black_box(*x).powi(std::hint::black_box(n));
+                let want = std::hint::black_box::<f64>(*x).powi(std::hint::black_box(n));
                 assert_eq!(powi(*x, n).to_bits(), want.to_bits(), "case {i}: {x}^{n}");
             }
         }
