@@ -16,13 +16,16 @@
 //! A value or weight that is not an i16 cannot be packed: the packing says
 //! so and the layer runs in its general form.
 
+use crate::fused::simd::avx2_build;
 use crate::twin::conv::Params;
 use rayon::prelude::*;
 
 /// Output channels of a tile (one broadcast weight serves them all).
 pub(super) const BLOCK: usize = 4;
-/// Output columns of a tile (two vectors of eight i32 lanes).
-pub(super) const TILE: usize = 16;
+/// Vectors of eight i32 lanes (output columns) in a tile.
+pub(super) const VECS: usize = 2;
+/// Output columns of a tile.
+pub(super) const TILE: usize = 8 * VECS;
 
 /// Where the packed words of a layer are.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -112,16 +115,6 @@ impl Layout {
     pub(super) fn words(&self) -> usize {
         self.pairs * self.plane
     }
-
-    /// Where padded column c of a row is (its half at stride 2).
-    #[inline(always)]
-    fn column(&self, c: usize) -> usize {
-        if self.stride == 2 {
-            (c & 1) * self.half + (c >> 1)
-        } else {
-            c
-        }
-    }
 }
 
 /// Whether the word `v` (an i32) is an i16.
@@ -132,7 +125,7 @@ fn misfit(v: u32) -> u32 {
 
 /// Two i16 in a word: `lo` in the low half.
 #[inline(always)]
-fn pair(lo: u32, hi: u32) -> u32 {
+pub(super) fn pair(lo: u32, hi: u32) -> u32 {
     (lo & 0xffff) | (hi << 16)
 }
 
@@ -155,53 +148,139 @@ fn source_row<'s>(p: &Params, a: &'s [u32], b: &'s [u32], c: u32, y: usize) -> (
 }
 
 /// Packs the layer's input into `packed` (`l.words()` words; every word
-/// written), the pairs on every core. False where a value is not an i16.
-pub(super) fn input(l: &Layout, p: &Params, a: &[u32], b: &[u32], packed: &mut [u32]) -> bool {
+/// written), the pairs on every core, on the AVX2 build (`simd`, where the
+/// CPU has it) or the portable one. False where a value is not an i16.
+pub(super) fn input(
+    l: &Layout,
+    p: &Params,
+    a: &[u32],
+    b: &[u32],
+    packed: &mut [u32],
+    simd: bool,
+) -> bool {
+    let simd = simd && crate::fused::avx2_enabled();
+    packed[..l.words()]
+        .par_chunks_mut(l.plane)
+        .enumerate()
+        .map(|(q, plane)| {
+            #[cfg(target_arch = "x86_64")]
+            if simd {
+                // SAFETY: the CPU has the AVX2 builds' features (checked above).
+                return unsafe { plane_avx2(l, p, a, b, q, plane) };
+            }
+            plane_of(l, p, a, b, q, plane)
+        })
+        .reduce(|| true, |x, y| x && y)
+}
+
+avx2_build! {
+    /// `plane_of` in AVX2 code.
+    unsafe fn plane_avx2(l: &Layout, p: &Params, a: &[u32], b: &[u32], q: usize, plane: &mut [u32]) -> bool {
+        plane_of(l, p, a, b, q, plane)
+    }
+}
+
+/// Words of a row kept on the stack (longer rows go to the heap).
+const ROW: usize = 512;
+
+/// The plane of pair `q`, every word; false where a value is not an i16.
+#[inline(always)]
+fn plane_of(l: &Layout, p: &Params, a: &[u32], b: &[u32], q: usize, plane: &mut [u32]) -> bool {
     let channels = p.a_channels + p.b_channels;
     let (iw, ih) = (p.in_width as usize, p.in_height as usize);
     // Input columns that land in the padded row.
     let xs = iw.min(l.columns - l.pad);
-    let fits = packed[..l.words()]
-        .par_chunks_mut(l.plane)
-        .enumerate()
-        .map(|(q, plane)| {
-            let (c0, c1) = (2 * q as u32, 2 * q as u32 + 1);
-            let mut bad = 0;
-            for (r, row) in plane.chunks_mut(l.pitch).enumerate() {
-                row.fill(0);
-                let Some(y) = r.checked_sub(l.pad).filter(|&y| y < ih) else {
-                    continue;
-                };
-                let (lo, lo_up) = source_row(p, a, b, c0, y);
-                let (hi, hi_up) = if c1 < channels {
-                    source_row(p, a, b, c1, y)
-                } else {
-                    (&[][..], false)
-                };
-                let at = |s: &[u32], up: bool, x: usize| match (s.is_empty(), up) {
-                    (true, _) => 0,
-                    (false, true) => s[x >> 1],
-                    (false, false) => s[x],
-                };
-                if l.stride == 1 && !lo_up && !hi_up && !hi.is_empty() {
-                    // The common case, in a loop the compiler vectorises.
-                    let dst = &mut row[l.pad..l.pad + xs];
-                    for ((d, &v0), &v1) in dst.iter_mut().zip(&lo[..xs]).zip(&hi[..xs]) {
-                        bad |= misfit(v0) | misfit(v1);
-                        *d = pair(v0, v1);
-                    }
-                    continue;
+    let (c0, c1) = (2 * q as u32, 2 * q as u32 + 1);
+    let (mut stack, mut heap) = ([[0u32; ROW]; 3], Vec::new());
+    let [words, lo, hi] = if iw <= ROW {
+        let [w, l, h] = &mut stack;
+        [&mut w[..iw], &mut l[..iw], &mut h[..iw]]
+    } else {
+        heap.resize(3 * iw, 0);
+        let (w, rest) = heap.split_at_mut(iw);
+        let (l, h) = rest.split_at_mut(iw);
+        [w, l, h]
+    };
+    let mut bad = 0;
+    for (r, row) in plane.chunks_mut(l.pitch).enumerate() {
+        row.fill(0);
+        let Some(y) = r.checked_sub(l.pad).filter(|&y| y < ih) else {
+            continue;
+        };
+        let (s0, up0) = source_row(p, a, b, c0, y);
+        let (s1, up1) = if c1 < channels {
+            source_row(p, a, b, c1, y)
+        } else {
+            (&[][..], up0)
+        };
+        // The pair's words at the sources' own columns: both upsampled
+        // (half as many), or each source at the input's columns.
+        let up = up0 && up1;
+        let n = if up { iw.div_ceil(2) } else { iw };
+        let full = |src: &[u32], up: bool, dst: &mut [u32]| {
+            if src.is_empty() {
+                dst.fill(0);
+            } else if up {
+                for (d, &v) in dst.chunks_mut(2).zip(src) {
+                    d.fill(v);
                 }
-                for x in 0..xs {
-                    let (v0, v1) = (at(lo, lo_up, x), at(hi, hi_up, x));
-                    bad |= misfit(v0) | misfit(v1);
-                    row[l.column(x + l.pad)] = pair(v0, v1);
+            } else {
+                dst.copy_from_slice(&src[..dst.len()]);
+            }
+        };
+        let (s0, s1): (&[u32], &[u32]) = if up0 == up1 {
+            (&s0[..n], if s1.is_empty() { s1 } else { &s1[..n] })
+        } else {
+            full(s0, up0, lo);
+            full(s1, up1, hi);
+            (lo, hi)
+        };
+        if s1.is_empty() {
+            for (w, &v0) in words[..n].iter_mut().zip(s0) {
+                bad |= misfit(v0);
+                *w = v0 & 0xffff;
+            }
+        } else {
+            for ((w, &v0), &v1) in words[..n].iter_mut().zip(s0).zip(s1) {
+                bad |= misfit(v0) | misfit(v1);
+                *w = pair(v0, v1);
+            }
+        }
+        place(l, row, &words[..n], up, xs);
+    }
+    bad == 0
+}
+
+/// Writes a row's pair words (upsampled: word of column X at X >> 1) into
+/// its padded row, the first `xs` columns.
+#[inline(always)]
+fn place(l: &Layout, row: &mut [u32], words: &[u32], up: bool, xs: usize) {
+    match (l.stride, up) {
+        (1, false) => row[l.pad..l.pad + xs].copy_from_slice(&words[..xs]),
+        (1, true) => {
+            for (d, &v) in row[l.pad..l.pad + xs].chunks_mut(2).zip(words) {
+                d.fill(v);
+            }
+        }
+        _ => {
+            // Padded column c = x + pad is word c >> 1 of half c & 1: the
+            // columns x of one parity, in steps of 2.
+            for h in 0..2 {
+                let first = (h + l.pad) & 1;
+                let at = h * l.half + ((first + l.pad) >> 1);
+                let count = xs.saturating_sub(first).div_ceil(2);
+                let dst = &mut row[at..at + count];
+                if up {
+                    // x = first + 2i reads word (first >> 1) + i... of X >> 1.
+                    dst.copy_from_slice(&words[first >> 1..(first >> 1) + count]);
+                } else {
+                    for (d, &v) in dst.iter_mut().zip(words[first..].iter().step_by(2)) {
+                        *d = v;
+                    }
                 }
             }
-            bad == 0
-        })
-        .reduce(|| true, |x, y| x && y);
-    fits
+        }
+    }
 }
 
 /// The layer's weights as the tiles read them, word ((block·pairs + q)·taps
@@ -222,8 +301,6 @@ pub(super) fn weights(
     let base = p.base as usize;
     let layer = &weights[base..base + outs * cin * l.taps];
     let biases = &weights[base + outs * cin * l.taps..][..outs];
-    packed.clear();
-    packed.resize(l.blocks * l.pairs * l.taps * BLOCK, 0);
     bias.clear();
     bias.extend(biases.iter().map(|&v| v as i32));
     bias.resize(l.blocks * BLOCK, 0);
@@ -234,15 +311,18 @@ pub(super) fn weights(
             0
         }
     };
+    packed.clear();
     let mut bad = 0;
-    for (i, word) in packed.iter_mut().enumerate() {
-        let j = i % BLOCK;
-        let t = i / BLOCK % l.taps;
-        let q = i / BLOCK / l.taps % l.pairs;
-        let o = i / BLOCK / l.taps / l.pairs * BLOCK + j;
-        let (w0, w1) = (w(o, 2 * q, t), w(o, 2 * q + 1, t));
-        bad |= misfit(w0) | misfit(w1);
-        *word = pair(w0, w1);
+    for block in 0..l.blocks {
+        for q in 0..l.pairs {
+            for t in 0..l.taps {
+                for o in block * BLOCK..(block + 1) * BLOCK {
+                    let (w0, w1) = (w(o, 2 * q, t), w(o, 2 * q + 1, t));
+                    bad |= misfit(w0) | misfit(w1);
+                    packed.push(pair(w0, w1));
+                }
+            }
+        }
     }
     bad == 0
 }
@@ -267,45 +347,78 @@ mod tests {
     }
 
     /// Every tap's word of every output of every pair, read back through
-    /// the offsets, is the twin's input there (0 outside), and every read
-    /// lies inside the packing.
+    /// the offsets, is the twin's input there (0 outside; an upsampled
+    /// source at (X>>1, Y>>1); a pair across the two sources), on both
+    /// builds, and every read lies inside the packing.
     #[test]
     fn the_offsets_read_the_twins_samples() {
         for (k, stride) in [(1, 1), (3, 1), (1, 2), (3, 2), (2, 2)] {
-            for (iw, ih) in [(1u32, 1u32), (5, 3), (17, 2), (33, 7)] {
-                let (ow, oh) = (iw.div_ceil(stride), ih.div_ceil(stride));
-                let p = params(k, stride, (iw, ih), (ow, oh));
-                let l = Layout::of(&p).expect("takes it");
-                let a: Vec<u32> = (0..3 * iw * ih).map(|i| i * 7 % 251 + 1).collect();
-                let mut packed = vec![u32::MAX; l.words()];
-                assert!(input(&l, &p, &a, &[], &mut packed));
-                let pad = (k as i32 - 1) / 2;
-                let value = |c: u32, x: i32, y: i32| {
-                    let inside = (0..iw as i32).contains(&x) && (0..ih as i32).contains(&y);
-                    if c < 3 && inside {
-                        a[((c * ih) as i32 * iw as i32 + y * iw as i32 + x) as usize]
-                    } else {
-                        0
-                    }
-                };
-                for q in 0..l.pairs {
-                    for y in 0..oh as usize {
-                        for x in 0..l.width {
-                            for t in 0..l.taps {
-                                let (ky, kx) = ((t / k as usize) as i32, (t % k as usize) as i32);
-                                let at = q * l.plane + y * l.row_step + x + l.offsets[t];
-                                assert!(at < l.words(), "k {k} s {stride} {iw}x{ih}");
-                                let (sx, sy) = (
-                                    stride as i32 * x as i32 + kx - pad,
-                                    stride as i32 * y as i32 + ky - pad,
-                                );
-                                let c = 2 * q as u32;
-                                let want = pair(value(c, sx, sy), value(c + 1, sx, sy));
-                                assert_eq!(
-                                    packed[at], want,
-                                    "k {k} s {stride} {iw}x{ih} pair {q} ({x}, {y}) tap {t}"
-                                );
-                            }
+            for (iw, ih) in [(1u32, 1u32), (5, 3), (17, 2), (33, 7), (600, 3)] {
+                for (a_up, b_up) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
+                    offsets_case(k, stride, (iw, ih), (a_up, b_up));
+                }
+            }
+        }
+    }
+
+    fn offsets_case(k: u32, stride: u32, (iw, ih): (u32, u32), (a_up, b_up): (u32, u32)) {
+        let (ow, oh) = (iw.div_ceil(stride), ih.div_ceil(stride));
+        let p = Params {
+            a_up,
+            b_up,
+            b_channels: 2,
+            ..params(k, stride, (iw, ih), (ow, oh))
+        };
+        let l = Layout::of(&p).expect("takes it");
+        let size = |up: u32| {
+            if up == 1 {
+                (iw.div_ceil(2), ih.div_ceil(2))
+            } else {
+                (iw, ih)
+            }
+        };
+        let (asz, bsz) = (size(a_up), size(b_up));
+        let a: Vec<u32> = (0..3 * asz.0 * asz.1).map(|i| i * 7 % 251 + 1).collect();
+        let b: Vec<u32> = (0..2 * bsz.0 * bsz.1).map(|i| i * 13 % 241 + 300).collect();
+        let value = |c: u32, x: i32, y: i32| {
+            if !(0..iw as i32).contains(&x) || !(0..ih as i32).contains(&y) || c >= 5 {
+                return 0;
+            }
+            let (src, ch, up, (sw, sh)) = if c < 3 {
+                (&a, c, a_up, asz)
+            } else {
+                (&b, c - 3, b_up, bsz)
+            };
+            let (sx, sy) = if up == 1 {
+                (x as u32 >> 1, y as u32 >> 1)
+            } else {
+                (x as u32, y as u32)
+            };
+            src[((ch * sh + sy) * sw + sx) as usize]
+        };
+        let what = format!("k {k} s {stride} {iw}x{ih} up {a_up}{b_up}");
+        let pad = (k as i32 - 1) / 2;
+        let mut packed = vec![0; l.words()];
+        for simd in [false, true] {
+            packed.fill(u32::MAX);
+            assert!(input(&l, &p, &a, &b, &mut packed, simd), "{what}");
+            for q in 0..l.pairs {
+                for y in 0..oh as usize {
+                    for x in 0..l.width {
+                        for t in 0..l.taps {
+                            let (ky, kx) = ((t / k as usize) as i32, (t % k as usize) as i32);
+                            let at = q * l.plane + y * l.row_step + x + l.offsets[t];
+                            assert!(at < l.words(), "{what}");
+                            let (sx, sy) = (
+                                stride as i32 * x as i32 + kx - pad,
+                                stride as i32 * y as i32 + ky - pad,
+                            );
+                            let c = 2 * q as u32;
+                            let want = pair(value(c, sx, sy), value(c + 1, sx, sy));
+                            assert_eq!(
+                                packed[at], want,
+                                "{what} simd {simd} pair {q} ({x}, {y}) tap {t}"
+                            );
                         }
                     }
                 }
@@ -326,7 +439,9 @@ mod tests {
         ] {
             let mut a = vec![255u32; 3 * 12];
             a[2 * 12 + 11] = v;
-            assert_eq!(input(&l, &p, &a, &[], &mut packed), fits, "value {v}");
+            for simd in [false, true] {
+                assert_eq!(input(&l, &p, &a, &[], &mut packed, simd), fits, "value {v}");
+            }
             let mut w = vec![0u32; 5 * 3 * 9 + 5];
             w[4 * 27 + 26] = v;
             let (mut pw, mut pb) = (Vec::new(), Vec::new());

@@ -12,7 +12,7 @@
 //!
 //! A unit is (output row y, block): `y·blocks + block`.
 
-use super::pack::{Layout, BLOCK, TILE};
+use super::pack::{Layout, BLOCK, TILE, VECS};
 use crate::fused::simd::avx2_build;
 use std::ops::Range;
 
@@ -149,21 +149,23 @@ avx2_build! {
                 let b: [__m256i; BLOCK] =
                     std::array::from_fn(|j| _mm256_set1_epi32(bias[block * BLOCK + j]));
                 for x0 in (0..l.width).step_by(TILE) {
-                    let mut acc = [[zero; 2]; BLOCK];
+                    let mut acc = [[zero; VECS]; BLOCK];
                     for j in 0..BLOCK {
-                        acc[j] = [b[j]; 2];
+                        acc[j] = [b[j]; VECS];
                     }
                     let mut src = input.as_ptr().add(y * l.row_step + x0);
                     let mut w = w_block;
                     for _ in 0..l.pairs {
                         for (t, &offset) in offsets.iter().enumerate() {
                             let s = src.add(offset);
-                            let v0 = _mm256_loadu_si256(s as *const __m256i);
-                            let v1 = _mm256_loadu_si256(s.add(8) as *const __m256i);
+                            let v: [__m256i; VECS] = std::array::from_fn(|i| {
+                                _mm256_loadu_si256(s.add(8 * i) as *const __m256i)
+                            });
                             for (j, a) in acc.iter_mut().enumerate() {
                                 let wj = _mm256_set1_epi32(*w.add(t * BLOCK + j) as i32);
-                                a[0] = _mm256_add_epi32(a[0], _mm256_madd_epi16(v0, wj));
-                                a[1] = _mm256_add_epi32(a[1], _mm256_madd_epi16(v1, wj));
+                                for i in 0..VECS {
+                                    a[i] = _mm256_add_epi32(a[i], _mm256_madd_epi16(v[i], wj));
+                                }
                             }
                         }
                         src = src.add(l.plane);
@@ -176,14 +178,16 @@ avx2_build! {
                             break;
                         }
                         let row = out.ptr.add((o * out.height + y) * out.width + x0);
-                        let (v0, v1) = (make(a[0]), make(a[1]));
                         if n == TILE {
-                            _mm256_storeu_si256(row as *mut __m256i, v0);
-                            _mm256_storeu_si256(row.add(8) as *mut __m256i, v1);
+                            for (i, &v) in a.iter().enumerate() {
+                                _mm256_storeu_si256(row.add(8 * i) as *mut __m256i, make(v));
+                            }
                         } else {
                             let mut tmp = [0u32; TILE];
-                            _mm256_storeu_si256(tmp.as_mut_ptr() as *mut __m256i, v0);
-                            _mm256_storeu_si256(tmp.as_mut_ptr().add(8) as *mut __m256i, v1);
+                            for (i, &v) in a.iter().enumerate() {
+                                let at = tmp.as_mut_ptr().add(8 * i) as *mut __m256i;
+                                _mm256_storeu_si256(at, make(v));
+                            }
                             std::ptr::copy_nonoverlapping(tmp.as_ptr(), row, n);
                         }
                     }
