@@ -9,7 +9,9 @@
 //! (`general`). Both give the twin's words.
 
 mod general;
+#[cfg(target_arch = "x86_64")]
 mod pack;
+#[cfg(target_arch = "x86_64")]
 mod tile;
 
 use crate::twin::conv::Params;
@@ -114,6 +116,7 @@ pub fn run_build(p: &Params, a: &[u32], b: &[u32], weights: &[u32], out: &mut [u
 }
 
 /// The words a layer's tiles need, kept from frame to frame.
+#[cfg(target_arch = "x86_64")]
 #[derive(Default)]
 struct Scratch {
     /// The packed input (`pack::input`).
@@ -124,12 +127,14 @@ struct Scratch {
     bias: Vec<i32>,
 }
 
+#[cfg(target_arch = "x86_64")]
 thread_local! {
     /// This thread's `Scratch` (a layer run from it borrows it).
     static SCRATCH: std::cell::RefCell<Scratch> = Default::default();
 }
 
-/// Tile-steps (a madd of two vectors) below which a layer is one task.
+/// Multiply-adds of vectors (16 products each) below which a layer is one task.
+#[cfg(target_arch = "x86_64")]
 const TASK_STEPS: usize = 1 << 14;
 
 /// The layer in packed tiles on AVX2 (the caller checked the CPU), on
@@ -170,7 +175,7 @@ fn tiled(p: &Params, a: &[u32], b: &[u32], weights: &[u32], out: &mut [u32]) -> 
             shift: p.shift,
         };
         let units = oh * l.blocks;
-        let steps = units * (l.width / pack::TILE) * l.pairs * l.taps * pack::BLOCK * 2;
+        let steps = units * (l.width / pack::TILE) * l.pairs * l.taps * pack::BLOCK * pack::VECS;
         let tasks = (steps / TASK_STEPS)
             .clamp(1, 4 * rayon::current_num_threads())
             .min(units);

@@ -60,8 +60,8 @@ pub(super) struct Layout {
 
 impl Layout {
     /// The layout of layer `p`, or None where the tiles do not take it:
-    /// a kernel past 3, a stride past 2, no output, or a count `n` other
-    /// than every channel's every cell.
+    /// a kernel past 3, a stride past 2, no output, no input channel, or a
+    /// count `n` other than every channel's every cell.
     pub(super) fn of(p: &Params) -> Option<Layout> {
         let (k, stride) = (p.kernel as usize, p.stride as usize);
         let (ow, oh) = (p.out_width as usize, p.out_height as usize);
@@ -69,6 +69,7 @@ impl Layout {
         if !(1..=3).contains(&k)
             || !(1..=2).contains(&stride)
             || cells == 0
+            || p.a_channels + p.b_channels == 0
             || p.n as usize != p.out_channels as usize * cells
         {
             return None;
@@ -283,10 +284,11 @@ fn place(l: &Layout, row: &mut [u32], words: &[u32], up: bool, xs: usize) {
     }
 }
 
-/// The layer's weights as the tiles read them, word ((block·pairs + q)·taps
-/// + t)·BLOCK + j the pair (channels 2q, 2q + 1) of tap t of output channel
-/// block·BLOCK + j (0 past the last channel); and the biases, one an
-/// output channel (0 past the last). False where a weight is not an i16.
+/// The layer's weights as the tiles read them: word
+/// ((block·pairs + q)·taps + t)·BLOCK + j is the pair (channels 2q,
+/// 2q + 1) of tap t of output channel block·BLOCK + j (0 past the last
+/// channel); and the biases, one an output channel (0 past the last).
+/// False where a weight is not an i16.
 pub(super) fn weights(
     l: &Layout,
     p: &Params,
@@ -457,6 +459,10 @@ mod tests {
             Params { kernel: 5, ..ok },
             Params { stride: 3, ..ok },
             Params { n: 7, ..ok },
+            Params {
+                a_channels: 0,
+                ..ok
+            },
             Params {
                 out_width: 0,
                 n: 0,

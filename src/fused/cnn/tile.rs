@@ -66,7 +66,7 @@ pub(super) fn fits(l: &Layout, input: &[u32], weights: &[u32], bias: &[i32], out
         + l.width
         - 1;
     l.width >= out.width
-        && l.width % TILE == 0
+        && l.width.is_multiple_of(TILE)
         && l.taps <= 9
         && l.pairs >= 1
         && rows >= 1
@@ -149,10 +149,7 @@ avx2_build! {
                 let b: [__m256i; BLOCK] =
                     std::array::from_fn(|j| _mm256_set1_epi32(bias[block * BLOCK + j]));
                 for x0 in (0..l.width).step_by(TILE) {
-                    let mut acc = [[zero; VECS]; BLOCK];
-                    for j in 0..BLOCK {
-                        acc[j] = [b[j]; VECS];
-                    }
+                    let mut acc = b.map(|b| [b; VECS]);
                     let mut src = input.as_ptr().add(y * l.row_step + x0);
                     let mut w = w_block;
                     for _ in 0..l.pairs {
@@ -163,8 +160,8 @@ avx2_build! {
                             });
                             for (j, a) in acc.iter_mut().enumerate() {
                                 let wj = _mm256_set1_epi32(*w.add(t * BLOCK + j) as i32);
-                                for i in 0..VECS {
-                                    a[i] = _mm256_add_epi32(a[i], _mm256_madd_epi16(v[i], wj));
+                                for (a, &v) in a.iter_mut().zip(&v) {
+                                    *a = _mm256_add_epi32(*a, _mm256_madd_epi16(v, wj));
                                 }
                             }
                         }
