@@ -1,20 +1,29 @@
 //! The fast forms of the convolutional classifier's kernels: `cnn_input`
-//! and `cnn_expand` by rows on every core, and `conv` (a layer): the
-//! same i32 sums as the twin (`twin::conv`), tap by tap over whole rows
-//! instead of value by value, so the inner loop is a multiply-add along a
-//! row that the compiler vectorises (plain sources at stride 1). The order
-//! of an integer sum does not change it, and every sum stays below 2^26
-//! (`learn::cnn`), so the results are the twin's, word for word.
+//! and `cnn_expand` by rows on every core, and `conv` (a layer): the same
+//! i32 sums as the twin (`twin::conv`) in another order. On AVX2, a layer
+//! whose weights and input values are all i16 (every layer of a valid
+//! network: weights in −127..=127, activations in 0..=255) runs in packed
+//! tiles (`pack`, `tile`): channel pairs multiplied and added by
+//! `_mm256_madd_epi16`, four output channels by sixteen columns a tile;
+//! any other layer, and every layer without AVX2, in the general form
+//! (`general`). Both give the twin's words.
 
-use super::simd::avx2_build;
+mod general;
+#[cfg(target_arch = "x86_64")]
+mod pack;
+#[cfg(target_arch = "x86_64")]
+mod tile;
+
 use crate::twin::conv::Params;
 use crate::twin::{cnn_expand, cnn_input};
 use rayon::prelude::*;
 
-/// `cnn_input`, a row of cells a task (each cell as the twin computes it).
+/// `cnn_input`, a row of cells a task: each pixel row's cells summed
+/// along it, the sums divided as the twin divides them (`cnn_input::cell`).
 pub fn input(p: &cnn_input::Params, rgb: &[u32], refdata: &[u32], grid: &mut [u32]) {
     let (n, gw) = (p.n as usize, p.grid_width as usize);
-    let rows = n / gw;
+    let (w, h, cell) = (p.width as usize, p.height as usize, p.cell as usize);
+    let rows = n.checked_div(gw).unwrap_or(0);
     let mut planes: Vec<&mut [u32]> = grid[..6 * n].chunks_mut(n).collect();
     let mut by_row: Vec<Vec<&mut [u32]>> = (0..rows).map(|_| Vec::with_capacity(6)).collect();
     for plane in planes.iter_mut() {
@@ -22,226 +31,315 @@ pub fn input(p: &cnn_input::Params, rgb: &[u32], refdata: &[u32], grid: &mut [u3
             by_row[r].push(chunk);
         }
     }
+    // Every cell holds pixels (the grid is the frame's, ⌈side / cell⌉),
+    // else each cell as the twin computes it.
+    let whole = cell > 0 && gw == w.div_ceil(cell) && rows == h.div_ceil(cell) && gw * rows == n;
     by_row
         .into_par_iter()
         .enumerate()
         .for_each(|(cy, mut out)| {
-            for cx in 0..gw {
-                let v = cnn_input::cell(p, rgb, refdata, cx as u32, cy as u32);
-                for (c, plane) in out.iter_mut().enumerate() {
-                    plane[cx] = v[c];
+            if !whole {
+                for cx in 0..gw {
+                    let v = cnn_input::cell(p, rgb, refdata, cx as u32, cy as u32);
+                    for (c, plane) in out.iter_mut().enumerate() {
+                        plane[cx] = v[c];
+                    }
+                }
+                return;
+            }
+            let (y0, y1) = (cy * cell, (cy * cell + cell).min(h));
+            let [r, g, b, rr, rg, rb] = &mut out[..] else {
+                unreachable!("six planes")
+            };
+            for s in [&mut *r, &mut *g, &mut *b] {
+                s.fill(0);
+            }
+            for y in y0..y1 {
+                let row = &rgb[y * w..(y + 1) * w];
+                for (cx, px) in row.chunks(cell).enumerate() {
+                    let (mut sr, mut sg, mut sb) = (0, 0, 0);
+                    for &v in px {
+                        sr += v & 255;
+                        sg += (v >> 8) & 255;
+                        sb += (v >> 16) & 255;
+                    }
+                    r[cx] += sr;
+                    g[cx] += sg;
+                    b[cx] += sb;
+                }
+            }
+            let bottom = &refdata[p.ref_base as usize..][..3];
+            for (c, (mean, rel)) in [(r, rr), (g, rg), (b, rb)].into_iter().enumerate() {
+                for (cx, (m, o)) in mean.iter_mut().zip(rel.iter_mut()).enumerate() {
+                    let count = ((cx * cell + cell).min(w) - cx * cell) * (y1 - y0);
+                    *m /= count as u32;
+                    *o = (128 + *m as i32 - bottom[c] as i32).clamp(0, 255) as u32;
                 }
             }
         });
 }
 
-/// `cnn_expand`, a row of pixels a task.
+/// `cnn_expand`, a row of cells a task: its first pixel row made (each
+/// cell's count repeated over its pixels), the others copied from it.
 pub fn expand(p: &cnn_expand::Params, logits: &[u32], count: &mut [u32]) {
-    let w = p.width as usize;
+    let (w, cell, gw) = (p.width as usize, p.cell as usize, p.grid_width as usize);
+    if w == 0 || cell == 0 {
+        return cnn_expand::run(p, logits, count);
+    }
     count[..p.n as usize]
-        .par_chunks_mut(w)
+        .par_chunks_mut(w * cell)
         .enumerate()
-        .for_each(|(y, row)| {
-            let cell = p.cell as usize;
-            let cells = &logits[(y / cell) * p.grid_width as usize..];
-            for (x, c) in row.iter_mut().enumerate() {
-                *c = (cnn_expand::OFFSET - cells[x / cell] as i32) as u32;
+        .for_each(|(cy, band)| {
+            let (first, rest) = band.split_at_mut(w.min(band.len()));
+            let cells = &logits[cy * gw..];
+            for (px, &logit) in first.chunks_mut(cell).zip(cells) {
+                px.fill((cnn_expand::OFFSET - logit as i32) as u32);
+            }
+            for row in rest.chunks_mut(w) {
+                row.copy_from_slice(&first[..row.len()]);
             }
         });
 }
 
-/// Runs the layer, its output channels on every core. An upsampled source
-/// is first expanded to the input's size (value at (X, Y) = src[Y>>1][X>>1],
-/// what the twin reads there), so every source is read as a plain one.
+/// Runs the layer, on every core.
 pub fn run(p: &Params, a: &[u32], b: &[u32], weights: &[u32], out: &mut [u32]) {
     run_build(p, a, b, weights, out, super::avx2_enabled())
 }
 
 /// `run` on the AVX2 build (`simd`, where the CPU has it) or the portable one.
 pub fn run_build(p: &Params, a: &[u32], b: &[u32], weights: &[u32], out: &mut [u32], simd: bool) {
-    let expand = |src: &[u32], channels: u32| -> Vec<u32> {
-        let (iw, ih) = (p.in_width as usize, p.in_height as usize);
-        let (sw, sh) = (iw.div_ceil(2), ih.div_ceil(2));
-        let mut e = Vec::with_capacity(channels as usize * iw * ih);
-        for c in 0..channels as usize {
-            for y in 0..ih {
-                let row = &src[(c * sh + (y >> 1)) * sw..][..sw];
-                e.extend((0..iw).map(|x| row[x >> 1]));
-            }
-        }
-        e
-    };
-    let ea = (p.a_up == 1).then(|| expand(a, p.a_channels));
-    let eb = (p.b_up == 1 && p.b_channels > 0).then(|| expand(b, p.b_channels));
-    let plain = Params {
-        a_up: 0,
-        b_up: 0,
-        ..*p
-    };
-    let (a, b) = (ea.as_deref().unwrap_or(a), eb.as_deref().unwrap_or(b));
-    // At stride 2, each row split into its even and odd columns, so that a
-    // tap reads a contiguous run (column 2x + dx is x + (dx − par)/2 of
-    // parity par = dx mod 2).
-    let split = p.stride == 2;
-    let halve = |src: &[u32], channels: u32| -> Vec<u32> {
-        let (iw, ih) = (p.in_width as usize, p.in_height as usize);
-        let half = iw.div_ceil(2);
-        let mut e = vec![0u32; channels as usize * ih * 2 * half];
-        for (r, row) in src[..channels as usize * ih * iw].chunks(iw).enumerate() {
-            let out = &mut e[r * 2 * half..(r + 1) * 2 * half];
-            for (x, &v) in row.iter().enumerate() {
-                out[(x & 1) * half + (x >> 1)] = v;
-            }
-        }
-        e
-    };
-    let (sa, sb) = if split {
-        (halve(a, p.a_channels), halve(b, p.b_channels))
-    } else {
-        (Vec::new(), Vec::new())
-    };
-    let (a, b) = if split { (&sa[..], &sb[..]) } else { (a, b) };
-    let cells = (p.out_width * p.out_height) as usize;
-    let avx2 = simd && super::avx2_enabled();
-    out[..p.n as usize]
-        .par_chunks_mut(cells)
-        .enumerate()
-        .for_each(|(o, chunk)| {
-            #[cfg(target_arch = "x86_64")]
-            if avx2 {
-                // SAFETY: the CPU has AVX2 (checked at run time above).
-                unsafe { channel_avx2(&plain, a, b, weights, o as u32, chunk, split) };
-                return;
-            }
-            let _ = avx2;
-            channel(&plain, a, b, weights, o as u32, chunk, split)
-        });
-}
-
-avx2_build! {
-    /// `channel` compiled for AVX2 (8 i32 lanes a multiply), chosen at run time.
-    unsafe fn channel_avx2(
-        p: &Params,
-        a: &[u32],
-        b: &[u32],
-        weights: &[u32],
-        o: u32,
-        out: &mut [u32],
-        split: bool,
-    ) {
-        channel(p, a, b, weights, o, out, split)
+    #[cfg(target_arch = "x86_64")]
+    if simd && super::avx2_enabled() && tiled(p, a, b, weights, out) {
+        return;
     }
+    general::run(p, a, b, weights, out, simd)
 }
 
-/// The output columns x whose sample s·x + d (d = kx − pad) lies in 0..side.
-fn columns(stride: i32, d: i32, side: i32, outs: i32) -> std::ops::Range<usize> {
-    // s·x + d ≥ 0  ⟺  x ≥ ⌈−d/s⌉;  s·x + d < side  ⟺  x ≤ ⌊(side − 1 − d)/s⌋.
-    let lo = (-d).max(0).div_euclid(stride) + i32::from((-d).max(0) % stride != 0);
-    let hi = (side - 1 - d).div_euclid(stride) + 1;
-    let (lo, hi) = (lo.clamp(0, outs), hi.clamp(0, outs));
-    lo as usize..hi.max(lo) as usize
+/// The words a layer's tiles need, kept from frame to frame.
+#[cfg(target_arch = "x86_64")]
+#[derive(Default)]
+struct Scratch {
+    /// The packed input (`pack::input`).
+    input: Vec<u32>,
+    /// The packed weights (`pack::weights`).
+    weights: Vec<u32>,
+    /// The biases, padded to whole blocks.
+    bias: Vec<i32>,
 }
 
-/// Output channel o, as `twin::conv::channel` computes it; with `split`
-/// (stride 2) the sources' rows are split into even and odd columns.
-#[inline(always)]
-fn channel(
-    p: &Params,
-    a: &[u32],
-    b: &[u32],
-    weights: &[u32],
-    o: u32,
-    out: &mut [u32],
-    split: bool,
-) {
-    let (ow, oh) = (p.out_width as usize, p.out_height as usize);
-    let (k, cin) = (p.kernel, p.a_channels + p.b_channels);
-    let taps = cin * k * k;
-    let pad = ((k - 1) / 2) as i32;
-    let stride = p.stride as i32;
-    let bias = weights[(p.base + p.out_channels * taps + o) as usize] as i32;
-    let mut acc = vec![bias; ow * oh];
-    // `run_build` made every source plain (upsampled ones expanded), and
-    // split the rows by parity at stride 2.
-    debug_assert!(p.a_up == 0 && p.b_up == 0 && (p.stride == 2) == split);
-    let (sw, sh) = (p.in_width as usize, p.in_height as usize);
-    let (row_words, half) = if split {
-        (2 * sw.div_ceil(2), sw.div_ceil(2))
-    } else {
-        (sw, sw)
+#[cfg(target_arch = "x86_64")]
+thread_local! {
+    /// This thread's `Scratch` (a layer run from it borrows it).
+    static SCRATCH: std::cell::RefCell<Scratch> = Default::default();
+}
+
+/// Multiply-adds of vectors (16 products each) below which a layer is one task.
+#[cfg(target_arch = "x86_64")]
+const TASK_STEPS: usize = 1 << 14;
+
+/// The layer in packed tiles on AVX2 (the caller checked the CPU), on
+/// every core; false, with `out` untouched, where the tiles do not take it
+/// (`pack::Layout::of`, a shift past 31 with relu, a value or weight past i16).
+#[cfg(target_arch = "x86_64")]
+fn tiled(p: &Params, a: &[u32], b: &[u32], weights: &[u32], out: &mut [u32]) -> bool {
+    let Some(l) = pack::Layout::of(p) else {
+        return false;
     };
-    for c in 0..cin {
-        let (src, ch) = if c < p.a_channels {
-            (a, c)
-        } else {
-            (b, c - p.a_channels)
+    if p.relu == 1 && p.shift > 31 {
+        return false;
+    }
+    SCRATCH.with(|cell| {
+        // A run nested in this thread's own (a task stolen while it
+        // waits) packs into words of its own.
+        let mut own = Scratch::default();
+        let mut held = cell.try_borrow_mut();
+        let s = match held.as_deref_mut() {
+            Ok(s) => s,
+            Err(_) => &mut own,
         };
-        let size = sh * row_words;
-        let plane = &src[ch as usize * size..(ch as usize + 1) * size];
-        for ky in 0..k {
-            let dy = ky as i32 - pad;
-            let rows = columns(stride, dy, sh as i32, oh as i32);
-            for kx in 0..k {
-                let w = weights[(p.base + ((o * cin + c) * k + ky) * k + kx) as usize] as i32;
-                if w == 0 {
-                    continue;
-                }
-                let dx = kx as i32 - pad;
-                let xs = columns(stride, dx, sw as i32, ow as i32);
-                // Column s·x + dx of a row: at stride 1, x + dx; at stride 2,
-                // x + (dx − par)/2 of the row's parity par = dx mod 2.
-                let (par, shift) = if split {
-                    let par = dx.rem_euclid(2);
-                    (par as usize, (dx - par) / 2)
-                } else {
-                    (0, dx)
-                };
-                let start = (xs.start as i32 + shift) as usize;
-                for y in rows.clone() {
-                    let ry = (stride * y as i32 + dy) as usize;
-                    let row = &plane[ry * row_words + par * half..][..half];
-                    let accs = &mut acc[y * ow..(y + 1) * ow];
-                    for (s, &v) in accs[xs.clone()]
-                        .iter_mut()
-                        .zip(&row[start..start + xs.len()])
-                    {
-                        *s += w * v as i32;
-                    }
-                }
-            }
+        if !pack::weights(&l, p, weights, &mut s.weights, &mut s.bias) {
+            return false;
         }
-    }
-    for (v, &s) in out.iter_mut().zip(&acc) {
-        *v = if p.relu == 1 {
-            let s = if p.shift > 0 {
-                (s + (1 << (p.shift - 1))) >> p.shift
-            } else {
-                s
-            };
-            s.clamp(0, 255) as u32
-        } else {
-            s as u32
+        if s.input.len() < l.words() {
+            s.input.resize(l.words(), 0);
+        }
+        if !pack::input(&l, p, a, b, &mut s.input, true) {
+            return false;
+        }
+        let (ow, oh) = (p.out_width as usize, p.out_height as usize);
+        let o = tile::Out::new(&mut out[..p.n as usize], p.out_channels as usize, ow, oh);
+        let (input, w, bias) = (&s.input[..l.words()], &s.weights[..], &s.bias[..]);
+        assert!(tile::fits(&l, input, w, bias, &o), "the tiles' bounds");
+        let finish = tile::Finish {
+            relu: p.relu == 1,
+            shift: p.shift,
         };
-    }
+        let units = oh * l.blocks;
+        let steps = units * (l.width / pack::TILE) * l.pairs * l.taps * pack::BLOCK * pack::VECS;
+        let tasks = (steps / TASK_STEPS)
+            .clamp(1, 4 * rayon::current_num_threads())
+            .min(units);
+        let task = |i: usize| {
+            let range = units * i / tasks..units * (i + 1) / tasks;
+            // SAFETY: the caller checked the CPU's features; `fits` holds
+            // (asserted above); the tasks' units are disjoint, and a unit's
+            // rows (its block's channels at its row) are its own.
+            unsafe { tile::units_avx2(&l, input, w, bias, finish, o, range) }
+        };
+        if tasks == 1 {
+            task(0);
+        } else {
+            (0..tasks).into_par_iter().for_each(task);
+        }
+        true
+    })
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
+    /// A xorshift stream.
+    struct Rng(u64);
+
+    impl Rng {
+        fn next(&mut self) -> u64 {
+            self.0 ^= self.0 << 13;
+            self.0 ^= self.0 >> 7;
+            self.0 ^= self.0 << 17;
+            self.0
+        }
+
+        /// One of `values`.
+        fn pick(&mut self, values: &[i32]) -> u32 {
+            values[self.next() as usize % values.len()] as u32
+        }
+    }
+
+    /// A layer of `p`'s shape on values drawn from `acts` and weights from
+    /// `weights` (bias from `biases`): both builds equal the twin.
+    fn check(p: Params, acts: &[i32], weights: &[i32], biases: &[i32], seed: u64) {
+        let mut rng = Rng(seed | 1);
+        let (iw, ih) = (p.in_width, p.in_height);
+        let size = |up: u32, c: u32| {
+            let (w, h) = if up == 1 {
+                (iw.div_ceil(2), ih.div_ceil(2))
+            } else {
+                (iw, ih)
+            };
+            (c * w * h) as usize
+        };
+        let a: Vec<u32> = (0..size(p.a_up, p.a_channels))
+            .map(|_| rng.pick(acts))
+            .collect();
+        let b: Vec<u32> = (0..size(p.b_up, p.b_channels))
+            .map(|_| rng.pick(acts))
+            .collect();
+        let taps = (p.a_channels + p.b_channels) * p.kernel * p.kernel;
+        let mut w: Vec<u32> = (0..p.base).map(|_| rng.next() as u32).collect();
+        w.extend((0..p.out_channels * taps).map(|_| rng.pick(weights)));
+        w.extend((0..p.out_channels).map(|_| rng.pick(biases)));
+        let mut want = vec![0u32; p.n as usize];
+        crate::twin::conv::run(&p, &a, &b, &w, &mut want);
+        for simd in [false, true] {
+            let mut got = vec![u32::MAX; p.n as usize];
+            run_build(&p, &a, &b, &w, &mut got, simd);
+            assert_eq!(got, want, "simd {simd} {p:?}");
+        }
+    }
+
+    /// A layer of `out` channels from `a` (+ `b`) channels at input size
+    /// (iw, ih), its output size what the stride makes of it.
+    fn layer(k: u32, stride: u32, (iw, ih): (u32, u32), out: u32, (a, b): (u32, u32)) -> Params {
+        let (ow, oh) = (iw.div_ceil(stride), ih.div_ceil(stride));
+        Params {
+            n: out * ow * oh,
+            out_width: ow,
+            out_height: oh,
+            in_width: iw,
+            in_height: ih,
+            stride,
+            kernel: k,
+            relu: 1,
+            shift: 7,
+            out_channels: out,
+            a_channels: a,
+            b_channels: b,
+            base: 5,
+            ..Default::default()
+        }
+    }
+
+    const SIDES: [(u32, u32); 6] = [(1, 1), (2, 3), (15, 1), (17, 9), (33, 4), (40, 23)];
+
+    /// Odd and even sides (tails of a tile, a tile of one column), both
+    /// strides and kernels, one or two sources (odd channel counts: a pair
+    /// across them), upsampled ones, relu on and off, shifts 0 to 31, at
+    /// the network's extremes: activations 0 and 255, weights ±127, biases
+    /// ±2^24 (sums clamped at both ends, raw sums near ±2^26).
     #[test]
-    fn columns_are_the_samples_inside() {
-        for stride in 1..=2 {
-            for d in -1..=1 {
-                for side in 1..9 {
-                    let outs = if stride == 2 { (side + 1) / 2 } else { side };
-                    let want: Vec<usize> = (0..outs)
-                        .filter(|&x| (0..side).contains(&(stride * x + d)))
-                        .map(|x| x as usize)
-                        .collect();
-                    let got: Vec<usize> = columns(stride, d, side, outs).collect();
-                    assert_eq!(got, want, "stride {stride} d {d} side {side}");
+    fn tiles_equal_the_twin_at_the_networks_extremes() {
+        let acts = [0, 255, 255, 1, 128];
+        let weights = [-127, 127, 0, -1, 126];
+        let biases = [-(1 << 24), 1 << 24, 0, 77];
+        let mut seed = 1;
+        for (iw, ih) in SIDES {
+            for (k, stride) in [(3, 1), (3, 2), (1, 1), (1, 2)] {
+                for (a, b, a_up, b_up) in [(6, 0, 0, 0), (3, 0, 0, 0), (5, 3, 1, 0), (4, 4, 0, 1)] {
+                    for (out, relu, shift) in [(16, 1, 7), (5, 1, 0), (1, 0, 0), (6, 1, 24)] {
+                        seed += 1;
+                        let p = Params {
+                            relu,
+                            shift,
+                            a_up,
+                            b_up,
+                            ..layer(k, stride, (iw, ih), out, (a, b))
+                        };
+                        check(p, &acts, &weights, &biases, seed);
+                    }
                 }
+            }
+        }
+        // Every channel at its largest: 64 + 64 channels of 255 by 127.
+        for w in [127, -127] {
+            let p = Params {
+                relu: 0,
+                shift: 0,
+                ..layer(3, 1, (17, 9), 5, (64, 64))
+            };
+            check(p, &[255], &[w], &[1 << 24, -(1 << 24)], 3);
+        }
+    }
+
+    /// Weights and values at the ends of i16 (−2^15 and 2^15 − 1, the
+    /// multiply-add's largest products), sums kept inside i32; and values
+    /// or weights just past i16, which the general form takes: every word
+    /// the twin's.
+    #[test]
+    fn tiles_equal_the_twin_at_the_ends_of_i16() {
+        let ends = [-32768, 32767, 0, -1, 1];
+        for (i, (iw, ih)) in SIDES.into_iter().enumerate() {
+            for (k, stride) in [(3, 1), (3, 2), (1, 1)] {
+                let seed = 100 + i as u64 * 7 + k as u64 + stride as u64;
+                // |sum| ≤ 2·9·2^30 would pass i32: 1 channel (9 taps) of
+                // extreme pairs, then 2 channels of small values.
+                let p = Params {
+                    relu: 0,
+                    shift: 0,
+                    ..layer(k, stride, (iw, ih), 3, (1, 0))
+                };
+                check(p, &[-32768, 0, 1], &[-1, 1, 0], &[0], seed);
+                check(p, &[255, 0], &ends, &[0, -5], seed + 1);
+                let p = Params {
+                    shift: 31,
+                    ..layer(k, stride, (iw, ih), 3, (2, 0))
+                };
+                check(p, &[3, 255, 0], &[-127, 127], &[1 << 29, 0], seed + 2);
+                let q = layer(k, stride, (iw, ih), 3, (2, 1));
+                check(q, &[32768, 255, 0], &[1, -1, 2], &[0], seed + 3);
+                check(q, &[-32769, 255, 0], &[1, -1], &[0], seed + 4);
+                check(q, &[255, 0, 7], &[32768, -1, 2], &[0], seed + 5);
+                check(q, &[255, 0, 7], &[-32769, 1], &[0], seed + 6);
             }
         }
     }
