@@ -61,6 +61,7 @@ fn labels_follow_the_geometry() {
         at: [3.0, 4.0],
         size: [0.6, 0.6, 1.0],
         colour: [0.1, 0.2, 0.8] as Rgb,
+        facing: Default::default(),
     });
     let r2 = render(
         &with_box,

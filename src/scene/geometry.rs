@@ -2,7 +2,7 @@
 //! obstacles built from boxes, vertical cylinders and spheres, each
 //! obstacle behind its own bounding box.
 
-use super::room::{ObstacleKind, Rgb, Room};
+use super::room::{Facing, ObstacleKind, Rgb, Room};
 
 /// A 3-D vector.
 pub type V3 = [f64; 3];
@@ -35,6 +35,9 @@ pub enum Surface {
     Wall(usize),
     /// An obstacle part, with its colour.
     Obstacle(Rgb),
+    /// An interior wall (partition, a doorway's lintel), with its paint:
+    /// drawn as a wall, skirting included.
+    Partition(Rgb),
 }
 
 /// A hit: distance, point, normal, surface.
@@ -50,8 +53,9 @@ pub struct Hit {
     pub surface: Surface,
 }
 
+/// One part of an obstacle.
 #[derive(Clone, Copy, Debug)]
-enum Shape {
+pub(super) enum Shape {
     Aabb {
         min: V3,
         max: V3,
@@ -73,7 +77,8 @@ struct Group {
     min: V3,
     max: V3,
     parts: Vec<Shape>,
-    colour: Rgb,
+    surface: Surface,
+    kind: ObstacleKind,
 }
 
 /// A room made ready for ray casting.
@@ -174,6 +179,19 @@ impl World {
                         .collect()
                 };
                 let parts = match o.kind {
+                    ObstacleKind::Chair if o.facing != Facing::South => {
+                        super::furniture::parts(o, room.size[2]).unwrap_or_default()
+                    }
+                    ObstacleKind::Shelf
+                    | ObstacleKind::Sofa
+                    | ObstacleKind::Desk
+                    | ObstacleKind::Bin
+                    | ObstacleKind::Lamp
+                    | ObstacleKind::Person
+                    | ObstacleKind::Partition
+                    | ObstacleKind::Doorway => {
+                        super::furniture::parts(o, room.size[2]).unwrap_or_default()
+                    }
                     ObstacleKind::Box => vec![aabb([x0, y0, 0.0], [x1, y1, h])],
                     ObstacleKind::Cylinder => vec![Shape::Cylinder {
                         c: [x, y],
@@ -216,11 +234,18 @@ impl World {
                         ]
                     }
                 };
+                let (min, max) = super::furniture::bounds(&parts, [x0, y0, 0.0], [x1, y1, h]);
+                let surface = if o.kind.is_wall() {
+                    Surface::Partition(o.colour)
+                } else {
+                    Surface::Obstacle(o.colour)
+                };
                 Group {
-                    min: [x0, y0, 0.0],
-                    max: [x1, y1, h],
+                    min,
+                    max,
                     parts,
-                    colour: o.colour,
+                    surface,
+                    kind: o.kind,
                 }
             })
             .collect();
@@ -278,7 +303,7 @@ impl World {
                             t,
                             point: along(o, t, d),
                             normal: n,
-                            surface: Surface::Obstacle(g.colour),
+                            surface: g.surface,
                         };
                     }
                 }
@@ -424,6 +449,42 @@ impl World {
             .iter()
             .position(|g| g.parts.iter().any(|p| shape_touches(p, body)))
             .map(Contact::Obstacle)
+    }
+}
+
+/// What a contact touched, by kind: an outer wall, an interior wall
+/// (`partition`, a `doorway`'s lintel) or a kind of furniture.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ContactKind {
+    /// An outer wall: 0 north, 1 east, 2 south, 3 west.
+    Wall(usize),
+    /// An obstacle of this kind.
+    Obstacle(ObstacleKind),
+}
+
+impl ContactKind {
+    /// Its name in reports: `north wall`, `partition wall`, `doorway`, `shelf`, ...
+    pub fn name(self) -> String {
+        match self {
+            ContactKind::Wall(k) => format!("{} wall", ["north", "east", "south", "west"][k.min(3)]),
+            ContactKind::Obstacle(ObstacleKind::Partition) => "partition wall".into(),
+            ContactKind::Obstacle(k) => k.name(),
+        }
+    }
+}
+
+impl World {
+    /// The kind of what a contact names (None: an obstacle index this world does not have).
+    pub fn kind_of(&self, contact: Contact) -> Option<ContactKind> {
+        match contact {
+            Contact::Wall(k) => Some(ContactKind::Wall(k)),
+            Contact::Obstacle(i) => self.groups.get(i).map(|g| ContactKind::Obstacle(g.kind)),
+        }
+    }
+
+    /// The kind of the first thing the body touches ([`World::contact`]).
+    pub fn contact_kind(&self, body: &Body) -> Option<ContactKind> {
+        self.contact(body).and_then(|c| self.kind_of(c))
     }
 }
 

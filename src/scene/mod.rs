@@ -3,13 +3,17 @@
 //! labels, written in the dataset layout. Deterministic: the same room,
 //! seed and path give the same bytes.
 
+pub mod decor;
+mod furniture;
 pub mod geometry;
 pub mod noise;
 pub mod path;
 pub mod render;
 pub mod room;
 pub mod room_source;
+pub mod rooms;
 pub mod shade;
+pub mod walkers;
 
 use crate::error::{Error, Result};
 use crate::frame::{save_mask, save_rgb};

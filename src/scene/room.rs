@@ -1,6 +1,8 @@
 //! Room descriptions: floor, walls, doors, obstacles, lights and the two
 //! cameras' processing, from a TOML file or generated from a seed.
 
+pub use super::decor::{Picture, Rug, Window};
+use super::walkers::Walker;
 use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -22,6 +24,11 @@ pub enum FloorKind {
     Linoleum,
     /// Regions of two colours that change abruptly (thesis figure C-3).
     Patchwork,
+    /// Patterned carpet: a repeating diamond motif of the two colours
+    /// (`scale`: the motif's size) with fibre noise.
+    Pattern,
+    /// Large polished stone tiles: very glossy, faint veins, thin grout.
+    Polished,
 }
 
 /// The floor.
@@ -38,6 +45,9 @@ pub struct FloorSpec {
     /// Tile, plank or patch size in metres.
     #[serde(default = "default_scale")]
     pub scale: f64,
+    /// Rugs lying on the floor (still floor for the label).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub rugs: Vec<Rug>,
 }
 
 fn default_colour2() -> Rgb {
@@ -87,10 +97,16 @@ pub struct WallSpec {
     /// Doors.
     #[serde(default)]
     pub doors: Vec<Door>,
+    /// Windows (drawn bright: daylight).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub windows: Vec<Window>,
+    /// Pictures hanging on the walls.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub pictures: Vec<Picture>,
 }
 
 /// The kinds of obstacle.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum ObstacleKind {
     /// An axis-aligned box.
@@ -103,6 +119,69 @@ pub enum ObstacleKind {
     Table,
     /// A pot and a round crown of leaves.
     Plant,
+    /// A bookcase: sides, top, back and open shelves, open to its front.
+    Shelf,
+    /// A sofa: a base with a seat, a back and two arms.
+    Sofa,
+    /// A desk: a top at `size[2]` on two side panels, a chair pushed in at its front.
+    Desk,
+    /// A waste bin: an open-topped cylinder (diameter the width).
+    Bin,
+    /// A floor lamp: a base, a thin pole and a shade at the top.
+    Lamp,
+    /// A standing person: legs, body, arms and head (`size[2]` tall).
+    Person,
+    /// An interior wall from the floor to `size[2]`: drawn as a wall (the
+    /// walls' first colour is its usual paint, with the skirting).
+    Partition,
+    /// A doorway in a partition: the footprint is the opening, `size[2]`
+    /// its height; the wall above it (the lintel) reaches the ceiling.
+    Doorway,
+}
+
+impl ObstacleKind {
+    /// The kind's name in room files and reports (`partition`, `shelf`, ...).
+    pub fn name(self) -> String {
+        format!("{self:?}").to_lowercase()
+    }
+
+    /// Whether the kind is part of the building (partition, doorway's lintel) rather than furniture.
+    pub fn is_wall(self) -> bool {
+        matches!(self, ObstacleKind::Partition | ObstacleKind::Doorway)
+    }
+}
+
+/// The side an obstacle's front faces (a chair's or sofa's back is on the
+/// opposite side, a shelf's open side is its front).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Facing {
+    /// Towards +y.
+    North,
+    /// Towards +x.
+    East,
+    /// Towards -y (the default: the back towards +y).
+    #[default]
+    South,
+    /// Towards -x.
+    West,
+}
+
+impl Facing {
+    /// Whether it is the default, south (left out of room files).
+    pub fn is_south(&self) -> bool {
+        *self == Facing::South
+    }
+
+    /// The unit vector it points along on the floor.
+    pub fn dir(self) -> [f64; 2] {
+        match self {
+            Facing::North => [0.0, 1.0],
+            Facing::East => [1.0, 0.0],
+            Facing::South => [0.0, -1.0],
+            Facing::West => [-1.0, 0.0],
+        }
+    }
 }
 
 /// One obstacle standing on the floor.
@@ -117,6 +196,9 @@ pub struct Obstacle {
     pub size: [f64; 3],
     /// Colour.
     pub colour: Rgb,
+    /// Where its front faces (chairs, sofas, shelves, desks, people); south if left out.
+    #[serde(default, skip_serializing_if = "Facing::is_south")]
+    pub facing: Facing,
 }
 
 /// A point light.
@@ -203,13 +285,18 @@ pub struct Room {
     /// The bottom camera's processing.
     #[serde(default = "default_bottom_camera")]
     pub bottom_camera: CameraSpec,
+    /// People walking to and fro (see [`Room::at`]).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub walkers: Vec<Walker>,
 }
 
-fn default_ceiling() -> Rgb {
+/// The ceiling colour of a room file that gives none.
+pub fn default_ceiling() -> Rgb {
     [0.85, 0.85, 0.85]
 }
 
-fn default_bottom_camera() -> CameraSpec {
+/// The bottom camera of a room file that gives none.
+pub fn default_bottom_camera() -> CameraSpec {
     CameraSpec {
         exposure_target: 0.3,
         white_balance: [0.95, 1.0, 1.08],
@@ -283,7 +370,15 @@ impl Room {
             if !o.size.iter().all(|&s| s > 0.0 && s < 20.0) || !colour_ok(&o.colour) {
                 return Err(format!("obstacles[{i}]: sizes 0..20 m and colours 0..1"));
             }
+            if o.kind == ObstacleKind::Doorway && o.size[2] >= h {
+                return Err(format!(
+                    "obstacles[{i}].size {:?}: a doorway's height must be under the ceiling ({h} m)",
+                    o.size
+                ));
+            }
         }
+        super::decor::validate(self)?;
+        super::walkers::validate(self)?;
         if self.lights.is_empty() || self.lights.len() > 64 {
             return Err("lights: one to 64 lights".into());
         }
@@ -369,7 +464,8 @@ impl Rng {
     }
 }
 
-fn grey(rng: &mut Rng, lo: f64, hi: f64) -> Rgb {
+/// A grey from `lo..hi` with a slight warm or cool tint.
+pub fn grey(rng: &mut Rng, lo: f64, hi: f64) -> Rgb {
     let k = rng.range(lo, hi);
     let t = rng.range(-0.03, 0.03);
     [k + t, k, k - t]
@@ -422,6 +518,8 @@ impl Room {
                 [rng.range(0.3, 0.7), rng.range(0.2, 0.6), 0.25],
                 rng.range(1.0, 2.5),
             ),
+            // Not drawn by version 1.
+            FloorKind::Pattern | FloorKind::Polished => ([0.5; 3], [0.3; 3], 0.3),
         };
         // Walls: usually light paint; one room in four close to the floor's colour.
         let wall = if rng.range(0.0, 1.0) < 0.25 {
@@ -451,6 +549,8 @@ impl Room {
             skirting: rng.pick(&[0.0, 0.08, 0.1]),
             skirting_colour: grey(&mut rng, 0.1, 0.5),
             doors,
+            windows: Vec::new(),
+            pictures: Vec::new(),
         };
         let count = 3 + (rng.next_u64() % 5) as usize;
         let obstacles = (0..count)
@@ -475,6 +575,8 @@ impl Room {
                     ObstacleKind::Chair => [0.45, 0.45, 0.9],
                     ObstacleKind::Table => [rng.range(0.8, 1.4), rng.range(0.6, 0.9), 0.75],
                     ObstacleKind::Plant => [0.5, 0.5, rng.range(0.8, 1.4)],
+                    // Not drawn by version 1.
+                    _ => [0.5, 0.5, 0.5],
                 };
                 let colour = [
                     rng.range(0.05, 0.9),
@@ -487,6 +589,7 @@ impl Room {
                     at,
                     size: s,
                     colour,
+                    facing: Facing::South,
                 }
             })
             .collect();
@@ -507,6 +610,7 @@ impl Room {
                 colour,
                 colour2,
                 scale,
+                rugs: Vec::new(),
             },
             walls,
             ceiling: grey(&mut rng, 0.75, 0.9),
@@ -517,6 +621,7 @@ impl Room {
                 white_balance: [rng.range(0.9, 1.0), 1.0, rng.range(1.0, 1.12)],
                 ..default_bottom_camera()
             },
+            walkers: Vec::new(),
         }
     }
 }

@@ -4,6 +4,7 @@
 //! except the drone's own in the bottom image).
 
 use super::geometry::{dot, unit, Hit, Surface, V3};
+use super::decor;
 use super::noise;
 use super::room::{FloorKind, Rgb, Room};
 
@@ -32,6 +33,9 @@ fn material(room: &Room, hit: &Hit, seed: u64) -> (Rgb, f64, f64) {
                     return (c, 0.05, 20.0);
                 }
             }
+            if let Some(look) = decor::wall_feature(walls, name, along, z, seed) {
+                return look;
+            }
             if z < walls.skirting {
                 return (walls.skirting_colour, 0.05, 20.0);
             }
@@ -42,11 +46,18 @@ fn material(room: &Room, hit: &Hit, seed: u64) -> (Rgb, f64, f64) {
             let k = 1.0 + 0.04 * noise::value(seed ^ 0x0b57, x + y, z, 0.1);
             (colour.map(|v| (v * k).min(1.0)), 0.1, 30.0)
         }
+        Surface::Partition(paint) => {
+            let along = if hit.normal[0].abs() > 0.5 { y } else { x };
+            decor::partition(&room.walls, paint, along, z, seed)
+        }
     }
 }
 
 fn floor(room: &Room, seed: u64, u: f64, v: f64) -> (Rgb, f64, f64) {
     let f = &room.floor;
+    if let Some(look) = decor::rug(f, seed, u, v) {
+        return look;
+    }
     let fine = noise::signed(
         seed ^ 0xf1,
         noise::floor_i(u * 250.0),
@@ -92,6 +103,8 @@ fn floor(room: &Room, seed: u64, u: f64, v: f64) -> (Rgb, f64, f64) {
             let base = if region { f.colour } else { f.colour2 };
             (tint(base, 1.0 + 0.08 * fine + 0.06 * blotch), 0.05, 10.0)
         }
+        FloorKind::Pattern => decor::pattern(f, fine, u, v),
+        FloorKind::Polished => decor::polished(f, seed, fine, u, v),
     }
 }
 
