@@ -7,6 +7,8 @@
 pub mod dress;
 pub mod furnish;
 pub mod plan;
+#[cfg(test)]
+mod tests;
 
 use super::room::{
     default_bottom_camera, grey, CameraSpec, Obstacle, ObstacleKind, Rng, Room, WallSpec,
@@ -111,6 +113,11 @@ fn single(rng: &mut Rng) -> Plan {
     }
 }
 
+/// The random stream of a version 2 room (its plan is drawn first).
+pub fn stream(seed: u64, layout: Layout) -> Rng {
+    Rng::new(seed ^ 0x0002_0000_0000_0002 ^ ((layout as u64) << 40))
+}
+
 /// The plan of a version 2 layout (`Classic` has none: a single room).
 pub fn plan_of(rng: &mut Rng, layout: Layout) -> Plan {
     match layout {
@@ -132,7 +139,7 @@ pub fn plan_of(rng: &mut Rng, layout: Layout) -> Plan {
 /// doorways (obstacles first, in that order), furniture, floor, walls and
 /// lights. Its random stream is not version 1's: seeds give other rooms.
 pub fn v2(seed: u64, layout: Layout) -> Room {
-    let mut rng = Rng::new(seed ^ 0x0002_0000_0000_0002 ^ ((layout as u64) << 40));
+    let mut rng = stream(seed, layout);
     let plan = plan_of(&mut rng, layout);
     let [w, d, h] = plan.size;
     let paint = grey(&mut rng, 0.6, 0.92);

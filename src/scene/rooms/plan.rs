@@ -168,6 +168,9 @@ pub enum CorridorShape {
     Cross,
 }
 
+/// The shortest leg a turn or branch adds, metres (longer than a corridor is wide).
+const MIN_LEG: f64 = 3.0;
+
 /// Corridors 1.5 to 3 m wide: the south leg (where the flight starts, at
 /// least 1.6 m wide and centred on a twentieth of the box's width) and
 /// the legs the shape adds, with up to two side rooms off the south leg
@@ -201,20 +204,22 @@ pub fn corridor(rng: &mut Rng, shape: CorridorShape) -> Plan {
             } else {
                 Rect::new(0.0, cy0, mx0, cy1)
             };
-            if rng.range(0.0, 1.0) < 0.6 && branch.w() > 1.0 {
+            if rng.range(0.0, 1.0) < 0.6 && branch.w() >= MIN_LEG {
                 spaces.push(leg(branch));
             }
         }
         CorridorShape::L => {
-            spaces.push(leg(Rect::new(mx0, 0.0, mx1, cy1)));
-            // Turn towards the side with more room.
+            // Turn towards the side with more room; too little: on to the north wall.
             let turn = if w - mx1 > mx0 {
                 Rect::new(mx1, cy0, w, cy1)
             } else {
                 Rect::new(0.0, cy0, mx0, cy1)
             };
-            if turn.w() > 0.0 {
+            if turn.w() >= MIN_LEG {
+                spaces.push(leg(Rect::new(mx0, 0.0, mx1, cy1)));
                 spaces.push(leg(turn));
+            } else {
+                spaces.push(leg(Rect::new(mx0, 0.0, mx1, d)));
             }
         }
         CorridorShape::T => {
