@@ -149,7 +149,13 @@ const FRAME: f64 = 0.05;
 
 /// The look (albedo, specular weight, exponent) of a window or picture on
 /// wall `name` at `along` metres and height `z`, if one is there.
-pub fn wall_feature(walls: &WallSpec, name: &str, along: f64, z: f64, seed: u64) -> Option<(Rgb, f64, f64)> {
+pub fn wall_feature(
+    walls: &WallSpec,
+    name: &str,
+    along: f64,
+    z: f64,
+    seed: u64,
+) -> Option<(Rgb, f64, f64)> {
     for win in walls.windows.iter().filter(|w| w.wall == name) {
         let edge = (along - win.at).abs();
         if edge < win.width / 2.0 && z > win.sill && z < win.sill + win.height {
@@ -197,7 +203,11 @@ pub fn rug(floor: &FloorSpec, seed: u64, u: f64, v: f64) -> Option<(Rgb, f64, f6
                 noise::floor_i(v * 200.0),
                 0,
             );
-            return Some((base.map(|c| (c * (1.0 + 0.15 * fine)).clamp(0.0, 1.0)), 0.0, 1.0));
+            return Some((
+                base.map(|c| (c * (1.0 + 0.15 * fine)).clamp(0.0, 1.0)),
+                0.0,
+                1.0,
+            ));
         }
     }
     None
@@ -212,12 +222,19 @@ pub fn pattern(floor: &FloorSpec, fine: f64, u: f64, v: f64) -> (Rgb, f64, f64) 
     } else {
         floor.colour
     };
-    (base.map(|c| (c * (1.0 + 0.18 * fine)).clamp(0.0, 1.0)), 0.0, 1.0)
+    (
+        base.map(|c| (c * (1.0 + 0.18 * fine)).clamp(0.0, 1.0)),
+        0.0,
+        1.0,
+    )
 }
 
 /// Polished stone tiles: `scale`-metre tiles, thin grout, veins, strong gloss.
 pub fn polished(floor: &FloorSpec, seed: u64, fine: f64, u: f64, v: f64) -> (Rgb, f64, f64) {
-    let (gu, gv) = ((u / floor.scale).rem_euclid(1.0), (v / floor.scale).rem_euclid(1.0));
+    let (gu, gv) = (
+        (u / floor.scale).rem_euclid(1.0),
+        (v / floor.scale).rem_euclid(1.0),
+    );
     let grout = 0.004 / floor.scale;
     if gu < grout || gv < grout {
         return (floor.colour2, 0.1, 10.0);

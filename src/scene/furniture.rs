@@ -124,8 +124,18 @@ pub(super) fn parts(o: &Obstacle, ceiling: f64) -> Option<Vec<Shape>> {
             let head = (0.065 * h).min(hb);
             let body = (ha - 0.07).max(0.05);
             vec![
-                f.cylinder(-0.1_f64.min(ha / 2.0), 0.0, 0.07_f64.min(ha / 2.0), (0.0, legs)),
-                f.cylinder(0.1_f64.min(ha / 2.0), 0.0, 0.07_f64.min(ha / 2.0), (0.0, legs)),
+                f.cylinder(
+                    -0.1_f64.min(ha / 2.0),
+                    0.0,
+                    0.07_f64.min(ha / 2.0),
+                    (0.0, legs),
+                ),
+                f.cylinder(
+                    0.1_f64.min(ha / 2.0),
+                    0.0,
+                    0.07_f64.min(ha / 2.0),
+                    (0.0, legs),
+                ),
                 f.cuboid((-body, body), (-hb * 0.7, hb * 0.7), (legs, shoulders)),
                 f.cuboid((-ha, -body), (-hb * 0.4, hb * 0.4), (0.5 * h, shoulders)),
                 f.cuboid((body, ha), (-hb * 0.4, hb * 0.4), (0.5 * h, shoulders)),
@@ -147,14 +157,24 @@ pub(super) fn parts(o: &Obstacle, ceiling: f64) -> Option<Vec<Shape>> {
 
 /// Four legs, a seat at half the height and a back at local +v
 /// (`back_front`: at local -v instead).
-fn chair(f: &Frame, (u0, u1): (f64, f64), (v0, v1): (f64, f64), h: f64, back_front: bool) -> Vec<Shape> {
+fn chair(
+    f: &Frame,
+    (u0, u1): (f64, f64),
+    (v0, v1): (f64, f64),
+    h: f64,
+    back_front: bool,
+) -> Vec<Shape> {
     let (seat, t) = (0.5 * h, 0.04);
     let mut p: Vec<Shape> = [(u0, v0), (u1 - t, v0), (u0, v1 - t), (u1 - t, v1 - t)]
         .iter()
         .map(|&(u, v)| f.cuboid((u, u + t), (v, v + t), (0.0, seat)))
         .collect();
     p.push(f.cuboid((u0, u1), (v0, v1), (seat, seat + 0.05)));
-    let back = if back_front { (v0, v0 + 0.05) } else { (v1 - 0.05, v1) };
+    let back = if back_front {
+        (v0, v0 + 0.05)
+    } else {
+        (v1 - 0.05, v1)
+    };
     p.push(f.cuboid((u0, u1), back, (seat + 0.05, h)));
     p
 }
@@ -164,8 +184,13 @@ pub(super) fn bounds(parts: &[Shape], mut min: V3, mut max: V3) -> (V3, V3) {
     for s in parts {
         let (lo, hi) = match *s {
             Shape::Aabb { min, max } => (min, max),
-            Shape::Cylinder { c, r, z0, z1 } => ([c[0] - r, c[1] - r, z0], [c[0] + r, c[1] + r, z1]),
-            Shape::Sphere { c, r } => ([c[0] - r, c[1] - r, c[2] - r], [c[0] + r, c[1] + r, c[2] + r]),
+            Shape::Cylinder { c, r, z0, z1 } => {
+                ([c[0] - r, c[1] - r, z0], [c[0] + r, c[1] + r, z1])
+            }
+            Shape::Sphere { c, r } => (
+                [c[0] - r, c[1] - r, c[2] - r],
+                [c[0] + r, c[1] + r, c[2] + r],
+            ),
         };
         for i in 0..3 {
             min[i] = min[i].min(lo[i]);

@@ -466,7 +466,9 @@ impl ContactKind {
     /// Its name in reports: `north wall`, `partition wall`, `doorway`, `shelf`, ...
     pub fn name(self) -> String {
         match self {
-            ContactKind::Wall(k) => format!("{} wall", ["north", "east", "south", "west"][k.min(3)]),
+            ContactKind::Wall(k) => {
+                format!("{} wall", ["north", "east", "south", "west"][k.min(3)])
+            }
             ContactKind::Obstacle(ObstacleKind::Partition) => "partition wall".into(),
             ContactKind::Obstacle(k) => k.name(),
         }

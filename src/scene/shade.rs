@@ -3,8 +3,8 @@
 //! Blinn-Phong lighting from the room's point lights (no cast shadows
 //! except the drone's own in the bottom image).
 
-use super::geometry::{dot, unit, Hit, Surface, V3};
 use super::decor;
+use super::geometry::{dot, unit, Hit, Surface, V3};
 use super::noise;
 use super::room::{FloorKind, Rgb, Room};
 

@@ -59,10 +59,7 @@ impl Walker {
         } else {
             Facing::South
         };
-        (
-            [self.from[0] + k * dx, self.from[1] + k * dy],
-            facing,
-        )
+        ([self.from[0] + k * dx, self.from[1] + k * dy], facing)
     }
 
     /// The walker at time `t` as a `person` obstacle.
@@ -102,7 +99,12 @@ pub fn validate(room: &Room) -> Result<(), String> {
     if room.walkers.len() > 16 {
         return Err("walkers: at most 16".into());
     }
-    let inside = |p: [f64; 2]| p[0].is_finite() && p[1].is_finite() && (0.0..=w).contains(&p[0]) && (0.0..=d).contains(&p[1]);
+    let inside = |p: [f64; 2]| {
+        p[0].is_finite()
+            && p[1].is_finite()
+            && (0.0..=w).contains(&p[0])
+            && (0.0..=d).contains(&p[1])
+    };
     for (i, k) in room.walkers.iter().enumerate() {
         if !inside(k.from) || !inside(k.to) {
             return Err(format!("walkers[{i}]: from and to must be inside the room"));

@@ -6,7 +6,9 @@
 
 use super::plan::{Rect, Space, SpaceKind};
 use crate::scene::decor::{Picture, Rug, Window};
-use crate::scene::room::{grey, Door, FloorKind, FloorSpec, Light, Obstacle, ObstacleKind, Rgb, Rng};
+use crate::scene::room::{
+    grey, Door, FloorKind, FloorSpec, Light, Obstacle, ObstacleKind, Rgb, Rng,
+};
 
 /// The floor: kind, colours, scale, rugs.
 pub fn floor(rng: &mut Rng, spaces: &[Space], paint: Rgb) -> FloorSpec {
@@ -21,14 +23,26 @@ pub fn floor(rng: &mut Rng, spaces: &[Space], paint: Rgb) -> FloorSpec {
     ]);
     let (mut colour, colour2, scale) = match kind {
         FloorKind::Carpet => (grey(rng, 0.05, 0.35), grey(rng, 0.2, 0.4), 0.3),
-        FloorKind::Tiles => (grey(rng, 0.55, 0.85), grey(rng, 0.25, 0.4), rng.range(0.3, 0.6)),
+        FloorKind::Tiles => (
+            grey(rng, 0.55, 0.85),
+            grey(rng, 0.25, 0.4),
+            rng.range(0.3, 0.6),
+        ),
         FloorKind::Wood => (
-            [rng.range(0.35, 0.55), rng.range(0.22, 0.35), rng.range(0.1, 0.2)],
+            [
+                rng.range(0.35, 0.55),
+                rng.range(0.22, 0.35),
+                rng.range(0.1, 0.2),
+            ],
             [0.3, 0.18, 0.1],
             0.15,
         ),
         FloorKind::Linoleum => (
-            [rng.range(0.1, 0.6), rng.range(0.1, 0.6), rng.range(0.1, 0.6)],
+            [
+                rng.range(0.1, 0.6),
+                rng.range(0.1, 0.6),
+                rng.range(0.1, 0.6),
+            ],
             [0.3, 0.3, 0.3],
             0.3,
         ),
@@ -38,11 +52,19 @@ pub fn floor(rng: &mut Rng, spaces: &[Space], paint: Rgb) -> FloorSpec {
             rng.range(1.0, 2.5),
         ),
         FloorKind::Pattern => (
-            [rng.range(0.1, 0.5), rng.range(0.05, 0.3), rng.range(0.05, 0.4)],
+            [
+                rng.range(0.1, 0.5),
+                rng.range(0.05, 0.3),
+                rng.range(0.05, 0.4),
+            ],
             grey(rng, 0.3, 0.7),
             rng.range(0.3, 0.8),
         ),
-        FloorKind::Polished => (grey(rng, 0.6, 0.9), grey(rng, 0.3, 0.5), rng.range(0.6, 1.0)),
+        FloorKind::Polished => (
+            grey(rng, 0.6, 0.9),
+            grey(rng, 0.3, 0.5),
+            rng.range(0.6, 1.0),
+        ),
     };
     // One floor in five is the walls' colour (the hard case for colour cues).
     if rng.range(0.0, 1.0) < 0.2 {
@@ -57,7 +79,10 @@ pub fn floor(rng: &mut Rng, spaces: &[Space], paint: Rgb) -> FloorSpec {
         }
         let (along_x, narrow) = (r.w() >= r.d(), r.w().min(r.d()));
         let size = if runner {
-            let (len, wid) = (rng.range(2.0, 5.0).min(r.w().max(r.d()) - 1.0), narrow - 0.5);
+            let (len, wid) = (
+                rng.range(2.0, 5.0).min(r.w().max(r.d()) - 1.0),
+                narrow - 0.5,
+            );
             if along_x {
                 [len, wid]
             } else {
@@ -79,7 +104,11 @@ pub fn floor(rng: &mut Rng, spaces: &[Space], paint: Rgb) -> FloorSpec {
         rugs.push(Rug {
             at,
             size,
-            colour: [rng.range(0.1, 0.8), rng.range(0.1, 0.7), rng.range(0.1, 0.7)],
+            colour: [
+                rng.range(0.1, 0.8),
+                rng.range(0.1, 0.7),
+                rng.range(0.1, 0.7),
+            ],
             colour2: grey(rng, 0.2, 0.8),
             border: rng.range(0.0, 0.15),
         });
@@ -223,8 +252,16 @@ pub fn walls(rng: &mut Rng, spaces: &[Space], size: [f64; 3]) -> WallDress {
                 at,
                 z,
                 size,
-                colour: [rng.range(0.05, 0.9), rng.range(0.05, 0.9), rng.range(0.05, 0.9)],
-                colour2: [rng.range(0.05, 0.9), rng.range(0.05, 0.9), rng.range(0.05, 0.9)],
+                colour: [
+                    rng.range(0.05, 0.9),
+                    rng.range(0.05, 0.9),
+                    rng.range(0.05, 0.9),
+                ],
+                colour2: [
+                    rng.range(0.05, 0.9),
+                    rng.range(0.05, 0.9),
+                    rng.range(0.05, 0.9),
+                ],
             });
         }
     }

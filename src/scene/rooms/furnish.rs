@@ -97,13 +97,24 @@ fn footprint(at: [f64; 2], across: f64, depth: f64, facing: Facing) -> Rect {
         Facing::East | Facing::West => (depth, across),
         _ => (across, depth),
     };
-    Rect::new(at[0] - w / 2.0, at[1] - d / 2.0, at[0] + w / 2.0, at[1] + d / 2.0)
+    Rect::new(
+        at[0] - w / 2.0,
+        at[1] - d / 2.0,
+        at[0] + w / 2.0,
+        at[1] + d / 2.0,
+    )
 }
 
 /// Where one thing goes in `space`: against one of its edges, front
 /// inwards, or free inside it.
 /// In a corridor (`corridor`) only against its long sides.
-fn spot(rng: &mut Rng, space: &Rect, kind: ObstacleKind, s: [f64; 3], corridor: bool) -> Option<(Rect, Facing)> {
+fn spot(
+    rng: &mut Rng,
+    space: &Rect,
+    kind: ObstacleKind,
+    s: [f64; 3],
+    corridor: bool,
+) -> Option<(Rect, Facing)> {
     let (a, b) = (s[0], s[1]);
     let gap = 0.02;
     if against_wall(kind) || corridor {
@@ -148,7 +159,12 @@ fn spot(rng: &mut Rng, space: &Rect, kind: ObstacleKind, s: [f64; 3], corridor: 
 /// The things in the spaces: 6 to 12 a room (fewer in small ones), 0 to
 /// 4 along a corridor leg (leaving at least a metre of its width free).
 /// `keep_clear` are the doorway approaches, junctions and the start strip.
-pub fn furnish(rng: &mut Rng, spaces: &[Space], keep_clear: &[Rect], ceiling: f64) -> Vec<Obstacle> {
+pub fn furnish(
+    rng: &mut Rng,
+    spaces: &[Space],
+    keep_clear: &[Rect],
+    ceiling: f64,
+) -> Vec<Obstacle> {
     use ObstacleKind as K;
     let room_kinds = [
         K::Shelf,

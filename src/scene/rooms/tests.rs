@@ -47,7 +47,11 @@ fn version_2_rooms_validate_and_round_trip_through_toml() {
     for (seed, layout, room) in v2_rooms() {
         assert_eq!(room.validate(), Ok(()), "{layout:?} seed {seed}");
         let text = toml::to_string(&room).unwrap();
-        assert_eq!(Room::parse(&text), Ok(room.clone()), "{layout:?} seed {seed}");
+        assert_eq!(
+            Room::parse(&text),
+            Ok(room.clone()),
+            "{layout:?} seed {seed}"
+        );
         assert_eq!(room, Room::generate(seed, layout), "deterministic");
         kinds.extend(room.obstacles.iter().map(|o| o.kind));
         if layout == Layout::Room {
@@ -58,7 +62,10 @@ fn version_2_rooms_validate_and_round_trip_through_toml() {
     // One room holds 6 things or more on average; every kind turns up.
     assert!(furnished >= 6 * SEEDS as usize, "{furnished}");
     assert_eq!(kinds.len(), 13, "{kinds:?}");
-    assert_ne!(Room::generate(3, Layout::Suite), Room::generate(3, Layout::Corridor));
+    assert_ne!(
+        Room::generate(3, Layout::Suite),
+        Room::generate(3, Layout::Corridor)
+    );
 }
 
 fn body(c: [f64; 3], yaw: f64) -> Body {
@@ -85,7 +92,10 @@ fn doorways_are_gaps_in_partitions_that_a_straight_flight_passes() {
             // The passage runs across the wall: along x when the opening is thin in x.
             let along_x = o.size[0] < o.size[1];
             let width = if along_x { o.size[1] } else { o.size[0] };
-            assert!(width >= 0.9, "{layout:?} seed {seed}: doorway {i} {width} m");
+            assert!(
+                width >= 0.9,
+                "{layout:?} seed {seed}: doorway {i} {width} m"
+            );
             let (dir, yaw, side) = if along_x {
                 ([1.0, 0.0], 90.0, [0.0, 1.0])
             } else {
@@ -159,7 +169,10 @@ fn corridors_are_one_and_a_half_to_three_metres_wide() {
         while y < leg.y1 - 0.3 {
             if others.iter().all(|r| y < r.y0 - 0.1 || y > r.y1 + 0.1) {
                 let o = [leg.centre()[0], y, z];
-                let (e, w) = (world.cast(o, [1.0, 0.0, 0.0]), world.cast(o, [-1.0, 0.0, 0.0]));
+                let (e, w) = (
+                    world.cast(o, [1.0, 0.0, 0.0]),
+                    world.cast(o, [-1.0, 0.0, 0.0]),
+                );
                 for hit in [e, w] {
                     assert!(
                         matches!(hit.surface, Surface::Partition(_) | Surface::Wall(_)),
@@ -288,9 +301,13 @@ fn version_2_rooms_render() {
             let room = Room::generate(seed, layout);
             let world = World::new(&room);
             let start = crate::flight::start_pose(&room).unwrap();
-            let (frame, label) = crate::scene::render::render_front(&room, &world, &start, (80, 45), seed, 1);
+            let (frame, label) =
+                crate::scene::render::render_front(&room, &world, &start, (80, 45), seed, 1);
             let floor = label.iter().filter(|&&l| l == 255).count();
-            assert!(floor > 0 && floor < label.len(), "{layout:?} {seed}: {floor}");
+            assert!(
+                floor > 0 && floor < label.len(),
+                "{layout:?} {seed}: {floor}"
+            );
             let distinct: std::collections::HashSet<u32> = frame.pixels.iter().copied().collect();
             assert!(distinct.len() > 50, "{layout:?} {seed}");
         }
@@ -325,7 +342,11 @@ fn walkers_walk_to_and_fro() {
     assert_eq!(facing, crate::scene::room::Facing::West);
     assert_eq!(room.walkers[0].position(8.0).0, [2.0, 1.5]);
     assert_eq!(room.at(3.0).obstacles.len(), n + 1);
-    assert_eq!(World::new(&room).contact(&probe), None, "walkers only through Room::at");
+    assert_eq!(
+        World::new(&room).contact(&probe),
+        None,
+        "walkers only through Room::at"
+    );
 }
 
 #[test]
@@ -333,7 +354,10 @@ fn fields_of_the_new_parts_that_mean_nothing_are_named() {
     let base = toml::to_string(&kinds_room()).unwrap();
     let mut bad = kinds_room();
     bad.walls.windows[0].wall = "up".into();
-    assert!(bad.validate().unwrap_err().contains("walls.windows[0].wall"));
+    assert!(bad
+        .validate()
+        .unwrap_err()
+        .contains("walls.windows[0].wall"));
     let mut bad = kinds_room();
     bad.floor.rugs[0].at = [50.0, 1.0];
     assert!(bad.validate().unwrap_err().contains("floor.rugs[0]"));

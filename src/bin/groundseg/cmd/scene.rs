@@ -4,6 +4,7 @@ use crate::args::{ForceArg, RoomArgs, Size};
 use groundseg::files::{OutputDir, OutputKind};
 use groundseg::scene::path::PathKind;
 use groundseg::scene::room::Room;
+use groundseg::scene::rooms::Layout;
 use groundseg::scene::{write_sequence, SceneSpec, DEFAULT_SCENES, MAX_FRAMES};
 use groundseg::Error;
 use std::path::{Path, PathBuf};
@@ -22,6 +23,10 @@ pub struct Args {
     /// (training data that varies as real buildings do).
     #[arg(long, requires = "seed")]
     wide: bool,
+    /// With --seed: the generator's layout: classic (version 1, the
+    /// default), room, suite or corridor (version 2).
+    #[arg(long, requires = "seed", conflicts_with = "wide")]
+    layout: Option<String>,
     /// Frames to render.
     #[arg(long, default_value_t = 20, value_parser = clap::value_parser!(u32).range(1..=MAX_FRAMES as i64))]
     frames: u32,
@@ -57,6 +62,11 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let room = match (&a.room.room, a.room.seed) {
         (Some(r), _) => Room::load(r)?,
         (None, Some(s)) if a.wide => Room::from_seed(s).widen(s),
+        (None, Some(s)) if a.layout.is_some() => {
+            let name = a.layout.as_deref().unwrap_or("classic");
+            let layout = Layout::parse(name).map_err(|r| Error::param("layout", r))?;
+            Room::generate(s, layout)
+        }
         (None, Some(s)) => Room::from_seed(s),
         (None, None) => {
             return Err(Error::param("room", "give --room ROOM.toml or --seed N").into())
