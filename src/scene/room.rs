@@ -423,9 +423,10 @@ impl Room {
                 ));
             }
         }
-        if !(self.walls.skirting.is_finite() && (0.0..=1.0).contains(&self.walls.skirting))
-            || !colour_ok(&self.walls.skirting_colour)
-        {
+        let skirting_ok = self.walls.skirting.is_finite()
+            && (0.0..=1.0).contains(&self.walls.skirting)
+            && colour_ok(&self.walls.skirting_colour);
+        if !skirting_ok {
             return Err(format!(
                 "walls.skirting {}: 0..1 m, its colour 0..1",
                 self.walls.skirting

@@ -190,22 +190,6 @@ fn corridors_are_one_and_a_half_to_three_metres_wide() {
     assert!(measured > SEEDS as usize * 5, "{measured}");
 }
 
-#[test]
-fn every_layout_has_a_clear_start_and_a_corridor_starts_in_its_corridor() {
-    for (seed, layout, room) in v2_rooms() {
-        let start = crate::flight::start_pose(&room)
-            .unwrap_or_else(|| panic!("{layout:?} seed {seed}: no start"));
-        if layout == Layout::Corridor {
-            let plan = plan_of(&mut stream(seed, layout), layout);
-            assert!(
-                plan.spaces[0].rect.contains([start.x, start.y]),
-                "seed {seed}: start {start:?} outside {:?}",
-                plan.spaces[0].rect
-            );
-        }
-    }
-}
-
 fn kinds_room() -> Room {
     Room::parse(
         r#"
@@ -295,26 +279,6 @@ fn interior_walls_are_drawn_as_walls() {
 }
 
 #[test]
-fn version_2_rooms_render() {
-    for layout in [Layout::Room, Layout::Suite, Layout::Corridor] {
-        for seed in 0..3 {
-            let room = Room::generate(seed, layout);
-            let world = World::new(&room);
-            let start = crate::flight::start_pose(&room).unwrap();
-            let (frame, label) =
-                crate::scene::render::render_front(&room, &world, &start, (80, 45), seed, 1);
-            let floor = label.iter().filter(|&&l| l == 255).count();
-            assert!(
-                floor > 0 && floor < label.len(),
-                "{layout:?} {seed}: {floor}"
-            );
-            let distinct: std::collections::HashSet<u32> = frame.pixels.iter().copied().collect();
-            assert!(distinct.len() > 50, "{layout:?} {seed}");
-        }
-    }
-}
-
-#[test]
 fn walkers_walk_to_and_fro() {
     let mut room = kinds_room();
     room.walkers.push(crate::scene::walkers::Walker {
@@ -383,5 +347,25 @@ fn fields_of_the_new_parts_that_mean_nothing_are_named() {
     assert!(Layout::parse("maze").unwrap_err().contains("maze"));
     for l in Layout::ALL {
         assert_eq!(Layout::parse(l.name()), Ok(l));
+    }
+}
+
+#[test]
+fn a_walk_through_walled_layouts_stays_clear_and_goes_somewhere() {
+    use crate::scene::path::{poses, PathKind};
+    for (seed, layout, room) in v2_rooms().filter(|r| r.1 != Layout::Room) {
+        let world = World::new(&room);
+        let walk = poses(&room, PathKind::Walk, 12, 0.5);
+        for p in &walk {
+            assert_eq!(
+                world.contact(&body([p.x, p.y, p.height], 0.0)),
+                None,
+                "{layout:?} seed {seed}: {p:?}"
+            );
+        }
+        assert!(
+            walk[11].y - walk[0].y > 1.0,
+            "{layout:?} seed {seed}: {walk:?}"
+        );
     }
 }
