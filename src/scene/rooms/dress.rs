@@ -212,7 +212,8 @@ pub fn walls(rng: &mut Rng, spaces: &[Space], size: [f64; 3]) -> WallDress {
     }
     for s in &all {
         let room = s.space.kind == SpaceKind::Room;
-        for _ in 0..rng.next_u64() % if room { 3 } else { 2 } {
+        // At most one window a stretch (each brings a light).
+        for _ in 0..rng.next_u64() % 2 {
             let width = rng.range(0.8, 1.6);
             let sill = rng.range(0.8, 1.0);
             let height = rng.range(1.0, 1.4).min(h - sill - 0.25);
@@ -241,7 +242,7 @@ pub fn walls(rng: &mut Rng, spaces: &[Space], size: [f64; 3]) -> WallDress {
                 colour: grey(rng, 0.7, 0.95),
             });
         }
-        for _ in 0..rng.next_u64() % if room { 4 } else { 3 } {
+        for _ in 0..rng.next_u64() % if room { 3 } else { 2 } {
             let size = [rng.range(0.3, 1.0), rng.range(0.3, 0.8)];
             let z = rng.range(1.3, 1.7).min(h - 0.15 - size[1] / 2.0);
             let Some(at) = claim(rng, s, size[0]) else {
