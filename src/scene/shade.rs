@@ -3,11 +3,18 @@
 //! Blinn-Phong lighting from the room's point lights (no cast shadows
 //! except the drone's own in the bottom image).
 
+use super::decor;
 use super::geometry::{dot, unit, Hit, Surface, V3};
 use super::noise;
 use super::room::{FloorKind, Rgb, Room};
 
 const AMBIENT: f64 = 0.35;
+
+/// A look with its exponent as the integer the shading raises to (the
+/// decor's looks give whole exponents as f64, as the shading once took them).
+fn exponent_i32((albedo, weight, exponent): (Rgb, f64, f64)) -> (Rgb, f64, i32) {
+    (albedo, weight, exponent as i32)
+}
 
 /// A door as the walls' shading needs it, its bounds worked out once.
 #[derive(Clone, Debug)]
@@ -89,6 +96,9 @@ impl<'a> Shading<'a> {
                         return (c, 0.05, 20);
                     }
                 }
+                if let Some(look) = decor::wall_feature(walls, ["north", "east", "south", "west"][i], along, z, seed) {
+                    return exponent_i32(look);
+                }
                 if z < walls.skirting {
                     return (walls.skirting_colour, 0.05, 20);
                 }
@@ -99,11 +109,18 @@ impl<'a> Shading<'a> {
                 let k = 1.0 + 0.04 * noise::value(seed ^ 0x0b57, x + y, z, 0.1);
                 (colour.map(|v| (v * k).min(1.0)), 0.1, 30)
             }
+            Surface::Partition(paint) => {
+                let along = if hit.normal[0].abs() > 0.5 { y } else { x };
+                exponent_i32(decor::partition(&self.room.walls, paint, along, z, seed))
+            }
         }
     }
 
     fn floor(&self, seed: u64, u: f64, v: f64) -> (Rgb, f64, i32) {
         let f = &self.room.floor;
+        if let Some(look) = decor::rug(f, seed, u, v) {
+            return exponent_i32(look);
+        }
         let fine = noise::signed(
             seed ^ 0xf1,
             noise::floor_i(u * 250.0),
@@ -154,6 +171,8 @@ impl<'a> Shading<'a> {
                 let base = if region { f.colour } else { f.colour2 };
                 (tint(base, 1.0 + 0.08 * fine + 0.06 * blotch), 0.05, 10)
             }
+            FloorKind::Pattern => exponent_i32(decor::pattern(f, fine, u, v)),
+            FloorKind::Polished => exponent_i32(decor::polished(f, seed, fine, u, v)),
         }
     }
 
