@@ -90,6 +90,47 @@ fn held_tilt_gives_the_documented_steady_speed_and_hover_brakes() {
 }
 
 #[test]
+fn a_doorway_is_flown_through_and_its_wall_stops_the_drone() {
+    // A partition across the room at y = 5 with a 1 m doorway at x 2.5..3.5
+    // (its lintel above 2 m): flown straight at, the gap lets the body through.
+    let mut room = demo_room();
+    room.obstacles.clear();
+    let part = |x0: f64, x1: f64, kind, z: f64| groundseg::scene::room::Obstacle {
+        kind,
+        at: [(x0 + x1) / 2.0, 5.05],
+        size: [x1 - x0, 0.1, z],
+        colour: [0.8, 0.8, 0.8],
+        facing: Default::default(),
+    };
+    use groundseg::scene::room::ObstacleKind::{Doorway, Partition};
+    let w = room.size[0];
+    room.obstacles.push(part(0.0, 2.5, Partition, room.size[2]));
+    room.obstacles.push(part(3.5, w, Partition, room.size[2]));
+    room.obstacles.push(part(2.5, 3.5, Doorway, 2.05));
+    assert_eq!(room.validate(), Ok(()));
+    let (mut q, world) = flying(&room, at([3.0, 1.5, 0.0], 0.0)); // north, centred on the gap
+    for _ in 0..300 {
+        q.step(0.03, forward(-0.3), &world);
+        if q.position[1] > 7.0 {
+            break;
+        }
+    }
+    assert!(q.collisions.is_empty(), "{:?}", q.collisions);
+    assert!(q.position[1] > 7.0, "through the doorway: {:?}", q.position);
+    // Off the gap's line, the same flight ends on the partition.
+    let (mut q, world) = flying(&room, at([1.5, 1.5, 0.0], 0.0));
+    for _ in 0..300 {
+        q.step(0.03, forward(-0.3), &world);
+    }
+    assert_eq!(q.collisions.len(), 1, "{:?}", q.collisions);
+    assert!(
+        q.position[1] < 5.0 - 0.25,
+        "stopped before the partition: {:?}",
+        q.position
+    );
+}
+
+#[test]
 fn a_wall_stops_the_drone_and_counts_once() {
     let (mut q, world) = flying(&demo_room(), at([1.0, 1.0, 0.0], 270.0)); // west
     for _ in 0..400 {

@@ -146,6 +146,8 @@ pub struct TickOutput {
 /// The emulated drone.
 pub struct Emulator {
     config: EmulatorConfig,
+    /// The room as it is now (its walkers where they are).
+    scene: Room,
     world: World,
     quad: Quadrotor,
     encoder: VideoEncoder,
@@ -183,7 +185,8 @@ impl Emulator {
             )));
         }
         Ok(Emulator {
-            world: World::new(&config.room),
+            world: World::new(&config.room.at(0.0)),
+            scene: config.room.at(0.0),
             quad: Quadrotor::new(config.model.clone(), &config.start),
             encoder: VideoEncoder::new(config.idr_period)?,
             frames: 0,
@@ -447,6 +450,11 @@ impl Emulator {
         } else {
             self.pcmd
         };
+        if !self.config.room.walkers.is_empty() {
+            // People walk: the world (and what is rendered) is the room now.
+            self.scene = self.config.room.at(self.time());
+            self.world = World::new(&self.scene);
+        }
         self.quad.step(self.config.tick, control, &self.world);
         self.ticks += 1;
         let mut out = TickOutput::default();
@@ -493,11 +501,11 @@ impl Emulator {
         let (image, label) = match self.camera {
             Camera::Front => {
                 let (image, label) =
-                    render_front(&c.room, &self.world, &pose, c.size, c.seed, frame_seed);
+                    render_front(&self.scene, &self.world, &pose, c.size, c.seed, frame_seed);
                 (image, c.labels.then_some(label))
             }
             Camera::Bottom => (
-                render_bottom(&c.room, &self.world, &pose, c.size, c.seed, frame_seed),
+                render_bottom(&self.scene, &self.world, &pose, c.size, c.seed, frame_seed),
                 None,
             ),
         };

@@ -202,13 +202,17 @@ impl FlightLog {
             .collisions
             .iter()
             .enumerate()
-            .map(|(i, c): (usize, &Collision)| CollisionRecord {
-                time: c.time,
-                what: contact_name(&self.room, c.contact),
-                at: c.at,
-                speed: c.speed,
-                kind: contact_kind(&self.room, c.contact),
-                cause: self.causes.get(i).copied(),
+            .map(|(i, c): (usize, &Collision)| {
+                // Walkers are obstacles after the room's own, where they were then.
+                let scene = self.room.at(c.time);
+                CollisionRecord {
+                    time: c.time,
+                    what: contact_name(&scene, c.contact),
+                    at: c.at,
+                    speed: c.speed,
+                    kind: contact_kind(&scene, c.contact),
+                    cause: self.causes.get(i).copied(),
+                }
             })
             .collect();
         let tick = emulator.config().tick;

@@ -17,6 +17,8 @@ use crate::files::write_text;
 use crate::methods::Method;
 use crate::params::NavParams;
 use crate::scene::room::Room;
+use crate::scene::rooms::Layout;
+use crate::scene::walkers::Walker;
 use crate::station::PilotParams;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -68,9 +70,21 @@ pub struct NamedSuite {
     pub rooms: u32,
     /// Seconds a room.
     pub seconds: u32,
+    /// The layouts its rooms take in turn (room k: `layouts[k % len]`).
+    pub layouts: &'static [Layout],
+    /// Whether its open rooms get a person walking across them.
+    pub walkers: bool,
     /// What it is for.
     pub about: &'static str,
 }
+
+/// Every layout in turn.
+pub const MIXED: [Layout; 4] = [
+    Layout::Classic,
+    Layout::Room,
+    Layout::Suite,
+    Layout::Corridor,
+];
 
 /// The suites `sim --suite` knows. Seeds below 1000 are for tuning;
 /// avoidance is also measured on seeds that are not told.
@@ -80,21 +94,27 @@ pub const SUITES: [NamedSuite; 3] = [
         first_seed: 1,
         rooms: 6,
         seconds: 60,
-        about: "development: six rooms, a minute each",
+        layouts: &MIXED,
+        walkers: false,
+        about: "development: six rooms of every layout, a minute each",
     },
     NamedSuite {
         name: "standard",
         first_seed: 1,
         rooms: 50,
         seconds: 300,
-        about: "the benchmark: fifty rooms, five minutes each",
+        layouts: &MIXED,
+        walkers: true,
+        about: "the benchmark: fifty rooms of every layout, five minutes each, people walking in the open ones",
     },
     NamedSuite {
         name: "hard",
         first_seed: 500,
         rooms: 20,
         seconds: 300,
-        about: "twenty rooms from seed 500, five minutes each",
+        layouts: &[Layout::Corridor, Layout::Suite],
+        walkers: true,
+        about: "corridors and furnished suites, twenty from seed 500, five minutes each",
     },
 ];
 
@@ -175,6 +195,10 @@ pub struct SuiteSpec {
     pub shard: Shard,
     /// Rooms flown at once (1: one after the other).
     pub workers: usize,
+    /// The layouts the rooms take in turn.
+    pub layouts: Vec<Layout>,
+    /// Whether open rooms get a person walking across them.
+    pub walkers: bool,
 }
 
 impl SuiteSpec {
@@ -196,6 +220,9 @@ impl SuiteSpec {
             let why = format!("{:?}: 0..{MAX_ENGINE_MS} ms", self.engine_latency);
             return Err(Error::param("engine_ms", why));
         }
+        if self.layouts.is_empty() {
+            return Err(Error::param("layout", "no layout".to_string()));
+        }
         if self.shard.count == 0 || self.shard.index >= self.shard.count {
             return Err(Error::param("shard", format!("{:?}", self.shard)));
         }
@@ -210,6 +237,8 @@ pub struct RoomRow {
     pub room: u32,
     /// The room's seed.
     pub seed: u64,
+    /// Its layout.
+    pub layout: String,
     /// Its floor's kind, in lower case.
     pub floor: String,
     /// Its obstacles.
@@ -312,6 +341,10 @@ pub struct SuiteResult {
     pub set_rooms: u32,
     /// Seed of the set's first room.
     pub first_seed: u64,
+    /// The layouts the rooms take in turn.
+    pub layouts: Vec<String>,
+    /// Whether open rooms had a person walking across them.
+    pub walkers: bool,
     /// Seconds of flight per room.
     pub seconds: f64,
     /// The engine's latency model.
@@ -380,9 +413,23 @@ impl fmt::Display for RoomEvent<'_> {
     }
 }
 
-/// The room of a seed.
-pub fn room_of(seed: u64) -> Room {
-    Room::from_seed(seed)
+/// Room `k` of a set: its seed's room of the k-th layout in turn; with
+/// `walkers`, an open room (classic or room layout) of odd index gets a
+/// person walking to and fro across it, 1 m/s, halfway along its depth.
+pub fn room_of(seed: u64, k: u32, layouts: &[Layout], walkers: bool) -> (Layout, Room) {
+    let layout = layouts[k as usize % layouts.len().max(1)];
+    let mut room = Room::generate(seed, layout);
+    if walkers && k % 2 == 1 && matches!(layout, Layout::Classic | Layout::Room) {
+        let [w, d, _] = room.size;
+        room.walkers.push(Walker {
+            from: [0.6, d * 0.55],
+            to: [w - 0.6, d * 0.55],
+            speed: 1.0,
+            height: 1.7,
+            colour: [0.25, 0.3, 0.5],
+        });
+    }
+    (layout, room)
 }
 
 enum Flown {
@@ -398,7 +445,7 @@ fn fly_room(
     open_engine: &(dyn Fn() -> Result<Engine> + Sync),
 ) -> Result<Flown> {
     let seed = spec.first_seed.wrapping_add(k as u64);
-    let room = room_of(seed);
+    let (layout, room) = room_of(seed, k, &spec.layouts, spec.walkers);
     let Some(start) = start_pose(&room) else {
         return Ok(Flown::Skipped(k));
     };
@@ -420,6 +467,7 @@ fn fly_room(
     let row = RoomRow {
         room: k,
         seed,
+        layout: layout.name().to_string(),
         floor: format!("{:?}", room.floor.kind).to_lowercase(),
         obstacles: room.obstacles.len(),
         summary: log.summary.clone(),
@@ -496,6 +544,8 @@ pub fn run_suite(
         method: spec.eyes.name().to_string(),
         set_rooms: spec.rooms,
         first_seed: spec.first_seed,
+        layouts: spec.layouts.iter().map(|l| l.name().to_string()).collect(),
+        walkers: spec.walkers,
         seconds: spec.seconds,
         engine_latency: spec.engine_latency.clone(),
         wifi: spec.link != LinkModel::default(),
@@ -613,14 +663,15 @@ impl SuiteResult {
             ms(t.capture_to_command_p50),
             ms(t.capture_to_command_p99)
         );
-        md += "| room | seed | floor | obstacles | in the air (s) | distance (m) | mean speed (m/s) | collisions | first collision (s) | near misses | stopped | refreshes | frames | lost | capture to command p50 (ms) |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+        md += "| room | seed | layout | floor | obstacles | in the air (s) | distance (m) | mean speed (m/s) | collisions | first collision (s) | near misses | stopped | refreshes | frames | lost | capture to command p50 (ms) |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
         for r in &self.rooms {
             let s = &r.summary;
             let _ = writeln!(
                 md,
-                "| {} | {} | {} | {} | {:.1} | {:.2} | {:.2} | {} | {} | {} | {} | {} | {} | {} | {} |",
+                "| {} | {} | {} | {} | {} | {:.1} | {:.2} | {:.2} | {} | {} | {} | {} | {} | {} | {} | {} |",
                 r.room,
                 r.seed,
+                r.layout,
                 r.floor,
                 r.obstacles,
                 s.flight_time,
@@ -689,27 +740,16 @@ pub fn merge(parts: &[(String, SuiteResult)]) -> Result<SuiteResult> {
     let Some((_, first)) = parts.first() else {
         return Err(Error::param("shards", "no shard to merge".to_string()));
     };
-    let same = |r: &SuiteResult| {
-        (
-            &r.suite,
-            &r.method,
-            r.set_rooms,
-            r.first_seed,
-            r.seconds,
-            &r.engine_latency,
-            r.wifi,
-            r.size,
-        ) == (
-            &first.suite,
-            &first.method,
-            first.set_rooms,
-            first.first_seed,
-            first.seconds,
-            &first.engine_latency,
-            first.wifi,
-            first.size,
-        )
+    // Everything but the rooms, their total, the shard and the wall clock.
+    let set_of = |r: &SuiteResult| SuiteResult {
+        shard: Shard::WHOLE,
+        rooms: Vec::new(),
+        skipped: Vec::new(),
+        total: SuiteTotal::default(),
+        wall_seconds: 0.0,
+        ..r.clone()
     };
+    let same = |r: &SuiteResult| set_of(r) == set_of(first);
     let mut rows = Vec::new();
     let mut skipped = Vec::new();
     let mut wall: f64 = 0.0;

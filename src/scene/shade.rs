@@ -96,7 +96,13 @@ impl<'a> Shading<'a> {
                         return (c, 0.05, 20);
                     }
                 }
-                if let Some(look) = decor::wall_feature(walls, ["north", "east", "south", "west"][i], along, z, seed) {
+                if let Some(look) = decor::wall_feature(
+                    walls,
+                    ["north", "east", "south", "west"][i],
+                    along,
+                    z,
+                    seed,
+                ) {
                     return exponent_i32(look);
                 }
                 if z < walls.skirting {

@@ -15,6 +15,8 @@ fn spec(rooms: u32, seconds: f64, eyes: &str) -> SuiteSpec {
         link: LinkModel::wifi(),
         shard: Shard::WHOLE,
         workers: 1,
+        layouts: MIXED[..3].to_vec(),
+        walkers: true,
     }
 }
 
@@ -84,6 +86,7 @@ fn the_total_counts_distance_per_collision_kinds_and_causes() {
     let row = |room: u32, distance: f64, kinds: &[&str]| RoomRow {
         room,
         seed: room as u64,
+        layout: "classic".into(),
         floor: "wood".into(),
         obstacles: 3,
         summary: Summary {

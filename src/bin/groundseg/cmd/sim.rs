@@ -4,10 +4,12 @@
 use crate::args::{seconds, EngineArgs, ForceArg, Size};
 use groundseg::flight::latency::{measure, EngineLatency};
 use groundseg::flight::report::stage_report;
+use groundseg::flight::suite::MIXED;
 use groundseg::flight::suite::{console_head, merge, run_suite, write_suite, RoomEvent};
 use groundseg::flight::suite::{NamedSuite, Shard, SuiteEyes, SuiteResult, SuiteSpec};
 use groundseg::flight::suite::{MAX_ENGINE_MS, MAX_ROOMS};
 use groundseg::flight::LinkModel;
+use groundseg::scene::rooms::Layout;
 use groundseg::station::PilotParams;
 use std::path::{Path, PathBuf};
 
@@ -16,7 +18,7 @@ use std::path::{Path, PathBuf};
 pub struct Args {
     /// A named suite (quick, standard, hard: docs/SPEC.md, "Suites"); it
     /// sets the rooms, the first seed and the seconds.
-    #[arg(long, value_parser = suite, conflicts_with_all = ["rooms", "seed", "seconds"])]
+    #[arg(long, value_parser = suite, conflicts_with_all = ["rooms", "seed", "seconds", "layout", "walkers"])]
     suite: Option<NamedSuite>,
     /// Rooms (seeds SEED, SEED+1, ...).
     #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u32).range(1..=MAX_ROOMS as i64))]
@@ -27,6 +29,13 @@ pub struct Args {
     /// Seed of the first room.
     #[arg(long, default_value_t = 1)]
     seed: u64,
+    /// The rooms' layout: classic (generator version 1, the rooms of
+    /// earlier figures), room, suite, corridor, or mixed (each in turn).
+    #[arg(long, default_value = "classic", value_parser = layouts)]
+    layout: Layouts,
+    /// A person walks across every other open room (classic or room layout).
+    #[arg(long)]
+    walkers: bool,
     /// What the station sees with: a method, or `truth` (the renderer's own label: the oracle).
     #[arg(long, default_value = "hsv-outlier", value_parser = eyes)]
     method: SuiteEyes,
@@ -68,6 +77,19 @@ fn engine_ms(s: &str) -> Result<f64, String> {
     }
 }
 
+/// The layouts rooms take in turn.
+#[derive(Clone, Debug)]
+struct Layouts(Vec<Layout>);
+
+fn layouts(s: &str) -> Result<Layouts, String> {
+    if s == "mixed" {
+        return Ok(Layouts(MIXED.to_vec()));
+    }
+    Layout::parse(s)
+        .map(|l| Layouts(vec![l]))
+        .map_err(|e| format!("{e}, or mixed"))
+}
+
 fn suite(s: &str) -> Result<NamedSuite, String> {
     NamedSuite::find(s).map_err(|e| e.to_string())
 }
@@ -82,9 +104,15 @@ fn shard(s: &str) -> Result<Shard, String> {
 
 /// Runs `sim`.
 pub fn run(a: Args) -> anyhow::Result<()> {
-    let (rooms, first_seed, secs) = match a.suite {
-        Some(s) => (s.rooms, s.first_seed, s.seconds as f64),
-        None => (a.rooms, a.seed, a.seconds),
+    let (rooms, first_seed, secs, layouts, walkers) = match a.suite {
+        Some(s) => (
+            s.rooms,
+            s.first_seed,
+            s.seconds as f64,
+            s.layouts.to_vec(),
+            s.walkers,
+        ),
+        None => (a.rooms, a.seed, a.seconds, a.layout.0.clone(), a.walkers),
     };
     let workers = a.jobs.map_or_else(
         || std::thread::available_parallelism().map_or(1, |n| n.get()),
@@ -106,6 +134,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         },
         shard: a.shard.unwrap_or(Shard::WHOLE),
         workers,
+        layouts,
+        walkers,
     };
     spec.check()?;
     if let Some(p) = &a.pilot {
