@@ -205,6 +205,7 @@ mod tests {
             at: [3.0, 5.0 + size[1] / 2.0],
             size,
             colour: [0.2, 0.2, 0.8],
+            facing: Default::default(),
         });
         r
     }

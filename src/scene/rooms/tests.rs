@@ -268,6 +268,7 @@ fn interior_walls_are_drawn_as_walls() {
             y: 6.5,
             height: 1.0,
             yaw_deg: 180.0,
+            attitude: Default::default(),
         },
         (64, 36),
         1,
