@@ -466,6 +466,56 @@ impl Rng {
 }
 
 /// A grey from `lo..hi` with a slight warm or cool tint.
+/// A floor kind's main colour, second colour and scale, drawn from `rng`
+/// (both generators draw them so; version 1 never picks pattern or polished).
+pub fn floor_colours(rng: &mut Rng, kind: FloorKind) -> (Rgb, Rgb, f64) {
+    match kind {
+        FloorKind::Carpet => (grey(rng, 0.05, 0.35), grey(rng, 0.2, 0.4), 0.3),
+        FloorKind::Tiles => (
+            grey(rng, 0.55, 0.85),
+            grey(rng, 0.25, 0.4),
+            rng.range(0.3, 0.6),
+        ),
+        FloorKind::Wood => (
+            [
+                rng.range(0.35, 0.55),
+                rng.range(0.22, 0.35),
+                rng.range(0.1, 0.2),
+            ],
+            [0.3, 0.18, 0.1],
+            0.15,
+        ),
+        FloorKind::Linoleum => (
+            [
+                rng.range(0.1, 0.6),
+                rng.range(0.1, 0.6),
+                rng.range(0.1, 0.6),
+            ],
+            [0.3, 0.3, 0.3],
+            0.3,
+        ),
+        FloorKind::Patchwork => (
+            [0.15, 0.45, 0.2],
+            [rng.range(0.3, 0.7), rng.range(0.2, 0.6), 0.25],
+            rng.range(1.0, 2.5),
+        ),
+        FloorKind::Pattern => (
+            [
+                rng.range(0.1, 0.5),
+                rng.range(0.05, 0.3),
+                rng.range(0.05, 0.4),
+            ],
+            grey(rng, 0.3, 0.7),
+            rng.range(0.3, 0.8),
+        ),
+        FloorKind::Polished => (
+            grey(rng, 0.6, 0.9),
+            grey(rng, 0.3, 0.5),
+            rng.range(0.6, 1.0),
+        ),
+    }
+}
+
 pub fn grey(rng: &mut Rng, lo: f64, hi: f64) -> Rgb {
     let k = rng.range(lo, hi);
     let t = rng.range(-0.03, 0.03);
@@ -489,39 +539,7 @@ impl Room {
             FloorKind::Linoleum,
             FloorKind::Patchwork,
         ]);
-        let (colour, colour2, scale) = match kind {
-            FloorKind::Carpet => (grey(&mut rng, 0.05, 0.35), grey(&mut rng, 0.2, 0.4), 0.3),
-            FloorKind::Tiles => (
-                grey(&mut rng, 0.55, 0.85),
-                grey(&mut rng, 0.25, 0.4),
-                rng.range(0.3, 0.6),
-            ),
-            FloorKind::Wood => (
-                [
-                    rng.range(0.35, 0.55),
-                    rng.range(0.22, 0.35),
-                    rng.range(0.1, 0.2),
-                ],
-                [0.3, 0.18, 0.1],
-                0.15,
-            ),
-            FloorKind::Linoleum => (
-                [
-                    rng.range(0.1, 0.6),
-                    rng.range(0.1, 0.6),
-                    rng.range(0.1, 0.6),
-                ],
-                [0.3, 0.3, 0.3],
-                0.3,
-            ),
-            FloorKind::Patchwork => (
-                [0.15, 0.45, 0.2],
-                [rng.range(0.3, 0.7), rng.range(0.2, 0.6), 0.25],
-                rng.range(1.0, 2.5),
-            ),
-            // Not drawn by version 1.
-            FloorKind::Pattern | FloorKind::Polished => ([0.5; 3], [0.3; 3], 0.3),
-        };
+        let (colour, colour2, scale) = floor_colours(&mut rng, kind);
         // Walls: usually light paint; one room in four close to the floor's colour.
         let wall = if rng.range(0.0, 1.0) < 0.25 {
             colour.map(|c| (c * 1.15 + 0.03).min(1.0))

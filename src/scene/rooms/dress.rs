@@ -7,7 +7,7 @@
 use super::plan::{Rect, Space, SpaceKind};
 use crate::scene::decor::{Picture, Rug, Window};
 use crate::scene::room::{
-    grey, Door, FloorKind, FloorSpec, Light, Obstacle, ObstacleKind, Rgb, Rng,
+    floor_colours, grey, Door, FloorKind, FloorSpec, Light, Obstacle, ObstacleKind, Rgb, Rng,
 };
 
 /// The floor: kind, colours, scale, rugs.
@@ -21,51 +21,7 @@ pub fn floor(rng: &mut Rng, spaces: &[Space], paint: Rgb) -> FloorSpec {
         FloorKind::Pattern,
         FloorKind::Polished,
     ]);
-    let (mut colour, colour2, scale) = match kind {
-        FloorKind::Carpet => (grey(rng, 0.05, 0.35), grey(rng, 0.2, 0.4), 0.3),
-        FloorKind::Tiles => (
-            grey(rng, 0.55, 0.85),
-            grey(rng, 0.25, 0.4),
-            rng.range(0.3, 0.6),
-        ),
-        FloorKind::Wood => (
-            [
-                rng.range(0.35, 0.55),
-                rng.range(0.22, 0.35),
-                rng.range(0.1, 0.2),
-            ],
-            [0.3, 0.18, 0.1],
-            0.15,
-        ),
-        FloorKind::Linoleum => (
-            [
-                rng.range(0.1, 0.6),
-                rng.range(0.1, 0.6),
-                rng.range(0.1, 0.6),
-            ],
-            [0.3, 0.3, 0.3],
-            0.3,
-        ),
-        FloorKind::Patchwork => (
-            [0.15, 0.45, 0.2],
-            [rng.range(0.3, 0.7), rng.range(0.2, 0.6), 0.25],
-            rng.range(1.0, 2.5),
-        ),
-        FloorKind::Pattern => (
-            [
-                rng.range(0.1, 0.5),
-                rng.range(0.05, 0.3),
-                rng.range(0.05, 0.4),
-            ],
-            grey(rng, 0.3, 0.7),
-            rng.range(0.3, 0.8),
-        ),
-        FloorKind::Polished => (
-            grey(rng, 0.6, 0.9),
-            grey(rng, 0.3, 0.5),
-            rng.range(0.6, 1.0),
-        ),
-    };
+    let (mut colour, colour2, scale) = floor_colours(rng, kind);
     // One floor in five is the walls' colour (the hard case for colour cues).
     if rng.range(0.0, 1.0) < 0.2 {
         colour = paint.map(|c| c * 0.95);
