@@ -36,6 +36,7 @@ use std::collections::{HashMap, VecDeque};
 pub const NEAR_MISS: f64 = 0.25;
 
 /// What the station sees with.
+#[allow(clippy::large_enum_variant)] // one a flight: its size does not matter
 pub enum Eyes {
     /// A method on an engine.
     Engine(Engine, Method),

@@ -432,6 +432,7 @@ pub fn room_of(seed: u64, k: u32, layouts: &[Layout], walkers: bool) -> (Layout,
     (layout, room)
 }
 
+#[allow(clippy::large_enum_variant)] // one a room: its size does not matter
 enum Flown {
     Row(RoomRow),
     Skipped(u32),
