@@ -95,7 +95,7 @@ fn suite(s: &str) -> Result<NamedSuite, String> {
 }
 
 fn eyes(s: &str) -> Result<SuiteEyes, String> {
-    SuiteEyes::parse(s.trim()).map_err(|e| e.to_string())
+    SuiteEyes::parse(s.trim()).map_err(|e| format!("{e}, or truth (the renderer's labels)"))
 }
 
 fn shard(s: &str) -> Result<Shard, String> {
