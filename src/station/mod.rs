@@ -194,3 +194,33 @@ impl Station {
         Ok((datagrams, record))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::CaptureClock;
+
+    #[test]
+    fn the_capture_clock_ages_a_late_frame_by_its_extra_latency() {
+        // The drone's clock reads 500 s more than the station's; frames
+        // every 60 ms arrive 50 ms after capture, then one 250 ms after.
+        let drone_ms = |station_s: f64| ((station_s + 500.0) * 1e3).round() as u32;
+        let mut clock = CaptureClock::default();
+        for k in 0..10 {
+            let captured = 20.0 + k as f64 * 0.06;
+            let got = clock.captured(drone_ms(captured), captured + 0.05);
+            assert!(got <= captured + 0.05 + 1e-9, "never after its arrival");
+            assert!(
+                (got - (captured + 0.05)).abs() < 1e-6,
+                "the fastest latency is the reference"
+            );
+        }
+        let captured = 20.6;
+        let arrival = captured + 0.25;
+        let got = clock.captured(drone_ms(captured), arrival);
+        // 200 ms older on arrival than the fastest frames were.
+        assert!((arrival - got - 0.2).abs() < 1e-6, "age {}", arrival - got);
+        // A new clock (a new video connection) takes its first frame as the reference.
+        let mut fresh = CaptureClock::default();
+        assert_eq!(fresh.captured(5, 3.0), 3.0);
+    }
+}
