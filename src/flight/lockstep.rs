@@ -44,16 +44,6 @@ pub enum Eyes {
     Truth(NavParams),
 }
 
-impl Eyes {
-    /// The method's name, or `truth`.
-    pub fn name(&self) -> &'static str {
-        match self {
-            Eyes::Engine(_, m) => m.name(),
-            Eyes::Truth(_) => "truth",
-        }
-    }
-}
-
 /// The link between the emulated drone and the station.
 #[derive(Clone, Debug, PartialEq, Default)]
 pub struct LinkModel {
@@ -218,8 +208,8 @@ pub fn fly(
         k += 1;
         let t = k as f64 * tick;
         for c in &emulator.quad().collisions[collisions_before..] {
-            let g: Vec<Glimpse> = glimpses.iter().cloned().collect();
-            let cause = classify(c, emulator.world(), half_side, &g, last_refresh);
+            let g = glimpses.make_contiguous();
+            let cause = classify(c, emulator.world(), half_side, g, last_refresh);
             log.causes.push(cause);
         }
         near.observe(&emulator, t);
