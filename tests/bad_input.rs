@@ -351,6 +351,33 @@ fn sizes_and_counts_are_bounded_before_any_work() {
         &run(&["sim-merge", s(&d), "--out", s(&d.join("merged"))]),
         &["sim.json"],
     );
+    let shard = d.join("shard");
+    let o = run(&[
+        "sim",
+        "--rooms",
+        "1",
+        "--seconds",
+        "2",
+        "--size",
+        "160x90",
+        "--method",
+        "truth",
+        "--engine-ms",
+        "10",
+        "--out",
+        s(&shard),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let before = std::fs::read(shard.join("sim.json")).unwrap();
+    fails(
+        &run(&["sim-merge", s(&shard), "--out", s(&shard)]),
+        &["also an input"],
+    );
+    assert_eq!(
+        std::fs::read(shard.join("sim.json")).unwrap(),
+        before,
+        "the shard is kept"
+    );
     fails(
         &run(&["emulate", "--port", "65535", "--seconds", "1"]),
         &["port"],

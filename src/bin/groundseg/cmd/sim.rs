@@ -206,7 +206,9 @@ pub fn run_merge(a: MergeArgs) -> anyhow::Result<()> {
         parts.push((dir.display().to_string(), r));
     }
     let merged = merge(&parts)?;
-    let report = stage_report(&a.out, a.force.force, &[], None)?;
+    // The shards are inputs: the merged folder may not be one of them.
+    let inputs: Vec<&Path> = a.shards.iter().map(|p| p.as_path()).collect();
+    let report = stage_report(&a.out, a.force.force, &inputs, None)?;
     for (dir, r) in a.shards.iter().zip(&parts) {
         for row in &r.1.rooms {
             let name = format!("room-{:03}", row.room);
