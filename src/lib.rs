@@ -26,6 +26,7 @@
 //! 10. `flight`: closed-loop flights (lock-step and live); the binary parses
 //!     arguments and prints.
 
+pub mod avoid;
 pub mod backend;
 pub mod bench;
 pub mod camera;

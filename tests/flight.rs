@@ -323,6 +323,7 @@ fn result(arrival: f64, decision: Decision) -> FrontResult {
         decision,
         near_floor: 1.0,
         region: 0.3,
+        profile: Default::default(),
     }
 }
 

@@ -5,6 +5,7 @@
 //! drives them all against a drone or the emulator, and the live view
 //! (`view`: a web page of the newest frame and command).
 
+pub mod avoidance;
 pub mod net;
 pub mod pilot;
 pub mod record;
@@ -17,7 +18,9 @@ use crate::drone::navdata::{self, SequenceFilter, Verdict};
 use crate::drone::pave::{FrameType, PaveParser};
 use crate::drone::video::{VideoDecoder, VideoError};
 use crate::frame::Frame;
-pub use pilot::{FlightPhase, FrameUse, FrontResult, Pilot, PilotParams, PilotStats, TickRecord};
+pub use pilot::{
+    FlightPhase, FrameUse, FrontResult, Pilot, PilotParams, PilotStats, PlannerKind, TickRecord,
+};
 use serde::Serialize;
 
 /// A decoded frame for the engine.

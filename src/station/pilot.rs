@@ -9,7 +9,9 @@
 //! hover while the camera is switched or the reference refreshed; land
 //! when asked and when navdata has been silent for `link_timeout`.
 
+use super::avoidance::Avoidance;
 use super::steer::{Motion, SteerParams, Steering, Stick};
+use crate::avoid::{FloorProfile, PlannerParams};
 use crate::drone::at::AtCommand;
 use crate::drone::navdata::{ControlState, DroneState, Navdata};
 use crate::nav::Decision;
@@ -52,10 +54,44 @@ impl Default for RefreshParams {
     }
 }
 
+/// How the pilot turns results into steering.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum PlannerKind {
+    /// The thesis's rule: the column with most floor, voted over frames.
+    Columns,
+    /// Ranged scans into a local map and a VFH+-style planner with speed control.
+    #[default]
+    Vfh,
+}
+
+impl PlannerKind {
+    /// Its name, as the pilot file and `--planner` spell it.
+    pub fn name(self) -> &'static str {
+        match self {
+            PlannerKind::Columns => "columns",
+            PlannerKind::Vfh => "vfh",
+        }
+    }
+
+    /// The kind of a name.
+    pub fn parse(s: &str) -> Result<PlannerKind, String> {
+        match s {
+            "columns" => Ok(PlannerKind::Columns),
+            "vfh" => Ok(PlannerKind::Vfh),
+            _ => Err(format!("`{s}` is not a planner: columns or vfh")),
+        }
+    }
+}
+
 /// Everything the pilot is told.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PilotParams {
+    /// Which planner steers.
+    pub planner: PlannerKind,
+    /// The vfh planner's constants.
+    pub vfh: PlannerParams,
     /// Seconds a front frame stays fresh enough to fly forward on.
     pub fresh: f64,
     /// Seconds of navdata silence that count as a lost link (land).
@@ -74,6 +110,8 @@ pub struct PilotParams {
 impl Default for PilotParams {
     fn default() -> Self {
         PilotParams {
+            planner: PlannerKind::default(),
+            vfh: PlannerParams::default(),
             fresh: 0.3,
             link_timeout: 1.5,
             blocked_after: 1.0,
@@ -107,6 +145,7 @@ impl PilotParams {
         if !(1..=64).contains(&r.frames) {
             return Err(format!("refresh.frames = {}: 1..64", r.frames));
         }
+        self.vfh.validate()?;
         self.steer.validate()
     }
 
@@ -157,6 +196,9 @@ pub struct FrontResult {
     pub near_floor: f64,
     /// The free region's share of the image.
     pub region: f64,
+    /// The free region's reach per bearing, for the scan.
+    #[serde(skip)]
+    pub profile: FloorProfile,
 }
 
 /// The flight's phase.
@@ -258,12 +300,15 @@ pub struct Pilot {
     pushing_since: Option<f64>,
     escape_until: Option<f64>,
     stats: PilotStats,
+    avoidance: Option<Avoidance>,
 }
 
 impl Pilot {
     /// A pilot for masks split into `columns`; `needs_bottom` when the
     /// methods need a bottom reference (Ulrich's do not).
     pub fn new(params: PilotParams, columns: u32, needs_bottom: bool) -> Pilot {
+        let avoidance =
+            (params.planner == PlannerKind::Vfh).then(|| Avoidance::new(params.vfh.clone()));
         Pilot {
             steering: Steering::new(params.steer.clone(), columns),
             params,
@@ -282,6 +327,7 @@ impl Pilot {
             pushing_since: None,
             escape_until: None,
             stats: PilotStats::default(),
+            avoidance,
         }
     }
 
@@ -303,6 +349,11 @@ impl Pilot {
     /// Motion from the newest navdata.
     pub fn motion(&self) -> Motion {
         self.motion
+    }
+
+    /// The planner's state (None with the columns planner).
+    pub fn avoidance(&self) -> Option<&Avoidance> {
+        self.avoidance.as_ref()
     }
 
     /// The newest front result.
@@ -328,7 +379,15 @@ impl Pilot {
                     demo.velocity[1] as f64 / 1000.0,
                 ],
                 altitude: demo.altitude as f64 / 1000.0,
+                heading_deg: demo.psi as f64 / 1000.0,
+                attitude: crate::camera::Attitude {
+                    pitch: (demo.theta as f64 / 1000.0).to_radians(),
+                    roll: (demo.phi as f64 / 1000.0).to_radians(),
+                },
             };
+            if let Some(a) = self.avoidance.as_mut() {
+                a.on_navdata(now, &self.motion);
+            }
         }
     }
 
@@ -362,6 +421,9 @@ impl Pilot {
             self.last_refresh = now;
             self.stats.refreshes += 1;
             self.steering.reset();
+            if let Some(a) = self.avoidance.as_mut() {
+                a.reset();
+            }
             self.latest = None;
             self.low_streak = 0;
             return FrameUse::Front;
@@ -386,6 +448,9 @@ impl Pilot {
             return; // an older frame's result than the one held
         }
         self.steering.vote(result.decision);
+        if let Some(a) = self.avoidance.as_mut() {
+            a.on_profile(&result.profile, result.captured);
+        }
         self.low_streak = if result.near_floor < self.params.refresh.near_floor_below {
             self.low_streak + 1
         } else {
@@ -422,6 +487,19 @@ impl Pilot {
             self.steering.reset();
             self.stats.escapes += 1;
         }
+    }
+
+    /// The decision and stick of a tick flying on a fresh result (a
+    /// stick of None hovers to brake).
+    fn steer(&mut self, now: f64) -> (Decision, Option<Stick>) {
+        let columns = self.steering.columns();
+        if let Some(a) = self.avoidance.as_mut() {
+            if let Some(s) = a.tick(now, &self.motion, &self.params.steer, columns) {
+                return (s.decision, s.stick);
+            }
+        }
+        let d = self.steering.decision().expect("a result was voted");
+        (d, Some(self.steering.stick(d, &self.motion)))
     }
 
     fn airborne(&self) -> bool {
@@ -504,12 +582,16 @@ impl Pilot {
                     stick = Some(self.steering.escape(&self.motion));
                     reason = Some("blocked");
                 } else if frame_age.is_some_and(|a| a <= self.params.fresh) {
-                    let d = self.steering.decision().expect("a result was voted");
+                    let (d, s) = self.steer(now);
                     decision = Some(d);
-                    let s = self.steering.stick(d, &self.motion);
-                    stick = Some(s);
+                    stick = s;
+                    if s.is_none() {
+                        reason = Some("braking");
+                    }
                     self.stats.steered_ticks += 1;
-                    self.watch_for_blocking(s, now);
+                    if let Some(s) = s {
+                        self.watch_for_blocking(s, now);
+                    }
                 } else {
                     reason = Some("stale");
                     self.stats.stale_ticks += 1;

@@ -92,6 +92,10 @@ pub struct Motion {
     pub velocity: [f64; 2],
     /// Altitude, metres.
     pub altitude: f64,
+    /// Heading (navdata's ψ), degrees clockwise.
+    pub heading_deg: f64,
+    /// Pitch and roll (navdata's θ and φ).
+    pub attitude: crate::camera::Attitude,
 }
 
 /// The voting and the stick law.
@@ -116,6 +120,11 @@ impl Steering {
             recent: VecDeque::new(),
             last_turn: 1.0,
         }
+    }
+
+    /// Columns of the masks.
+    pub fn columns(&self) -> u32 {
+        self.columns
     }
 
     /// Forgets the votes (after a pause: refresh, take-off).

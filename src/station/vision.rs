@@ -108,6 +108,7 @@ pub fn seen(frame: Frame, mask: Vec<u8>, times: (f64, f64, u32), ms: f64, nav: &
         decision: n.decision,
         near_floor: near_floor(&mask, w, h),
         region: n.region as f64 / (w as f64 * h as f64),
+        profile: crate::avoid::FloorProfile::of_region(&n.region_mask, w, h),
     };
     Seen {
         result,

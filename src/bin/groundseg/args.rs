@@ -4,6 +4,7 @@
 
 use clap::ValueEnum;
 use groundseg::engine::BackendChoice;
+use groundseg::station::PlannerKind;
 use groundseg::{Engine, Method, Params};
 use std::net::SocketAddr;
 use std::path::{Path, PathBuf};
@@ -193,18 +194,45 @@ pub struct PilotArgs {
     /// The segmentation method.
     #[arg(long, default_value = "hsv-outlier", value_parser = method)]
     pub method: Method,
-    /// Pilot parameter file (TOML: fresh, link_timeout, [steer], [refresh]).
+    #[command(flatten)]
+    pub pilot: PilotFileArgs,
+}
+
+/// The pilot file and the planner.
+#[derive(clap::Args, Clone, Debug)]
+pub struct PilotFileArgs {
+    /// Pilot parameter file (TOML: planner, fresh, link_timeout, [vfh], [steer], [refresh]).
     #[arg(long)]
     pub pilot: Option<PathBuf>,
+    /// The planner, over the pilot file's: vfh (a local map and a
+    /// VFH+-style planner with speed control, the default) or columns
+    /// (the thesis's rule).
+    #[arg(long, value_parser = planner)]
+    pub planner: Option<PlannerKind>,
+}
+
+fn planner(s: &str) -> Result<PlannerKind, String> {
+    PlannerKind::parse(s)
+}
+
+impl PilotFileArgs {
+    /// The pilot's parameters: the file's, or the defaults; `--planner` over either.
+    pub fn params(&self) -> anyhow::Result<groundseg::station::PilotParams> {
+        let mut p = match &self.pilot {
+            Some(p) => groundseg::station::PilotParams::load(p)?,
+            None => groundseg::station::PilotParams::default(),
+        };
+        if let Some(k) = self.planner {
+            p.planner = k;
+        }
+        Ok(p)
+    }
 }
 
 impl PilotArgs {
-    /// The pilot's parameters: the file's, or the defaults.
+    /// The pilot's parameters: the file's, or the defaults; `--planner` over either.
     pub fn params(&self) -> anyhow::Result<groundseg::station::PilotParams> {
-        Ok(match &self.pilot {
-            Some(p) => groundseg::station::PilotParams::load(p)?,
-            None => Default::default(),
-        })
+        self.pilot.params()
     }
 }
 

@@ -43,9 +43,17 @@ impl Header {
             .map_err(|e| Error::param("record", format!("header: {e}")))
     }
 
-    /// Parses a header record; the error names the field.
+    /// Parses a header record; the error names the field. A recording
+    /// from before the planner choice names none: it flew the columns rule.
     pub fn parse(bytes: &[u8]) -> std::result::Result<Header, String> {
-        serde_json::from_slice(bytes).map_err(|e| format!("header: {e}"))
+        let mut value: serde_json::Value =
+            serde_json::from_slice(bytes).map_err(|e| format!("header: {e}"))?;
+        if let Some(pilot) = value.get_mut("pilot").and_then(|p| p.as_object_mut()) {
+            pilot
+                .entry("planner")
+                .or_insert_with(|| serde_json::Value::from("columns"));
+        }
+        serde_json::from_value(value).map_err(|e| format!("header: {e}"))
     }
 }
 
@@ -122,6 +130,17 @@ mod tests {
         .to_string();
         assert_eq!(h.to_json().unwrap(), earlier);
         assert_eq!(Header::parse(earlier.as_bytes()).unwrap(), h);
+        // One recorded before the planner choice flew the columns rule.
+        let mut old = serde_json::json!({
+            "groundseg": "0.1.0",
+            "method": "hsv-outlier",
+            "params": Params::default(),
+            "pilot": PilotParams::default(),
+        });
+        old["pilot"].as_object_mut().unwrap().remove("planner");
+        let old = Header::parse(old.to_string().as_bytes()).unwrap();
+        assert_eq!(old.pilot.planner, crate::station::PlannerKind::Columns);
+        assert_eq!(h.pilot.planner, crate::station::PlannerKind::Vfh);
         let no_pilot = earlier.replace("\"pilot\"", "\"pilots\"");
         let e = Header::parse(no_pilot.as_bytes()).unwrap_err();
         assert!(e.starts_with("header: ") && e.contains("`pilot`"), "{e}");

@@ -30,7 +30,8 @@ pub struct Args {
 /// Runs `fly`.
 pub fn run(a: Args) -> anyhow::Result<()> {
     if let Some(rec) = &a.live.record {
-        let mut inputs: Vec<&std::path::Path> = a.pilot.pilot.iter().map(|p| p.as_path()).collect();
+        let mut inputs: Vec<&std::path::Path> =
+            a.pilot.pilot.pilot.iter().map(|p| p.as_path()).collect();
         inputs.extend(a.engine.inputs());
         groundseg::station::record::check_output(rec, &inputs)?;
     }

@@ -1,7 +1,7 @@
 //! `groundseg sim`: lock-step flights in generated rooms, per room and in
 //! total, a named suite or a shard of one; `sim-merge` joins shards.
 
-use crate::args::{seconds, EngineArgs, ForceArg, Size};
+use crate::args::{seconds, EngineArgs, ForceArg, PilotFileArgs, Size};
 use groundseg::flight::latency::{measure, EngineLatency};
 use groundseg::flight::report::stage_report;
 use groundseg::flight::suite::MIXED;
@@ -39,9 +39,8 @@ pub struct Args {
     /// What the station sees with: a method, or `truth` (the renderer's own label: the oracle).
     #[arg(long, default_value = "hsv-outlier", value_parser = eyes)]
     method: SuiteEyes,
-    /// Pilot parameter file (TOML: fresh, link_timeout, [steer], [refresh]).
-    #[arg(long)]
-    pilot: Option<PathBuf>,
+    #[command(flatten)]
+    pilot: PilotFileArgs,
     /// The engine's latency per front frame, milliseconds (0 to 2000);
     /// without it, the engine's own times, measured on this machine before
     /// the flights and drawn per frame. Give it to shards that are to be merged.
@@ -138,9 +137,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         walkers,
     };
     spec.check()?;
-    if let Some(p) = &a.pilot {
-        spec.pilot = PilotParams::load(p)?;
-    }
+    spec.pilot = a.pilot.params()?;
     if let SuiteEyes::Method(m) = a.method {
         // Opened once before any flight: a bad backend or model fails here.
         let engine = a.engine.open()?;
@@ -153,7 +150,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             );
         }
     }
-    let mut inputs: Vec<&Path> = a.pilot.iter().map(|p| p.as_path()).collect();
+    let mut inputs: Vec<&Path> = a.pilot.pilot.iter().map(|p| p.as_path()).collect();
     inputs.extend(a.engine.inputs());
     let report = stage_report(&a.out, a.force.force, &inputs, None)?;
     println!("{}", console_head());

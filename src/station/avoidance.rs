@@ -1,0 +1,137 @@
+//! The pilot's map-and-planner steering (`planner = "vfh"`): navdata feeds
+//! the dead reckoning, each front result's floor profile becomes a scan
+//! laid into the local map at the pose where its frame was captured, and
+//! each tick the planner's heading and speed become a stick
+//! (docs/SPEC.md, "Avoidance").
+
+use super::steer::{Motion, SteerParams, Steering, Stick};
+use crate::avoid::{DeadReckoning, EvidenceGrid, Plan, Planner, PlannerParams, Reading, Scan};
+use crate::camera::FRONT;
+use crate::nav::Decision;
+
+/// Speed margin over the plan's at which the drone hovers to brake
+/// (the hover brake is the strongest), m/s.
+const BRAKE_OVER: f64 = 0.25;
+
+/// The planner's steering state.
+#[derive(Clone, Debug)]
+pub struct Avoidance {
+    odometry: DeadReckoning,
+    map: EvidenceGrid,
+    planner: Planner,
+    scan: Option<Scan>,
+    plan: Option<Plan>,
+    last_tick: Option<f64>,
+}
+
+/// What one tick of the planner gives the pilot.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Steer {
+    /// The stick (None: hover, to brake).
+    pub stick: Option<Stick>,
+    /// The plan read as a column decision, for the log and the tables.
+    pub decision: Decision,
+}
+
+impl Avoidance {
+    /// A planner with `params`.
+    pub fn new(params: PlannerParams) -> Avoidance {
+        Avoidance {
+            odometry: DeadReckoning::default(),
+            map: EvidenceGrid::new(),
+            planner: Planner::new(params),
+            scan: None,
+            plan: None,
+            last_tick: None,
+        }
+    }
+
+    /// Forgets the map and the target (a new reference, a take-off).
+    pub fn reset(&mut self) {
+        self.map.clear();
+        self.planner.reset();
+        self.scan = None;
+        self.plan = None;
+    }
+
+    /// Takes navdata's motion at `now`.
+    pub fn on_navdata(&mut self, now: f64, motion: &Motion) {
+        self.odometry.update(
+            now,
+            Reading {
+                velocity: motion.velocity,
+                heading_deg: motion.heading_deg,
+                altitude: motion.altitude,
+                attitude: motion.attitude,
+            },
+        );
+    }
+
+    /// Takes a front frame's floor profile, captured at `captured`.
+    pub fn on_profile(&mut self, profile: &crate::avoid::FloorProfile, captured: f64) {
+        let Some(pose) = self.odometry.pose_at(captured) else {
+            return;
+        };
+        let scan = Scan::of(profile, &FRONT, pose.attitude, pose.altitude.max(0.05));
+        self.map.insert(&scan, &pose);
+        self.scan = Some(scan);
+    }
+
+    /// The newest scan, plan and map, for the view and the report.
+    pub fn seen(&self) -> (Option<&Scan>, Option<Plan>, &EvidenceGrid) {
+        (self.scan.as_ref(), self.plan, &self.map)
+    }
+
+    /// The steering of one tick at `now` (None before any navdata).
+    pub fn tick(
+        &mut self,
+        now: f64,
+        motion: &Motion,
+        steer: &SteerParams,
+        columns: u32,
+    ) -> Option<Steer> {
+        let pose = self.odometry.pose()?;
+        let dt = self.last_tick.map_or(0.0, |t| (now - t).clamp(0.0, 0.2));
+        self.last_tick = Some(now);
+        self.map.decay(now);
+        self.planner.visits.add(pose.position, dt);
+        let plan = self.planner.plan(&self.map, &pose);
+        self.plan = Some(plan);
+        let decision = decision_of(&plan, pose.heading_deg, columns);
+        let forward = motion.velocity[0];
+        if forward > plan.speed + BRAKE_OVER {
+            return Some(Steer {
+                stick: None,
+                decision,
+            });
+        }
+        let p = &self.planner.params;
+        let pitch = plan.speed / p.speed_per_stick + p.speed_gain * (plan.speed - forward);
+        let gaz = Steering::new(steer.clone(), columns).gaz(motion);
+        let stick = Stick {
+            roll: (-motion.velocity[1] * steer.brake).clamp(-0.3, 0.3) as f32,
+            pitch: (-pitch).clamp(-0.6, 0.3) as f32,
+            gaz,
+            yaw: plan.yaw as f32,
+        };
+        Some(Steer {
+            stick: Some(stick),
+            decision,
+        })
+    }
+}
+
+/// A plan as the columns rule would name it: stop when nothing is free,
+/// the middle column within 10 degrees of the heading, else the side.
+pub fn decision_of(plan: &Plan, heading_deg: f64, columns: u32) -> Decision {
+    let Some(t) = plan.target_deg else {
+        return Decision::Stop;
+    };
+    let columns = columns.max(1);
+    let error = crate::avoid::planner::heading_diff(t, heading_deg);
+    match error {
+        e if e.abs() <= 10.0 => Decision::Column(columns / 2),
+        e if e < 0.0 => Decision::Column(0),
+        _ => Decision::Column(columns - 1),
+    }
+}
