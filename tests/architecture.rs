@@ -10,7 +10,7 @@ const LAYERS: &[&[&str]] = &[
     &["files"],
     &["frame", "params", "twin", "camera"],
     &[
-        "kernels", "fused", "learn", "nav", "dataset", "scene", "floor", "drone",
+        "kernels", "fused", "learn", "nav", "dataset", "scene", "floor", "drone", "avoid",
     ],
     &["plan", "emulator"],
     &["backend", "methods"],

@@ -3,6 +3,7 @@
 //! flights over loopback with faults on the wire, and node-ar-drone's
 //! client flying the emulator.
 
+use groundseg::avoid::FloorProfile;
 use groundseg::drone::at::{AtCommand, AtSender};
 use groundseg::drone::navdata::{self, ControlState, DroneState, Navdata};
 use groundseg::drone::Ports;
@@ -19,7 +20,7 @@ use groundseg::scene::path::Pose;
 use groundseg::scene::room::Room;
 use groundseg::station::net::Quiet;
 use groundseg::station::vision::Vision;
-use groundseg::station::{FlightPhase, FrameUse, FrontResult, Pilot, PilotParams};
+use groundseg::station::{FlightPhase, FrameUse, FrontResult, Pilot, PilotParams, PlannerKind};
 use groundseg::{BackendChoice, Engine, Method, Params};
 use std::net::{IpAddr, Ipv4Addr};
 use std::sync::atomic::AtomicBool;
@@ -303,9 +304,19 @@ fn is_forward(c: &AtCommand) -> bool {
     matches!(c, AtCommand::Pcmd { flags: 1, pitch, .. } if *pitch < 0.0)
 }
 
-/// A pilot brought to the flying phase (Ulrich-like: no bottom reference).
+/// A pilot with the columns planner brought to the flying phase
+/// (Ulrich-like: no bottom reference).
 fn airborne_pilot() -> Pilot {
-    let mut p = Pilot::new(PilotParams::default(), 3, false);
+    airborne_pilot_with(PlannerKind::Columns)
+}
+
+/// A pilot with `planner` brought to the flying phase.
+fn airborne_pilot_with(planner: PlannerKind) -> Pilot {
+    let params = PilotParams {
+        planner,
+        ..Default::default()
+    };
+    let mut p = Pilot::new(params, 3, false);
     p.on_navdata(&navdata_with(1 << 10, 2, 0), 0.0);
     p.tick(0.0);
     assert_eq!(p.phase(), FlightPhase::TakingOff);
@@ -323,13 +334,20 @@ fn result(arrival: f64, decision: Decision) -> FrontResult {
         decision,
         near_floor: 1.0,
         region: 0.3,
-        profile: Default::default(),
+        // Floor everywhere: the scan is open to its largest range.
+        profile: FloorProfile::of_region(&[255; 64 * 36], 64, 36),
     }
 }
 
 #[test]
 fn the_pilot_never_moves_forward_on_a_stale_frame() {
-    let mut p = airborne_pilot();
+    for planner in [PlannerKind::Columns, PlannerKind::Vfh] {
+        never_forward_on_a_stale_frame(planner);
+    }
+}
+
+fn never_forward_on_a_stale_frame(planner: PlannerKind) {
+    let mut p = airborne_pilot_with(planner);
     // No result yet: hover.
     let (c, r) = p.tick(0.06);
     assert!(!is_forward(pcmd_of(&c)) && r.reason == Some("stale"));
@@ -348,7 +366,7 @@ fn the_pilot_never_moves_forward_on_a_stale_frame() {
     // Forward until the frame is 300 ms old, hover within one tick after.
     assert!(
         last_forward > 0.3 && last_forward <= 0.35 + 1e-9,
-        "{last_forward}"
+        "{planner:?}: {last_forward}"
     );
     // An older frame's result arriving late changes nothing.
     p.on_result(result(0.01, Decision::Column(1)));
@@ -689,4 +707,27 @@ fn stream_sizes_outside_the_bounds_are_refused_before_any_work() {
             "{size:?}: {e}"
         );
     }
+}
+
+/// A flight in the demo room (a box, a column, a table and a plant in the
+/// way north) on the renderer's own labels, with `planner`.
+fn oracle_flight(planner: PlannerKind, seconds: f64) -> FlightLog {
+    let mut spec = short_spec(seconds);
+    spec.pilot.planner = planner;
+    fly(&spec, Eyes::Truth(Default::default()), |_, _| {}).unwrap()
+}
+
+#[test]
+fn the_vfh_planner_flies_the_demo_room_further_and_faster_than_the_columns_rule() {
+    let vfh = oracle_flight(PlannerKind::Vfh, 40.0).summary;
+    let columns = oracle_flight(PlannerKind::Columns, 40.0).summary;
+    println!(
+        "vfh {:.1} m, {} collisions; columns {:.1} m, {} collisions",
+        vfh.distance, vfh.collisions, columns.distance, columns.collisions
+    );
+    assert_eq!(vfh.stale_forward, 0);
+    assert_eq!(vfh.collisions, 0, "{vfh:?}");
+    assert!(vfh.distance > 10.0, "{vfh:?}");
+    let per = |s: &groundseg::flight::log::Summary| s.distance / (s.collisions.max(1) as f64);
+    assert!(per(&vfh) > per(&columns) && vfh.distance > columns.distance);
 }

@@ -272,7 +272,7 @@ mod tests {
         assert!(!g.observed([0.0, 0.0], 270.0, 1.2, 2.8));
         let near = g.obstacles_near([0.0, 0.0], 3.5);
         assert!(
-            !near.is_empty() && near.iter().all(|q| (q[0] - 3.0).abs() < 0.2),
+            !near.is_empty() && near.iter().all(|q| (q[0].hypot(q[1]) - 3.0).abs() < 0.1),
             "{near:?}"
         );
         // An open scan marks nothing.

@@ -7,6 +7,7 @@
 
 pub mod grid;
 pub mod odometry;
+pub mod picture;
 pub mod planner;
 pub mod profile;
 pub mod scan;

@@ -128,7 +128,9 @@ mod tests {
     #[test]
     fn velocities_integrate_along_the_heading() {
         let mut d = DeadReckoning::default();
-        // 1 m/s forward heading east for a second, then 0.5 m/s right heading north.
+        // 1 m/s forward heading east, then 0.5 m/s right heading north: each
+        // step flies the previous reading's velocity, so 1.1 m east and
+        // then 0.5 m more (right of north is east).
         for k in 0..=10 {
             d.update(k as f64 * 0.1, reading([1.0, 0.0], 90.0));
         }
@@ -137,7 +139,7 @@ mod tests {
         }
         d.update(2.1, reading([0.0, 0.0], 0.0));
         let p = d.pose().unwrap().position;
-        assert!((p[0] - 1.5).abs() < 1e-9 && p[1].abs() < 1e-9, "{p:?}");
+        assert!((p[0] - 1.6).abs() < 1e-9 && p[1].abs() < 1e-9, "{p:?}");
     }
 
     #[test]

@@ -201,7 +201,7 @@ impl Visits {
 }
 
 /// The planner's state between ticks.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub struct Planner {
     /// Its constants.
     pub params: PlannerParams,
@@ -210,6 +210,12 @@ pub struct Planner {
     searching: bool,
     /// Where the drone has been.
     pub visits: Visits,
+}
+
+impl Default for Planner {
+    fn default() -> Self {
+        Planner::new(PlannerParams::default())
+    }
 }
 
 /// Farthest clearance the histogram looks, metres.
@@ -249,8 +255,11 @@ impl Planner {
         })
     }
 
-    /// The plan for this tick from `map` at `pose`.
-    pub fn plan(&mut self, map: &EvidenceGrid, pose: &OdoPose) -> Plan {
+    /// The plan for this tick from `map` at `pose`, where the camera's
+    /// nearest visible floor is `near` metres ahead: a direction is a
+    /// candidate only if the map has observed half of the floor from
+    /// there to 1.5 m further.
+    pub fn plan(&mut self, map: &EvidenceGrid, pose: &OdoPose, near: f64) -> Plan {
         let p = self.params.clone();
         let hist = self.histogram(map, pose);
         let step = 360.0 / SECTORS as f64;
@@ -263,8 +272,9 @@ impl Planner {
                 + p.w_range * (1.0 - free.min(LOOK) / LOOK)
                 + p.w_visited * self.visits.along(pose.position, deg)
         };
-        let candidate =
-            |deg: f64| hist[sector_of(deg)] >= p.go && map.observed(pose.position, deg, 1.0, 3.5);
+        let candidate = |deg: f64| {
+            hist[sector_of(deg)] >= p.go && map.observed(pose.position, deg, near, near + 1.5)
+        };
         let best = (0..SECTORS)
             .map(|k| k as f64 * step)
             .filter(|&d| candidate(d))
@@ -381,7 +391,7 @@ mod tests {
         let mut map = EvidenceGrid::new();
         map.insert(&scan(|_| (5.0, true)), &pose(0.0));
         let mut planner = Planner::default();
-        let plan = planner.plan(&map, &pose(0.0));
+        let plan = planner.plan(&map, &pose(0.0), 1.0);
         assert!(
             plan.target_deg
                 .is_some_and(|t| heading_diff(t, 0.0).abs() <= 10.0),
@@ -397,7 +407,7 @@ mod tests {
             );
         }
         let mut planner = Planner::default();
-        let plan = planner.plan(&map, &pose(0.0));
+        let plan = planner.plan(&map, &pose(0.0), 1.0);
         let t = plan.target_deg.expect("the right is free");
         assert!(heading_diff(t, 0.0) > 15.0, "{plan:?}");
         assert!(plan.yaw > 0.0 && plan.speed < 0.3, "{plan:?}");
@@ -410,7 +420,7 @@ mod tests {
             map.insert(&scan(|_| (1.0, false)), &pose(0.0));
         }
         let mut planner = Planner::default();
-        let plan = planner.plan(&map, &pose(0.0));
+        let plan = planner.plan(&map, &pose(0.0), 1.0);
         assert_eq!((plan.target_deg, plan.speed), (None, 0.0));
         assert!(plan.yaw != 0.0);
         // Two equal ways: once one is chosen, small changes keep it.
@@ -426,9 +436,9 @@ mod tests {
             &pose(0.0),
         );
         let mut planner = Planner::default();
-        let first = planner.plan(&map, &pose(0.0)).target_deg.unwrap();
+        let first = planner.plan(&map, &pose(0.0), 1.0).target_deg.unwrap();
         for h in [-3.0, 2.0, -1.0, 3.0] {
-            assert_eq!(planner.plan(&map, &pose(h)).target_deg, Some(first));
+            assert_eq!(planner.plan(&map, &pose(h), 1.0).target_deg, Some(first));
         }
     }
 }

@@ -85,13 +85,19 @@ impl Printer {
         }
     }
 
-    /// Takes a tick's command (and the result that arrived before it).
-    pub fn on_command(&mut self, c: &TickRecord, battery: Option<u32>, altitude: f64) {
+    /// Takes a tick's command (and the result that arrived before it),
+    /// with the pilot after it.
+    pub fn on_command(&mut self, c: &TickRecord, pilot: &Pilot) {
+        let (battery, altitude) = (pilot.battery(), pilot.motion().altitude);
         if let Some(seen) = self.pending.take() {
             if c.time - self.last_frame >= 1.0 {
                 self.last_frame = c.time;
                 let mut img = overlay(&seen.frame, &seen.mask);
-                draw_decision(&mut img, seen.result.decision, self.columns, [255, 230, 0]);
+                let decision = c.decision.unwrap_or(seen.result.decision);
+                draw_decision(&mut img, decision, self.columns, [255, 230, 0]);
+                if let Some(a) = pilot.avoidance() {
+                    img = a.beside(&img);
+                }
                 self.frames.push((c.time, img));
             }
         }
@@ -123,7 +129,7 @@ impl Printer {
 
 impl Observer for Printer {
     fn command(&mut self, command: &TickRecord, pilot: &Pilot) {
-        self.on_command(command, pilot.battery(), pilot.motion().altitude);
+        self.on_command(command, pilot);
     }
     fn seen(&mut self, seen: &Seen) {
         self.on_seen(seen);

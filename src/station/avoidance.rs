@@ -5,6 +5,7 @@
 //! (docs/SPEC.md, "Avoidance").
 
 use super::steer::{Motion, SteerParams, Steering, Stick};
+use crate::avoid::picture::{beside, draw_map};
 use crate::avoid::{DeadReckoning, EvidenceGrid, Plan, Planner, PlannerParams, Reading, Scan};
 use crate::camera::FRONT;
 use crate::nav::Decision;
@@ -12,6 +13,10 @@ use crate::nav::Decision;
 /// Speed margin over the plan's at which the drone hovers to brake
 /// (the hover brake is the strongest), m/s.
 const BRAKE_OVER: f64 = 0.25;
+
+/// The nearest visible floor before any scan, metres (the front camera's
+/// at 0.8 m).
+const NEAR: f64 = 1.9;
 
 /// The planner's steering state.
 #[derive(Clone, Debug)]
@@ -77,9 +82,30 @@ impl Avoidance {
         self.scan = Some(scan);
     }
 
-    /// The newest scan, plan and map, for the view and the report.
-    pub fn seen(&self) -> (Option<&Scan>, Option<Plan>, &EvidenceGrid) {
-        (self.scan.as_ref(), self.plan, &self.map)
+    /// The newest plan.
+    pub fn plan(&self) -> Option<Plan> {
+        self.plan
+    }
+
+    /// The map around the drone with the newest scan and the planner's
+    /// heading, `side` pixels square (None before any navdata).
+    pub fn picture(&self, side: u32) -> Option<image::RgbImage> {
+        let pose = self.odometry.pose()?;
+        Some(draw_map(
+            &self.map,
+            self.scan.as_ref(),
+            self.plan,
+            &pose,
+            side,
+        ))
+    }
+
+    /// `frame` with the map picture beside it, as tall as the frame.
+    pub fn beside(&self, frame: &image::RgbImage) -> image::RgbImage {
+        match self.picture(frame.height()) {
+            Some(map) => beside(frame, &map),
+            None => frame.clone(),
+        }
     }
 
     /// The steering of one tick at `now` (None before any navdata).
@@ -95,7 +121,12 @@ impl Avoidance {
         self.last_tick = Some(now);
         self.map.decay(now);
         self.planner.visits.add(pose.position, dt);
-        let plan = self.planner.plan(&self.map, &pose);
+        let near = self.scan.as_ref().map_or(NEAR, |s| {
+            let mut near: Vec<f64> = s.rays.iter().map(|r| r.near).collect();
+            near.sort_by(f64::total_cmp);
+            near.get(near.len() / 2).copied().unwrap_or(NEAR)
+        });
+        let plan = self.planner.plan(&self.map, &pose, near.min(4.0));
         self.plan = Some(plan);
         let decision = decision_of(&plan, pose.heading_deg, columns);
         let forward = motion.velocity[0];

@@ -79,6 +79,7 @@ pub struct ViewObserver {
     shared: Shared,
     columns: u32,
     recent: VecDeque<Instant>,
+    fresh: Option<RgbImage>,
 }
 
 impl LiveView {
@@ -118,6 +119,7 @@ impl LiveView {
             shared: self.shared.clone(),
             columns: 3,
             recent: VecDeque::new(),
+            fresh: None,
         }
     }
 
@@ -167,9 +169,18 @@ impl Observer for ViewObserver {
         };
         let stats = pilot.stats();
         self.forget(Instant::now());
+        // The newest overlay gets the planner's map beside it.
+        let composed = self
+            .fresh
+            .take()
+            .zip(pilot.avoidance())
+            .map(|(img, a)| Arc::new(a.beside(&img)));
         let Ok(mut l) = self.shared.lock() else {
             return;
         };
+        if let Some(img) = composed {
+            l.image = Some(img);
+        }
         let s = &mut l.state;
         s.time = c.time;
         s.phase = c.phase.to_string();
@@ -189,6 +200,7 @@ impl Observer for ViewObserver {
         let mut img = overlay(&seen.frame, &seen.mask);
         mark(&mut img, seen.result.decision, self.columns);
         let name = decision_name(Some(seen.result.decision), self.columns);
+        self.fresh = Some(img.clone());
         let Ok(mut l) = self.shared.lock() else {
             return;
         };
