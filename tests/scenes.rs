@@ -273,3 +273,39 @@ fn loader_errors_name_the_file() {
     let e = Room::load(&room).unwrap_err().to_string();
     assert!(e.contains("room.toml") && e.contains("size"), "{e}");
 }
+
+#[test]
+fn the_scan_ranges_a_rendered_wall_within_a_tenth_level_and_tilted() {
+    // The far wall 3.5 m ahead of a camera 0.8 m up; the renderer's label
+    // (the floor as a perfect mask) through the station's scan.
+    use groundseg::avoid::{FloorProfile, Scan};
+    let mut room = empty_room();
+    room.size = [6.0, 4.5, 3.0];
+    let world = World::new(&room);
+    let size = (320u32, 180u32);
+    for (pitch, roll) in [(0.0, 0.0), (-0.1, 0.0), (-0.21, 0.0), (0.08, 0.0), (-0.1, 0.1)] {
+        let pose = Pose {
+            x: 3.0,
+            y: 1.0,
+            height: 0.8,
+            yaw_deg: 0.0,
+            attitude: Attitude { pitch, roll },
+        };
+        let r = render(&room, &world, &pose, size, (160, 120), 1, 1);
+        let floor: Vec<u8> = r.label.iter().map(|&v| if v == 255 { 255 } else { 0 }).collect();
+        let nav = groundseg::nav::navigate(&floor, size.0, size.1, &Default::default());
+        let profile = FloorProfile::of_region(&nav.region_mask, size.0, size.1);
+        let scan = Scan::of(&profile, &FRONT, pose.attitude, pose.height);
+        for ray in scan.rays.iter().filter(|r| r.bearing.abs() < 0.3) {
+            // The wall is the line forward = 3.5 m: at bearing b it is 3.5 / cos b away.
+            let want = 3.5 / ray.bearing.cos();
+            assert!(!ray.open, "pitch {pitch} roll {roll}: {ray:?}");
+            assert!(
+                (ray.range - want).abs() <= 0.1 * want,
+                "pitch {pitch} roll {roll}: {:.2} m at {:.2} rad, the wall at {want:.2} m",
+                ray.range,
+                ray.bearing
+            );
+        }
+    }
+}

@@ -199,6 +199,13 @@ impl EvidenceGrid {
         }
     }
 
+    /// Makes world point `p`'s cell an obstacle with the most evidence
+    /// (a bump the camera did not see).
+    pub fn mark_obstacle(&mut self, p: [f64; 2]) {
+        let k = self.grid.cell_of(p);
+        self.grid.update(k, |_| OCCUPIED_MAX);
+    }
+
     /// Whether world point `p` holds an obstacle.
     pub fn occupied(&self, p: [f64; 2]) -> bool {
         self.grid.get(self.grid.cell_of(p)) >= OCCUPIED_AT
@@ -294,6 +301,24 @@ mod tests {
         // ... and gone after the decay has run its course.
         g.decay(9.0);
         assert!(!g.occupied([0.0, 2.02]));
+    }
+
+    #[test]
+    fn an_obstacle_is_kept_through_a_90_degree_turn() {
+        let mut g = EvidenceGrid::new();
+        g.decay(0.0);
+        for k in 0..4 {
+            g.insert(&scan(2.0, false), &pose(0.0, 0.0, 0.0));
+            g.decay(k as f64 * 0.1);
+        }
+        // Turning right over 1.5 s, seeing open floor all the way round.
+        for k in 0..=15 {
+            let t = 0.4 + k as f64 * 0.1;
+            g.insert(&scan(4.0, true), &pose(0.0, 0.0, 6.0 * k as f64));
+            g.decay(t);
+        }
+        assert!(g.occupied([0.0, 2.02]), "the obstacle north is still there");
+        assert!(!g.occupied([4.0, 0.0]) && g.grid.get(g.grid.cell_of([3.0, 0.0])) < 0);
     }
 
     #[test]

@@ -82,6 +82,22 @@ impl Avoidance {
         self.scan = Some(scan);
     }
 
+    /// The drone pushed forward without moving: something it did not see
+    /// is right ahead. Its hull's width 0.3 to 0.6 m ahead becomes obstacle
+    /// in the map, so the planner turns away from it after the escape.
+    pub fn bumped(&mut self) {
+        let Some(pose) = self.odometry.pose() else {
+            return;
+        };
+        for f in 0..=6 {
+            for r in -7..=7 {
+                let p = pose.to_world(0.3 + 0.05 * f as f64, 0.05 * r as f64);
+                self.map.mark_obstacle(p);
+            }
+        }
+        self.planner.reset();
+    }
+
     /// The newest plan.
     pub fn plan(&self) -> Option<Plan> {
         self.plan

@@ -485,6 +485,9 @@ impl Pilot {
             self.pushing_since = None;
             self.escape_until = Some(now + self.params.escape);
             self.steering.reset();
+            if let Some(a) = self.avoidance.as_mut() {
+                a.bumped();
+            }
             self.stats.escapes += 1;
         }
     }
