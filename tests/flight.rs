@@ -19,10 +19,13 @@ use groundseg::scene::geometry::World;
 use groundseg::scene::path::Pose;
 use groundseg::scene::room::Room;
 use groundseg::station::net::Quiet;
+use groundseg::station::record::mcap::McapRecorder;
 use groundseg::station::vision::Vision;
 use groundseg::station::{FlightPhase, FrameUse, FrontResult, Pilot, PilotParams, PlannerKind};
 use groundseg::{BackendChoice, Engine, Method, Params};
 use std::net::{IpAddr, Ipv4Addr};
+use std::path::Path;
+use std::process::Command;
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
@@ -730,4 +733,59 @@ fn the_vfh_planner_flies_the_demo_room_further_and_faster_than_the_columns_rule(
     assert!(vfh.distance > 10.0, "{vfh:?}");
     let per = |s: &groundseg::flight::log::Summary| s.distance / (s.collisions.max(1) as f64);
     assert!(per(&vfh) > per(&columns) && vfh.distance > columns.distance);
+}
+
+/// Whether Python has Foxglove's mcap reader; under CI=true its absence fails.
+fn mcap_reader() -> bool {
+    let ok = Command::new("python3")
+        .args(["-c", "import mcap.reader"])
+        .status()
+        .is_ok_and(|s| s.success());
+    if !ok {
+        let msg = "Python's mcap package (Foxglove's reader) is missing: pip install mcap";
+        if std::env::var("CI").as_deref() == Ok("true") {
+            panic!("{msg}");
+        }
+        println!("SKIPPED: {msg}");
+        eprintln!("SKIPPED: {msg}");
+    }
+    ok
+}
+
+#[test]
+fn an_mcap_recording_reads_in_the_official_mcap_reader() {
+    if !mcap_reader() {
+        return;
+    }
+    let dir = std::env::temp_dir().join(format!("groundseg-mcap-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("flight.mcap");
+    let mut writer = McapRecorder::create(&path).unwrap();
+    let spec = demo_spec(Faults::default(), 6.0);
+    let stop = Arc::new(AtomicBool::new(false));
+    let (log, _) = demo(&spec, cpu("ulrich"), stop, &mut writer).unwrap();
+    writer.finish().unwrap();
+    let out = Command::new("python3")
+        .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("tools/mcap-check.py"))
+        .arg(&path)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    println!("{report}");
+    let count = |k: &str| report["counts"][k].as_u64().unwrap_or(0);
+    assert!(report["library"].as_str().unwrap().starts_with("groundseg"));
+    assert_eq!(report["problems"], serde_json::json!([]));
+    assert!(count("/camera foxglove.CompressedImage") >= 10, "{report}");
+    assert!(count("/scan foxglove.LaserScan") >= 10, "{report}");
+    assert!(
+        count("/pose foxglove.PoseInFrame") as f64 >= log.summary.flight_time * 20.0,
+        "{report}"
+    );
+    assert!(count("/map foxglove.CompressedImage") >= 3, "{report}");
+    std::fs::remove_dir_all(&dir).unwrap();
 }

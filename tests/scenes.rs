@@ -283,7 +283,13 @@ fn the_scan_ranges_a_rendered_wall_within_a_tenth_level_and_tilted() {
     room.size = [6.0, 4.5, 3.0];
     let world = World::new(&room);
     let size = (320u32, 180u32);
-    for (pitch, roll) in [(0.0, 0.0), (-0.1, 0.0), (-0.21, 0.0), (0.08, 0.0), (-0.1, 0.1)] {
+    for (pitch, roll) in [
+        (0.0, 0.0),
+        (-0.1, 0.0),
+        (-0.21, 0.0),
+        (0.08, 0.0),
+        (-0.1, 0.1),
+    ] {
         let pose = Pose {
             x: 3.0,
             y: 1.0,
@@ -292,7 +298,11 @@ fn the_scan_ranges_a_rendered_wall_within_a_tenth_level_and_tilted() {
             attitude: Attitude { pitch, roll },
         };
         let r = render(&room, &world, &pose, size, (160, 120), 1, 1);
-        let floor: Vec<u8> = r.label.iter().map(|&v| if v == 255 { 255 } else { 0 }).collect();
+        let floor: Vec<u8> = r
+            .label
+            .iter()
+            .map(|&v| if v == 255 { 255 } else { 0 })
+            .collect();
         let nav = groundseg::nav::navigate(&floor, size.0, size.1, &Default::default());
         let profile = FloorProfile::of_region(&nav.region_mask, size.0, size.1);
         let scan = Scan::of(&profile, &FRONT, pose.attitude, pose.height);

@@ -4,6 +4,7 @@
 
 use crate::error::{Error, Result};
 use crate::station::net::{Both, Observer, Quiet};
+use crate::station::record::mcap::McapRecorder;
 use crate::station::record::{Header, Recorder};
 use crate::station::view::{LiveView, ViewObserver};
 use std::net::SocketAddr;
@@ -13,6 +14,7 @@ use std::path::{Path, PathBuf};
 pub struct Observers {
     view: Option<(LiveView, ViewObserver)>,
     recorder: Option<(Recorder, PathBuf)>,
+    mcap: Option<(McapRecorder, PathBuf)>,
 }
 
 impl Observers {
@@ -31,6 +33,7 @@ impl Observers {
         Ok(Observers {
             view,
             recorder: None,
+            mcap: None,
         })
     }
 
@@ -47,14 +50,22 @@ impl Observers {
         Ok(())
     }
 
+    /// Writes the flight as MCAP into `path`, when given.
+    pub fn record_mcap(&mut self, path: Option<&Path>) -> Result<()> {
+        if let Some(p) = path {
+            self.mcap = Some((McapRecorder::create(p)?, p.to_path_buf()));
+        }
+        Ok(())
+    }
+
     /// Runs `fly` with an observer that tells `printer`, then the live
-    /// view, then the recorder.
+    /// view, then the recorder, then the MCAP writer.
     pub fn run<T>(
         &mut self,
         printer: &mut dyn Observer,
         fly: impl FnOnce(&mut dyn Observer) -> Result<T>,
     ) -> Result<T> {
-        let (mut no_view, mut no_recorder) = (Quiet, Quiet);
+        let (mut no_view, mut no_recorder, mut no_mcap) = (Quiet, Quiet, Quiet);
         let view: &mut dyn Observer = match self.view.as_mut() {
             Some((_, o)) => o,
             None => &mut no_view,
@@ -63,7 +74,12 @@ impl Observers {
             Some((r, _)) => r,
             None => &mut no_recorder,
         };
-        let mut rest = Both(view, recorder);
+        let mcap: &mut dyn Observer = match self.mcap.as_mut() {
+            Some((m, _)) => m,
+            None => &mut no_mcap,
+        };
+        let mut files = Both(recorder, mcap);
+        let mut rest = Both(view, &mut files);
         fly(&mut Both(printer, &mut rest))
     }
 
@@ -71,6 +87,10 @@ impl Observers {
     /// was made.
     pub fn finish(self) -> Result<Option<PathBuf>> {
         drop(self.view);
+        if let Some((m, path)) = self.mcap {
+            m.finish()?;
+            println!("mcap: {} (open it in Foxglove Studio)", path.display());
+        }
         match self.recorder {
             Some((r, path)) => {
                 r.finish()?;

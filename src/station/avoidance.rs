@@ -24,7 +24,7 @@ pub struct Avoidance {
     odometry: DeadReckoning,
     map: EvidenceGrid,
     planner: Planner,
-    scan: Option<Scan>,
+    scan: Option<(Scan, f64)>,
     plan: Option<Plan>,
     last_tick: Option<f64>,
 }
@@ -79,7 +79,7 @@ impl Avoidance {
         };
         let scan = Scan::of(profile, &FRONT, pose.attitude, pose.altitude.max(0.05));
         self.map.insert(&scan, &pose);
-        self.scan = Some(scan);
+        self.scan = Some((scan, captured));
     }
 
     /// The drone pushed forward without moving: something it did not see
@@ -98,6 +98,16 @@ impl Avoidance {
         self.planner.reset();
     }
 
+    /// The newest dead-reckoned pose.
+    pub fn pose(&self) -> Option<crate::avoid::OdoPose> {
+        self.odometry.pose()
+    }
+
+    /// The newest scan and its frame's capture time.
+    pub fn scan_at(&self) -> Option<(&Scan, f64)> {
+        self.scan.as_ref().map(|(s, t)| (s, *t))
+    }
+
     /// The newest plan.
     pub fn plan(&self) -> Option<Plan> {
         self.plan
@@ -107,13 +117,8 @@ impl Avoidance {
     /// heading, `side` pixels square (None before any navdata).
     pub fn picture(&self, side: u32) -> Option<image::RgbImage> {
         let pose = self.odometry.pose()?;
-        Some(draw_map(
-            &self.map,
-            self.scan.as_ref(),
-            self.plan,
-            &pose,
-            side,
-        ))
+        let scan = self.scan.as_ref().map(|(s, _)| s);
+        Some(draw_map(&self.map, scan, self.plan, &pose, side))
     }
 
     /// `frame` with the map picture beside it, as tall as the frame.
@@ -137,7 +142,7 @@ impl Avoidance {
         self.last_tick = Some(now);
         self.map.decay(now);
         self.planner.visits.add(pose.position, dt);
-        let near = self.scan.as_ref().map_or(NEAR, |s| {
+        let near = self.scan.as_ref().map_or(NEAR, |(s, _)| {
             let mut near: Vec<f64> = s.rays.iter().map(|r| r.near).collect();
             near.sort_by(f64::total_cmp);
             near.get(near.len() / 2).copied().unwrap_or(NEAR)

@@ -29,6 +29,7 @@ use std::collections::HashMap;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
+pub mod mcap;
 mod setup;
 pub use setup::{Header, ReplaySetup};
 

@@ -245,6 +245,10 @@ pub struct LiveArgs {
     /// Record the flight (navdata, video, AT sent, results, ticks) into FILE, for `groundseg replay`.
     #[arg(long)]
     pub record: Option<PathBuf>,
+    /// Write the flight as MCAP into FILE (camera, scan, map, pose with
+    /// Foxglove's schemas), to open in Foxglove Studio.
+    #[arg(long)]
+    pub mcap: Option<PathBuf>,
 }
 
 /// A report folder that is staged and swapped in whole.

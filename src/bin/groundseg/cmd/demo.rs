@@ -54,6 +54,9 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let mut inputs: Vec<&std::path::Path> = a.room.room.iter().map(|p| p.as_path()).collect();
     inputs.extend(a.pilot.pilot.pilot.as_deref());
     inputs.extend(a.engine.inputs());
+    if let Some(m) = &a.live.mcap {
+        groundseg::station::record::mcap::check_output(m, &inputs)?;
+    }
     let report = stage_report(&a.out, a.force.force, &inputs, a.live.record.as_deref())?;
     let mut spec = DemoSpec::from_source(&room_source(&a.room), a.seconds, a.size.pair())?;
     spec.pilot = a.pilot.params()?;

@@ -29,11 +29,14 @@ pub struct Args {
 
 /// Runs `fly`.
 pub fn run(a: Args) -> anyhow::Result<()> {
+    let mut inputs: Vec<&std::path::Path> =
+        a.pilot.pilot.pilot.iter().map(|p| p.as_path()).collect();
+    inputs.extend(a.engine.inputs());
     if let Some(rec) = &a.live.record {
-        let mut inputs: Vec<&std::path::Path> =
-            a.pilot.pilot.pilot.iter().map(|p| p.as_path()).collect();
-        inputs.extend(a.engine.inputs());
         groundseg::station::record::check_output(rec, &inputs)?;
+    }
+    if let Some(m) = &a.live.mcap {
+        groundseg::station::record::mcap::check_output(m, &inputs)?;
     }
     let params = a.pilot.params()?;
     let vision = vision(&a.engine, a.pilot.method)?;

@@ -62,6 +62,7 @@ pub fn observed<T>(
         println!("live view: {url}");
     }
     observers.record(live.record.as_deref(), &header)?;
+    observers.record_mcap(live.mcap.as_deref())?;
     let flown = observers.run(printer, f);
     if let Some(p) = observers.finish()? {
         println!(
