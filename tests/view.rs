@@ -136,7 +136,8 @@ fn the_live_view_shows_the_flight_in_headless_chromium() {
     assert!(get(addr, "/nothing-here").0.contains("404"));
     let (status, png) = get(addr, "/frame.png");
     assert!(status.contains("200"), "{status}");
-    assert_eq!(image::load_from_memory(&png).unwrap().width(), 160);
+    // The 160x90 overlay with the planner's 90x90 map beside it.
+    assert_eq!(image::load_from_memory(&png).unwrap().width(), 250);
 
     // The page in chromium.
     let url = format!("http://{addr}/");
@@ -146,7 +147,7 @@ fn the_live_view_shows_the_flight_in_headless_chromium() {
         ["left", "ahead", "right", "stop"].contains(&decision),
         "decision {decision:?} in\n{dom}"
     );
-    assert!(dom.contains("data-frame=\"160\""), "no frame shown:\n{dom}");
+    assert!(dom.contains("data-frame=\"250\""), "no frame shown:\n{dom}");
     assert!(!text_of(&dom, "phase").is_empty() && text_of(&dom, "phase") != "-");
     assert!(
         text_of(&dom, "command").starts_with("pitch")

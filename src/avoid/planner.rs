@@ -20,6 +20,10 @@ pub const SECTORS: usize = 72;
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PlannerParams {
+    /// Flight height, metres (over `steer.height` while this planner
+    /// flies): under desk and table tops (0.72 m and up), over seats and
+    /// low clutter, with the near floor 1.4 m ahead in view.
+    pub height: f64,
     /// The drone's radius for clearance, metres: its half-diagonal
     /// (0.37 m for the 517 mm hull) plus a margin.
     pub radius: f64,
@@ -60,6 +64,7 @@ pub struct PlannerParams {
 impl Default for PlannerParams {
     fn default() -> Self {
         PlannerParams {
+            height: 0.6,
             radius: 0.5,
             max_speed: 0.8,
             go: 1.0,
@@ -90,6 +95,7 @@ impl PlannerParams {
                 Err(format!("planner.{name} = {v}: {lo}..{hi}"))
             }
         };
+        within("height", self.height, 0.3, 2.5)?;
         within("radius", self.radius, 0.2, 2.0)?;
         within("max_speed", self.max_speed, 0.05, 3.0)?;
         within("go", self.go, 0.2, 6.0)?;

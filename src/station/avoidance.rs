@@ -4,7 +4,7 @@
 //! each tick the planner's heading and speed become a stick
 //! (docs/SPEC.md, "Avoidance").
 
-use super::steer::{Motion, SteerParams, Steering, Stick};
+use super::steer::{Motion, Steering, Stick};
 use crate::avoid::picture::{beside, draw_map};
 use crate::avoid::{DeadReckoning, EvidenceGrid, Plan, Planner, PlannerParams, Reading, Scan};
 use crate::camera::FRONT;
@@ -130,13 +130,8 @@ impl Avoidance {
     }
 
     /// The steering of one tick at `now` (None before any navdata).
-    pub fn tick(
-        &mut self,
-        now: f64,
-        motion: &Motion,
-        steer: &SteerParams,
-        columns: u32,
-    ) -> Option<Steer> {
+    pub fn tick(&mut self, now: f64, motion: &Motion, steering: &Steering) -> Option<Steer> {
+        let columns = steering.columns();
         let pose = self.odometry.pose()?;
         let dt = self.last_tick.map_or(0.0, |t| (now - t).clamp(0.0, 0.2));
         self.last_tick = Some(now);
@@ -159,9 +154,9 @@ impl Avoidance {
         }
         let p = &self.planner.params;
         let pitch = plan.speed / p.speed_per_stick + p.speed_gain * (plan.speed - forward);
-        let gaz = Steering::new(steer.clone(), columns).gaz(motion);
+        let gaz = steering.gaz(motion);
         let stick = Stick {
-            roll: (-motion.velocity[1] * steer.brake).clamp(-0.3, 0.3) as f32,
+            roll: steering.damp_roll(motion),
             pitch: (-pitch).clamp(-0.6, 0.3) as f32,
             gaz,
             yaw: plan.yaw as f32,

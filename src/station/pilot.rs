@@ -309,8 +309,12 @@ impl Pilot {
     pub fn new(params: PilotParams, columns: u32, needs_bottom: bool) -> Pilot {
         let avoidance =
             (params.planner == PlannerKind::Vfh).then(|| Avoidance::new(params.vfh.clone()));
+        let mut steer = params.steer.clone();
+        if avoidance.is_some() {
+            steer.height = params.vfh.height;
+        }
         Pilot {
-            steering: Steering::new(params.steer.clone(), columns),
+            steering: Steering::new(steer, columns),
             params,
             needs_bottom,
             phase: FlightPhase::Connecting,
@@ -495,9 +499,8 @@ impl Pilot {
     /// The decision and stick of a tick flying on a fresh result (a
     /// stick of None hovers to brake).
     fn steer(&mut self, now: f64) -> (Decision, Option<Stick>) {
-        let columns = self.steering.columns();
         if let Some(a) = self.avoidance.as_mut() {
-            if let Some(s) = a.tick(now, &self.motion, &self.params.steer, columns) {
+            if let Some(s) = a.tick(now, &self.motion, &self.steering) {
                 return (s.decision, s.stick);
             }
         }
@@ -544,7 +547,7 @@ impl Pilot {
             }
             FlightPhase::TakingOff => {
                 reason = Some("taking off");
-                if self.airborne() && self.motion.altitude >= 0.5 * self.params.steer.height {
+                if self.airborne() && self.motion.altitude >= 0.5 * self.steering.height() {
                     self.last_refresh = now;
                     if self.needs_bottom && self.params.refresh.at_takeoff {
                         self.phase = FlightPhase::ToBottom(now);

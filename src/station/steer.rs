@@ -156,6 +156,16 @@ impl Steering {
         Some(best)
     }
 
+    /// The flight height it holds, metres.
+    pub fn height(&self) -> f64 {
+        self.params.height
+    }
+
+    /// The roll command that damps sideways drift.
+    pub fn damp_roll(&self, motion: &Motion) -> f32 {
+        clamp(-motion.velocity[1] * self.params.brake, 0.3)
+    }
+
     /// The climb command that holds the flight height.
     pub fn gaz(&self, motion: &Motion) -> f32 {
         clamp((self.params.height - motion.altitude) * 1.5, 0.5)

@@ -80,6 +80,7 @@ pub struct ViewObserver {
     columns: u32,
     recent: VecDeque<Instant>,
     fresh: Option<RgbImage>,
+    with_map: bool,
 }
 
 impl LiveView {
@@ -120,6 +121,7 @@ impl LiveView {
             columns: 3,
             recent: VecDeque::new(),
             fresh: None,
+            with_map: false,
         }
     }
 
@@ -170,6 +172,7 @@ impl Observer for ViewObserver {
         let stats = pilot.stats();
         self.forget(Instant::now());
         // The newest overlay gets the planner's map beside it.
+        self.with_map = pilot.avoidance().is_some();
         let composed = self
             .fresh
             .take()
@@ -200,11 +203,15 @@ impl Observer for ViewObserver {
         let mut img = overlay(&seen.frame, &seen.mask);
         mark(&mut img, seen.result.decision, self.columns);
         let name = decision_name(Some(seen.result.decision), self.columns);
-        self.fresh = Some(img.clone());
         let Ok(mut l) = self.shared.lock() else {
             return;
         };
-        l.image = Some(Arc::new(img));
+        if self.with_map {
+            // Shown with the map by the next tick's command.
+            self.fresh = Some(img);
+        } else {
+            l.image = Some(Arc::new(img));
+        }
         let s = &mut l.state;
         s.decision = Some(name);
         s.segmented += 1;
