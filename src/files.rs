@@ -198,6 +198,16 @@ pub fn resolve(path: &Path) -> PathBuf {
     }
 }
 
+/// Whether `path` is a regular file whose first bytes are `magic`.
+pub fn begins_with(path: &Path, magic: &[u8]) -> bool {
+    let mut head = vec![0u8; magic.len()];
+    path.is_file()
+        && std::fs::File::open(path)
+            .and_then(|mut f| std::io::Read::read_exact(&mut f, &mut head))
+            .is_ok()
+        && head == magic
+}
+
 /// Refuses an output that is one of the inputs, holds one (a folder output
 /// around an input) or lies inside an input folder. `field` names the
 /// output's option in the error.

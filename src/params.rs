@@ -8,6 +8,16 @@ use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
+/// `Ok` when `v` is finite and within `lo..=hi`, else the message
+/// "`name` = v: lo..hi" (for the validators of parameter files).
+pub fn check_range(name: &str, v: f64, lo: f64, hi: f64) -> std::result::Result<(), String> {
+    if v.is_finite() && (lo..=hi).contains(&v) {
+        Ok(())
+    } else {
+        Err(format!("{name} = {v}: {lo}..{hi}"))
+    }
+}
+
 /// Smallest and largest window side.
 pub const WINDOW_RANGE: (u32, u32) = (3, 31);
 /// Smallest and largest bin count.

@@ -11,6 +11,7 @@
 
 use super::grid::{EvidenceGrid, Rolling};
 use super::odometry::OdoPose;
+use crate::params::check_range;
 use serde::{Deserialize, Serialize};
 
 /// Directions of the histogram.
@@ -88,13 +89,8 @@ impl Default for PlannerParams {
 impl PlannerParams {
     /// Checks every field's range, naming the field.
     pub fn validate(&self) -> Result<(), String> {
-        let within = |name: &str, v: f64, lo: f64, hi: f64| {
-            if v.is_finite() && (lo..=hi).contains(&v) {
-                Ok(())
-            } else {
-                Err(format!("planner.{name} = {v}: {lo}..{hi}"))
-            }
-        };
+        let within =
+            |name: &str, v: f64, lo: f64, hi: f64| check_range(&format!("vfh.{name}"), v, lo, hi);
         within("height", self.height, 0.3, 2.5)?;
         within("radius", self.radius, 0.2, 2.0)?;
         within("max_speed", self.max_speed, 0.05, 3.0)?;

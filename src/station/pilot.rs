@@ -126,13 +126,7 @@ impl PilotParams {
     /// Checks every field's range, naming the field.
     pub fn validate(&self) -> Result<(), String> {
         let r = &self.refresh;
-        let within = |name: &str, v: f64, lo: f64, hi: f64| {
-            if v.is_finite() && v >= lo && v <= hi {
-                Ok(())
-            } else {
-                Err(format!("{name} = {v}: {lo}..{hi}"))
-            }
-        };
+        let within = crate::params::check_range;
         within("fresh", self.fresh, 0.03, 2.0)?;
         within("link_timeout", self.link_timeout, 0.3, 10.0)?;
         within("blocked_after", self.blocked_after, 0.0, 10.0)?;
@@ -659,10 +653,15 @@ mod tests {
         let p = PilotParams::parse("fresh = 0.5\n[refresh]\nframes = 4\n", path).unwrap();
         assert_eq!((p.fresh, p.refresh.frames), (0.5, 4));
         assert_eq!(p.steer, PilotParams::default().steer);
+        assert_eq!(p.planner, PlannerKind::Vfh, "the default planner");
+        let columns = PilotParams::parse("planner = \"columns\"\n", path).unwrap();
+        assert_eq!(columns.planner, PlannerKind::Columns);
         for (text, field) in [
             ("fresh = 9.0", "fresh"),
             ("frsh = 1", "frsh"),
             ("[refresh]\nframes = 0", "refresh.frames"),
+            ("[vfh]\nradius = 9.0", "vfh.radius"),
+            ("planner = \"wander\"", "wander"),
         ] {
             let e = PilotParams::parse(text, path).unwrap_err();
             assert!(matches!(e, crate::error::Error::PilotFile { .. }), "{e:?}");

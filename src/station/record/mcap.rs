@@ -85,13 +85,7 @@ pub fn check_output(path: &Path, inputs: &[&Path]) -> Result<()> {
     if !path.exists() {
         return Ok(());
     }
-    let mut head = [0u8; 8];
-    let is_mcap = path.is_file()
-        && std::fs::File::open(path)
-            .and_then(|mut f| std::io::Read::read_exact(&mut f, &mut head))
-            .is_ok()
-        && head == *MAGIC;
-    if is_mcap {
+    if crate::files::begins_with(path, MAGIC) {
         Ok(())
     } else {
         Err(Error::param(
