@@ -20,7 +20,7 @@ def row(path):
     wall = r.get("wall_seconds", 0.0)
     speed = t["flight_time"] / wall if wall else 0.0
     return (
-        f"| {r.get('suite') or '-'} | {r['method']} | {t['rooms']} | {t['distance']:.1f} | {per} | {t['mean_speed']:.2f} "
+        f"| {r.get('suite') or '-'} | {r['method']} | {r.get('planner', 'columns')} | {t['rooms']} | {t['distance']:.1f} | {per} | {t['mean_speed']:.2f} "
         f"| {t['collisions']} | {t['collision_free_rooms']} | {t['median_room_distance']:.1f} "
         f"| {t['stopped_share'] * 100:.0f} % / {t['turning_share'] * 100:.0f} % | {t['near_misses']} "
         f"| {ms(t.get('capture_to_command_p50'))} | {lat * 1e3:.0f} | {kinds} | {causes} | {speed:.1f}x |"
@@ -28,9 +28,9 @@ def row(path):
 
 
 print(
-    "| suite | method | rooms | metres | metres per collision | mean speed (m/s) | collisions | rooms without | median room (m) "
+    "| suite | method | planner | rooms | metres | metres per collision | mean speed (m/s) | collisions | rooms without | median room (m) "
     "| stopped / turning | near misses | capture to command p50 (ms) | engine ms (median) | what was hit | why | speed (x real time) |"
 )
-print("|---|---|---:|---:|---:|---:|---:|---:|---:|---|---:|---:|---:|---|---|---:|")
+print("|---|---|---|---:|---:|---:|---:|---:|---:|---:|---|---:|---:|---:|---|---|---:|")
 for p in sys.argv[1:]:
     print(row(p))

@@ -337,6 +337,10 @@ pub struct SuiteResult {
     pub suite: Option<String>,
     /// The method's name, or `truth`.
     pub method: String,
+    /// The pilot's planner (`vfh` or `columns`; results from before the
+    /// choice flew `columns`).
+    #[serde(default = "columns")]
+    pub planner: String,
     /// Rooms in the whole set.
     pub set_rooms: u32,
     /// Seed of the set's first room.
@@ -363,6 +367,10 @@ pub struct SuiteResult {
     pub total: SuiteTotal,
     /// Seconds of wall clock the run took (a wall-clock field).
     pub wall_seconds: f64,
+}
+
+fn columns() -> String {
+    "columns".into()
 }
 
 /// What `run_suite` tells as it goes.
@@ -543,6 +551,7 @@ pub fn run_suite(
     Ok(SuiteResult {
         suite: spec.suite.clone(),
         method: spec.eyes.name().to_string(),
+        planner: spec.pilot.planner.name().to_string(),
         set_rooms: spec.rooms,
         first_seed: spec.first_seed,
         layouts: spec.layouts.iter().map(|l| l.name().to_string()).collect(),
@@ -602,8 +611,9 @@ impl SuiteResult {
             }
         };
         let mut md = format!(
-            "# sim: {}{}\n\n{} rooms of {} from seed {}, {} s each, {}x{}, engine latency median {:.0} ms, Wi-Fi link model {}{}.\n\n",
+            "# sim: {} with the {} planner{}\n\n{} rooms of {} from seed {}, {} s each, {}x{}, engine latency median {:.0} ms, Wi-Fi link model {}{}.\n\n",
             self.method,
+            self.planner,
             self.suite.as_ref().map_or(String::new(), |s| format!(" on the {s} suite")),
             t.rooms,
             self.set_rooms,

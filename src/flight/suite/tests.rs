@@ -180,6 +180,16 @@ fn parallel_equals_serial_and_merged_shards_equal_the_whole_set() {
     other.1.seconds = 6.0;
     let e = merge(&[parts[0].clone(), other]).unwrap_err().to_string();
     assert!(e.contains("another set"), "{e}");
+    // Shards flown by other planners are other flights; a sim.json from
+    // before the planner choice names none and flew the columns rule.
+    assert_eq!(serial.planner, "vfh");
+    let mut columns = parts[1].clone();
+    columns.1.planner = "columns".into();
+    assert!(merge(&[parts[0].clone(), columns]).is_err());
+    let mut old: serde_json::Value = serde_json::from_str(&serial.json().unwrap()).unwrap();
+    old.as_object_mut().unwrap().remove("planner");
+    let old: SuiteResult = serde_json::from_value(old).unwrap();
+    assert_eq!(old.planner, "columns");
     for d in [whole_dir, par_dir] {
         let _ = std::fs::remove_dir_all(d);
     }
