@@ -49,9 +49,9 @@ impl FloorProfile {
     /// The profile of `region` (255 floor; the bottom-connected region of
     /// a mask, as `nav::navigate` gives it), `width` x `height`. In each
     /// column the floor runs up from the bottom row over gaps of fewer
-    /// than `gap` rows (height / 40, at least 2); the bin's foot is the
-    /// 75th percentile of its columns' feet counted from the top, so one
-    /// column in four may reach further than the bin says, none nearer.
+    /// than `gap` rows (height / 40, at least 2); the bin's foot is its
+    /// nearest column's (the lowest in the image), so a table leg or a
+    /// lamp's pole a few columns wide is not averaged away.
     pub fn of_region(region: &[u8], width: u32, height: u32) -> FloorProfile {
         let (w, h) = (width as usize, height as usize);
         let gap = (h / 40).max(2);
@@ -90,8 +90,7 @@ impl FloorProfile {
                 bottoms += b as u32;
             }
             feet.sort_by(f32::total_cmp);
-            let k = (3 * (feet.len() - 1)).div_ceil(4);
-            foot[i] = feet[k];
+            foot[i] = feet[feet.len() - 1];
             share[i] = bottoms as f32 / feet.len() as f32;
         }
         FloorProfile {
@@ -135,9 +134,9 @@ mod tests {
     }
 
     #[test]
-    fn a_bin_reports_its_nearer_columns_not_its_furthest() {
-        // In a bin of 4 columns, one reaches row 10, three reach row 100.
-        let m = mask(192, 200, |x, y| y >= if x % 4 == 0 { 10 } else { 100 });
+    fn a_bin_reports_its_nearest_column() {
+        // In bins of 4 columns, three reach row 10, one (a leg) only row 100.
+        let m = mask(192, 200, |x, y| y >= if x % 4 == 0 { 100 } else { 10 });
         let p = FloorProfile::of_region(&m, 192, 200);
         assert!(p.foot.iter().all(|&f| f == 100.0), "{:?}", p.foot);
     }
