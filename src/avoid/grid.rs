@@ -143,11 +143,6 @@ impl EvidenceGrid {
         }
     }
 
-    /// Forgets everything (a new reference, a landing).
-    pub fn clear(&mut self) {
-        self.grid.map_all(|_| 0);
-    }
-
     /// Moves every cell one step towards unknown per `DECAY_EVERY` since
     /// the last step.
     pub fn decay(&mut self, now: f64) {

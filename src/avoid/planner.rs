@@ -416,6 +416,30 @@ mod tests {
     }
 
     #[test]
+    fn the_speed_falls_as_a_wall_ahead_comes_closer() {
+        let p = PlannerParams::default();
+        let mut speeds = Vec::new();
+        for d in [4.0, 2.5, 1.6, 1.2] {
+            let mut map = EvidenceGrid::new();
+            for _ in 0..3 {
+                map.insert(&scan(|_| (d, false)), &pose(0.0));
+            }
+            let plan = Planner::default().plan(&map, &pose(0.0), 0.5);
+            assert!(plan.clearance <= d - p.radius + 0.1, "{d}: {plan:?}");
+            assert!(
+                plan.speed <= p.safe_speed(plan.clearance) + 1e-9,
+                "{d}: {plan:?}"
+            );
+            speeds.push(plan.speed);
+        }
+        assert!(
+            speeds.windows(2).all(|w| w[1] <= w[0]) && speeds[3] < speeds[0],
+            "{speeds:?}"
+        );
+        assert_eq!(speeds[3], 0.0, "a wall 1.2 m ahead leaves no way forward");
+    }
+
+    #[test]
     fn nothing_free_stops_and_searches_and_a_kept_target_does_not_dither() {
         let mut map = EvidenceGrid::new();
         for _ in 0..3 {

@@ -51,11 +51,11 @@ impl Avoidance {
         }
     }
 
-    /// Forgets the map and the target (a new reference, a take-off).
-    pub fn reset(&mut self) {
-        self.map.clear();
+    /// Flying again after a pause (a refresh of the bottom reference):
+    /// the target is dropped, the map kept (the obstacles are where they
+    /// were, and dead reckoning ran on through the pause).
+    pub fn resume(&mut self) {
         self.planner.reset();
-        self.scan = None;
         self.plan = None;
     }
 

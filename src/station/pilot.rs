@@ -420,7 +420,7 @@ impl Pilot {
             self.stats.refreshes += 1;
             self.steering.reset();
             if let Some(a) = self.avoidance.as_mut() {
-                a.reset();
+                a.resume();
             }
             self.latest = None;
             self.low_streak = 0;
