@@ -241,16 +241,20 @@ impl Planner {
         self.searching = false;
     }
 
-    /// The clearance of every sector from `pose` (sector k points k·5
-    /// degrees clockwise from north).
-    pub fn histogram(&self, map: &EvidenceGrid, pose: &OdoPose) -> [f64; SECTORS] {
-        let obstacles = map.obstacles_near(pose.position, LOOK + self.params.radius);
+    /// The obstacle cells the histogram and the clearance ahead consider.
+    fn obstacles(&self, map: &EvidenceGrid, pose: &OdoPose) -> Vec<[f64; 2]> {
+        map.obstacles_near(pose.position, LOOK + self.params.radius)
+    }
+
+    /// The clearance of every sector from `pose` among `obstacles`
+    /// (sector k points k·5 degrees clockwise from north).
+    pub fn histogram(&self, obstacles: &[[f64; 2]], pose: &OdoPose) -> [f64; SECTORS] {
         std::array::from_fn(|k| {
             let a = (k as f64 * 360.0 / SECTORS as f64).to_radians();
             clearance(
                 pose.position,
                 [a.sin(), a.cos()],
-                &obstacles,
+                obstacles,
                 self.params.radius,
                 LOOK,
             )
@@ -263,7 +267,8 @@ impl Planner {
     /// there to 1.5 m further.
     pub fn plan(&mut self, map: &EvidenceGrid, pose: &OdoPose, near: f64) -> Plan {
         let p = self.params.clone();
-        let hist = self.histogram(map, pose);
+        let obstacles = self.obstacles(map, pose);
+        let hist = self.histogram(&obstacles, pose);
         let step = 360.0 / SECTORS as f64;
         let sector_of = |deg: f64| ((deg.rem_euclid(360.0) / step).round() as usize) % SECTORS;
         let cost = |deg: f64, target: Option<f64>| {
@@ -284,15 +289,13 @@ impl Planner {
             .min_by(|a, b| a.1.total_cmp(&b.1));
         self.target = match (self.target, best) {
             (_, None) => None,
-            (Some(t), Some((d, c))) if candidate(t) && cost(t, Some(t)) <= c + p.hysteresis => {
-                let _ = d;
+            (Some(t), Some((_, c))) if candidate(t) && cost(t, Some(t)) <= c + p.hysteresis => {
                 Some(t)
             }
             (_, Some((d, _))) => Some(d),
         };
         let ahead = {
             let a = pose.heading_deg.to_radians();
-            let obstacles = map.obstacles_near(pose.position, LOOK + p.radius);
             clearance(
                 pose.position,
                 [a.sin(), a.cos()],

@@ -82,16 +82,14 @@ impl FloorProfile {
             if w == 0 || h == 0 {
                 break;
             }
-            let mut feet: Vec<f32> = Vec::with_capacity(e - s);
-            let mut bottoms = 0;
+            let (mut nearest, mut bottoms) = (0f32, 0u32);
             for x in s..e {
                 let (f, b) = column_foot(x);
-                feet.push(f);
+                nearest = nearest.max(f);
                 bottoms += b as u32;
             }
-            feet.sort_by(f32::total_cmp);
-            foot[i] = feet[feet.len() - 1];
-            share[i] = bottoms as f32 / feet.len() as f32;
+            foot[i] = nearest;
+            share[i] = bottoms as f32 / (e - s) as f32;
         }
         FloorProfile {
             size: (width, height),
