@@ -29,7 +29,7 @@ use std::process::Command;
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
-fn demo_room() -> Room {
+pub fn demo_room() -> Room {
     toml::from_str(include_str!("../fixtures/flight/demo-room.toml")).unwrap()
 }
 

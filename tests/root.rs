@@ -12,6 +12,7 @@ mod fixtures;
 mod flight;
 mod learned;
 mod recipes;
+mod reliability;
 mod rooms;
 mod scenes;
 mod session;

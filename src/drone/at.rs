@@ -371,7 +371,27 @@ fn decode_one(text: &str) -> Result<(u32, AtCommand), String> {
             ))
         }
     };
-    let float = |s: &str| int(s).map(arg_float);
+    // A stick value: finite and in -1..=1, as the encoder requires; a NaN
+    // or an out-of-range value refuses the whole command (it is counted,
+    // not obeyed).
+    let stick = |field: &str, s: &str| {
+        let v = arg_float(int(s)?);
+        if v.is_finite() && (-1.0..=1.0).contains(&v) {
+            Ok(v)
+        } else {
+            Err(format!(
+                "AT*{name}: {field} = {v} is not a finite value in -1..=1"
+            ))
+        }
+    };
+    let finite = |field: &str, s: &str| {
+        let v = arg_float(int(s)?);
+        if v.is_finite() {
+            Ok(v)
+        } else {
+            Err(format!("AT*{name}: {field} = {v} is not finite"))
+        }
+    };
     let cmd = match name {
         "REF" => {
             want(1)?;
@@ -385,22 +405,22 @@ fn decode_one(text: &str) -> Result<(u32, AtCommand), String> {
             want(5)?;
             AtCommand::Pcmd {
                 flags: int(a[1])?,
-                roll: float(a[2])?,
-                pitch: float(a[3])?,
-                gaz: float(a[4])?,
-                yaw: float(a[5])?,
+                roll: stick("roll", a[2])?,
+                pitch: stick("pitch", a[3])?,
+                gaz: stick("gaz", a[4])?,
+                yaw: stick("yaw", a[5])?,
             }
         }
         "PCMD_MAG" => {
             want(7)?;
             AtCommand::PcmdMag {
                 flags: int(a[1])?,
-                roll: float(a[2])?,
-                pitch: float(a[3])?,
-                gaz: float(a[4])?,
-                yaw: float(a[5])?,
-                psi: float(a[6])?,
-                psi_accuracy: float(a[7])?,
+                roll: stick("roll", a[2])?,
+                pitch: stick("pitch", a[3])?,
+                gaz: stick("gaz", a[4])?,
+                yaw: stick("yaw", a[5])?,
+                psi: stick("psi", a[6])?,
+                psi_accuracy: finite("psi_accuracy", a[7])?,
             }
         }
         "FTRIM" => {
@@ -556,6 +576,43 @@ mod tests {
             matches!(&d.errors[1], AtError::Bad { offset: 43, .. }),
             "{:?}",
             d.errors
+        );
+    }
+
+    #[test]
+    fn a_stick_value_that_is_nan_or_out_of_range_refuses_its_command() {
+        // 2143289344 is a quiet NaN's bits, 2147483647 another NaN,
+        // 1065353216 is 1.0, 1073741824 is 2.0, -1082130432 is -1.0.
+        let d = decode(
+            b"AT*PCMD=1,1,2143289344,0,0,0\rAT*PCMD=2,1,0,2147483647,0,0\r\
+              AT*PCMD=3,1,0,0,1073741824,0\rAT*PCMD=4,1,1065353216,-1082130432,0,0\r\
+              AT*PCMD_MAG=5,1,0,0,0,0,2143289344,0\r",
+        );
+        assert_eq!(
+            d.commands,
+            vec![(
+                4,
+                AtCommand::Pcmd {
+                    flags: 1,
+                    roll: 1.0,
+                    pitch: -1.0,
+                    gaz: 0.0,
+                    yaw: 0.0
+                }
+            )]
+        );
+        assert_eq!(d.errors.len(), 4, "{:?}", d.errors);
+        let text = d.errors[0].to_string();
+        assert!(text.contains("AT*PCMD: roll = NaN"), "{text}");
+        assert!(
+            d.errors[2].to_string().contains("gaz = 2"),
+            "{}",
+            d.errors[2]
+        );
+        assert!(
+            d.errors[3].to_string().contains("psi = NaN"),
+            "{}",
+            d.errors[3]
         );
     }
 

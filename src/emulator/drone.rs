@@ -97,6 +97,22 @@ impl EmulatorConfig {
     }
 }
 
+/// Commands the emulator's log keeps at least (it holds up to twice as
+/// many, then forgets the oldest half): a client sending 64 KB datagrams
+/// as fast as it can once took an unbounded log to 3.5 GB.
+pub const LOG_KEPT: usize = 8192;
+
+/// Counts of the commands received.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct CommandCounts {
+    /// Every command decoded.
+    pub received: u64,
+    /// Those obeyed (not out of order).
+    pub obeyed: u64,
+    /// Those obeyed that move the drone forward.
+    pub forward_obeyed: u64,
+}
+
 /// One command as received, for the log.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Received {
@@ -165,6 +181,7 @@ pub struct Emulator {
     navdata_sequence: u32,
     ticks: u64,
     log: Vec<Received>,
+    counts: CommandCounts,
     configs: Vec<(String, String)>,
     link: Option<VideoLinkState>,
     sensors: Option<SensorState>,
@@ -203,6 +220,7 @@ impl Emulator {
             navdata_sequence: 0,
             ticks: 0,
             log: Vec::new(),
+            counts: CommandCounts::default(),
             configs: Vec::new(),
             link: config
                 .link
@@ -241,9 +259,16 @@ impl Emulator {
         self.camera
     }
 
-    /// Every command received, in order.
+    /// The newest commands received, in order: at least the last
+    /// [`LOG_KEPT`] (all of them while fewer have come). The counts of
+    /// every command are in [`Emulator::counts`].
     pub fn log(&self) -> &[Received] {
         &self.log
+    }
+
+    /// Counts of every command received since the start.
+    pub fn counts(&self) -> CommandCounts {
+        self.counts
     }
 
     /// Frames captured by the front and the bottom camera.
@@ -273,12 +298,20 @@ impl Emulator {
                 self.newest_sequence = Some(sequence);
                 self.obey(&command);
             }
-            self.log.push(Received {
+            let received = Received {
                 time: self.time(),
                 sequence,
                 command,
                 obeyed,
-            });
+            };
+            self.counts.received += 1;
+            self.counts.obeyed += obeyed as u64;
+            self.counts.forward_obeyed += (obeyed && received.forward()) as u64;
+            if self.log.len() >= 2 * LOG_KEPT {
+                // Memory is bounded by design: the oldest half goes.
+                self.log.drain(..LOG_KEPT);
+            }
+            self.log.push(received);
         }
     }
 

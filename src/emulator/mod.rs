@@ -6,5 +6,7 @@ pub mod link;
 pub mod model;
 pub mod net;
 
-pub use drone::{Camera, Emulator, EmulatorConfig, Received, SentFrame, TickOutput};
+pub use drone::{
+    Camera, CommandCounts, Emulator, EmulatorConfig, Received, SentFrame, TickOutput, LOG_KEPT,
+};
 pub use model::{Collision, Control, ModelParams, Phase, Quadrotor};

@@ -238,11 +238,7 @@ impl FlightLog {
         let mut from_capture = self.capture_latencies.clone();
         from_capture.sort_by(f64::total_cmp);
         let (stopped, turning) = self.still_shares(tick);
-        let forward_commands = emulator
-            .log()
-            .iter()
-            .filter(|r| r.obeyed && r.forward())
-            .count() as u64;
+        let forward_commands = emulator.counts().forward_obeyed;
         self.summary = Summary {
             flight_time: airborne,
             distance: q.distance,

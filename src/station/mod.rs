@@ -19,7 +19,8 @@ use crate::drone::pave::{FrameType, PaveParser};
 use crate::drone::video::{VideoDecoder, VideoError};
 use crate::frame::Frame;
 pub use pilot::{
-    FlightPhase, FrameUse, FrontResult, Pilot, PilotParams, PilotStats, PlannerKind, TickRecord,
+    FlightPhase, FrameUse, FrontResult, LandingCause, Pilot, PilotParams, PilotStats, PlannerKind,
+    TickRecord,
 };
 use serde::Serialize;
 
@@ -125,7 +126,14 @@ impl Station {
 
     /// Takes one navdata datagram that arrived at `now`.
     pub fn on_navdata(&mut self, datagram: &[u8], now: f64) {
-        let Ok(packet) = navdata::parse(datagram) else {
+        // A packet that fails to parse, or whose demo option holds a value
+        // the drone cannot report (a NaN, an angle past 180 degrees), is
+        // dropped whole: the pilot keeps the last good state, and a run of
+        // bad packets is silence, which lands the drone after `link_timeout`.
+        let Some(packet) = navdata::parse(datagram)
+            .ok()
+            .filter(|p| !matches!(p.demo(), Some(Err(_))))
+        else {
             self.stats.navdata_dropped += 1;
             return;
         };

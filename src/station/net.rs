@@ -310,10 +310,15 @@ pub fn fly(
             };
             match event {
                 Event::Navdata(bytes, at_time) => {
-                    heard = true;
-                    last_navdata = at_time;
                     observer.traffic("navdata", secs(at_time), &bytes);
+                    let good = station.stats().navdata;
                     station.on_navdata(&bytes, secs(at_time));
+                    // Only a packet the station used is heard: garbage on
+                    // the port is silence.
+                    if station.stats().navdata > good {
+                        heard = true;
+                        last_navdata = at_time;
+                    }
                 }
                 Event::Video(bytes, at_time) => {
                     observer.traffic("video", secs(at_time), &bytes);
@@ -335,9 +340,12 @@ pub fn fly(
                 Event::VideoConnected => {
                     report.video_connections += 1;
                     observer.traffic("video-connected", secs(Instant::now()), &[]);
-                    station
-                        .video_restarted()
-                        .map_err(|e| Error::param("video", e.to_string()))?;
+                    if let Err(e) = station.video_restarted() {
+                        // No decoder: land, and report it (never leave a flying drone).
+                        observer.traffic("land", secs(Instant::now()), &[]);
+                        station.pilot_mut().land();
+                        failure.get_or_insert(Error::param("video", e.to_string()));
+                    }
                 }
                 Event::VideoLost => {}
                 Event::Seen(seen) => {
@@ -386,9 +394,19 @@ pub fn fly(
             ));
             break;
         }
-        let (datagrams, command) = station
-            .tick(now)
-            .map_err(|e| Error::param("AT", e.to_string()))?;
+        let (datagrams, command) = match station.tick(now) {
+            Ok(t) => t,
+            Err(e) => {
+                // The pilot never asks for what the encoder refuses
+                // (`Stick::sendable`); if it did, land and report it: a
+                // landing's commands carry no floats.
+                observer.traffic("land", now, &[]);
+                station.pilot_mut().land();
+                failure.get_or_insert(Error::param("AT", e.to_string()));
+                next_tick += tick;
+                continue;
+            }
+        };
         for d in &datagrams {
             observer.traffic("at", now, d);
             let _ = at.send(d);
@@ -423,4 +441,23 @@ pub fn fly(
         Some(e) => Err(e),
         None => Ok(report),
     }
+}
+
+/// Whether a flight that came back ended as it should: landed as asked,
+/// with front frames segmented. A landing for link loss or an emergency,
+/// or a flight that never segmented a frame, is an error naming why.
+pub fn verdict(report: &LiveReport, link_timeout: f64) -> Result<()> {
+    if let Some(cause) = report.pilot.landing.filter(|c| !c.planned()) {
+        return Err(Error::param("flight", cause.describe(link_timeout)));
+    }
+    if report.processed == 0 {
+        return Err(Error::param(
+            "video",
+            format!(
+                "no front frame was segmented ({} pictures decoded, {} video errors, {} connections)",
+                report.link.pictures, report.link.video_errors, report.video_connections
+            ),
+        ));
+    }
+    Ok(())
 }

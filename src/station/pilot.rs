@@ -272,6 +272,38 @@ pub struct PilotStats {
     pub steered_ticks: u64,
     /// Times the drone was found blocked (pushing without moving) and backed off.
     pub escapes: u32,
+    /// Why the flight came down (None: it has not).
+    pub landing: Option<LandingCause>,
+}
+
+/// Why a flight came down.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum LandingCause {
+    /// It was asked to (the end of the flight, Ctrl-C, an engine failure).
+    Asked,
+    /// No good navdata for `link_timeout`.
+    LinkLost,
+    /// The drone reported an emergency (state bit 31: motors cut).
+    Emergency,
+}
+
+impl LandingCause {
+    /// Whether the flight ended as planned (the exit code's question).
+    pub fn planned(self) -> bool {
+        self == LandingCause::Asked
+    }
+
+    /// What it says in a summary.
+    pub fn describe(self, link_timeout: f64) -> String {
+        match self {
+            LandingCause::Asked => "landed as asked".into(),
+            LandingCause::LinkLost => {
+                format!("landed for link loss: no good navdata for {link_timeout} s")
+            }
+            LandingCause::Emergency => "the drone reported an emergency (motors cut)".into(),
+        }
+    }
 }
 
 /// The pilot.
@@ -518,10 +550,21 @@ impl Pilot {
         let link_lost = self
             .navdata_at
             .is_some_and(|t| now - t > self.params.link_timeout);
+        if self.state.emergency() && self.phase != FlightPhase::Landed {
+            // The motors are cut (or were at connection): nothing to land,
+            // and no take-off until the drone is reset by hand.
+            self.phase = FlightPhase::Landed;
+            self.stats.landing.get_or_insert(LandingCause::Emergency);
+        }
         if (self.land || link_lost)
             && !matches!(self.phase, FlightPhase::Landing | FlightPhase::Landed)
         {
             self.phase = FlightPhase::Landing;
+            self.stats.landing.get_or_insert(if link_lost {
+                LandingCause::LinkLost
+            } else {
+                LandingCause::Asked
+            });
         }
         let mut decision = None;
         let mut stick = None;
@@ -614,6 +657,10 @@ impl Pilot {
             takeoff,
             emergency: false,
         });
+        // A stick the encoder would refuse hovers instead: no error may
+        // end a flight (navdata is checked where it is parsed; this is the
+        // last guard).
+        let stick = stick.filter(Stick::sendable);
         out.push(match stick {
             Some(s) => AtCommand::Pcmd {
                 flags: crate::drone::at::PCMD_PROGRESSIVE,

@@ -85,6 +85,15 @@ pub struct Stick {
     pub yaw: f32,
 }
 
+impl Stick {
+    /// Whether every value is finite and in −1..=1 (what AT*PCMD can carry).
+    pub fn sendable(&self) -> bool {
+        [self.roll, self.pitch, self.gaz, self.yaw]
+            .iter()
+            .all(|v| v.is_finite() && (-1.0..=1.0).contains(v))
+    }
+}
+
 /// The drone's motion as navdata reports it.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Motion {

@@ -112,6 +112,19 @@ pub enum NavdataError {
         /// Bytes the option holds.
         have: usize,
     },
+    /// A field the station flies by is not finite or is outside what
+    /// the drone can report (docs/PROTOCOL.md, "Navdata").
+    #[error("navdata: option {tag} field {field} = {value} is outside {range}")]
+    OutOfRange {
+        /// The option's tag.
+        tag: u16,
+        /// The field.
+        field: &'static str,
+        /// Its value as read.
+        value: String,
+        /// What it may be.
+        range: &'static str,
+    },
 }
 
 /// One option: its tag and data (without the 4 header bytes).

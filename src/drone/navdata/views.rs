@@ -147,7 +147,7 @@ impl Demo {
     /// Decodes the option's data.
     pub fn decode(b: &[u8]) -> Result<Demo, NavdataError> {
         let mut r = Fields::new(tag::DEMO, b, Demo::SIZE)?;
-        Ok(Demo {
+        let demo = Demo {
             ctrl_state: r.u32(),
             battery: r.u32(),
             theta: r.f32(),
@@ -162,7 +162,41 @@ impl Demo {
             detection_camera_type: r.u32(),
             drone_rotation: r.f32s(),
             drone_translation: r.f32s(),
-        })
+        };
+        demo.check()?;
+        Ok(demo)
+    }
+
+    /// The fields the station flies by (angles, velocities, altitude)
+    /// finite and within what the drone reports: ±180° of pitch and
+    /// roll, ±360° of heading, ±20 m/s, ±100 m. A NaN here once reached
+    /// the AT encoder and ended a flight.
+    pub fn check(&self) -> Result<(), NavdataError> {
+        let out = |field: &'static str, value: String, range: &'static str| {
+            Err(NavdataError::OutOfRange {
+                tag: tag::DEMO,
+                field,
+                value,
+                range,
+            })
+        };
+        let within = |v: f32, limit: f32| v.is_finite() && v.abs() <= limit;
+        for (field, v, limit, range) in [
+            ("theta", self.theta, 180_000.0, "±180000 millidegrees"),
+            ("phi", self.phi, 180_000.0, "±180000 millidegrees"),
+            ("psi", self.psi, 360_000.0, "±360000 millidegrees"),
+            ("vx", self.velocity[0], 20_000.0, "±20000 mm/s"),
+            ("vy", self.velocity[1], 20_000.0, "±20000 mm/s"),
+            ("vz", self.velocity[2], 20_000.0, "±20000 mm/s"),
+        ] {
+            if !within(v, limit) {
+                return out(field, v.to_string(), range);
+            }
+        }
+        if self.altitude.unsigned_abs() > 100_000 {
+            return out("altitude", self.altitude.to_string(), "±100000 mm");
+        }
+        Ok(())
     }
 }
 

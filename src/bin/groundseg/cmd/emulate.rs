@@ -60,6 +60,10 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let finished = server
         .stop()
         .map_err(|e| Error::param("emulate", e.to_string()))?;
-    println!("{} commands received", finished.emulator.log().len());
+    let counts = finished.emulator.counts();
+    println!(
+        "{} commands received, {} obeyed",
+        counts.received, counts.obeyed
+    );
     Ok(())
 }

@@ -4,7 +4,7 @@ use super::flying::{ctrl_c, observed, record_header, vision};
 use crate::args::{port, seconds, EngineArgs, LiveArgs, PilotArgs};
 use groundseg::drone::Ports;
 use groundseg::flight::live::Printer;
-use groundseg::station::net::{fly, LinkConfig};
+use groundseg::station::net::{fly, verdict, LinkConfig};
 use std::net::IpAddr;
 
 /// The ground station flying a drone.
@@ -39,6 +39,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         groundseg::station::record::mcap::check_output(m, &inputs)?;
     }
     let params = a.pilot.params()?;
+    let link_timeout = params.link_timeout;
     let vision = vision(&a.engine, a.pilot.method)?;
     let columns = vision.columns();
     let link = LinkConfig::new(a.drone, Ports::from_base(a.port));
@@ -53,5 +54,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         "landed: {} frames segmented, {} dropped, {} refreshes, {} video connections",
         report.processed, report.dropped, report.pilot.refreshes, report.video_connections
     );
+    // Non-zero when it came down for link loss or an emergency, or flew
+    // without segmenting a frame: the summary above, then why.
+    verdict(&report, link_timeout)?;
     Ok(())
 }
