@@ -1101,3 +1101,39 @@ fn what_a_hunt_for_bad_inputs_found() {
     assert!(long.is_file());
     tally("what_a_hunt_for_bad_inputs_found");
 }
+
+#[test]
+fn nothing_is_written_for_nothing_and_no_users_file_is_replaced() {
+    let d = temp("nothing-written");
+    // cnn-data on a dataset without labels: exit 1, and no empty folder.
+    let unlabelled = scene_copy(&d, "unlabelled");
+    std::fs::remove_dir_all(unlabelled.join("label")).unwrap();
+    let out = d.join("cnn");
+    let o = run(&["cnn-data", "--dataset", s(&unlabelled), "--out", s(&out)]);
+    fails(&o, &["no labelled frame", "unlabelled"]);
+    assert!(!out.join("unlabelled").exists(), "an empty folder was left");
+    // calibrate beside a user's own P.md: refused before any work, the
+    // notes kept; --force replaces them.
+    let seq = scene_copy(&d, "seq");
+    let notes = d.join("params.md");
+    std::fs::write(&notes, "my notes on these parameters\n").unwrap();
+    let o = calibrate(
+        s(&seq),
+        s(&d.join("params.toml")),
+        &["--method", "hsv-outlier", "--backend", "cpu"],
+    );
+    fails(
+        &o,
+        &[
+            "params.md",
+            "not an earlier calibration's report",
+            "--force",
+        ],
+    );
+    assert_eq!(
+        std::fs::read_to_string(&notes).unwrap(),
+        "my notes on these parameters\n"
+    );
+    assert!(!d.join("params.toml").exists());
+    tally("nothing_is_written_for_nothing_and_no_users_file_is_replaced");
+}

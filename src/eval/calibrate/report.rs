@@ -18,7 +18,7 @@ use std::path::{Path, PathBuf};
 /// Checks the parameter file to write and its report before any work: a
 /// .toml name, neither one an input, both writable. Returns the report's
 /// path (the parameter file's, ending in .md).
-pub fn check_outputs(out: &Path, inputs: &[&Path]) -> Result<PathBuf> {
+pub fn check_outputs(out: &Path, inputs: &[&Path], force: bool) -> Result<PathBuf> {
     if !out
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("toml"))
@@ -34,8 +34,27 @@ pub fn check_outputs(out: &Path, inputs: &[&Path]) -> Result<PathBuf> {
     check_not_input("out", &md, inputs)?;
     check_writable(out)?;
     check_writable(&md)?;
+    if !force {
+        // Replace only what an earlier calibration wrote: a P.md the user
+        // keeps beside P.toml is not lost to the report.
+        for (path, marker) in [(out, PARAMETER_MARK), (md.as_path(), REPORT_MARK)] {
+            if path.exists() && !crate::files::begins_with(path, marker.as_bytes()) {
+                let why = format!(
+                    "{}: exists and is not an earlier calibration's {}; give another --out, or --force to replace it",
+                    path.display(),
+                    if path == out { "parameter file" } else { "report" }
+                );
+                return Err(Error::param("out", why));
+            }
+        }
+    }
     Ok(md)
 }
+
+/// How a parameter file written by `calibrate` begins.
+const PARAMETER_MARK: &str = "# groundseg calibrate ";
+/// How its report begins.
+const REPORT_MARK: &str = "# Calibration of ";
 
 /// The parameter file's text: a header comment (the command that chose
 /// the thresholds on `data`, and what it chose), then the parameters.
@@ -250,14 +269,30 @@ mod tests {
     fn the_parameter_file_is_toml_with_the_choice_in_its_header() {
         let dir = std::env::temp_dir().join(format!("groundseg-cal-report-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
-        let e = check_outputs(&dir.join("p.json"), &[]).unwrap_err();
+        let e = check_outputs(&dir.join("p.json"), &[], false).unwrap_err();
         assert!(e.to_string().contains("give it a .toml name"), "{e}");
-        let e = check_outputs(&dir.join("p.toml"), &[dir.join("p.md").as_path()]).unwrap_err();
+        let e =
+            check_outputs(&dir.join("p.toml"), &[dir.join("p.md").as_path()], false).unwrap_err();
         assert!(e.to_string().contains("is also an input"), "{e}");
         assert_eq!(
-            check_outputs(&dir.join("p.TOML"), &[]).unwrap(),
+            check_outputs(&dir.join("p.TOML"), &[], false).unwrap(),
             dir.join("p.md")
         );
+        // A user's notes in p.md are not replaced by a report without --force;
+        // an earlier report is.
+        std::fs::write(dir.join("q.md"), "my notes\n").unwrap();
+        let e = check_outputs(&dir.join("q.toml"), &[], false).unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("q.md: exists and is not an earlier calibration's report"),
+            "{e}"
+        );
+        assert!(check_outputs(&dir.join("q.toml"), &[], true).is_ok());
+        std::fs::write(dir.join("q.md"), "# Calibration of cnn\n").unwrap();
+        assert!(check_outputs(&dir.join("q.toml"), &[], false).is_ok());
+        std::fs::write(dir.join("q.toml"), "iqr_factor = 2\n").unwrap();
+        let e = check_outputs(&dir.join("q.toml"), &[], false).unwrap_err();
+        assert!(e.to_string().contains("parameter file"), "{e}");
         let best = Calibrated {
             params: Params::default(),
             score: Score::default(),

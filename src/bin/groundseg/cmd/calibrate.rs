@@ -28,6 +28,9 @@ pub struct Args {
     /// Parameter file to write (.toml; the report goes beside it as .md).
     #[arg(long)]
     out: PathBuf,
+    /// Replace OUT or its .md even when they are not an earlier calibration's.
+    #[arg(long)]
+    force: bool,
 }
 
 /// Runs `calibrate`.
@@ -37,7 +40,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let mut inputs = vec![a.dataset.as_path()];
     inputs.extend(a.test.as_deref());
     inputs.extend(a.engine.inputs());
-    let md = check_outputs(out, &inputs)?;
+    let md = check_outputs(out, &inputs, a.force)?;
     let data = Dataset::open(&a.dataset)?;
     let test_data = a.test.as_deref().map(Dataset::open).transpose()?;
     // The test set must be able to show something too.

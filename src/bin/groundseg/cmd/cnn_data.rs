@@ -43,6 +43,14 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             bar.set_position(d as u64)
         })?;
         bar.finish_and_clear();
+        if written == 0 {
+            // Nothing to train on: an error, and no empty folder left
+            // behind (the staged one goes when dropped).
+            anyhow::bail!(
+                "dataset {}: no labelled frame to export ({left_out} left out); cnn-data needs floor labels (label/)",
+                ds.root.display()
+            );
+        }
         println!("{}", summary(&staged.commit()?, written, left_out));
     }
     Ok(())
