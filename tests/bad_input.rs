@@ -1135,5 +1135,10 @@ fn nothing_is_written_for_nothing_and_no_users_file_is_replaced() {
         "my notes on these parameters\n"
     );
     assert!(!d.join("params.toml").exists());
+    // The same dataset twice to train, by two spellings: refused, named.
+    let twice = format!("{},{}/../seq", s(&seq), s(&seq));
+    let o = run(&["train", "--dataset", &twice, "--out", s(&d.join("m.json"))]);
+    fails(&o, &["is given twice", "seq"]);
+    assert!(!d.join("m.json").exists());
     tally("nothing_is_written_for_nothing_and_no_users_file_is_replaced");
 }

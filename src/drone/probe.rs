@@ -5,9 +5,10 @@
 //! pictures; `recording_kind` tells which of the two a file is.
 
 use super::navdata::{self, Navdata, ScannedPacket};
-use super::pave::{self, PaveParser, MIN_HEADER};
+use super::pave::{PaveParser, MIN_HEADER};
 use super::video::{Picture, VideoDecoder};
 use std::fmt::Write;
+use std::io::Read;
 
 /// Which kind of recording a file is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -26,8 +27,8 @@ pub struct Probe {
     pub kind: RecordingKind,
     /// The report, one item a line.
     pub text: String,
-    /// The decoded pictures (video only).
-    pub pictures: Vec<Picture>,
+    /// Pictures decoded (video only); each was handed on and dropped.
+    pub pictures: u64,
     /// How many things in the file were refused or failed: refused PaVE
     /// headers and frames that fail to decode, or navdata packets with a
     /// wrong checksum and stretches that are no packet.
@@ -62,85 +63,146 @@ pub fn recording_kind(bytes: &[u8]) -> RecordingKind {
     RecordingKind::Unknown
 }
 
-/// Describes a recording's bytes.
+/// Describes a recording's bytes (held in memory; `probe_stream` reads a file).
 pub fn probe(bytes: &[u8]) -> Probe {
-    if starts_with_navdata(bytes) {
-        probe_navdata(bytes)
-    } else {
-        probe_video(bytes)
+    let mut text = Vec::new();
+    let found = probe_stream(bytes, &mut text, |_| Ok(())).expect("a slice reads and a Vec writes");
+    Probe {
+        kind: found.kind,
+        text: String::from_utf8_lossy(&text).into_owned(),
+        pictures: found.pictures,
+        problems: found.problems,
     }
 }
 
-fn probe_video(bytes: &[u8]) -> Probe {
-    let mut text = String::new();
-    let (frames, errors, stats) = pave::parse_all(bytes);
-    let long = frames
-        .iter()
-        .filter(|f| f.header.header_size as usize > MIN_HEADER)
-        .count();
-    let _ = writeln!(
-        text,
-        "PaVE video: {} frames ({} with headers over 64 bytes), {} bytes skipped, {} headers refused",
-        frames.len(),
-        long,
-        stats.skipped,
-        errors.len()
-    );
-    for e in &errors {
-        let _ = writeln!(text, "  refused: {e}");
+/// What `probe_stream` found (its report went to the writer).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Found {
+    /// Which kind of recording it is.
+    pub kind: RecordingKind,
+    /// Pictures decoded.
+    pub pictures: u64,
+    /// Things refused or failed (as in [`Probe::problems`]).
+    pub problems: usize,
+}
+
+/// Bytes a streaming probe reads at a time.
+const CHUNK: usize = 1 << 16;
+
+/// Describes a recording read from `input`, writing the report to `out`
+/// line by line and handing each decoded picture to `on_picture`, which
+/// may keep or write it; memory does not grow with the recording's
+/// length (a video stream holds one PaVE frame and the decoder's
+/// pictures; a navdata capture is read whole, as its packets are scanned
+/// across stretches of garbage).
+pub fn probe_stream(
+    mut input: impl Read,
+    out: &mut impl std::io::Write,
+    on_picture: impl FnMut(&Picture) -> std::io::Result<()>,
+) -> std::io::Result<Found> {
+    let mut head = Vec::with_capacity(CHUNK);
+    (&mut input).take(CHUNK as u64).read_to_end(&mut head)?;
+    if starts_with_navdata(&head) {
+        input.read_to_end(&mut head)?;
+        let (text, problems) = probe_navdata(&head);
+        out.write_all(text.as_bytes())?;
+        return Ok(Found {
+            kind: RecordingKind::Navdata,
+            pictures: 0,
+            problems,
+        });
     }
-    let mut problems = errors.len();
-    let mut pictures = Vec::new();
+    probe_video(head, input, out, on_picture)
+}
+
+fn probe_video(
+    head: Vec<u8>,
+    mut input: impl Read,
+    out: &mut impl std::io::Write,
+    mut on_picture: impl FnMut(&Picture) -> std::io::Result<()>,
+) -> std::io::Result<Found> {
+    let mut parser = PaveParser::new();
     let mut decoder = VideoDecoder::new().ok();
-    for f in &frames {
-        let h = &f.header;
-        let _ = writeln!(
-            text,
-            "  frame {:>10}  {:<8} {:>7} B  display {}x{} coded {}x{}  t {} ms  header {} B at byte {}",
-            h.frame_number,
-            format!("{:?}", h.frame_type),
-            h.payload_size,
-            h.display_width,
-            h.display_height,
-            h.encoded_width,
-            h.encoded_height,
-            h.timestamp,
-            h.header_size,
-            f.offset
-        );
-        if let Some(d) = decoder.as_mut() {
-            match d.push(f) {
-                Ok(Some(p)) => pictures.push(p),
-                Ok(None) => {}
+    let (mut frames, mut long, mut refused, mut problems, mut pictures) = (0u64, 0u64, 0, 0, 0u64);
+    let mut size = None;
+    let mut chunk = head;
+    loop {
+        if chunk.is_empty() {
+            break;
+        }
+        parser.feed(&chunk);
+        loop {
+            let f = match parser.next() {
+                Ok(Some(f)) => f,
+                Ok(None) => break,
                 Err(e) => {
+                    refused += 1;
                     problems += 1;
-                    let _ = writeln!(text, "    {e}");
+                    writeln!(out, "  refused: {e}")?;
+                    continue;
+                }
+            };
+            frames += 1;
+            let h = &f.header;
+            long += (h.header_size as usize > MIN_HEADER) as u64;
+            writeln!(
+                out,
+                "  frame {:>10}  {:<8} {:>7} B  display {}x{} coded {}x{}  t {} ms  header {} B at byte {}",
+                h.frame_number,
+                format!("{:?}", h.frame_type),
+                h.payload_size,
+                h.display_width,
+                h.display_height,
+                h.encoded_width,
+                h.encoded_height,
+                h.timestamp,
+                h.header_size,
+                f.offset
+            )?;
+            if let Some(d) = decoder.as_mut() {
+                match d.push(&f) {
+                    Ok(Some(p)) => {
+                        pictures += 1;
+                        size.get_or_insert((p.yuv.width, p.yuv.height));
+                        on_picture(&p)?;
+                    }
+                    Ok(None) => {}
+                    Err(e) => {
+                        problems += 1;
+                        writeln!(out, "    {e}")?;
+                    }
                 }
             }
         }
+        chunk.clear();
+        (&mut input).take(CHUNK as u64).read_to_end(&mut chunk)?;
     }
+    let stats = parser.stats();
+    writeln!(
+        out,
+        "PaVE video: {frames} frames ({long} with headers over 64 bytes), {} bytes skipped, {refused} headers refused",
+        stats.skipped
+    )?;
     if let Some(d) = decoder {
         let s = d.stats();
-        let size = pictures
-            .first()
-            .map(|p| format!(" of {}x{}", p.yuv.width, p.yuv.height))
+        let size = size
+            .map(|(w, h)| format!(" of {w}x{h}"))
             .unwrap_or_default();
-        let _ = writeln!(
-            text,
+        writeln!(
+            out,
             "decoded {} pictures{size}; {} frames dropped waiting for an IDR, {} gaps in the frame numbers, {} frames failed",
             s.pictures, s.dropped, s.gaps, s.errors
-        );
+        )?;
     }
-    Probe {
-        kind: if frames.is_empty() {
+    Ok(Found {
+        kind: if frames == 0 {
             RecordingKind::Unknown
         } else {
             RecordingKind::Video
         },
-        text,
         pictures,
         problems,
-    }
+    })
 }
 
 fn describe_packet(text: &mut String, n: &Navdata) {
@@ -238,7 +300,7 @@ fn describe_scanned(text: &mut String, s: &ScannedPacket, total: usize) {
     }
 }
 
-fn probe_navdata(bytes: &[u8]) -> Probe {
+fn probe_navdata(bytes: &[u8]) -> (String, usize) {
     let mut text = String::new();
     let scanned = navdata::scan_concatenated(bytes);
     let read = scanned.iter().filter(|s| s.outcome.is_ok()).count();
@@ -254,12 +316,7 @@ fn probe_navdata(bytes: &[u8]) -> Probe {
     for s in &scanned {
         describe_scanned(&mut text, s, bytes.len());
     }
-    Probe {
-        kind: RecordingKind::Navdata,
-        text,
-        pictures: Vec::new(),
-        problems: bad_sums + unreadable,
-    }
+    (text, bad_sums + unreadable)
 }
 
 #[cfg(test)]
@@ -294,7 +351,7 @@ mod tests {
             frame_number: n,
             ..PaveHeader::default()
         };
-        pave::encode(&h, b"not h264")
+        crate::drone::pave::encode(&h, b"not h264")
     }
 
     #[test]
@@ -380,7 +437,7 @@ mod tests {
             assert_eq!(p.kind, kind, "{}", p.text);
             // The CLI's old test of the text, for the record.
             assert_eq!(
-                p.text.starts_with("PaVE video: 0 frames"),
+                p.text.contains("PaVE video: 0 frames"),
                 kind == RecordingKind::Unknown
             );
         }

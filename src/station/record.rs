@@ -230,68 +230,137 @@ impl Observer for Recorder {
     }
 }
 
-/// Reads a recording: its header and records, or an `Error::Recording`
-/// naming the file and the offset of the first bad record (and, for the
-/// header, the field).
+/// Reads a recording whole: its header and records, or an
+/// `Error::Recording` naming the file and the offset of the first bad
+/// record (and, for the header, the field). For tests and small files;
+/// `replay_file` streams.
 pub fn read(path: &Path) -> Result<(Header, Vec<Record>)> {
     const MAX_RECORDING: u64 = 2 << 30;
     let len = crate::files::regular_file(path)?;
     if len > MAX_RECORDING {
         return Err(Error::Recording {
             path: path.to_path_buf(),
-            reason: format!("{len} bytes: over the 2 GiB a recording may hold"),
+            reason: format!("{len} bytes: over the 2 GiB a recording read whole may hold"),
         });
     }
-    let bytes = std::fs::read(path).map_err(|source| Error::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
-    let bad = |at: usize, reason: String| Error::Recording {
-        path: path.to_path_buf(),
-        reason: format!("byte {at}: {reason}"),
-    };
-    if !bytes.starts_with(MAGIC) {
-        return Err(bad(
-            0,
-            "not a groundseg flight recording (no GSREC01 magic)".into(),
-        ));
+    let (header, reader) = RecordReader::open(path)?;
+    Ok((header, reader.collect::<Result<Vec<_>>>()?))
+}
+
+/// A recording's records read one at a time (memory independent of the
+/// file's length), each checked as `read` checks it.
+pub struct RecordReader {
+    path: PathBuf,
+    input: std::io::BufReader<std::fs::File>,
+    at: u64,
+    pending: Option<Record>,
+    failed: bool,
+}
+
+impl RecordReader {
+    /// Opens a recording: its header, and a reader of every record from the
+    /// header's on.
+    pub fn open(path: &Path) -> Result<(Header, RecordReader)> {
+        crate::files::regular_file(path)?;
+        let file = std::fs::File::open(path).map_err(|source| Error::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let mut reader = RecordReader {
+            path: path.to_path_buf(),
+            input: std::io::BufReader::new(file),
+            at: 0,
+            pending: None,
+            failed: false,
+        };
+        let mut magic = [0u8; 8];
+        if reader.fill(&mut magic)? < magic.len() || magic != *MAGIC {
+            return Err(reader.bad(
+                0,
+                "not a groundseg flight recording (no GSREC01 magic)".into(),
+            ));
+        }
+        let first = reader.next().transpose()?;
+        let header = match &first {
+            Some(r) if r.kind == Kind::Header => {
+                Header::parse(&r.bytes).map_err(|e| reader.bad(MAGIC.len() as u64, e))?
+            }
+            _ => {
+                return Err(reader.bad(
+                    MAGIC.len() as u64,
+                    "the first record is not the header".into(),
+                ))
+            }
+        };
+        reader.pending = first;
+        Ok((header, reader))
     }
-    let mut records = Vec::new();
-    let mut i = MAGIC.len();
-    while i < bytes.len() {
-        if bytes.len() - i < 13 {
-            return Err(bad(i, "a record's head is cut short".into()));
+
+    fn bad(&self, at: u64, reason: String) -> Error {
+        Error::Recording {
+            path: self.path.clone(),
+            reason: format!("byte {at}: {reason}"),
+        }
+    }
+
+    /// Reads as much of `buf` as the file holds; returns the bytes read.
+    fn fill(&mut self, buf: &mut [u8]) -> Result<usize> {
+        let mut n = 0;
+        while n < buf.len() {
+            match std::io::Read::read(&mut self.input, &mut buf[n..]) {
+                Ok(0) => break,
+                Ok(k) => n += k,
+                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+                Err(source) => {
+                    return Err(Error::Io {
+                        path: self.path.clone(),
+                        source,
+                    })
+                }
+            }
+        }
+        self.at += n as u64;
+        Ok(n)
+    }
+
+    fn record(&mut self) -> Result<Option<Record>> {
+        let start = self.at;
+        let mut head = [0u8; 13];
+        match self.fill(&mut head)? {
+            0 => return Ok(None),
+            13 => {}
+            _ => return Err(self.bad(start, "a record's head is cut short".into())),
         }
         let kind = *KINDS
-            .get(bytes[i] as usize)
-            .ok_or_else(|| bad(i, format!("unknown record kind {}", bytes[i])))?;
-        let time = f64::from_le_bytes(bytes[i + 1..i + 9].try_into().expect("8 bytes"));
-        let len = u32::from_le_bytes(bytes[i + 9..i + 13].try_into().expect("4 bytes")) as usize;
+            .get(head[0] as usize)
+            .ok_or_else(|| self.bad(start, format!("unknown record kind {}", head[0])))?;
+        let time = f64::from_le_bytes(head[1..9].try_into().expect("8 bytes"));
+        let len = u32::from_le_bytes(head[9..13].try_into().expect("4 bytes")) as usize;
         if !time.is_finite() || len > MAX_RECORD {
-            return Err(bad(i, format!("time {time} or length {len} out of range")));
+            return Err(self.bad(start, format!("time {time} or length {len} out of range")));
         }
-        if bytes.len() - i - 13 < len {
-            return Err(bad(i, format!("a record of {len} bytes is cut short")));
+        let mut bytes = vec![0u8; len];
+        if self.fill(&mut bytes)? < len {
+            return Err(self.bad(start, format!("a record of {len} bytes is cut short")));
         }
-        records.push(Record {
-            kind,
-            time,
-            bytes: bytes[i + 13..i + 13 + len].to_vec(),
-        });
-        i += 13 + len;
+        Ok(Some(Record { kind, time, bytes }))
     }
-    let header = match records.first() {
-        Some(r) if r.kind == Kind::Header => {
-            Header::parse(&r.bytes).map_err(|e| bad(MAGIC.len(), e))?
+}
+
+impl Iterator for RecordReader {
+    type Item = Result<Record>;
+
+    fn next(&mut self) -> Option<Result<Record>> {
+        if let Some(r) = self.pending.take() {
+            return Some(Ok(r));
         }
-        _ => {
-            return Err(bad(
-                MAGIC.len(),
-                "the first record is not the header".into(),
-            ))
+        if self.failed {
+            return None;
         }
-    };
-    Ok((header, records))
+        let r = self.record().transpose();
+        self.failed = matches!(r, Some(Err(_)));
+        r
+    }
 }
 
 /// How a replay compared with the recording.
@@ -353,15 +422,37 @@ impl ReplayReport {
     }
 }
 
-/// Replays records through a fresh station flying with `params` and `vision`.
-pub fn replay(records: &[Record], params: PilotParams, mut vision: Vision) -> Result<ReplayReport> {
+/// Replays records held in memory through a fresh station flying with
+/// `params` and `vision`.
+pub fn replay(records: &[Record], params: PilotParams, vision: Vision) -> Result<ReplayReport> {
+    replay_stream(|| Ok(records.iter().cloned().map(Ok)), params, vision)
+}
+
+/// Replays a recording file, reading it twice (once for the results it
+/// holds, once to replay) one record at a time: memory does not grow with
+/// the file's length.
+pub fn replay_file(path: &Path, params: PilotParams, vision: Vision) -> Result<ReplayReport> {
+    replay_stream(|| Ok(RecordReader::open(path)?.1), params, vision)
+}
+
+/// Replays the records `open` yields (it is called twice: the results
+/// first, then everything in order) through a fresh station.
+pub fn replay_stream<I: Iterator<Item = Result<Record>>>(
+    open: impl Fn() -> Result<I>,
+    params: PilotParams,
+    mut vision: Vision,
+) -> Result<ReplayReport> {
     let pilot = Pilot::new(params, vision.columns(), vision.needs_bottom());
     let mut station = Station::new(pilot).map_err(|e| Error::param("station", e.to_string()))?;
     // Front frames are known by PaVE number and arrival (a reconnection
     // restarts the numbers; one read can hold two frames).
     let key = |number: u32, arrival: f64| (number, arrival.to_bits());
     let mut wanted: HashMap<(u32, u64), ()> = HashMap::new();
-    for r in records.iter().filter(|r| r.kind == Kind::Seen) {
+    for r in open()? {
+        let r = r?;
+        if r.kind != Kind::Seen {
+            continue;
+        }
         // The record's time is the arrival, exactly (JSON numbers need not
         // parse back to the same bits).
         if let Ok(s) = serde_json::from_slice::<SeenRecord>(&r.bytes) {
@@ -373,9 +464,10 @@ pub fn replay(records: &[Record], params: PilotParams, mut vision: Vision) -> Re
     // reference at its record, so the reference evolves in the same order.
     let mut fronts: HashMap<(u32, u64), (crate::frame::Frame, f64)> = HashMap::new();
     let mut bottoms: std::collections::VecDeque<crate::frame::Frame> = Default::default();
-    let mut sent: Vec<&[u8]> = Vec::new();
+    let mut sent: Vec<Vec<u8>> = Vec::new();
     let mut report = ReplayReport::default();
-    for r in records {
+    for r in open()? {
+        let r = r?;
         match r.kind {
             Kind::Header => {}
             Kind::Navdata => station.on_navdata(&r.bytes, r.time),
@@ -440,7 +532,7 @@ pub fn replay(records: &[Record], params: PilotParams, mut vision: Vision) -> Re
             Kind::Land => station.pilot_mut().land(),
             Kind::At => {
                 report.at_datagrams += 1;
-                sent.push(&r.bytes);
+                sent.push(r.bytes);
             }
             Kind::Command => {
                 report.ticks += 1;
@@ -448,7 +540,7 @@ pub fn replay(records: &[Record], params: PilotParams, mut vision: Vision) -> Re
                     .tick(r.time)
                     .map_err(|e| Error::param("AT", e.to_string()))?;
                 for (k, d) in sent.iter().enumerate() {
-                    if datagrams.get(k).is_some_and(|x| x.as_slice() == *d) {
+                    if datagrams.get(k).is_some_and(|x| x == d) {
                         report.at_equal += 1;
                     } else {
                         report.differ(format!(

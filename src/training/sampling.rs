@@ -37,6 +37,21 @@ fn choose(items: &mut [u32], k: usize, seed: u64) -> &[u32] {
     &items[..k]
 }
 
+/// Samples one training run may take in all (train and test sets
+/// together): about 50 bytes each for the default features, so a quarter
+/// of a gigabyte at most, whatever the datasets hold.
+pub const MAX_SAMPLES: usize = 5_000_000;
+
+/// Samples per frame within [`MAX_SAMPLES`] for `frames` frames when
+/// `requested` are asked for: the request when it fits, else the most
+/// that fit (an even count, at least 2), and whether it was cut.
+pub fn per_frame_within(requested: usize, frames: usize) -> (usize, bool) {
+    if frames == 0 || requested.saturating_mul(frames) <= MAX_SAMPLES {
+        return (requested, false);
+    }
+    ((MAX_SAMPLES / frames / 2 * 2).max(2), true)
+}
+
 /// Samples the labelled frames of a dataset with `session` (whose one
 /// method is `trees::feature_method`). `name` prefixes the frames' names;
 /// `progress` gets (done, total) once a frame.
@@ -183,6 +198,16 @@ mod tests {
     use crate::engine::Engine;
     use crate::params::Params;
     use std::path::{Path, PathBuf};
+
+    #[test]
+    fn the_total_of_samples_is_capped() {
+        assert_eq!(per_frame_within(2000, 100), (2000, false));
+        assert_eq!(per_frame_within(10_000, 100_000), (50, true));
+        assert_eq!(per_frame_within(10_000, 10_000_000), (2, true));
+        assert_eq!(per_frame_within(2000, 0), (2000, false));
+        let (k, cut) = per_frame_within(1_000_000, 65);
+        assert!(cut && k * 65 <= MAX_SAMPLES && k % 2 == 0);
+    }
 
     #[test]
     fn choose_takes_each_item_at_most_once_and_all_when_asked_for_more() {

@@ -5,8 +5,9 @@ use groundseg::frame::save_rgb;
 use groundseg::Error;
 use std::path::PathBuf;
 
-/// The most bytes a probe reads.
-const MAX_RECORDING: u64 = 1 << 30;
+/// The most bytes of a navdata capture a probe reads (it scans one whole;
+/// a video stream is read in chunks, whatever its length).
+const MAX_NAVDATA: u64 = 1 << 30;
 
 /// Describes an AR.Drone 2 recording.
 #[derive(clap::Args, Debug)]
@@ -26,25 +27,49 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         reason,
     };
     let size = groundseg::files::regular_file(file)?;
-    if size > MAX_RECORDING {
-        return Err(bad(format!("{size} bytes, over the 1 GiB a probe reads")).into());
+    if size > MAX_NAVDATA
+        && groundseg::files::begins_with(file, &groundseg::drone::navdata::MAGIC.to_le_bytes())
+    {
+        return Err(bad(format!(
+            "{size} bytes of navdata, over the 1 GiB a probe scans"
+        ))
+        .into());
     }
     if let Some(dir) = &a.frames {
         check_not_input("frames", dir, &[file])?;
     }
-    let bytes = std::fs::read(file).map_err(|source| Error::Io {
+    let reader = std::fs::File::open(file).map_err(|source| Error::Io {
         path: file.to_path_buf(),
         source,
     })?;
-    let p = groundseg::drone::probe::probe(&bytes);
-    print!("{}", p.text);
     if let Some(dir) = &a.frames {
         make_dir(dir)?;
-        for pic in &p.pictures {
-            let path = dir.join(format!("{:010}.png", pic.frame_number));
-            save_rgb(&path, &pic.to_frame().to_rgb())?;
-        }
-        println!("wrote {} pictures to {}", p.pictures.len(), dir.display());
+    }
+    // Read in chunks, each picture written as it is decoded and dropped:
+    // memory does not grow with the recording.
+    let mut failed: Option<groundseg::Error> = None;
+    let stdout = std::io::stdout();
+    let mut out = std::io::BufWriter::new(stdout.lock());
+    let p =
+        groundseg::drone::probe::probe_stream(std::io::BufReader::new(reader), &mut out, |pic| {
+            if let (Some(dir), None) = (&a.frames, &failed) {
+                let path = dir.join(format!("{:010}.png", pic.frame_number));
+                if let Err(e) = save_rgb(&path, &pic.to_frame().to_rgb()) {
+                    failed = Some(e);
+                }
+            }
+            Ok(())
+        })
+        .map_err(|source| Error::Io {
+            path: file.to_path_buf(),
+            source,
+        })?;
+    drop(out);
+    if let Some(e) = failed {
+        return Err(e.into());
+    }
+    if let Some(dir) = &a.frames {
+        println!("wrote {} pictures to {}", p.pictures, dir.display());
     }
     if p.problems > 0 {
         return Err(bad(format!(

@@ -1,7 +1,7 @@
 //! `groundseg replay`: a recorded flight run back through the station.
 
 use crate::args::{method, EngineArgs};
-use groundseg::station::record::{read, replay, ReplaySetup};
+use groundseg::station::record::{replay_file, RecordReader, ReplaySetup};
 use groundseg::station::vision::Vision;
 use groundseg::station::PilotParams;
 use groundseg::Method;
@@ -25,7 +25,7 @@ pub struct Args {
 /// Runs `replay`.
 pub fn run(a: Args) -> anyhow::Result<()> {
     let file = a.file.as_path();
-    let (header, records) = read(file)?;
+    let (header, _) = RecordReader::open(file)?;
     let pilot = a.pilot.as_deref().map(PilotParams::load).transpose()?;
     let own_params = a.engine.params.is_some();
     let setup = ReplaySetup::from_header(&header, a.method, pilot, own_params)?;
@@ -34,7 +34,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         e = e.with_params(p)?;
     }
     eprintln!("backend: {}, method: {}", e.backend_name(), setup.method);
-    let report = replay(&records, setup.pilot.clone(), Vision::new(e, setup.method))?;
+    // Read one record at a time: memory does not grow with the recording.
+    let report = replay_file(file, setup.pilot.clone(), Vision::new(e, setup.method))?;
     println!("{}", report.counts());
     report.check_ticks(file)?;
     println!("{}", report.outcome());

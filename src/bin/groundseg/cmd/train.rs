@@ -4,7 +4,7 @@
 use crate::args::{BackendArg, EngineArgs};
 use groundseg::dataset::Dataset;
 use groundseg::learn::samples::Samples;
-use groundseg::training::sampling::{sample_datasets, Progress};
+use groundseg::training::sampling::{per_frame_within, sample_datasets, Progress, MAX_SAMPLES};
 use groundseg::training::trees::{
     check_model_out, export_csv, feature_method, train, Fit, Trainer,
 };
@@ -98,10 +98,11 @@ fn sample(
     session: &mut Session,
     sets: &[Dataset],
     a: &Args,
+    per_frame: usize,
     what: &str,
 ) -> anyhow::Result<Samples> {
     let mut bar = indicatif::ProgressBar::hidden();
-    let sampled = sample_datasets(session, sets, a.samples as usize, a.seed, |p| match p {
+    let sampled = sample_datasets(session, sets, per_frame, a.seed, |p| match p {
         Progress::Start(ds) => {
             bar = indicatif::ProgressBar::new(ds.frame_count() as u64);
             bar.set_message(format!("{what}: {}", ds.root.display()));
@@ -129,13 +130,26 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         .collect();
     inputs.extend(a.params.as_deref());
     check_model_out(out, &inputs)?;
+    check_each_once(a.dataset.iter().chain(&a.test))?;
     let (train_sets, test_sets) = (Dataset::open_all(&a.dataset)?, Dataset::open_all(&a.test)?);
+    let frames: usize = train_sets
+        .iter()
+        .chain(&test_sets)
+        .map(Dataset::frame_count)
+        .sum();
+    let (per_frame, cut) = per_frame_within(a.samples as usize, frames);
+    if cut {
+        eprintln!(
+            "samples: {} a frame over {frames} frames would pass the cap of {MAX_SAMPLES}; taking {per_frame} a frame",
+            a.samples
+        );
+    }
     let engine = a.engine().open()?;
     let params = engine.params().clone();
     eprintln!("backend: {}", engine.backend_name());
     let mut session = Session::new(engine, &[feature_method(&params)?]);
-    let train_samples = sample(&mut session, &train_sets, &a, "train")?;
-    let test_samples = sample(&mut session, &test_sets, &a, "test")?;
+    let train_samples = sample(&mut session, &train_sets, &a, per_frame, "train")?;
+    let test_samples = sample(&mut session, &test_sets, &a, per_frame, "test")?;
     if let Some(dir) = &a.export {
         export_csv(dir, &train_samples, &test_samples, &params)?;
         eprintln!("samples: {}", dir.display());
@@ -155,6 +169,25 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let seconds = started.elapsed().as_secs_f64();
     for line in Fit::of(&model, &train_samples, &test_samples).lines(out, seconds) {
         println!("{line}");
+    }
+    Ok(())
+}
+
+/// Refuses a dataset given twice (among --dataset and --test, by its
+/// canonical path): its frames would count twice, or be tested on as
+/// though unseen.
+fn check_each_once<'a>(roots: impl Iterator<Item = &'a PathBuf>) -> anyhow::Result<()> {
+    let mut seen: Vec<(PathBuf, &PathBuf)> = Vec::new();
+    for r in roots {
+        let canonical = r.canonicalize().unwrap_or_else(|_| r.clone());
+        if let Some((_, first)) = seen.iter().find(|(c, _)| *c == canonical) {
+            anyhow::bail!(
+                "dataset {} is given twice (also as {}): name each dataset once",
+                r.display(),
+                first.display()
+            );
+        }
+        seen.push((canonical, r));
     }
     Ok(())
 }
