@@ -184,3 +184,37 @@ fn the_live_view_shows_the_flight_in_headless_chromium() {
         "stopped when dropped"
     );
 }
+
+#[test]
+fn a_slow_client_blocks_no_other_and_head_has_no_body() {
+    let view = LiveView::start("127.0.0.1:0".parse().unwrap()).unwrap();
+    let addr = view.addr();
+    // A client that drips a request a byte every 0.3 s.
+    let mut slow = TcpStream::connect(addr).unwrap();
+    let dripping = std::thread::spawn(move || {
+        for b in b"GET /state.json HTTP/1.1\r\n" {
+            if slow.write_all(&[*b]).is_err() {
+                break;
+            }
+            std::thread::sleep(Duration::from_millis(300));
+        }
+    });
+    std::thread::sleep(Duration::from_millis(100));
+    let (status, body) = get(addr, "/state.json");
+    assert!(status.contains("200"), "{status}");
+    assert!(!body.is_empty());
+    // Answered while the slow client is still dripping (its request
+    // takes 8 s to send): not queued behind it.
+    assert!(!dripping.is_finished(), "the other client waited for the slow one");
+    // HEAD: the GET's headers, no body.
+    let mut s = TcpStream::connect(addr).unwrap();
+    s.set_read_timeout(Some(Duration::from_secs(5))).unwrap();
+    write!(s, "HEAD / HTTP/1.1\r\nHost: {addr}\r\n\r\n").unwrap();
+    let mut all = Vec::new();
+    s.read_to_end(&mut all).unwrap();
+    let text = String::from_utf8_lossy(&all);
+    assert!(text.starts_with("HTTP/1.1 200"), "{text}");
+    assert!(text.ends_with("\r\n\r\n"), "HEAD sent a body: {text}");
+    assert!(!text.contains("Content-Length: 0\r\n"), "{text}");
+    dripping.join().unwrap();
+}

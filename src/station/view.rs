@@ -248,11 +248,29 @@ fn mark(img: &mut RgbImage, d: Decision, columns: u32) {
     }
 }
 
+/// Connections answered at once; one more is closed unanswered.
+const MAX_CONNECTIONS: usize = 8;
+/// The whole of a request must arrive within this (a client sending a
+/// byte every 0.3 s once held the single-threaded view for as long as it
+/// went on).
+const REQUEST_DEADLINE: Duration = Duration::from_secs(2);
+
 fn serve(listener: TcpListener, shared: Shared, stop: Arc<AtomicBool>) {
+    let open = Arc::new(std::sync::atomic::AtomicUsize::new(0));
     while !stop.load(Ordering::SeqCst) {
         match listener.accept() {
             Ok((stream, _)) => {
-                let _ = answer(stream, &shared);
+                // Each connection on its own thread, under its own deadline:
+                // a slow client blocks no other.
+                if open.fetch_add(1, Ordering::SeqCst) >= MAX_CONNECTIONS {
+                    open.fetch_sub(1, Ordering::SeqCst);
+                    continue;
+                }
+                let (shared, open) = (shared.clone(), open.clone());
+                std::thread::spawn(move || {
+                    let _ = answer(stream, &shared);
+                    open.fetch_sub(1, Ordering::SeqCst);
+                });
             }
             Err(e) if e.kind() == ErrorKind::WouldBlock => {
                 std::thread::sleep(Duration::from_millis(10))
@@ -325,21 +343,54 @@ state();
 </body></html>
 "#;
 
-fn respond(stream: &mut TcpStream, status: &str, kind: &str, body: &[u8]) -> std::io::Result<()> {
-    write!(
-        stream,
-        "HTTP/1.1 {status}\r\nContent-Type: {kind}\r\nContent-Length: {}\r\nCache-Control: no-store\r\nConnection: close\r\n\r\n",
-        body.len()
-    )?;
-    stream.write_all(body)?;
-    stream.flush()
+/// A stream whose reads all end by one deadline (each read's timeout is
+/// the time left).
+struct Deadline {
+    stream: TcpStream,
+    until: Instant,
+}
+
+impl Read for Deadline {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        let left = self.until.saturating_duration_since(Instant::now());
+        if left.is_zero() {
+            return Err(std::io::Error::new(
+                ErrorKind::TimedOut,
+                "the request's deadline passed",
+            ));
+        }
+        self.stream.set_read_timeout(Some(left))?;
+        self.stream.read(buf)
+    }
+}
+
+/// A response: its head, then its body unless the request was a HEAD.
+struct Reply<'a> {
+    stream: &'a mut TcpStream,
+    head_only: bool,
+}
+
+impl Reply<'_> {
+    fn send(&mut self, status: &str, kind: &str, body: &[u8]) -> std::io::Result<()> {
+        write!(
+            self.stream,
+            "HTTP/1.1 {status}\r\nContent-Type: {kind}\r\nContent-Length: {}\r\nCache-Control: no-store\r\nConnection: close\r\n\r\n",
+            body.len()
+        )?;
+        if !self.head_only {
+            self.stream.write_all(body)?;
+        }
+        self.stream.flush()
+    }
 }
 
 fn answer(mut stream: TcpStream, shared: &Shared) -> std::io::Result<()> {
     stream.set_nonblocking(false)?;
-    stream.set_read_timeout(Some(Duration::from_millis(500)))?;
     stream.set_write_timeout(Some(Duration::from_secs(2)))?;
-    let mut reader = BufReader::new(stream.try_clone()?);
+    let mut reader = BufReader::new(Deadline {
+        stream: stream.try_clone()?,
+        until: Instant::now() + REQUEST_DEADLINE,
+    });
     let mut line = String::new();
     reader.by_ref().take(4096).read_line(&mut line)?;
     // The headers are not used, only read past (closing on unread bytes
@@ -356,9 +407,12 @@ fn answer(mut stream: TcpStream, shared: &Shared) -> std::io::Result<()> {
     let mut parts = line.split_whitespace();
     let (method, target) = (parts.next().unwrap_or(""), parts.next().unwrap_or(""));
     let path = target.split('?').next().unwrap_or("");
+    let mut reply = Reply {
+        stream: &mut stream,
+        head_only: method == "HEAD",
+    };
     if method != "GET" && method != "HEAD" {
-        respond(
-            &mut stream,
+        reply.send(
             "405 Method Not Allowed",
             "text/plain",
             b"GET only\n",
@@ -367,8 +421,7 @@ fn answer(mut stream: TcpStream, shared: &Shared) -> std::io::Result<()> {
         match path {
             "/" | "/index.html" => {
                 let page = PAGE.replace("TITLE", &esc("groundseg: live view"));
-                respond(
-                    &mut stream,
+                reply.send(
                     "200 OK",
                     "text/html; charset=utf-8",
                     page.as_bytes(),
@@ -377,18 +430,17 @@ fn answer(mut stream: TcpStream, shared: &Shared) -> std::io::Result<()> {
             "/state.json" => {
                 let state = shared.lock().map(|l| l.state.clone()).unwrap_or_default();
                 let body = serde_json::to_vec(&state).unwrap_or_default();
-                respond(&mut stream, "200 OK", "application/json", &body)?;
+                reply.send("200 OK", "application/json", &body)?;
             }
             "/frame.png" => match png(shared) {
-                Some(p) => respond(&mut stream, "200 OK", "image/png", &p)?,
-                None => respond(
-                    &mut stream,
+                Some(p) => reply.send("200 OK", "image/png", &p)?,
+                None => reply.send(
                     "404 Not Found",
                     "text/plain",
                     b"no frame yet\n",
                 )?,
             },
-            _ => respond(&mut stream, "404 Not Found", "text/plain", b"not found\n")?,
+            _ => reply.send("404 Not Found", "text/plain", b"not found\n")?,
         }
     }
     let _ = stream.shutdown(std::net::Shutdown::Write);
