@@ -89,7 +89,18 @@ const IMAGE_EXTENSIONS: [&str; 4] = ["png", "jpg", "jpeg", "ppm"];
 fn images(dir: &Path) -> Result<BTreeMap<String, PathBuf>> {
     let mut out = BTreeMap::new();
     if !dir.is_dir() {
-        return Ok(out);
+        // Absent is empty; but a name that is there and cannot be followed
+        // (a symlink loop, a dangling link) or is a file is named.
+        return match std::fs::symlink_metadata(dir) {
+            Err(_) => Ok(out),
+            Ok(_) => Err(Error::Dataset {
+                path: dir.to_path_buf(),
+                reason: match std::fs::metadata(dir) {
+                    Err(e) => format!("cannot be followed: {e}"),
+                    Ok(_) => "is not a folder".into(),
+                },
+            }),
+        };
     }
     for entry in std::fs::read_dir(dir).map_err(io(dir))? {
         let path = entry.map_err(io(dir))?.path();
@@ -130,20 +141,20 @@ fn read_table(path: &Path) -> Result<Option<Table>> {
 }
 
 /// Parses the text of a frames.csv: a header and rows of as many
-/// comma-separated fields (no quoting); `None` when it has no header.
+/// comma-separated fields, RFC 4180 quoting understood (a quoted field may
+/// hold commas, doubled quotes and line breaks, as the reports write them);
+/// unquoted fields are trimmed, blank lines skipped; `None` when it has no
+/// header.
 pub fn parse_table(text: &str) -> std::result::Result<Option<Table>, String> {
-    let mut lines = text.lines().filter(|l| !l.trim().is_empty());
-    let Some(header) = lines.next() else {
+    let mut records = csv_records(text)?.into_iter();
+    let Some((_, header)) = records.next() else {
         return Ok(None);
     };
-    let header: Vec<String> = header.split(',').map(|s| s.trim().to_string()).collect();
     let mut rows = Vec::new();
-    for (i, line) in lines.enumerate() {
-        let row: Vec<String> = line.split(',').map(|s| s.trim().to_string()).collect();
+    for (line, row) in records {
         if row.len() != header.len() {
             return Err(format!(
-                "row {} has {} fields, the header {}",
-                i + 2,
+                "row at line {line} has {} fields, the header {}",
                 row.len(),
                 header.len()
             ));
@@ -151,6 +162,65 @@ pub fn parse_table(text: &str) -> std::result::Result<Option<Table>, String> {
         rows.push(row);
     }
     Ok(Some(Table { header, rows }))
+}
+
+/// The records of a CSV text with the line each starts on (blank lines
+/// are no record).
+fn csv_records(text: &str) -> std::result::Result<Vec<(usize, Vec<String>)>, String> {
+    let mut out = Vec::new();
+    let (mut record, mut field) = (Vec::new(), String::new());
+    let (mut quoted, mut was_quoted, mut line, mut start) = (false, false, 1, 1);
+    let mut chars = text.chars().peekable();
+    let end_field = |field: &mut String, was_quoted: &mut bool, record: &mut Vec<String>| {
+        let f = std::mem::take(field);
+        record.push(if *was_quoted { f } else { f.trim().to_string() });
+        *was_quoted = false;
+    };
+    while let Some(c) = chars.next() {
+        if quoted {
+            match c {
+                '"' if chars.peek() == Some(&'"') => {
+                    chars.next();
+                    field.push('"');
+                }
+                '"' => quoted = false,
+                _ => {
+                    line += (c == '\n') as usize;
+                    field.push(c);
+                }
+            }
+            continue;
+        }
+        match c {
+            '"' if field.trim().is_empty() && !was_quoted => {
+                field.clear();
+                quoted = true;
+                was_quoted = true;
+            }
+            '"' => return Err(format!("line {line}: a quote inside an unquoted field")),
+            ',' => end_field(&mut field, &mut was_quoted, &mut record),
+            '\n' => {
+                end_field(&mut field, &mut was_quoted, &mut record);
+                let blank = record.len() == 1 && record[0].is_empty();
+                if !blank {
+                    out.push((start, std::mem::take(&mut record)));
+                }
+                record.clear();
+                line += 1;
+                start = line;
+            }
+            '\r' if chars.peek() == Some(&'\n') => {}
+            _ => field.push(c),
+        }
+    }
+    if quoted {
+        return Err(format!("line {start}: a quoted field is not closed"));
+    }
+    end_field(&mut field, &mut was_quoted, &mut record);
+    if !(record.len() == 1 && record[0].is_empty()) {
+        out.push((start, record));
+    }
+    Ok(out)
 }
 
 impl Sequence {
@@ -323,6 +393,54 @@ impl Dataset {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_label_folder_that_cannot_be_followed_is_named_not_empty() {
+        let dir = std::env::temp_dir().join(format!("groundseg-ds-loop-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let label = dir.join("label");
+        #[cfg(unix)]
+        {
+            std::os::unix::fs::symlink(&label, &label).unwrap();
+            let e = images(&label).unwrap_err().to_string();
+            assert!(
+                e.contains("label") && e.contains("cannot be followed"),
+                "{e}"
+            );
+            std::fs::remove_file(&label).unwrap();
+        }
+        std::fs::write(&label, "not a folder").unwrap();
+        let e = images(&label).unwrap_err().to_string();
+        assert!(e.contains("is not a folder"), "{e}");
+        std::fs::remove_file(&label).unwrap();
+        assert!(images(&label).unwrap().is_empty(), "absent is empty");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn frames_csv_reads_quoted_fields_as_the_reports_write_them() {
+        let text =
+            "frame,note, time_s\r\n000001,\"a, b\",0.5\n\n000002,\"say \"\"hi\"\"\nthere\", 1.0\n";
+        let t = parse_table(text).unwrap().unwrap();
+        assert_eq!(t.header, ["frame", "note", "time_s"]);
+        assert_eq!(t.rows[0], ["000001", "a, b", "0.5"]);
+        assert_eq!(t.rows[1], ["000002", "say \"hi\"\nthere", "1.0"]);
+        // What the reports write reads back.
+        let field = crate::html::csv_field("x,\"y\"");
+        let t = parse_table(&format!("a,b\n{field},2\n")).unwrap().unwrap();
+        assert_eq!(t.rows[0], ["x,\"y\"", "2"]);
+        let e = parse_table("a,b\n1,\"open\n").unwrap_err();
+        assert!(e.contains("line 2: a quoted field is not closed"), "{e}");
+        let e = parse_table("a,b\n1,x\"y\n").unwrap_err();
+        assert!(e.contains("line 2: a quote inside"), "{e}");
+        let e = parse_table("a,b\n1,2\n3\n").unwrap_err();
+        assert!(
+            e.contains("row at line 3 has 1 fields, the header 2"),
+            "{e}"
+        );
+        assert!(parse_table("\n\n").unwrap().is_none());
+    }
 
     #[test]
     fn a_dataset_is_named_by_its_folder() {

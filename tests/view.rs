@@ -205,7 +205,10 @@ fn a_slow_client_blocks_no_other_and_head_has_no_body() {
     assert!(!body.is_empty());
     // Answered while the slow client is still dripping (its request
     // takes 8 s to send): not queued behind it.
-    assert!(!dripping.is_finished(), "the other client waited for the slow one");
+    assert!(
+        !dripping.is_finished(),
+        "the other client waited for the slow one"
+    );
     // HEAD: the GET's headers, no body.
     let mut s = TcpStream::connect(addr).unwrap();
     s.set_read_timeout(Some(Duration::from_secs(5))).unwrap();

@@ -412,20 +412,12 @@ fn answer(mut stream: TcpStream, shared: &Shared) -> std::io::Result<()> {
         head_only: method == "HEAD",
     };
     if method != "GET" && method != "HEAD" {
-        reply.send(
-            "405 Method Not Allowed",
-            "text/plain",
-            b"GET only\n",
-        )?;
+        reply.send("405 Method Not Allowed", "text/plain", b"GET only\n")?;
     } else {
         match path {
             "/" | "/index.html" => {
                 let page = PAGE.replace("TITLE", &esc("groundseg: live view"));
-                reply.send(
-                    "200 OK",
-                    "text/html; charset=utf-8",
-                    page.as_bytes(),
-                )?;
+                reply.send("200 OK", "text/html; charset=utf-8", page.as_bytes())?;
             }
             "/state.json" => {
                 let state = shared.lock().map(|l| l.state.clone()).unwrap_or_default();
@@ -434,11 +426,7 @@ fn answer(mut stream: TcpStream, shared: &Shared) -> std::io::Result<()> {
             }
             "/frame.png" => match png(shared) {
                 Some(p) => reply.send("200 OK", "image/png", &p)?,
-                None => reply.send(
-                    "404 Not Found",
-                    "text/plain",
-                    b"no frame yet\n",
-                )?,
+                None => reply.send("404 Not Found", "text/plain", b"no frame yet\n")?,
             },
             _ => reply.send("404 Not Found", "text/plain", b"not found\n")?,
         }
