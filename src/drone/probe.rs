@@ -178,6 +178,16 @@ fn probe_video(
         (&mut input).take(CHUNK as u64).read_to_end(&mut chunk)?;
     }
     let stats = parser.stats();
+    let left = parser.buffered();
+    if left > 0 {
+        // Bytes the stream ended inside: a frame cut short (or garbage
+        // too short to tell); a problem, named.
+        problems += 1;
+        writeln!(
+            out,
+            "  the last {left} bytes are cut short by the end of the recording (a frame, or the start of one)"
+        )?;
+    }
     writeln!(
         out,
         "PaVE video: {frames} frames ({long} with headers over 64 bytes), {} bytes skipped, {refused} headers refused",
@@ -415,6 +425,25 @@ mod tests {
         assert!(t.contains("  sequence 2 "), "{t}");
         let clean = probe(&[packet(1), packet(2)].concat());
         assert_eq!(clean.problems, 0, "{}", clean.text);
+    }
+
+    #[test]
+    fn a_last_frame_cut_short_is_a_problem_named() {
+        let mut stream = pave_frame(1);
+        let whole = probe(&stream);
+        assert!(!whole.text.contains("cut short"), "{}", whole.text);
+        let second = pave_frame(2);
+        stream.extend_from_slice(&second[..second.len() - 3]);
+        let cut = probe(&stream);
+        assert_eq!(cut.problems, whole.problems + 1, "{}", cut.text);
+        assert!(
+            cut.text.contains(&format!(
+                "the last {} bytes are cut short",
+                second.len() - 3
+            )),
+            "{}",
+            cut.text
+        );
     }
 
     #[test]
