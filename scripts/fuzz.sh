@@ -1,8 +1,11 @@
 #!/usr/bin/env bash
 # Fuzzes the protocol parsers and the file loaders with cargo-fuzz
 # (nightly): pave, navdata, at, video (PaVE + H.264 decode), image (the
-# image loader: header bounds, bounded decoding, label values) and dataset
-# (frames.csv, room, parameter and pilot files). Seeds the protocol corpora
+# image loader: header bounds, bounded decoding, label values), dataset
+# (frames.csv, room, parameter and pilot files) and station (the whole
+# station under arbitrary datagrams, video bytes, results and tick times:
+# no panic, no failing tick, sendable sticks, never forward on a stale
+# frame). Seeds the protocol corpora
 # from node-ar-drone's real recordings (.cache/ar-drone, see
 # tests/drone.rs), the loaders' from fixtures/, and runs each target for
 # RUNS executions (default 10 million), printing libFuzzer's final stats.
@@ -17,7 +20,7 @@ set -uo pipefail
 cd "$(dirname "$0")/../fuzz"
 RUNS="${1:-10000000}"
 shift || true
-if [ "$#" -gt 0 ]; then TARGETS=("$@"); else TARGETS=(pave navdata at video image dataset); fi
+if [ "$#" -gt 0 ]; then TARGETS=("$@"); else TARGETS=(pave navdata at video image dataset station); fi
 FIX=../.cache/ar-drone/node_modules/ar-drone/test/fixtures
 failed=0
 mkdir -p logs
