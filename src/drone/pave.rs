@@ -272,6 +272,12 @@ impl PaveParser {
         self.buf.len() - self.start
     }
 
+    /// Whether the bytes held begin a frame (its signature) that has not
+    /// all arrived: at the end of a stream, a frame cut short.
+    pub fn holds_partial_frame(&self) -> bool {
+        self.held().starts_with(&SIGNATURE)
+    }
+
     /// The bytes not yet consumed.
     fn held(&self) -> &[u8] {
         &self.buf[self.start..]

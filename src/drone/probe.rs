@@ -179,13 +179,12 @@ fn probe_video(
     }
     let stats = parser.stats();
     let left = parser.buffered();
-    if left > 0 {
-        // Bytes the stream ended inside: a frame cut short (or garbage
-        // too short to tell); a problem, named.
+    if parser.holds_partial_frame() {
+        // The stream ended inside a frame: a problem, named.
         problems += 1;
         writeln!(
             out,
-            "  the last {left} bytes are cut short by the end of the recording (a frame, or the start of one)"
+            "  the last {left} bytes are a frame cut short by the end of the recording"
         )?;
     }
     writeln!(
@@ -438,7 +437,7 @@ mod tests {
         assert_eq!(cut.problems, whole.problems + 1, "{}", cut.text);
         assert!(
             cut.text.contains(&format!(
-                "the last {} bytes are cut short",
+                "the last {} bytes are a frame cut short",
                 second.len() - 3
             )),
             "{}",
