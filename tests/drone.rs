@@ -44,7 +44,7 @@ pub fn package() -> Option<PathBuf> {
     None
 }
 
-fn recording(name: &str) -> Option<Vec<u8>> {
+pub fn recording(name: &str) -> Option<Vec<u8>> {
     Some(std::fs::read(package()?.join("test/fixtures").join(name)).unwrap())
 }
 
@@ -214,7 +214,7 @@ fn decoded_planes_equal_pyav() {
 }
 
 #[test]
-fn frames_before_the_first_idr_and_after_a_loss_are_dropped() {
+fn frames_before_the_first_idr_are_dropped_and_after_a_loss_concealed() {
     let Some(a) = recording("pave.bin") else {
         return;
     };
@@ -223,6 +223,12 @@ fn frames_before_the_first_idr_and_after_a_loss_are_dropped() {
         .iter()
         .position(|f| f.header.frame_type == FrameType::Idr)
         .unwrap();
+    let second_idr = first_idr
+        + 1
+        + fa[first_idr + 1..]
+            .iter()
+            .position(|f| f.header.frame_type == FrameType::Idr)
+            .unwrap();
     let mut dec = VideoDecoder::new().unwrap();
     let mut got = Vec::new();
     for (k, f) in fa.iter().enumerate() {
@@ -230,36 +236,39 @@ fn frames_before_the_first_idr_and_after_a_loss_are_dropped() {
             continue; // lost in the air
         }
         if let Some(p) = dec.push(f).unwrap() {
-            got.push(p.frame_number);
+            got.push((k, p.concealed));
         }
     }
-    let n = |k: usize| fa[k].header.frame_number;
-    assert_eq!(got[..2], [n(first_idr), n(first_idr + 1)]);
-    let second_idr = first_idr
-        + 1
-        + fa[first_idr + 1..]
-            .iter()
-            .position(|f| f.header.frame_type == FrameType::Idr)
-            .unwrap();
-    assert_eq!(
-        got[2],
-        n(second_idr),
-        "after the gap, nothing until the next IDR"
-    );
+    // Nothing before the first IDR; every frame after it but the lost one
+    // gives a picture, marked from the loss to the next IDR.
+    let expected: Vec<(usize, bool)> = (first_idr..fa.len())
+        .filter(|&k| k != first_idr + 2)
+        .map(|k| (k, k > first_idr + 2 && k < second_idr))
+        .collect();
+    assert_eq!(got, expected);
     let s = dec.stats();
     assert_eq!(s.gaps, 1);
-    assert_eq!(s.dropped as usize, first_idr + (second_idr - first_idr - 3));
-    // A corrupt frame is an error value, then the decoder waits for an IDR.
+    assert_eq!(s.dropped as usize, first_idr);
+    assert_eq!(s.concealed as usize, second_idr - first_idr - 3);
+    // A frame overwritten past its first bytes gives the last picture
+    // again, marked, and decoding goes on, marked, until the next IDR.
     let mut dec = VideoDecoder::new().unwrap();
-    dec.push(&fa[first_idr]).unwrap();
+    let clean = dec.push(&fa[first_idr]).unwrap().unwrap();
+    assert!(!clean.concealed);
     let mut bad = fa[first_idr + 1].clone();
     for b in bad.payload.iter_mut().skip(5) {
         *b = 0xff;
     }
-    let r = dec.push(&bad);
-    if r.is_err() {
-        assert!(!dec.synced());
+    let p = dec.push(&bad).unwrap().unwrap();
+    assert!(p.concealed && dec.stats().repeated == 1);
+    assert_eq!(p.frame_number, fa[first_idr + 1].header.frame_number);
+    assert!(p.yuv.y == clean.yuv.y, "the last picture, repeated");
+    assert!(dec.synced() && dec.concealing());
+    for f in &fa[first_idr + 2..second_idr] {
+        assert!(dec.push(f).unwrap().unwrap().concealed);
     }
+    assert!(!dec.push(&fa[second_idr]).unwrap().unwrap().concealed);
+    assert!(!dec.concealing());
 }
 
 #[test]

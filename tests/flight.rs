@@ -334,6 +334,7 @@ fn result(arrival: f64, decision: Decision) -> FrontResult {
         arrival,
         captured: arrival,
         frame: 0,
+        concealed: false,
         decision,
         near_floor: 1.0,
         region: 0.3,
@@ -374,6 +375,49 @@ fn never_forward_on_a_stale_frame(planner: PlannerKind) {
     // An older frame's result arriving late changes nothing.
     p.on_result(result(0.01, Decision::Column(1)));
     assert!(!is_forward(pcmd_of(&p.tick(1.0).0)));
+}
+
+#[test]
+fn the_pilot_never_moves_forward_or_sideways_on_a_concealed_frame() {
+    for planner in [PlannerKind::Columns, PlannerKind::Vfh] {
+        let mut p = airborne_pilot_with(planner);
+        p.on_result(result(0.05, Decision::Column(1)));
+        p.on_navdata(&navdata_with(1 << 10 | 1, 3, 800), 0.06);
+        let (c, _) = p.tick(0.06);
+        assert!(
+            is_forward(pcmd_of(&c)),
+            "{planner:?}: an intact frame flies ahead"
+        );
+        // The next frames are concealed (a loss in the stream): the free
+        // way ahead they show is a guess.
+        let mut t = 0.09;
+        while t < 0.3 {
+            p.on_result(FrontResult {
+                concealed: true,
+                ..result(t - 0.01, Decision::Column(1))
+            });
+            p.on_navdata(&navdata_with(1 << 10 | 1, 3, 800), t);
+            let (c, r) = p.tick(t);
+            let AtCommand::Pcmd { roll, pitch, .. } = *pcmd_of(&c) else {
+                unreachable!()
+            };
+            assert!(
+                pitch >= 0.0 && roll == 0.0,
+                "{planner:?}: {:?}",
+                pcmd_of(&c)
+            );
+            assert!(matches!(
+                r.reason,
+                Some("concealed frame") | Some("braking")
+            ));
+            t += 0.03;
+        }
+        assert!(p.stats().concealed_ticks > 0);
+        // An intact frame again: ahead.
+        p.on_result(result(0.31, Decision::Column(1)));
+        p.on_navdata(&navdata_with(1 << 10 | 1, 3, 800), 0.32);
+        assert!(is_forward(pcmd_of(&p.tick(0.32).0)), "{planner:?}");
+    }
 }
 
 #[test]

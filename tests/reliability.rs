@@ -283,14 +283,11 @@ fn a_frame_dripped_slowly_is_aged_from_its_capture() {
             last = Some(job);
         }
     }
-    let Some(groundseg::station::Job::Front {
-        arrival, captured, ..
-    }) = last
-    else {
+    let Some(groundseg::station::Job::Front { stamp, .. }) = last else {
         panic!("the first frames are front frames");
     };
     assert!(
-        (arrival - captured).abs() < 1e-6,
+        (stamp.arrival - stamp.captured).abs() < 1e-6,
         "the fastest is the reference"
     );
     let f = &frames[9];
@@ -300,13 +297,58 @@ fn a_frame_dripped_slowly_is_aged_from_its_capture() {
     for (k, c) in chunks.iter().enumerate() {
         jobs.extend(station.on_video(c, on_station(f.time) + 0.1 * k as f64));
     }
-    let [groundseg::station::Job::Front {
-        arrival, captured, ..
-    }] = jobs.as_slice()
-    else {
+    let [groundseg::station::Job::Front { stamp, .. }] = jobs.as_slice() else {
         panic!("one front frame at its last byte: {}", jobs.len());
     };
-    let age = arrival - captured;
+    let age = stamp.arrival - stamp.captured;
     assert!(age > 2.5, "aged {age} s from capture");
     assert!(age > PilotParams::default().fresh, "stale on arrival");
+}
+
+#[test]
+fn a_lost_frame_marks_the_station_s_frames_concealed_until_the_next_idr() {
+    let room = demo_room();
+    let mut config = EmulatorConfig::new(room.clone(), 3, start_pose(&room).unwrap());
+    config.size = (160, 90);
+    let mut e = Emulator::new(config).unwrap();
+    let mut station = Station::new(Pilot::new(PilotParams::default(), 3, false)).unwrap();
+    let mut frames = Vec::new();
+    while frames.len() < 40 {
+        if let Some(v) = e.tick().unwrap().video {
+            frames.push(v);
+        }
+    }
+    let idrs: Vec<usize> = frames
+        .iter()
+        .enumerate()
+        .filter(|(_, f)| f.pave.header.frame_type == pave::FrameType::Idr)
+        .map(|(k, _)| k)
+        .collect();
+    assert!(idrs.len() >= 2, "IDRs at {idrs:?}");
+    let lost = idrs[0] + 3;
+    let mut marks = Vec::new();
+    for (k, f) in frames.iter().enumerate() {
+        if k == lost {
+            continue;
+        }
+        let bytes = pave::encode(&f.pave.header, &f.pave.payload);
+        for job in station.on_video(&bytes, f.time) {
+            if let groundseg::station::Job::Front { stamp, .. } = job {
+                marks.push((k, stamp.concealed));
+            }
+        }
+    }
+    let next_idr = idrs[1];
+    for &(k, concealed) in &marks {
+        assert_eq!(
+            concealed,
+            k > lost && k < next_idr,
+            "frame {k} (lost {lost}, IDR {next_idr})"
+        );
+    }
+    assert!(
+        marks.iter().any(|m| m.1),
+        "the frames after the loss reach the engine, marked"
+    );
+    assert_eq!(station.stats().concealed as usize, next_idr - lost - 1);
 }

@@ -5,6 +5,7 @@ mod bad_input;
 mod bands;
 mod by_hand;
 mod cli;
+mod damage;
 mod drone;
 mod evaluation;
 mod exactness;

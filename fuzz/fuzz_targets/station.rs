@@ -4,7 +4,7 @@
 //! Invariants: no panic; a tick never fails (the live loop's only way out
 //! of the air is a landing, and a failing tick once ended the process);
 //! every AT*PCMD sent is finite and in -1..=1; never forward on a frame
-//! older than the pilot's `fresh` bound.
+//! older than the pilot's `fresh` bound, nor on a concealed one.
 #![no_main]
 use groundseg::avoid::FloorProfile;
 use groundseg::drone::at::{decode, AtCommand};
@@ -48,6 +48,8 @@ fuzz_target!(|data: &[u8]| {
     let Ok(mut station) = Station::new(Pilot::new(params, 3, needs_bottom)) else { return };
     let mut now = 0.0f64;
     let mut sequence = 0u32;
+    // Whether the newest result the pilot took came from a concealed frame.
+    let mut concealed_newest = false;
     while let Some(op) = b.u8() {
         match op % 6 {
             0 => {
@@ -93,10 +95,15 @@ fuzz_target!(|data: &[u8]| {
                     3 => Decision::Stop,
                     k => Decision::Column(k as u32),
                 };
+                let concealed = b.u8().unwrap_or(0) & 1 == 1;
+                if station.pilot().phase() == groundseg::station::FlightPhase::Flying {
+                    concealed_newest = concealed;
+                }
                 station.pilot_mut().on_result(FrontResult {
                     arrival: now,
                     captured: now - age,
                     frame: sequence,
+                    concealed,
                     decision,
                     near_floor: b.u8().unwrap_or(0) as f64 / 255.0,
                     region: b.u8().unwrap_or(0) as f64 / 255.0,
@@ -123,6 +130,7 @@ fuzz_target!(|data: &[u8]| {
                 if record.forward() {
                     let age = record.frame_age.expect("forward on no frame");
                     assert!(age <= fresh + 1e-9, "forward on a frame {age} s old");
+                    assert!(!concealed_newest, "forward on a concealed frame");
                 }
             }
         }

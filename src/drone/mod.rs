@@ -6,6 +6,7 @@
 //!
 //! - `pave`: the video stream's framing (TCP 5555), PaVE headers and payloads;
 //! - `video`: H.264 decoding of PaVE payloads to engine frames (and encoding);
+//! - `h264`: openh264 with its error concealment on, the state of each frame kept;
 //! - `yuv`: the integer BT.601 conversion between YUV 4:2:0 and RGB;
 //! - `navdata`: navdata datagrams (UDP 5554), options, checksum, sequence filter;
 //! - `at`: AT commands (UDP 5556), encoder and datagram decoder;
@@ -15,6 +16,7 @@
 //! emulator (`crate::emulator::net`) own them.
 
 pub mod at;
+pub mod h264;
 pub mod navdata;
 pub mod pave;
 pub mod probe;

@@ -160,7 +160,18 @@ fn probe_video(
                 f.offset
             )?;
             if let Some(d) = decoder.as_mut() {
-                match d.push(&f) {
+                let damaged_before = d.stats().errors;
+                let pushed = d.push(&f);
+                if pushed.is_ok() && d.stats().errors > damaged_before {
+                    // Damage openh264 concealed: a problem of the recording.
+                    problems += 1;
+                    writeln!(
+                        out,
+                        "    H.264 frame {}: damaged, concealed",
+                        h.frame_number
+                    )?;
+                }
+                match pushed {
                     Ok(Some(p)) => {
                         pictures += 1;
                         size.get_or_insert((p.yuv.width, p.yuv.height));
@@ -199,8 +210,8 @@ fn probe_video(
             .unwrap_or_default();
         writeln!(
             out,
-            "decoded {} pictures{size}; {} frames dropped waiting for an IDR, {} gaps in the frame numbers, {} frames failed",
-            s.pictures, s.dropped, s.gaps, s.errors
+            "decoded {} pictures{size} ({} concealed after a loss or damage, {} of them the last picture repeated); {} frames dropped before the first IDR, {} gaps in the frame numbers, {} frames damaged",
+            s.pictures, s.concealed, s.repeated, s.dropped, s.gaps, s.errors
         )?;
     }
     Ok(Found {

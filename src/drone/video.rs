@@ -2,17 +2,20 @@
 //! "H.264"). The AR.Drone 2 sends Constrained Baseline, coded 640x368 and
 //! displayed 640x360; an IDR (with SPS and PPS) comes every 15 frames.
 //!
-//! `VideoDecoder` decodes with openh264 and keeps pictures honest: it
-//! starts at an IDR, and after a lost frame (a gap in `frame_number`) or a
-//! frame that fails to decode it drops P and I frames until the next IDR,
-//! rather than show smeared images. Pictures are cropped to the header's
-//! display size and converted by `yuv` with the range the SPS signals.
-//! `VideoEncoder` (for the emulator) turns engine frames into PaVE frames.
+//! `VideoDecoder` decodes with openh264, concealment on (`h264`), and
+//! keeps pictures honest: it starts at an IDR; after a lost frame (a gap in
+//! `frame_number`) or a frame openh264 reports damaged it goes on decoding,
+//! and marks every picture up to the next intact IDR `concealed` (its
+//! references hold guessed areas), so that one bad frame costs at most
+//! that frame, and the station never steers forward on a guess. Pictures
+//! are cropped to the header's display size and converted by `yuv` with
+//! the range the SPS signals. `VideoEncoder` (for the emulator) turns
+//! engine frames into PaVE frames.
 
+use super::h264;
 use super::pave::{FrameType, PaveFrame, PaveHeader};
 use super::yuv::{Range, Yuv420};
 use crate::frame::Frame;
-use openh264::formats::YUVSource;
 
 /// A frame the decoder could not use.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
@@ -48,11 +51,16 @@ pub enum VideoError {
 pub struct VideoStats {
     /// Pictures returned.
     pub pictures: u64,
-    /// Frames dropped while waiting for an IDR.
+    /// Of those, pictures marked concealed.
+    pub concealed: u64,
+    /// Of those, the last picture repeated for a frame openh264 could not
+    /// reconstruct at all (also concealed).
+    pub repeated: u64,
+    /// Frames dropped while waiting for the first IDR.
     pub dropped: u64,
     /// Gaps in the frame numbers.
     pub gaps: u64,
-    /// Frames openh264 refused.
+    /// Frames openh264 reported damaged (concealed or refused).
     pub errors: u64,
 }
 
@@ -67,6 +75,10 @@ pub struct Picture {
     pub yuv: Yuv420,
     /// The range the stream signalled.
     pub range: Range,
+    /// Whether any part of it may be a guess: decoded after a lost or
+    /// damaged frame and before the next intact IDR. Never a reason for
+    /// forward motion.
+    pub concealed: bool,
 }
 
 impl Picture {
@@ -80,8 +92,15 @@ impl Picture {
 pub struct VideoDecoder {
     /// Made at the first IDR (a stream that never syncs never needs one).
     decoder: Option<openh264::decoder::Decoder>,
+    /// openh264's concealment mode (`h264::CONCEALMENT` unless compared).
+    concealment: i32,
     synced: bool,
+    /// Whether the references hold concealed areas (since a loss or a
+    /// damaged frame, until an intact IDR).
+    damaged: bool,
     last: Option<u32>,
+    /// The last picture given, repeated for a frame that gives none.
+    previous: Option<Yuv420>,
     range: Range,
     stats: VideoStats,
 }
@@ -89,10 +108,19 @@ pub struct VideoDecoder {
 impl VideoDecoder {
     /// A decoder waiting for its first IDR (openh264 is opened then).
     pub fn new() -> Result<VideoDecoder, VideoError> {
+        VideoDecoder::with_concealment(h264::CONCEALMENT)
+    }
+
+    /// A decoder with openh264's concealment `mode` (0 off, 1 to 7: its
+    /// `ERROR_CON_IDC` modes), to compare them.
+    pub fn with_concealment(mode: i32) -> Result<VideoDecoder, VideoError> {
         Ok(VideoDecoder {
             decoder: None,
+            concealment: mode,
             synced: false,
+            damaged: false,
             last: None,
+            previous: None,
             range: Range::Limited,
             stats: VideoStats::default(),
         })
@@ -103,22 +131,28 @@ impl VideoDecoder {
         self.stats
     }
 
-    /// Whether it is decoding (false while it waits for an IDR).
+    /// Whether it is decoding (false until the first IDR).
     pub fn synced(&self) -> bool {
         self.synced
     }
 
-    /// Decodes one frame: a picture, `Ok(None)` when the frame is dropped
-    /// (waiting for an IDR) or holds none, or the error of a frame that
-    /// failed (the decoder then waits for the next IDR).
+    /// Whether the pictures it gives now are marked concealed.
+    pub fn concealing(&self) -> bool {
+        self.damaged
+    }
+
+    /// Decodes one frame: a picture (marked `concealed` while the
+    /// references are damaged), `Ok(None)` when the frame comes before the
+    /// first IDR or holds none, or the error of a frame that gave no
+    /// picture (decoding goes on: the next frames are concealed).
     pub fn push(&mut self, frame: &PaveFrame) -> Result<Option<Picture>, VideoError> {
         let h = &frame.header;
         let n = h.frame_number;
         let idr = h.frame_type == FrameType::Idr;
         if let Some(last) = self.last {
-            if n != last.wrapping_add(1) && self.synced && !idr {
+            if n != last.wrapping_add(1) && self.synced {
                 self.stats.gaps += 1;
-                self.synced = false;
+                self.damaged = true;
             }
         }
         self.last = Some(n);
@@ -132,59 +166,77 @@ impl VideoDecoder {
             self.stats.dropped += 1;
             return Ok(None);
         }
+        let decode_error = |reason: String| VideoError::Decode {
+            frame_number: n,
+            reason,
+        };
         if self.decoder.is_none() {
-            let d = openh264::decoder::Decoder::new().map_err(|e| VideoError::Decode {
-                frame_number: n,
-                reason: format!("cannot open the decoder: {e}"),
-            })?;
+            let d = h264::open_with(self.concealment)
+                .map_err(|e| decode_error(format!("cannot open the decoder: {e}")))?;
             self.decoder = Some(d);
         }
         let decoder = self.decoder.as_mut().expect("made above");
-        let decoded = match decoder.decode(&frame.payload) {
-            Ok(d) => d,
-            Err(e) => {
-                self.stats.errors += 1;
-                self.synced = false;
-                return Err(VideoError::Decode {
-                    frame_number: n,
-                    reason: e.to_string(),
-                });
+        let outcome = h264::decode(decoder, &frame.payload).map_err(decode_error)?;
+        if outcome.damaged() {
+            self.stats.errors += 1;
+            self.damaged = true;
+        } else if idr {
+            self.damaged = false; // an intact IDR refers to nothing before it
+        }
+        let Some(planes) = outcome.planes else {
+            if !outcome.damaged() {
+                return Ok(None);
             }
+            // Nothing of the frame could be reconstructed: its picture is
+            // the last one (frame-copy concealment), marked.
+            let Some(yuv) = self.previous.clone() else {
+                return Err(decode_error(format!(
+                    "openh264 state {:#x}, no picture",
+                    outcome.state
+                )));
+            };
+            self.stats.repeated += 1;
+            return Ok(Some(self.give(frame, yuv)));
         };
-        let Some(d) = decoded else {
-            return Ok(None);
-        };
-        let (dw, dh) = d.dimensions();
+        let (dw, dh) = planes.size;
         let (w, h_) = (h.display_width as usize, h.display_height as usize);
         let (w, hgt) = if w == 0 || h_ == 0 { (dw, dh) } else { (w, h_) };
-        if w > dw || hgt > dh || w == 0 || hgt == 0 {
-            self.synced = false;
+        if w > dw || hgt > dh || dh % 2 == 1 {
+            self.damaged = true;
             return Err(VideoError::Size {
                 frame_number: n,
                 decoded: (dw as u32, dh as u32),
             });
         }
-        let (sy, su, _) = d.strides();
         let crop = |plane: &[u8], stride: usize, cw: usize, ch: usize| -> Vec<u8> {
             (0..ch)
                 .flat_map(|r| plane[r * stride..r * stride + cw].iter().copied())
                 .collect()
         };
         let (cw, ch) = (w.div_ceil(2), hgt.div_ceil(2));
+        let (sy, sc) = planes.strides;
         let yuv = Yuv420 {
             width: w as u32,
             height: hgt as u32,
-            y: crop(d.y(), sy, w, hgt),
-            u: crop(d.u(), su, cw, ch),
-            v: crop(d.v(), su, cw, ch),
+            y: crop(&planes.y, sy, w, hgt),
+            u: crop(&planes.u, sc, cw, ch),
+            v: crop(&planes.v, sc, cw, ch),
         };
+        Ok(Some(self.give(frame, yuv)))
+    }
+
+    /// Counts and stamps a picture of `frame`, and keeps it to repeat.
+    fn give(&mut self, frame: &PaveFrame, yuv: Yuv420) -> Picture {
         self.stats.pictures += 1;
-        Ok(Some(Picture {
-            frame_number: n,
-            timestamp: h.timestamp,
+        self.stats.concealed += self.damaged as u64;
+        self.previous = Some(yuv.clone());
+        Picture {
+            frame_number: frame.header.frame_number,
+            timestamp: frame.header.timestamp,
             yuv,
             range: self.range,
-        }))
+            concealed: self.damaged,
+        }
     }
 }
 

@@ -10,7 +10,7 @@ use crate::error::Result;
 use crate::methods::Method;
 use crate::scene::render_default;
 use crate::station::vision::Vision;
-use crate::station::Job;
+use crate::station::{Job, Stamp};
 use serde::{Deserialize, Serialize};
 
 /// Frames `measure` times.
@@ -68,9 +68,10 @@ pub fn measure(engine: Engine, method: Method, size: (u32, u32)) -> Result<Engin
         let started = std::time::Instant::now();
         let seen = vision.run(Job::Front {
             frame: f.front.clone(),
-            arrival: 0.0,
-            captured: 0.0,
-            number: k as u32,
+            stamp: Stamp {
+                number: k as u32,
+                ..Stamp::default()
+            },
         })?;
         let took = started.elapsed().as_secs_f64();
         if k > 0 && seen.is_some() {

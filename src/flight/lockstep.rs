@@ -236,29 +236,18 @@ pub fn fly(
                         }
                         station.pilot_mut().on_bottom_used();
                     }
-                    Job::Front { number, .. } if arrival < busy_until => {
-                        sent.remove(&number);
+                    Job::Front { stamp, .. } if arrival < busy_until => {
+                        sent.remove(&stamp.number);
                         log.dropped += 1;
                     }
-                    Job::Front {
-                        frame,
-                        arrival,
-                        captured,
-                        number,
-                    } => {
+                    Job::Front { frame, stamp } => {
+                        let number = stamp.number;
                         let Some((pose, label)) = sent.remove(&number) else {
                             continue;
                         };
                         let result = match vision.as_mut() {
-                            Ok(vision) => vision.run(Job::Front {
-                                frame,
-                                arrival,
-                                captured,
-                                number,
-                            })?,
-                            Err(nav) => label.map(|mask| {
-                                seen_of(frame, mask, (arrival, captured, number), 0.0, nav)
-                            }),
+                            Ok(vision) => vision.run(Job::Front { frame, stamp })?,
+                            Err(nav) => label.map(|mask| seen_of(frame, mask, stamp, 0.0, nav)),
                         };
                         if let Some(s) = result {
                             busy_until = arrival + spec.engine_latency.of(spec.seed, number);

@@ -27,20 +27,32 @@ use serde::Serialize;
 /// A decoded frame for the engine.
 #[derive(Clone, Debug)]
 pub enum Job {
-    /// A front frame, its arrival and capture times (station seconds) and its PaVE frame number.
+    /// A front frame and where it came from.
     Front {
         /// The frame.
         frame: Frame,
-        /// Station seconds when it arrived.
-        arrival: f64,
-        /// Station seconds when it was captured, as the capture clock
-        /// estimates it from the PaVE timestamp.
-        captured: f64,
-        /// Its PaVE frame number.
-        number: u32,
+        /// Its times, number and state.
+        stamp: Stamp,
     },
     /// A bottom frame for the reference.
     Bottom(Frame),
+}
+
+/// Where a front frame came from: its arrival and capture times (station
+/// seconds), its PaVE frame number, and whether the decoder concealed
+/// part of it.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Stamp {
+    /// Station seconds when it arrived.
+    pub arrival: f64,
+    /// Station seconds when it was captured, as the capture clock
+    /// estimates it from the PaVE timestamp.
+    pub captured: f64,
+    /// Its PaVE frame number.
+    pub number: u32,
+    /// Decoded after a lost or damaged frame, before the next intact IDR
+    /// (`VideoDecoder`): parts of it may be guesses.
+    pub concealed: bool,
 }
 
 /// Counts of the links' traffic.
@@ -54,6 +66,9 @@ pub struct LinkStats {
     pub pictures: u64,
     /// Video frames that failed or were damaged in the stream.
     pub video_errors: u64,
+    /// Pictures decoded with concealed areas (`Stamp::concealed`).
+    #[serde(default)]
+    pub concealed: u64,
     /// AT datagrams sent.
     pub at_datagrams: u64,
 }
@@ -183,12 +198,16 @@ impl Station {
                 }
             };
             self.stats.pictures += 1;
+            self.stats.concealed += picture.concealed as u64;
             match self.pilot.classify(idr, now) {
                 FrameUse::Front => jobs.push(Job::Front {
                     frame: picture.to_frame(),
-                    arrival: now,
-                    captured,
-                    number: picture.frame_number,
+                    stamp: Stamp {
+                        arrival: now,
+                        captured,
+                        number: picture.frame_number,
+                        concealed: picture.concealed,
+                    },
                 }),
                 FrameUse::Bottom => jobs.push(Job::Bottom(picture.to_frame())),
                 FrameUse::Discard => {}

@@ -184,6 +184,9 @@ pub struct FrontResult {
     pub captured: f64,
     /// Its PaVE frame number.
     pub frame: u32,
+    /// Its frame was decoded with concealed areas: it may turn and brake
+    /// the drone but never move it forward or sideways, nor mark the map.
+    pub concealed: bool,
     /// Its navigation decision.
     pub decision: Decision,
     /// Floor share of the mask's bottom eighth of rows.
@@ -268,6 +271,8 @@ pub struct PilotStats {
     pub discarded: u32,
     /// Ticks that hovered because the newest result was stale.
     pub stale_ticks: u64,
+    /// Ticks steered on a concealed frame's result (no forward motion).
+    pub concealed_ticks: u64,
     /// Ticks that flew on a decision.
     pub steered_ticks: u64,
     /// Times the drone was found blocked (pushing without moving) and backed off.
@@ -478,7 +483,7 @@ impl Pilot {
             return; // an older frame's result than the one held
         }
         self.steering.vote(result.decision);
-        if let Some(a) = self.avoidance.as_mut() {
+        if let Some(a) = self.avoidance.as_mut().filter(|_| !result.concealed) {
             a.on_profile(&result.profile, result.captured);
         }
         self.low_streak = if result.near_floor < self.params.refresh.near_floor_below {
@@ -625,7 +630,14 @@ impl Pilot {
                     stick = Some(self.steering.escape(&self.motion));
                     reason = Some("blocked");
                 } else if frame_age.is_some_and(|a| a <= self.params.fresh) {
-                    let (d, s) = self.steer(now);
+                    let (d, mut s) = self.steer(now);
+                    if self.latest.is_some_and(|r| r.concealed) {
+                        // Parts of the image are guesses: turn or brake, never
+                        // move into what it shows.
+                        s = s.map(Stick::without_advance);
+                        reason = Some("concealed frame");
+                        self.stats.concealed_ticks += 1;
+                    }
                     decision = Some(d);
                     stick = s;
                     if s.is_none() {

@@ -462,7 +462,7 @@ pub fn replay_stream<I: Iterator<Item = Result<Record>>>(
     // The engine's work happens where the live engine reported it: a front
     // frame is segmented at its result's record, a bottom frame joins the
     // reference at its record, so the reference evolves in the same order.
-    let mut fronts: HashMap<(u32, u64), (crate::frame::Frame, f64)> = HashMap::new();
+    let mut fronts: HashMap<(u32, u64), (crate::frame::Frame, super::Stamp)> = HashMap::new();
     let mut bottoms: std::collections::VecDeque<crate::frame::Frame> = Default::default();
     let mut sent: Vec<Vec<u8>> = Vec::new();
     let mut report = ReplayReport::default();
@@ -474,14 +474,10 @@ pub fn replay_stream<I: Iterator<Item = Result<Record>>>(
             Kind::Video => {
                 for job in station.on_video(&r.bytes, r.time) {
                     match job {
-                        Job::Front {
-                            frame,
-                            arrival,
-                            captured,
-                            number,
-                        } => {
-                            if wanted.contains_key(&key(number, arrival)) {
-                                fronts.insert(key(number, arrival), (frame, captured));
+                        Job::Front { frame, stamp } => {
+                            let k = key(stamp.number, stamp.arrival);
+                            if wanted.contains_key(&k) {
+                                fronts.insert(k, (frame, stamp));
                             }
                         }
                         Job::Bottom(b) => bottoms.push_back(b),
@@ -496,12 +492,7 @@ pub fn replay_stream<I: Iterator<Item = Result<Record>>>(
                 let rec: SeenRecord = serde_json::from_slice(&r.bytes)
                     .map_err(|e| Error::param("recording", format!("result record: {e}")))?;
                 let seen = match fronts.remove(&key(rec.frame, r.time)) {
-                    Some((frame, captured)) => vision.run(Job::Front {
-                        frame,
-                        arrival: r.time,
-                        captured,
-                        number: rec.frame,
-                    })?,
+                    Some((frame, stamp)) => vision.run(Job::Front { frame, stamp })?,
                     None => None,
                 };
                 match seen {

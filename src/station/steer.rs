@@ -86,6 +86,16 @@ pub struct Stick {
 }
 
 impl Stick {
+    /// The stick with no motion toward what the camera shows: no forward
+    /// pitch (braking, a positive pitch, stays) and no roll; yaw and climb stay.
+    pub fn without_advance(self) -> Stick {
+        Stick {
+            roll: 0.0,
+            pitch: self.pitch.max(0.0),
+            ..self
+        }
+    }
+
     /// Whether every value is finite and in −1..=1 (what AT*PCMD can carry).
     pub fn sendable(&self) -> bool {
         [self.roll, self.pitch, self.gaz, self.yaw]

@@ -3,7 +3,7 @@
 //! reference.
 
 use super::pilot::FrontResult;
-use super::Job;
+use super::{Job, Stamp};
 use crate::engine::{Engine, Output};
 use crate::error::Result;
 use crate::frame::Frame;
@@ -70,20 +70,14 @@ impl Vision {
                 self.session.observe_bottom(&frame)?;
                 Ok(None)
             }
-            Job::Front {
-                frame,
-                arrival,
-                captured,
-                number,
-            } => match self.session.front(&frame, Output::MASK)? {
+            Job::Front { frame, stamp } => match self.session.front(&frame, Output::MASK)? {
                 FrontOutcome::Skipped(_) => Ok(None),
                 FrontOutcome::Segmented(mut results) => {
                     let r = results.remove(0);
-                    let times = (arrival, captured, number);
                     Ok(Some(seen(
                         frame,
                         r.segmentation.mask,
-                        times,
+                        stamp,
                         r.ms,
                         &self.nav,
                     )))
@@ -94,17 +88,17 @@ impl Vision {
 }
 
 /// What a front frame gave: `mask` (255 floor) judged by the navigation
-/// rule `nav`; `times` are the frame's arrival, capture and PaVE number.
+/// rule `nav`; `stamp` says where the frame came from.
 /// The engine's result and the simulation's oracle (the renderer's own
 /// label) both pass through here, so they reach the pilot alike.
-pub fn seen(frame: Frame, mask: Vec<u8>, times: (f64, f64, u32), ms: f64, nav: &NavParams) -> Seen {
+pub fn seen(frame: Frame, mask: Vec<u8>, stamp: Stamp, ms: f64, nav: &NavParams) -> Seen {
     let (w, h) = (frame.width, frame.height);
     let n = navigate(&mask, w, h, nav);
-    let (arrival, captured, number) = times;
     let result = FrontResult {
-        arrival,
-        captured,
-        frame: number,
+        arrival: stamp.arrival,
+        captured: stamp.captured,
+        frame: stamp.number,
+        concealed: stamp.concealed,
         decision: n.decision,
         near_floor: near_floor(&mask, w, h),
         region: n.region as f64 / (w as f64 * h as f64),
