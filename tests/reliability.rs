@@ -260,19 +260,26 @@ fn free_tcp_port() -> u16 {
     l.local_addr().unwrap().port()
 }
 
-#[test]
-fn a_frame_dripped_slowly_is_aged_from_its_capture() {
+/// A station on the ground and the first `n` video frames of the
+/// emulator in the demo room (160x90).
+fn station_and_frames(n: usize) -> (Station, Vec<groundseg::emulator::SentFrame>) {
     let room = demo_room();
     let mut config = EmulatorConfig::new(room.clone(), 3, start_pose(&room).unwrap());
     config.size = (160, 90);
     let mut e = Emulator::new(config).unwrap();
-    let mut station = Station::new(Pilot::new(PilotParams::default(), 3, false)).unwrap();
+    let station = Station::new(Pilot::new(PilotParams::default(), 3, false)).unwrap();
     let mut frames = Vec::new();
-    while frames.len() < 10 {
+    while frames.len() < n {
         if let Some(v) = e.tick().unwrap().video {
             frames.push(v);
         }
     }
+    (station, frames)
+}
+
+#[test]
+fn a_frame_dripped_slowly_is_aged_from_its_capture() {
+    let (mut station, frames) = station_and_frames(10);
     // The station's clock is 100 s behind the drone's; frames arrive 50 ms
     // after capture, the last one dripped over 2.7 s.
     let on_station = |t: f64| t - 100.0 + 0.05;
@@ -307,17 +314,7 @@ fn a_frame_dripped_slowly_is_aged_from_its_capture() {
 
 #[test]
 fn a_lost_frame_marks_the_station_s_frames_concealed_until_the_next_idr() {
-    let room = demo_room();
-    let mut config = EmulatorConfig::new(room.clone(), 3, start_pose(&room).unwrap());
-    config.size = (160, 90);
-    let mut e = Emulator::new(config).unwrap();
-    let mut station = Station::new(Pilot::new(PilotParams::default(), 3, false)).unwrap();
-    let mut frames = Vec::new();
-    while frames.len() < 40 {
-        if let Some(v) = e.tick().unwrap().video {
-            frames.push(v);
-        }
-    }
+    let (mut station, frames) = station_and_frames(40);
     let idrs: Vec<usize> = frames
         .iter()
         .enumerate()
