@@ -480,6 +480,82 @@ fn a_refresh_switches_samples_and_switches_back() {
     assert_eq!(p.stats().refreshes, 1);
 }
 
+/// A vfh pilot that needs the bottom camera, flying with a refresh due
+/// every second (none at take-off).
+fn pilot_due_for_refresh() -> Pilot {
+    let mut params = PilotParams::default();
+    params.refresh.at_takeoff = false;
+    params.refresh.every = 1.0;
+    let mut p = Pilot::new(params, 3, true);
+    p.on_navdata(&navdata_with(1 << 10, 2, 0), 0.0);
+    p.tick(0.0);
+    p.on_navdata(&navdata_with(1 << 10 | 1, 4, 800), 0.03);
+    p.tick(0.03);
+    assert_eq!(p.phase(), FlightPhase::Flying);
+    p
+}
+
+fn moving(speed_mm_s: f32) -> Navdata {
+    let mut n = navdata_with(1 << 10 | 1, 3, 800);
+    let mut demo = n.demo().unwrap().unwrap();
+    demo.velocity = [speed_mm_s, 0.0, 0.0];
+    n.options = vec![demo.to_option()];
+    n
+}
+
+fn switches_to_bottom(c: &[AtCommand]) -> bool {
+    c.contains(&AtCommand::Config {
+        key: "video:video_channel".into(),
+        value: "1".into(),
+    })
+}
+
+#[test]
+fn a_due_refresh_brakes_to_a_stop_before_it_blinds_the_drone() {
+    let mut p = pilot_due_for_refresh();
+    p.on_result(result(1.1, Decision::Column(1)));
+    p.on_navdata(&moving(400.0), 1.15);
+    p.tick(1.15);
+    let (c, r) = p.tick(1.2);
+    assert!(!switches_to_bottom(&c), "not at 0.4 m/s");
+    assert_eq!(r.reason, Some("braking to refresh"));
+    assert!(!is_forward(pcmd_of(&c)));
+    p.on_navdata(&moving(50.0), 1.5);
+    let (c, _) = p.tick(1.5);
+    assert!(switches_to_bottom(&c), "still: switch");
+}
+
+#[test]
+fn a_due_refresh_waits_for_clearance_ahead_at_most_its_bound() {
+    let mut p = pilot_due_for_refresh();
+    // Nothing of the mask is floor: an obstacle fills the near view.
+    let walled = FrontResult {
+        profile: FloorProfile::of_region(&[0; 64 * 36], 64, 36),
+        near_floor: 0.0,
+        ..result(0.0, Decision::Stop)
+    };
+    let mut t = 1.1;
+    while t < 1.1 + 7.9 {
+        p.on_result(FrontResult {
+            arrival: t - 0.02,
+            captured: t - 0.02,
+            ..walled
+        });
+        p.on_navdata(&moving(0.0), t);
+        let (c, r) = p.tick(t);
+        assert!(!switches_to_bottom(&c), "at {t:.2} s, next to the obstacle ({:?})", r.reason);
+        assert_ne!(r.reason, Some("braking to refresh"));
+        t += 0.03;
+    }
+    let mut switched = false;
+    while t < 1.1 + 8.3 {
+        p.on_navdata(&moving(0.0), t);
+        switched |= switches_to_bottom(&p.tick(t).0);
+        t += 0.03;
+    }
+    assert!(switched, "after 8 s of waiting it refreshes anyway");
+}
+
 fn short_spec(seconds: f64) -> FlightSpec {
     let room = demo_room();
     FlightSpec {

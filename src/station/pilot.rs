@@ -37,6 +37,15 @@ pub struct RefreshParams {
     pub settle: f64,
     /// Seconds to wait for a switch before asking again.
     pub retry: f64,
+    /// A due refresh waits, flying on, until the planner's clearance along
+    /// the heading is at least this many metres (the vfh planner; the
+    /// columns rule has no range and does not wait) ...
+    pub clear_ahead: f64,
+    /// ... or until it has waited this many seconds ...
+    pub wait_at_most: f64,
+    /// ... and then hovers, the front camera still on, until navdata's
+    /// horizontal speed is under this (m/s) before it switches cameras.
+    pub still_below: f64,
 }
 
 impl Default for RefreshParams {
@@ -50,6 +59,9 @@ impl Default for RefreshParams {
             frames: 3,
             settle: 1.5,
             retry: 4.0,
+            clear_ahead: 1.5,
+            wait_at_most: 8.0,
+            still_below: 0.1,
         }
     }
 }
@@ -136,6 +148,9 @@ impl PilotParams {
         within("refresh.min_gap", r.min_gap, 0.0, 3600.0)?;
         within("refresh.settle", r.settle, 0.0, 10.0)?;
         within("refresh.retry", r.retry, 0.5, 30.0)?;
+        within("refresh.clear_ahead", r.clear_ahead, 0.0, 10.0)?;
+        within("refresh.wait_at_most", r.wait_at_most, 0.0, 600.0)?;
+        within("refresh.still_below", r.still_below, 0.01, 5.0)?;
         if !(1..=64).contains(&r.frames) {
             return Err(format!("refresh.frames = {}: 1..64", r.frames));
         }
@@ -326,6 +341,8 @@ pub struct Pilot {
     latest: Option<FrontResult>,
     low_streak: u32,
     last_refresh: f64,
+    /// Since when a due refresh has waited for clearance and stillness.
+    refresh_waiting: Option<f64>,
     asked_demo: Option<f64>,
     land: bool,
     pushing_since: Option<f64>,
@@ -356,6 +373,7 @@ impl Pilot {
             navdata_at: None,
             latest: None,
             low_streak: 0,
+            refresh_waiting: None,
             last_refresh: 0.0,
             asked_demo: None,
             land: false,
@@ -494,6 +512,22 @@ impl Pilot {
         self.latest = Some(result);
     }
 
+    /// Whether a due refresh may begin braking: the planner sees at least
+    /// `clear_ahead` along the heading (a refresh hovers blind for seconds;
+    /// not next to what made the near floor vanish), or it has waited
+    /// `wait_at_most`. Starts the wait.
+    fn refresh_clear(&mut self, now: f64) -> bool {
+        let r = &self.params.refresh;
+        let since = *self.refresh_waiting.get_or_insert(now);
+        // No planner: no range to wait for; a planner with no plan yet:
+        // not known to be clear.
+        let clear = match self.avoidance.as_ref() {
+            None => true,
+            Some(a) => a.plan().is_some_and(|p| p.clearance >= r.clear_ahead),
+        };
+        clear || now - since >= r.wait_at_most
+    }
+
     fn refresh_due(&self, now: f64) -> bool {
         let r = &self.params.refresh;
         if !self.needs_bottom {
@@ -621,10 +655,20 @@ impl Pilot {
                 true
             }
             FlightPhase::Flying => {
-                if self.refresh_due(now) {
+                let due = self.refresh_due(now);
+                if !due {
+                    self.refresh_waiting = None;
+                }
+                let [forward, right] = self.motion.velocity;
+                let still = forward.hypot(right) < self.params.refresh.still_below;
+                if due && self.refresh_clear(now) && still {
+                    self.refresh_waiting = None;
                     self.phase = FlightPhase::ToBottom(now);
                     out.push(config("video:video_channel", "1"));
                     reason = Some("refresh");
+                } else if due && self.refresh_clear(now) {
+                    // Stop with the front camera on; switch when still.
+                    reason = Some("braking to refresh");
                 } else if self.escape_until.is_some_and(|t| now < t) {
                     // Blocked: back off and turn, whatever the mask says.
                     stick = Some(self.steering.escape(&self.motion));
