@@ -523,6 +523,20 @@ fn a_due_refresh_brakes_to_a_stop_before_it_blinds_the_drone() {
     p.on_navdata(&moving(50.0), 1.5);
     let (c, _) = p.tick(1.5);
     assert!(switches_to_bottom(&c), "still: switch");
+    // A velocity that never reads still (a biased optical flow) brakes 2 s at most.
+    let mut p = pilot_due_for_refresh();
+    p.on_result(result(1.05, Decision::Column(1)));
+    let mut t = 1.1;
+    let mut switched_at = None;
+    while t < 4.0 && switched_at.is_none() {
+        p.on_navdata(&moving(300.0), t);
+        if switches_to_bottom(&p.tick(t).0) {
+            switched_at = Some(t);
+        }
+        t += 0.03;
+    }
+    let at = switched_at.expect("the refresh happens");
+    assert!((3.0..3.3).contains(&at), "after 2 s of braking: {at}");
 }
 
 #[test]

@@ -66,6 +66,11 @@ impl Default for RefreshParams {
     }
 }
 
+/// Longest hover before a refresh's camera switch, seconds: about six of
+/// the hover brake's time constants (0.35 s), so a drone still moving by
+/// then is not slowing (navdata's velocity is biased, or it drifts).
+const BRAKE_AT_MOST: f64 = 2.0;
+
 /// How the pilot turns results into steering.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -341,8 +346,10 @@ pub struct Pilot {
     latest: Option<FrontResult>,
     low_streak: u32,
     last_refresh: f64,
-    /// Since when a due refresh has waited for clearance and stillness.
+    /// Since when a due refresh has waited for clearance ...
     refresh_waiting: Option<f64>,
+    /// ... and since when it has hovered to stop.
+    refresh_braking: Option<f64>,
     asked_demo: Option<f64>,
     land: bool,
     pushing_since: Option<f64>,
@@ -374,6 +381,7 @@ impl Pilot {
             latest: None,
             low_streak: 0,
             refresh_waiting: None,
+            refresh_braking: None,
             last_refresh: 0.0,
             asked_demo: None,
             land: false,
@@ -658,17 +666,24 @@ impl Pilot {
                 let due = self.refresh_due(now);
                 if !due {
                     self.refresh_waiting = None;
+                    self.refresh_braking = None;
                 }
-                let [forward, right] = self.motion.velocity;
-                let still = forward.hypot(right) < self.params.refresh.still_below;
-                if due && self.refresh_clear(now) && still {
-                    self.refresh_waiting = None;
-                    self.phase = FlightPhase::ToBottom(now);
-                    out.push(config("video:video_channel", "1"));
-                    reason = Some("refresh");
-                } else if due && self.refresh_clear(now) {
-                    // Stop with the front camera on; switch when still.
-                    reason = Some("braking to refresh");
+                if due && self.refresh_clear(now) {
+                    // Stop with the front camera on; switch when still (or
+                    // after BRAKE_AT_MOST: a biased velocity never reads 0).
+                    let braking = *self.refresh_braking.get_or_insert(now);
+                    let [forward, right] = self.motion.velocity;
+                    if forward.hypot(right) < self.params.refresh.still_below
+                        || now - braking >= BRAKE_AT_MOST
+                    {
+                        self.refresh_waiting = None;
+                        self.refresh_braking = None;
+                        self.phase = FlightPhase::ToBottom(now);
+                        out.push(config("video:video_channel", "1"));
+                        reason = Some("refresh");
+                    } else {
+                        reason = Some("braking to refresh");
+                    }
                 } else if self.escape_until.is_some_and(|t| now < t) {
                     // Blocked: back off and turn, whatever the mask says.
                     stick = Some(self.steering.escape(&self.motion));
