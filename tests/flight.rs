@@ -557,7 +557,11 @@ fn a_due_refresh_waits_for_clearance_ahead_at_most_its_bound() {
         });
         p.on_navdata(&moving(0.0), t);
         let (c, r) = p.tick(t);
-        assert!(!switches_to_bottom(&c), "at {t:.2} s, next to the obstacle ({:?})", r.reason);
+        assert!(
+            !switches_to_bottom(&c),
+            "at {t:.2} s, next to the obstacle ({:?})",
+            r.reason
+        );
         assert_ne!(r.reason, Some("braking to refresh"));
         t += 0.03;
     }
