@@ -5,7 +5,7 @@
 //! damaged streams (fixtures/drone/pyav-damage.txt, by
 //! scripts/pyav-damage.py).
 
-use super::drone::recording;
+use super::drone::{fnv1a, recording};
 use groundseg::drone::h264;
 use groundseg::drone::pave::{self, PaveFrame};
 use groundseg::drone::video::VideoDecoder;
@@ -110,18 +110,14 @@ fn damaged(frames: &[PaveFrame], case: &Case) -> (Vec<PaveFrame>, Vec<u32>) {
 
 /// FNV-1a 64 over each frame's number (4 bytes, little-endian) and payload.
 fn digest(frames: &[PaveFrame]) -> u64 {
-    frames
+    let bytes: Vec<u8> = frames
         .iter()
         .flat_map(|f| {
-            f.header
-                .frame_number
-                .to_le_bytes()
-                .into_iter()
-                .chain(f.payload.iter().copied())
+            let number = f.header.frame_number.to_le_bytes();
+            number.into_iter().chain(f.payload.iter().copied())
         })
-        .fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
-            (h ^ b as u64).wrapping_mul(0x0100_0000_01b3)
-        })
+        .collect();
+    fnv1a(&bytes)
 }
 
 /// Each picture's Y, U and V samples, and whether it was marked concealed.

@@ -156,7 +156,7 @@ fn pave_recordings_parse() {
 }
 
 /// FNV-1a, 64 bits: the digest scripts/pyav-planes.py writes for each plane.
-fn fnv1a(bytes: &[u8]) -> u64 {
+pub fn fnv1a(bytes: &[u8]) -> u64 {
     bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| {
         (h ^ b as u64).wrapping_mul(0x0100_0000_01b3)
     })
