@@ -14,6 +14,7 @@
 //! history runs within a sequence and starts empty in each. Every problem is
 //! an error naming the file; nothing here panics on bad data.
 
+use crate::camera::Attitude;
 use crate::error::{Error, Result};
 use crate::frame::Frame;
 use std::collections::BTreeMap;
@@ -43,6 +44,9 @@ pub struct Sequence {
     pub frames: Vec<FrameFiles>,
     /// frames.csv, when present.
     pub table: Option<Table>,
+    /// The front camera's attitude per frame name, from frames.csv's
+    /// `pitch_deg` and `roll_deg` columns (empty without them).
+    pub attitudes: BTreeMap<String, Attitude>,
 }
 
 /// The rows of a frames.csv.
@@ -164,6 +168,56 @@ pub fn parse_table(text: &str) -> std::result::Result<Option<Table>, String> {
     Ok(Some(Table { header, rows }))
 }
 
+/// The camera angles a frames.csv gives: per `frame`, its `pitch_deg`
+/// (negative nose down) and `roll_deg` (positive right side down), both
+/// finite and under 90 degrees in magnitude. Neither column: none; one
+/// without the other, a blank or bad value, or a frame named twice: an
+/// error naming the row and field.
+pub fn attitudes(table: &Table) -> std::result::Result<BTreeMap<String, Attitude>, String> {
+    let column = |name: &str| table.header.iter().position(|h| h == name);
+    let (pitch, roll) = match (column("pitch_deg"), column("roll_deg")) {
+        (None, None) => return Ok(BTreeMap::new()),
+        (Some(p), Some(r)) => (p, r),
+        (Some(_), None) => return Err("has `pitch_deg` but no `roll_deg` column".into()),
+        (None, Some(_)) => return Err("has `roll_deg` but no `pitch_deg` column".into()),
+    };
+    let frame = column("frame").ok_or("has camera angles but no `frame` column")?;
+    let mut out = BTreeMap::new();
+    for (k, row) in table.rows.iter().enumerate() {
+        let angle = |i: usize| -> std::result::Result<f64, String> {
+            let field = &table.header[i];
+            let v: f64 = row[i].parse().map_err(|_| {
+                format!(
+                    "row {} (frame `{}`): {field} `{}` is not a number",
+                    k + 1,
+                    row[frame],
+                    row[i]
+                )
+            })?;
+            if !v.is_finite() || v.abs() >= 90.0 {
+                return Err(format!(
+                    "row {} (frame `{}`): {field} {v} is not a finite angle under 90 degrees",
+                    k + 1,
+                    row[frame]
+                ));
+            }
+            Ok(v.to_radians())
+        };
+        let a = Attitude {
+            pitch: angle(pitch)?,
+            roll: angle(roll)?,
+        };
+        if out.insert(row[frame].clone(), a).is_some() {
+            return Err(format!(
+                "row {}: frame `{}` is named twice",
+                k + 1,
+                row[frame]
+            ));
+        }
+    }
+    Ok(out)
+}
+
 /// The records of a CSV text with the line each starts on (blank lines
 /// are no record).
 fn csv_records(text: &str) -> std::result::Result<Vec<(usize, Vec<String>)>, String> {
@@ -251,11 +305,18 @@ impl Sequence {
                 front,
             })
             .collect();
+        let csv = dir.join("frames.csv");
+        let table = read_table(&csv)?;
+        let attitudes = match &table {
+            None => BTreeMap::new(),
+            Some(t) => attitudes(t).map_err(|reason| Error::Dataset { path: csv, reason })?,
+        };
         Ok(Sequence {
             name,
             dir: dir.to_path_buf(),
             frames,
-            table: read_table(&dir.join("frames.csv"))?,
+            table,
+            attitudes,
         })
     }
 
@@ -267,6 +328,10 @@ impl Sequence {
         let label = match &files.label {
             None => None,
             Some(path) => Some(load_label(path, front.width, front.height)?),
+        };
+        let front = match self.attitudes.get(&files.name) {
+            Some(&a) => front.taken_at(a),
+            None => front,
         };
         Ok(LoadedFrame {
             name: files.name.clone(),
@@ -371,6 +436,23 @@ impl Dataset {
         })
     }
 
+    /// Takes every frame that frames.csv gives no camera angles for as
+    /// shot by a level camera (pitch and roll 0), for the `below-horizon`
+    /// floor region; returns how many frames that was. An experiment for
+    /// sets without angles: hand-held photos are seldom level.
+    pub fn assume_level(&mut self) -> usize {
+        let mut assumed = 0;
+        for s in &mut self.sequences {
+            for f in &s.frames {
+                if !s.attitudes.contains_key(&f.name) {
+                    s.attitudes.insert(f.name.clone(), Attitude::default());
+                    assumed += 1;
+                }
+            }
+        }
+        assumed
+    }
+
     /// Opens every dataset of a list, in order; the first that fails is the error.
     pub fn open_all(roots: &[PathBuf]) -> Result<Vec<Dataset>> {
         roots.iter().map(|r| Dataset::open(r)).collect()
@@ -472,5 +554,42 @@ mod tests {
         let e = Dataset::open_all(&[base.join("one"), base.join("absent")]).unwrap_err();
         assert!(e.to_string().contains("absent"), "{e}");
         std::fs::remove_dir_all(base).unwrap();
+    }
+
+    #[test]
+    fn frames_csv_camera_angles_are_read_and_checked() {
+        let table = |text: &str| parse_table(text).unwrap().unwrap();
+        let t = table("frame,pitch_deg,roll_deg\n000001,-12.5,3\n000002,0,0\n");
+        let a = attitudes(&t).unwrap();
+        assert_eq!(a.len(), 2);
+        assert!((a["000001"].pitch - (-12.5f64).to_radians()).abs() < 1e-15);
+        assert!((a["000001"].roll - 3f64.to_radians()).abs() < 1e-15);
+        assert!(attitudes(&table("frame,time_s\n000001,0\n"))
+            .unwrap()
+            .is_empty());
+        for (text, says) in [
+            ("frame,pitch_deg\n1,0\n", "no `roll_deg`"),
+            ("frame,roll_deg\n1,0\n", "no `pitch_deg`"),
+            ("time,pitch_deg,roll_deg\n1,0,0\n", "no `frame`"),
+            (
+                "frame,pitch_deg,roll_deg\n1,NaN,0\n",
+                "pitch_deg NaN is not a finite angle",
+            ),
+            (
+                "frame,pitch_deg,roll_deg\n1,0,90\n",
+                "roll_deg 90 is not a finite angle",
+            ),
+            (
+                "frame,pitch_deg,roll_deg\n1,0,\n",
+                "roll_deg `` is not a number",
+            ),
+            (
+                "frame,pitch_deg,roll_deg\n1,0,0\n1,1,1\n",
+                "frame `1` is named twice",
+            ),
+        ] {
+            let e = attitudes(&table(text)).unwrap_err();
+            assert!(e.contains(says), "{text:?}: {e}");
+        }
     }
 }

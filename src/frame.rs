@@ -2,6 +2,7 @@
 //! other formats `image` decodes) with conversion of grey, RGBA and 16-bit
 //! images to RGB8, writing masks and overlays.
 
+use crate::camera::Attitude;
 use crate::error::{Error, Result};
 use std::path::Path;
 use std::time::Instant;
@@ -31,7 +32,7 @@ pub fn check_size(width: u32, height: u32) -> Result<()> {
 }
 
 /// An RGB8 frame, one word a pixel: R | G<<8 | B<<16.
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Frame {
     /// Width in pixels.
     pub width: u32,
@@ -43,6 +44,10 @@ pub struct Frame {
     /// link sets it when the frame arrives; files have none). Results
     /// carry it on, so a command can tell the age of the image it came from.
     pub captured: Option<Instant>,
+    /// The camera's pitch and roll when the frame was taken, where known
+    /// (navdata's angles in flight, frames.csv's in a dataset). The
+    /// `below-horizon` floor region cuts the mask at the horizon they give.
+    pub attitude: Option<Attitude>,
 }
 
 impl Frame {
@@ -54,6 +59,7 @@ impl Frame {
             height,
             pixels,
             captured: None,
+            attitude: None,
         }
     }
 
@@ -63,8 +69,14 @@ impl Frame {
         self
     }
 
+    /// The same frame taken at `attitude`.
+    pub fn taken_at(mut self, attitude: Attitude) -> Frame {
+        self.attitude = Some(attitude);
+        self
+    }
+
     /// Rows `first..first + rows` of the frame, as a frame of their own
-    /// (with the same capture time).
+    /// (with the same capture time and attitude).
     pub fn rows(&self, first: u32, rows: u32) -> Frame {
         let (a, b) = (first * self.width, (first + rows) * self.width);
         Frame {
@@ -72,6 +84,7 @@ impl Frame {
             height: rows,
             pixels: self.pixels[a as usize..b as usize].to_vec(),
             captured: self.captured,
+            attitude: self.attitude,
         }
     }
 

@@ -5,6 +5,7 @@
 //! way to go, or `stop` when the region is too small. The same rule on a
 //! label gives the way the drone should go, and the two are compared.
 
+use crate::camera::{Attitude, FRONT};
 use crate::params::{FloorRegion, NavParams};
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -142,14 +143,48 @@ pub fn column_free_space(mask: &[u8], width: usize, height: usize, run: usize) -
     out
 }
 
-/// Applies a floor-region rule to a mask.
-pub fn floor_region(mask: Vec<u8>, width: usize, height: usize, rule: FloorRegion) -> Vec<u8> {
+/// Clears every pixel of `mask` whose centre lies above the horizon of
+/// the front camera at `attitude`: in column x, the pixels of rows y with
+/// y + 0.5 < the horizon's row at x + 0.5 (`Intrinsics::horizon_row`).
+/// Nothing that high can be floor.
+pub fn cut_above_horizon(mask: &mut [u8], width: usize, height: usize, attitude: Attitude) {
+    let size = (width as u32, height as u32);
+    for x in 0..width {
+        // With |pitch| and |roll| under 90 degrees (as frames.csv and
+        // navdata are checked) the horizon crosses every column; were it
+        // not to, the column would look only up or only down.
+        let rows = match FRONT.horizon_row(size, attitude, x as f64 + 0.5) {
+            Some(r) => (r - 0.5).ceil().clamp(0.0, height as f64) as usize,
+            None => 0,
+        };
+        for y in 0..rows {
+            mask[y * width + x] = 0;
+        }
+    }
+}
+
+/// Applies a floor-region rule to a mask of a frame taken at `attitude`
+/// (only `below-horizon` reads it).
+pub fn floor_region(
+    mask: Vec<u8>,
+    width: usize,
+    height: usize,
+    rule: FloorRegion,
+    attitude: Option<Attitude>,
+) -> Vec<u8> {
     match rule {
         FloorRegion::All => mask,
         FloorRegion::BottomConnected => bottom_region(&mask, width, height, |v| v == 255),
         FloorRegion::BottomColumns => {
             let columns = column_free_space(&mask, width, height, (height / 40).max(2));
             bottom_region(&columns, width, height, |v| v == 255)
+        }
+        FloorRegion::BelowHorizon => {
+            let mut mask = mask;
+            if let Some(a) = attitude {
+                cut_above_horizon(&mut mask, width, height, a);
+            }
+            bottom_region(&mask, width, height, |v| v == 255)
         }
     }
 }
@@ -287,5 +322,78 @@ mod tests {
         let (m, w, h) = grid(&["######"]);
         let n = navigate(&m, w, h, &NavParams::default());
         assert_eq!(n.decision, Decision::Column(1));
+    }
+
+    #[test]
+    fn below_horizon_clears_what_a_level_camera_sees_above_the_middle_row() {
+        let (w, h) = (64usize, 36usize);
+        let all = vec![255u8; w * h];
+        let level = Attitude::default();
+        let cut = floor_region(all.clone(), w, h, FloorRegion::BelowHorizon, Some(level));
+        // The level horizon is row 18.0: rows 0..=17 have centres above it.
+        for y in 0..h {
+            let row = &cut[y * w..(y + 1) * w];
+            let want = if y < 18 { 0 } else { 255 };
+            assert!(row.iter().all(|&v| v == want), "row {y}");
+        }
+        // Without an attitude the rule is the bottom-connected one.
+        let none = floor_region(all.clone(), w, h, FloorRegion::BelowHorizon, None);
+        assert_eq!(
+            none,
+            floor_region(all.clone(), w, h, FloorRegion::BottomConnected, None)
+        );
+        assert!(none.iter().all(|&v| v == 255));
+        // Nose down lifts the horizon: fewer rows are cleared; nose up, more.
+        let cleared = |pitch_deg: f64| {
+            let a = Attitude {
+                pitch: pitch_deg.to_radians(),
+                roll: 0.0,
+            };
+            let m = floor_region(all.clone(), w, h, FloorRegion::BelowHorizon, Some(a));
+            m.iter().filter(|&&v| v == 0).count() / w
+        };
+        assert!(cleared(-10.0) < 18 && cleared(10.0) > 18);
+        assert_eq!(
+            cleared(-60.0),
+            0,
+            "the horizon above the image clears nothing"
+        );
+        assert_eq!(
+            cleared(60.0),
+            h,
+            "the horizon below the image clears everything"
+        );
+    }
+
+    #[test]
+    fn below_horizon_follows_a_rolled_horizon_and_keeps_only_the_bottom_region() {
+        let (w, h) = (64usize, 36usize);
+        // Right side down: the horizon is lower on the left than on the right.
+        let roll = Attitude {
+            pitch: 0.0,
+            roll: 15f64.to_radians(),
+        };
+        let m = floor_region(
+            vec![255; w * h],
+            w,
+            h,
+            FloorRegion::BelowHorizon,
+            Some(roll),
+        );
+        let top = |x: usize| (0..h).find(|&y| m[y * w + x] == 255).unwrap();
+        assert!(top(0) > top(w - 1), "left {} right {}", top(0), top(w - 1));
+        // A floor patch joined to the bottom only through rows above the
+        // horizon (row 2 of 6; a level horizon is row 3.0) is dropped.
+        let (blob, bw, bh) = grid(&["......", "......", "####..", "#..#..", "#..#..", "#....."]);
+        let (bw, bh) = (bw as usize, bh as usize);
+        let joined = floor_region(blob.clone(), bw, bh, FloorRegion::BottomConnected, None);
+        assert_eq!(joined.iter().filter(|&&v| v == 255).count(), 4 + 3 + 2);
+        let level = Some(Attitude::default());
+        let out = floor_region(blob, bw, bh, FloorRegion::BelowHorizon, level);
+        assert_eq!(
+            out.iter().filter(|&&v| v == 255).count(),
+            3,
+            "column 0, rows 3..=5"
+        );
     }
 }

@@ -165,6 +165,11 @@ pub enum FloorRegion {
     /// (obstacles stand on the floor, so a column's floor ends at the first
     /// obstacle).
     BottomColumns,
+    /// The bottom-connected region of the floor below the horizon: no
+    /// pixel whose centre lies above the horizon of the front camera at
+    /// the frame's pitch and roll (`Frame::attitude`) can be floor. A frame
+    /// with no known attitude gets the bottom-connected rule alone.
+    BelowHorizon,
 }
 
 /// Navigation parameters.
@@ -220,7 +225,7 @@ pub struct Params {
     pub ulrich: UlrichParams,
     /// Navigation from the mask.
     pub navigation: NavParams,
-    /// Post-processing of the mask: `all`, `bottom-connected` or `bottom-columns`.
+    /// Post-processing of the mask: `all`, `bottom-connected`, `bottom-columns` or `below-horizon`.
     pub floor_region: FloorRegion,
     /// Temporal smoothing: a pixel is floor when more than half of the
     /// method's last `temporal_frames` masks of the sequence (this frame's

@@ -349,3 +349,40 @@ fn a_lost_frame_marks_the_station_s_frames_concealed_until_the_next_idr() {
     );
     assert_eq!(station.stats().concealed as usize, next_idr - lost - 1);
 }
+
+#[test]
+fn a_front_frame_carries_the_attitude_navdata_gave_last() {
+    let (mut station, frames) = station_and_frames(4);
+    let first = |station: &mut Station, f: &groundseg::emulator::SentFrame| {
+        let bytes = pave::encode(&f.pave.header, &f.pave.payload);
+        station
+            .on_video(&bytes, f.time)
+            .into_iter()
+            .find_map(|j| match j {
+                groundseg::station::Job::Front { frame, .. } => Some(frame),
+                _ => None,
+            })
+    };
+    let before = first(&mut station, &frames[0]).expect("a front frame");
+    assert_eq!(before.attitude, None, "no navdata yet: no attitude");
+    // Nose down 8 degrees, right side down 3 (navdata's millidegrees).
+    let demo = Demo {
+        ctrl_state: 4 << 16,
+        battery: 80,
+        altitude: 800,
+        theta: -8000.0,
+        phi: 3000.0,
+        ..Default::default()
+    };
+    let packet = Navdata {
+        state: DroneState(1 << 10 | 1),
+        sequence: 1,
+        vision_flag: 0,
+        options: vec![demo.to_option()],
+    };
+    station.on_navdata(&packet.encode(), frames[1].time);
+    let after = first(&mut station, &frames[1]).expect("a front frame");
+    let a = after.attitude.expect("navdata's attitude");
+    assert!((a.pitch - (-8f64).to_radians()).abs() < 1e-9, "{a:?}");
+    assert!((a.roll - 3f64.to_radians()).abs() < 1e-9, "{a:?}");
+}

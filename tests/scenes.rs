@@ -219,6 +219,7 @@ fn loader_errors_name_the_file() {
         path: PathKind::Walk,
         front_size: (64, 36),
         bottom_size: (64, 36),
+        tilt_deg: 0.0,
     };
     let base = temp("broken");
     write_sequence(&spec, &base.join("good"), |_| {}).unwrap();
@@ -318,4 +319,67 @@ fn the_scan_ranges_a_rendered_wall_within_a_tenth_level_and_tilted() {
             );
         }
     }
+}
+
+#[test]
+fn a_tilted_scene_gives_its_angles_and_no_floor_above_their_horizon() {
+    let spec = SceneSpec {
+        room: Room::from_seed(11),
+        seed: 11,
+        frames: 6,
+        height: 0.8,
+        path: PathKind::Walk,
+        front_size: (160, 90),
+        bottom_size: (64, 36),
+        tilt_deg: 20.0,
+    };
+    let dir = temp("tilted");
+    write_sequence(&spec, &dir, |_| {}).unwrap();
+    let d = Dataset::open(&dir).unwrap();
+    let seq = &d.sequences[0];
+    let (mut tilted, mut with_floor) = (0, 0);
+    for i in 0..seq.frames.len() {
+        let f = seq.load(i).unwrap();
+        let a = f.front.attitude.expect("frames.csv gives the angles");
+        assert!(a.pitch.abs() <= 20f64.to_radians() && a.roll.abs() <= 20f64.to_radians());
+        tilted += (a.pitch.abs() > 1f64.to_radians() || a.roll.abs() > 1f64.to_radians()) as usize;
+        // The label's floor lies below the horizon the read-back angles
+        // give (within the pixel the label's ray and the centre share).
+        let label = f.label.unwrap();
+        let (w, h) = (f.front.width, f.front.height);
+        for x in 0..w {
+            let horizon = FRONT.horizon_row((w, h), a, x as f64 + 0.5).unwrap();
+            for y in 0..h {
+                if label[(y * w + x) as usize] == 255 {
+                    assert!(
+                        y as f64 + 1.0 >= horizon,
+                        "frame {i}: floor at ({x}, {y}) above the horizon {horizon}"
+                    );
+                }
+            }
+        }
+        with_floor += label.contains(&255) as usize;
+    }
+    assert!(tilted >= 4, "the frames are tilted");
+    assert!(with_floor >= 4, "the frames see floor: {with_floor} of 6");
+    // At tilt 0 every frame is level, and frames.csv says so.
+    let level = SceneSpec {
+        tilt_deg: 0.0,
+        ..spec.clone()
+    };
+    write_sequence(&level, &dir, |_| {}).unwrap();
+    let d = Dataset::open(&dir).unwrap();
+    assert!(d.sequences[0]
+        .attitudes
+        .values()
+        .all(|a| *a == Attitude::default()));
+    let bad = SceneSpec {
+        tilt_deg: 31.0,
+        ..spec
+    };
+    let e = write_sequence(&bad, &temp("tilt-bad"), |_| {})
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("tilt"), "{e}");
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -325,6 +325,7 @@ impl Engine {
             height: frame.height,
             output,
             captured: frame.captured,
+            attitude: frame.attitude,
         }
     }
 
@@ -445,26 +446,28 @@ impl Engine {
             submitted.height,
             submitted.output,
             out,
-            submitted.captured,
+            (submitted.captured, submitted.attitude),
         ))
     }
 
     /// The segmentation of a run's buffers, laid out for a frame of the
     /// plan's width and `h` rows (the plan's own height, or the whole
-    /// frame's when the plan is a band's).
+    /// frame's when the plan is a band's), for a frame captured and taken
+    /// at `taken`.
     fn segmentation(
         &self,
         plan: &Plan,
         h: u32,
         output: Output,
         mut out: Vec<Vec<u32>>,
-        captured: Option<Instant>,
+        (captured, attitude): (Option<Instant>, Option<crate::camera::Attitude>),
     ) -> Segmentation {
         let w = plan.width;
         let n = (w * h) as usize;
         let mut rest = out.drain(..);
         let raw = bytemuck::cast_slice::<u32, u8>(&rest.next().expect("the mask"))[..n].to_vec();
-        let mask = crate::nav::floor_region(raw, w as usize, h as usize, self.params.floor_region);
+        let rule = self.params.floor_region;
+        let mask = crate::nav::floor_region(raw, w as usize, h as usize, rule, attitude);
         let outliers = if output.counts {
             rest.next().expect("the counts")
         } else {
@@ -544,7 +547,9 @@ impl Engine {
         Ok(outs
             .into_iter()
             .zip(frames)
-            .map(|(out, f)| self.segmentation(plan, f.height, output, out, f.captured))
+            .map(|(out, f)| {
+                self.segmentation(plan, f.height, output, out, (f.captured, f.attitude))
+            })
             .collect())
     }
 

@@ -59,4 +59,6 @@ pub struct Submitted {
     pub(super) height: u32,
     pub(super) output: Output,
     pub(super) captured: Option<Instant>,
+    /// The frame's attitude, for the `below-horizon` floor region.
+    pub(super) attitude: Option<crate::camera::Attitude>,
 }

@@ -19,6 +19,7 @@ use crate::error::Result;
 use crate::frame::Frame;
 use crate::methods::Method;
 use crate::nav::{navigate, outcome, Decision, Outcome};
+use crate::params::FloorRegion;
 use crate::score::Score;
 use crate::session::walk::{walk, BadFrame, OnBadFrame, Step};
 use crate::session::{FrontOutcome, Session};
@@ -214,6 +215,8 @@ pub fn evaluate(
     // regular file, over the size bounds, a bad label) are skipped and
     // named; the run goes on.
     let mut waiting = Vec::new();
+    let by_horizon = session.engine().params().floor_region == FloorRegion::BelowHorizon;
+    let mut unlevelled = 0;
     let bad = walk(
         session,
         dataset,
@@ -244,6 +247,7 @@ pub fn evaluate(
                 FrontOutcome::Segmented(results) => results,
             };
             let (w, h) = (f.front.width, f.front.height);
+            unlevelled += (f.front.attitude.is_none() && by_horizon) as usize;
             let truth = f.label.as_ref().map(|l| navigate(l, w, h, &nav));
             let keep = index % every == 0 && ev.samples.len() < SAMPLES;
             let mut sample_masks = Vec::new();
@@ -269,7 +273,7 @@ pub fn evaluate(
                     outcome: truth.as_ref().map(|t| outcome(n.decision, t, &nav)),
                     ms: r.ms,
                 };
-                ev.methods[k].add(&record);
+                ev.methods[k].add(&record, nav.columns);
                 ev.records.push(record);
                 if keep {
                     sample_masks.push((r.method, mask, n.decision));
@@ -295,6 +299,11 @@ pub fn evaluate(
     )?;
     ev.skipped = merge_skipped(bad, waiting);
     ev.collect_warnings();
+    if unlevelled > 0 {
+        ev.warnings.push(format!(
+            "below-horizon: {unlevelled} frame(s) have no camera angles (frames.csv's pitch_deg, roll_deg) and got the bottom-connected rule alone"
+        ));
+    }
     Ok(ev)
 }
 

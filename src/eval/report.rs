@@ -240,12 +240,12 @@ fn index_html(
         }
         h.push_str("</ul>");
     }
-    h.push_str("<h2>Pixels and navigation</h2><table><tr><th>method</th><th>pixel accuracy</th><th>balanced accuracy</th><th>floor IoU</th><th>floor TP</th><th>floor FP</th><th>obstacle TP</th><th>obstacle FP</th><th>error mean</th><th>error var</th><th>ideal</th><th>neutral</th><th>wrong</th><th>ms/frame</th></tr>");
+    h.push_str("<h2>Pixels and navigation</h2><table><tr><th>method</th><th>pixel accuracy</th><th>balanced accuracy</th><th>floor IoU</th><th>floor TP</th><th>floor FP</th><th>obstacle TP</th><th>obstacle FP</th><th>error mean</th><th>error var</th><th>ideal</th><th>neutral</th><th>wrong</th><th>free way: ideal</th><th>free way: wrong</th><th>stop truth: ahead</th><th>stop truth: stop</th><th>ms/frame</th></tr>");
     for m in &ev.methods {
         let j = m.to_json(true);
         let _ = write!(
             h,
-            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.1}</td></tr>",
+            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.1}</td></tr>",
             m.method,
             cell(&j["pixel_accuracy"]),
             cell(&j["balanced_accuracy"]),
@@ -259,6 +259,10 @@ fn index_html(
             cell(&j["navigation"]["ideal"]),
             cell(&j["navigation"]["neutral"]),
             cell(&j["navigation"]["wrong"]),
+            cell(&j["free_way"]["ideal"]),
+            cell(&j["free_way"]["wrong"]),
+            format!("{} of {}", m.stop_truth.ahead, m.stop_truth.frames),
+            format!("{} of {}", m.stop_truth.stop, m.stop_truth.frames),
             m.ms_per_frame()
         );
     }

@@ -7,11 +7,21 @@ use crate::error::{Error, Result};
 use std::path::Path;
 
 /// The table of figures: a header, then a row a method in the order asked;
-/// a figure over nothing (no labelled pixel) is a dash.
+/// a figure over nothing (no labelled pixel) is a dash. `ideal` and `wrong`
+/// are over the frames whose label leaves a way free; `stop>ahead` counts
+/// the frames whose label says stop that the method sent ahead.
 pub fn table(ev: &Evaluation) -> Vec<String> {
     let mut lines = vec![format!(
-        "{:<15} {:>8} {:>8} {:>8} {:>7} {:>7} {:>7} {:>8}",
-        "method", "pixel", "balanced", "floorIoU", "ideal", "wrong", "error", "ms/frame"
+        "{:<15} {:>8} {:>8} {:>8} {:>7} {:>7} {:>10} {:>7} {:>8}",
+        "method",
+        "pixel",
+        "balanced",
+        "floorIoU",
+        "ideal",
+        "wrong",
+        "stop>ahead",
+        "error",
+        "ms/frame"
     )];
     for m in &ev.methods {
         let j = m.to_json(true);
@@ -20,14 +30,21 @@ pub fn table(ev: &Evaluation) -> Vec<String> {
                 format!("{f:>width$.digits$}")
             })
         };
+        let t = m.stop_truth;
+        let stop = if t.frames > 0 {
+            format!("{}/{}", t.ahead, t.frames)
+        } else {
+            "–".into()
+        };
         lines.push(format!(
-            "{:<15} {} {} {} {} {} {} {:>8.1}",
+            "{:<15} {} {} {} {} {} {:>10} {} {:>8.1}",
             m.method.to_string(),
             cell(&j["pixel_accuracy"], 8, 3),
             cell(&j["balanced_accuracy"], 8, 3),
             cell(&j["floor_iou"], 8, 3),
-            cell(&j["navigation"]["ideal"], 7, 2),
-            cell(&j["navigation"]["wrong"], 7, 2),
+            cell(&j["free_way"]["ideal"], 7, 2),
+            cell(&j["free_way"]["wrong"], 7, 2),
+            stop,
             cell(&j["error_mean"], 7, 3),
             m.ms_per_frame()
         ));

@@ -15,9 +15,10 @@ pub mod rooms;
 pub mod shade;
 pub mod walkers;
 
+use crate::camera::Attitude;
 use crate::error::{Error, Result};
 use crate::frame::{save_mask, save_rgb};
-use path::{poses, PathKind};
+use path::{poses, PathKind, Pose};
 use room::Room;
 use std::path::Path;
 
@@ -47,6 +48,7 @@ impl SceneSpec {
             path: PathKind::Walk,
             front_size: DEFAULT_SIZE,
             bottom_size: DEFAULT_SIZE,
+            tilt_deg: 0.0,
         })
     }
 }
@@ -68,6 +70,30 @@ pub struct SceneSpec {
     pub front_size: (u32, u32),
     /// Bottom frame size (AR.Drone 2 stream: 640x360, from a 320x240 sensor).
     pub bottom_size: (u32, u32),
+    /// Tilt of the body and its cameras, degrees: 0 keeps them level;
+    /// otherwise each frame's pitch and roll are drawn uniformly from
+    /// ±`tilt_deg` (0..=30), as a drone accelerating and braking shows them.
+    pub tilt_deg: f64,
+}
+
+/// The largest `SceneSpec::tilt_deg`.
+pub const MAX_TILT_DEG: f64 = 30.0;
+
+/// Frame `k`'s attitude at tilt `tilt_deg` from `seed`: pitch, then roll,
+/// uniform in ±tilt (exactly level at tilt 0).
+fn tilted(seed: u64, k: usize, tilt_deg: f64) -> Attitude {
+    if tilt_deg == 0.0 {
+        return Attitude::default();
+    }
+    let mut rng = room::Rng::new(seed ^ 0x7117_0000 ^ ((k as u64 + 1) << 32));
+    // In thousandths of a degree, as frames.csv writes them, so that a
+    // reader of the file gets the attitude the frame was rendered at.
+    let mut angle = || ((rng.range(-tilt_deg, tilt_deg) * 1000.0).round() / 1000.0).to_radians();
+    let pitch = angle();
+    Attitude {
+        pitch,
+        roll: angle(),
+    }
 }
 
 use crate::files::{make_dir, write_text as write};
@@ -109,6 +135,12 @@ pub fn write_sequence(spec: &SceneSpec, out: &Path, mut progress: impl FnMut(u32
         crate::frame::check_size(w, h)?;
     }
     spec.room.validate().map_err(|r| Error::param("room", r))?;
+    if !(0.0..=MAX_TILT_DEG).contains(&spec.tilt_deg) {
+        return Err(Error::param(
+            "tilt",
+            format!("{} degrees: 0..={MAX_TILT_DEG}", spec.tilt_deg),
+        ));
+    }
     if !(0.1..=5.0).contains(&spec.height) || spec.height >= spec.room.size[2] - 0.1 {
         return Err(Error::param(
             "height",
@@ -119,11 +151,15 @@ pub fn write_sequence(spec: &SceneSpec, out: &Path, mut progress: impl FnMut(u32
         make_dir(&out.join(sub))?;
     }
     let world = geometry::World::new(&spec.room);
-    let mut csv = String::from("frame,time_s,x_m,y_m,height_m,yaw_deg\n");
+    let mut csv = String::from("frame,time_s,x_m,y_m,height_m,yaw_deg,pitch_deg,roll_deg\n");
     for (k, pose) in poses(&spec.room, spec.path, spec.frames, spec.height)
-        .iter()
+        .into_iter()
         .enumerate()
     {
+        let pose = &Pose {
+            attitude: tilted(spec.seed, k, spec.tilt_deg),
+            ..pose
+        };
         let name = format!("{:06}", k + 1);
         let r = render::render(
             &spec.room,
@@ -143,12 +179,14 @@ pub fn write_sequence(spec: &SceneSpec, out: &Path, mut progress: impl FnMut(u32
             &r.label,
         )?;
         csv += &format!(
-            "{name},{:.4},{:.4},{:.4},{:.4},{:.3}\n",
+            "{name},{:.4},{:.4},{:.4},{:.4},{:.3},{:.3},{:.3}\n",
             k as f64 / path::FRAME_RATE,
             pose.x,
             pose.y,
             pose.height,
-            pose.yaw_deg
+            pose.yaw_deg,
+            pose.attitude.pitch.to_degrees(),
+            pose.attitude.roll.to_degrees()
         );
         progress(k as u32 + 1);
     }

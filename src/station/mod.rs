@@ -201,7 +201,12 @@ impl Station {
             self.stats.concealed += picture.concealed as u64;
             match self.pilot.classify(idr, now) {
                 FrameUse::Front => jobs.push(Job::Front {
-                    frame: picture.to_frame(),
+                    // The attitude navdata gave last: the camera is fixed
+                    // to the body (for the below-horizon floor region).
+                    frame: match self.pilot.attitude() {
+                        Some(a) => picture.to_frame().taken_at(a),
+                        None => picture.to_frame(),
+                    },
                     stamp: Stamp {
                         arrival: now,
                         captured,

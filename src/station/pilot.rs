@@ -412,6 +412,12 @@ impl Pilot {
         self.motion
     }
 
+    /// The cameras' pitch and roll from the newest navdata with them (None
+    /// before the first demo packet).
+    pub fn attitude(&self) -> Option<crate::camera::Attitude> {
+        self.major.map(|_| self.motion.attitude)
+    }
+
     /// The planner's state (None with the columns planner).
     pub fn avoidance(&self) -> Option<&Avoidance> {
         self.avoidance.as_ref()

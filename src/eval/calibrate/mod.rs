@@ -84,6 +84,7 @@ struct FrameData {
     planes: Vec<Vec<u32>>,
     width: usize,
     height: usize,
+    attitude: Option<crate::camera::Attitude>,
 }
 
 /// Runs the method over the dataset and keeps, per labelled frame, the
@@ -133,6 +134,7 @@ fn collect(
                 planes,
                 width: f.front.width as usize,
                 height: f.front.height as usize,
+                attitude: f.front.attitude,
             });
             Ok(())
         },
@@ -158,7 +160,7 @@ fn score_of(
             let raw: Vec<u8> = (0..f.label.len())
                 .map(|p| if floor(f, p) { 255 } else { 0 })
                 .collect();
-            let mask = crate::nav::floor_region(raw, f.width, f.height, region);
+            let mask = crate::nav::floor_region(raw, f.width, f.height, region, f.attitude);
             Score::of(&mask, &f.label)
         })
         .collect();

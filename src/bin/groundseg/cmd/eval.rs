@@ -21,6 +21,11 @@ pub struct Args {
     /// Bottom frames in the reference (overrides the parameter file).
     #[arg(long)]
     bottom_history: Option<u32>,
+    /// An experiment for sets without camera angles: take their frames as
+    /// shot by a level camera, for the `below-horizon` floor region
+    /// (hand-held photos seldom are; the report says it was assumed).
+    #[arg(long)]
+    assume_level: bool,
     /// Report folder.
     #[arg(long)]
     out: PathBuf,
@@ -50,6 +55,7 @@ pub fn run_demo(a: DemoArgs) -> anyhow::Result<()> {
         method: Methods(groundseg::Method::all()),
         engine: a.engine,
         bottom_history: None,
+        assume_level: false,
         out: a.out,
         force: a.force,
     })
@@ -57,7 +63,12 @@ pub fn run_demo(a: DemoArgs) -> anyhow::Result<()> {
 
 /// Runs `eval`.
 pub fn run(a: Args) -> anyhow::Result<()> {
-    let data = Dataset::open(&a.dataset)?;
+    let mut data = Dataset::open(&a.dataset)?;
+    let assumed = if a.assume_level {
+        data.assume_level()
+    } else {
+        0
+    };
     let mut inputs = vec![a.dataset.as_path()];
     inputs.extend(a.engine.inputs());
     // The report is built beside --out and swapped in whole at the end.
@@ -77,8 +88,13 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         )
         .expect("template"),
     );
-    let ev =
+    let mut ev =
         groundseg::eval::evaluate(&mut session, &data, |done, _| bar.set_position(done as u64))?;
+    if assumed > 0 {
+        ev.warnings.push(format!(
+            "--assume-level: {assumed} frame(s) without camera angles were taken as shot by a level camera (an experiment)"
+        ));
+    }
     bar.finish_and_clear();
     let columns = session.engine().params().navigation.columns;
     groundseg::eval::report::write_report(&ev, report.path(), columns)?;

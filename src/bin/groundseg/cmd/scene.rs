@@ -36,6 +36,10 @@ pub struct Args {
     /// Path: walk, circle or spin.
     #[arg(long, default_value = "walk")]
     path: String,
+    /// Tilt the drone: each frame's pitch and roll drawn from ±DEG degrees
+    /// (0..=30; 0, the default, keeps the cameras level). frames.csv gives them.
+    #[arg(long, default_value_t = 0.0)]
+    tilt: f64,
     /// Front frame size.
     #[arg(long, default_value = "640x360")]
     front_size: Size,
@@ -81,6 +85,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         path: PathKind::parse(&a.path)?,
         front_size: a.front_size.pair(),
         bottom_size: a.bottom_size.pair(),
+        tilt_deg: a.tilt,
     };
     let inputs: Vec<&Path> = a.room.room.iter().map(PathBuf::as_path).collect();
     // Rendered beside --out and swapped in whole: no frame of an earlier,
