@@ -21,7 +21,8 @@ pub struct StopTruth {
 /// or either of the middle two of an even count.
 pub fn is_ahead(k: u32, columns: u32) -> bool {
     let columns = columns.max(1);
-    2 * k + 1 == columns || (columns % 2 == 0 && (k == columns / 2 - 1 || k == columns / 2))
+    2 * k + 1 == columns
+        || (columns.is_multiple_of(2) && (k == columns / 2 - 1 || k == columns / 2))
 }
 
 /// The running totals of one method.

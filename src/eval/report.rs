@@ -245,7 +245,7 @@ fn index_html(
         let j = m.to_json(true);
         let _ = write!(
             h,
-            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.1}</td></tr>",
+            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{} of {}</td><td>{} of {}</td><td>{:.1}</td></tr>",
             m.method,
             cell(&j["pixel_accuracy"]),
             cell(&j["balanced_accuracy"]),
@@ -261,8 +261,10 @@ fn index_html(
             cell(&j["navigation"]["wrong"]),
             cell(&j["free_way"]["ideal"]),
             cell(&j["free_way"]["wrong"]),
-            format!("{} of {}", m.stop_truth.ahead, m.stop_truth.frames),
-            format!("{} of {}", m.stop_truth.stop, m.stop_truth.frames),
+            m.stop_truth.ahead,
+            m.stop_truth.frames,
+            m.stop_truth.stop,
+            m.stop_truth.frames,
             m.ms_per_frame()
         );
     }
