@@ -461,9 +461,48 @@ impl VideoEncoder {
     }
 }
 
+/// A frame as the station would see it from the drone: encoded as one IDR
+/// by the emulator's encoder (`VideoEncoder`: openh264, 2 Mbit/s at
+/// 30 frames/s, buffer-based rate control) and decoded again by
+/// `VideoDecoder`; even sides only. For training on the stream's
+/// artefacts (`cnn-data --stream`).
+pub fn round_trip(frame: &Frame) -> Result<Frame, VideoError> {
+    let pave = VideoEncoder::new(1)?.encode(frame, 0)?;
+    let mut decoder = VideoDecoder::new()?;
+    match decoder.push(&pave)? {
+        Some(p) if (p.yuv.width, p.yuv.height) == (frame.width, frame.height) => Ok(p.to_frame()),
+        _ => Err(VideoError::Encode(format!(
+            "{}x{}: the encoded frame did not decode to its size",
+            frame.width, frame.height
+        ))),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_round_trip_keeps_the_size_and_stays_near_the_frame() {
+        let f = crate::scene::render_default(0, (160, 90), (64, 48))
+            .unwrap()
+            .front;
+        let g = round_trip(&f).unwrap();
+        assert_eq!((g.width, g.height), (f.width, f.height));
+        assert_ne!(g.pixels, f.pixels, "the codec leaves its mark");
+        let (mut se, mut n) = (0f64, 0f64);
+        for (a, b) in f.pixels.iter().zip(&g.pixels) {
+            for k in 0..3 {
+                let d = ((a >> (8 * k)) & 255) as f64 - ((b >> (8 * k)) & 255) as f64;
+                se += d * d;
+                n += 1.0;
+            }
+        }
+        let psnr = 10.0 * (255.0f64 * 255.0 / (se / n)).log10();
+        assert!(psnr > 28.0, "PSNR {psnr:.1} dB");
+        let odd = Frame::new(3, 2, vec![0; 6]);
+        assert!(round_trip(&odd).unwrap_err().to_string().contains("even"));
+    }
 
     #[test]
     fn error_messages_name_the_frame() {

@@ -87,11 +87,17 @@ pub fn summary(dir: &Path, written: usize, left_out: usize) -> String {
 /// `name` prefixes the frames' names; a frame that cannot be loaded ends
 /// the export with its error. Returns (frames written, labelled frames
 /// left out for want of a bottom frame).
+///
+/// With `stream`, each front frame first goes through the drone's stream
+/// (`drone::video::round_trip`: H.264 at 2 Mbit/s and back), so the grid
+/// holds the codec's artefacts as the station sees them; the bottom
+/// frames, which feed only quartiles of window means, stay as they are.
 pub fn export(
     session: &mut Session,
     dataset: &Dataset,
     name: &str,
     dir: &Path,
+    stream: bool,
     progress: impl FnMut(usize, usize),
 ) -> Result<(usize, usize)> {
     crate::files::make_dir(&dir.join("frames"))?;
@@ -123,7 +129,15 @@ pub fn export(
                 return Ok(());
             };
             let stem = format!("frames/f{:05}", index.frames.len());
-            let grid_words = input_grid(&f.front, bottom);
+            let front = if stream {
+                crate::drone::video::round_trip(&f.front).map_err(|e| Error::Dataset {
+                    path: seq.dir.clone(),
+                    reason: format!("frame `{}` through the H.264 stream: {e}", f.name),
+                })?
+            } else {
+                f.front.clone()
+            };
+            let grid_words = input_grid(&front, bottom);
             let bytes: Vec<u8> = grid_words.iter().map(|&v| v as u8).collect();
             crate::files::write_atomic(&dir.join(format!("{stem}.in")), &bytes)?;
             crate::files::write_atomic(&dir.join(format!("{stem}.label")), label)?;
@@ -203,13 +217,25 @@ mod tests {
         let out = base.join("out");
         let mut calls = 0;
         let (written, left_out) =
-            export(&mut session, &data, "set", &out, |_, _| calls += 1).unwrap();
+            export(&mut session, &data, "set", &out, false, |_, _| calls += 1).unwrap();
         // a: labelled, no bottom yet; b: written; c: no label.
         assert_eq!((written, left_out, calls), (1, 1, 3));
         let index = std::fs::read_to_string(out.join("index.json")).unwrap();
         assert!(index.contains("set/set/b"), "{index}");
         assert_eq!(
             std::fs::read(out.join("frames/f00000.label")).unwrap(),
+            vec![255; 32 * 24]
+        );
+        // Through the stream: the same frames and labels, the codec's
+        // marks on the grid.
+        let streamed = base.join("streamed");
+        let (w2, l2) = export(&mut session, &data, "set", &streamed, true, |_, _| {}).unwrap();
+        assert_eq!((w2, l2), (1, 1));
+        let grid = |d: &Path| std::fs::read(d.join("frames/f00000.in")).unwrap();
+        assert_eq!(grid(&out).len(), grid(&streamed).len());
+        assert_ne!(grid(&out), grid(&streamed));
+        assert_eq!(
+            std::fs::read(streamed.join("frames/f00000.label")).unwrap(),
             vec![255; 32 * 24]
         );
         std::fs::remove_dir_all(base).unwrap();

@@ -20,6 +20,11 @@ pub struct Args {
     /// Parameter file (TOML).
     #[arg(long)]
     params: Option<PathBuf>,
+    /// Pass each front frame through the drone's video stream first
+    /// (H.264 at 2 Mbit/s and back), so the grids hold the codec's
+    /// artefacts as the station sees them.
+    #[arg(long)]
+    stream: bool,
     /// Replace an OUT/<dataset> folder even when it holds files that
     /// are not an earlier output of this command.
     #[command(flatten)]
@@ -39,9 +44,14 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         let dir = a.out.join(ds.name());
         let staged = OutputDir::stage("out", &dir, OutputKind::CnnData, a.force.force, &inputs)?;
         let bar = indicatif::ProgressBar::new(ds.frame_count() as u64);
-        let (written, left_out) = export(&mut session, ds, &ds.name(), staged.path(), |d, _| {
-            bar.set_position(d as u64)
-        })?;
+        let (written, left_out) = export(
+            &mut session,
+            ds,
+            &ds.name(),
+            staged.path(),
+            a.stream,
+            |d, _| bar.set_position(d as u64),
+        )?;
         bar.finish_and_clear();
         if written == 0 {
             // Nothing to train on: an error, and no empty folder left
