@@ -6,9 +6,11 @@ use std::path::Path;
 
 /// The layers, lowest first.
 const LAYERS: &[&[&str]] = &[
-    &["error", "fixed", "uniform", "family", "score", "html"],
+    &[
+        "error", "fixed", "uniform", "family", "score", "html", "camera",
+    ],
     &["files"],
-    &["frame", "params", "twin", "camera"],
+    &["frame", "params", "twin"],
     &[
         "kernels", "fused", "learn", "nav", "dataset", "scene", "floor", "drone", "avoid",
     ],

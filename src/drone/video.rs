@@ -484,9 +484,15 @@ mod tests {
 
     #[test]
     fn a_round_trip_keeps_the_size_and_stays_near_the_frame() {
-        let f = crate::scene::render_default(0, (160, 90), (64, 48))
-            .unwrap()
-            .front;
+        // A smooth gradient with a checker of fine detail on it.
+        let pixels = (0..160 * 90)
+            .map(|p| {
+                let (x, y) = (p % 160, p / 160);
+                let fine = if (x / 3 + y / 3) % 2 == 0 { 24 } else { 0 };
+                crate::frame::pack((x + fine) as u8, (y * 2 + fine) as u8, 90)
+            })
+            .collect();
+        let f = Frame::new(160, 90, pixels);
         let g = round_trip(&f).unwrap();
         assert_eq!((g.width, g.height), (f.width, f.height));
         assert_ne!(g.pixels, f.pixels, "the codec leaves its mark");
