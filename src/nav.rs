@@ -76,11 +76,32 @@ pub fn bottom_region(
     height: usize,
     is_floor: impl Fn(u8) -> bool,
 ) -> Vec<u8> {
+    bottom_band_region(mask, width, height, 1, is_floor)
+}
+
+/// The rows a hand-drawn label's floor may stop short of the bottom edge
+/// and still reach it: max(2, ⌊height/40⌋), the free-space profile's gap
+/// (its region is seeded from the bottom that many rows plus one).
+pub fn label_edge_rows(height: usize) -> usize {
+    (height / 40).max(2)
+}
+
+/// `bottom_region` seeded from the bottom `rows` rows instead of the
+/// bottom row alone (seeds bottom row first, left to right, then upwards;
+/// ties: the first seed wins).
+pub fn bottom_band_region(
+    mask: &[u8],
+    width: usize,
+    height: usize,
+    rows: usize,
+    is_floor: impl Fn(u8) -> bool,
+) -> Vec<u8> {
     let mut seen = vec![false; mask.len()];
     let mut best: Vec<usize> = Vec::new();
     let mut stack = Vec::new();
-    for x in 0..width {
-        let start = (height - 1) * width + x;
+    let seeds = (0..rows.clamp(1, height.max(1)))
+        .flat_map(|k| (0..width).map(move |x| (height - 1 - k) * width + x));
+    for start in seeds {
         if seen[start] || !is_floor(mask[start]) {
             continue;
         }
@@ -192,7 +213,23 @@ pub fn floor_region(
 /// The way to go from a mask (255 floor; a label's ignored values count as not floor).
 pub fn navigate(mask: &[u8], width: u32, height: u32, params: &NavParams) -> Navigation {
     let (w, h) = (width as usize, height as usize);
-    let region_mask = bottom_region(mask, w, h, |v| v == 255);
+    navigate_region(bottom_region(mask, w, h, |v| v == 255), width, params)
+}
+
+/// The way a label says: as `navigate`, but its floor may stop up to
+/// `label_edge_rows` short of the bottom edge and still count as the
+/// drone's (hand-drawn polygons seldom reach the last row exactly).
+pub fn navigate_label(label: &[u8], width: u32, height: u32, params: &NavParams) -> Navigation {
+    let (w, h) = (width as usize, height as usize);
+    let rows = label_edge_rows(h) + 1;
+    let region = bottom_band_region(label, w, h, rows, |v| v == 255);
+    navigate_region(region, width, params)
+}
+
+/// The decision from a free region (255 in it) `width` pixels wide.
+fn navigate_region(region_mask: Vec<u8>, width: u32, params: &NavParams) -> Navigation {
+    let w = width as usize;
+    let h = region_mask.len() / w.max(1);
     let columns = params.columns.max(1) as usize;
     let mut per_column = vec![0u64; columns];
     for (p, &v) in region_mask.iter().enumerate() {
@@ -395,5 +432,31 @@ mod tests {
             3,
             "column 0, rows 3..=5"
         );
+    }
+
+    #[test]
+    fn a_label_that_stops_short_of_the_bottom_edge_still_reaches_it() {
+        // Hand-drawn floor ending two rows above the bottom edge of 8 rows
+        // (the band is max(2, 8/40) = 2 rows): the label's way is ahead,
+        // while a mask so drawn has no region touching the bottom row.
+        let rows = [
+            "........", "........", "..####..", "..####..", ".######.", "########", "........",
+            "........",
+        ];
+        let (m, w, h) = grid(&rows);
+        let p = NavParams::default();
+        assert_eq!(navigate_label(&m, w, h, &p).decision, Decision::Column(1));
+        assert_eq!(navigate(&m, w, h, &p).decision, Decision::Stop);
+        // Three rows short is beyond the band: stop.
+        let short = [
+            "........", "..####..", ".######.", "########", "........", "........", "........",
+            "........",
+        ];
+        let (m3, _, _) = grid(&short[..7]);
+        assert_eq!(label_edge_rows(7), 2);
+        assert_eq!(navigate_label(&m3, w, 7, &p).decision, Decision::Stop);
+        // A label reaching the edge decides as navigate does.
+        let (full, _, _) = grid(&["....####", "....####", "########"]);
+        assert_eq!(navigate_label(&full, w, 3, &p), navigate(&full, w, 3, &p));
     }
 }

@@ -18,7 +18,7 @@ use crate::engine::Output;
 use crate::error::Result;
 use crate::frame::Frame;
 use crate::methods::Method;
-use crate::nav::{navigate, outcome, Decision, Outcome};
+use crate::nav::{navigate, navigate_label, outcome, Decision, Outcome};
 use crate::params::FloorRegion;
 use crate::score::Score;
 use crate::session::walk::{walk, BadFrame, OnBadFrame, Step};
@@ -248,7 +248,7 @@ pub fn evaluate(
             };
             let (w, h) = (f.front.width, f.front.height);
             unlevelled += (f.front.attitude.is_none() && by_horizon) as usize;
-            let truth = f.label.as_ref().map(|l| navigate(l, w, h, &nav));
+            let truth = f.label.as_ref().map(|l| navigate_label(l, w, h, &nav));
             let keep = index % every == 0 && ev.samples.len() < SAMPLES;
             let mut sample_masks = Vec::new();
             for (metrics, &m) in ev.methods.iter_mut().zip(&methods) {
