@@ -28,6 +28,20 @@ fn empty_room() -> Room {
     .unwrap()
 }
 
+/// The walk through the version-1 room of `seed`, a 64x36 bottom camera.
+fn seeded_walk(seed: u64, frames: u32, height: f64, front: (u32, u32), tilt: f64) -> SceneSpec {
+    SceneSpec {
+        room: Room::from_seed(seed),
+        seed,
+        frames,
+        height,
+        path: PathKind::Walk,
+        front_size: front,
+        bottom_size: (64, 36),
+        tilt_deg: tilt,
+    }
+}
+
 fn temp(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("groundseg-scenes-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
@@ -211,16 +225,7 @@ fn scene_command_writes_a_dataset_the_loader_reads() {
 
 #[test]
 fn loader_errors_name_the_file() {
-    let spec = SceneSpec {
-        room: Room::from_seed(3),
-        seed: 3,
-        frames: 2,
-        height: 0.5,
-        path: PathKind::Walk,
-        front_size: (64, 36),
-        bottom_size: (64, 36),
-        tilt_deg: 0.0,
-    };
+    let spec = seeded_walk(3, 2, 0.5, (64, 36), 0.0);
     let base = temp("broken");
     write_sequence(&spec, &base.join("good"), |_| {}).unwrap();
     let d = Dataset::open(&base).unwrap();
@@ -323,16 +328,7 @@ fn the_scan_ranges_a_rendered_wall_within_a_tenth_level_and_tilted() {
 
 #[test]
 fn a_tilted_scene_gives_its_angles_and_no_floor_above_their_horizon() {
-    let spec = SceneSpec {
-        room: Room::from_seed(11),
-        seed: 11,
-        frames: 6,
-        height: 0.8,
-        path: PathKind::Walk,
-        front_size: (160, 90),
-        bottom_size: (64, 36),
-        tilt_deg: 20.0,
-    };
+    let spec = seeded_walk(11, 6, 0.8, (160, 90), 20.0);
     let dir = temp("tilted");
     write_sequence(&spec, &dir, |_| {}).unwrap();
     let d = Dataset::open(&dir).unwrap();
