@@ -6,11 +6,17 @@
 # --method cnn` measures a network that never saw it. Needs python3 with
 # torch (CPU) and numpy.
 #   scripts/train-cnn.sh [DATASETS_DIR] [WORK_DIR]
+# GROUNDSEG_BIN=PATH uses that groundseg binary instead of building
+# target/release/groundseg.
 set -euo pipefail
 data=${1:-../shared/datasets}
 work=${2:-target/learned}
-bin=target/release/groundseg
-cargo build --release --quiet
+if [ -n "${GROUNDSEG_BIN:-}" ]; then
+  bin=$GROUNDSEG_BIN
+else
+  bin=target/release/groundseg
+  cargo build --release --quiet
+fi
 source "$(dirname "$0")/training-scenes.sh"
 training_scenes "$bin" "$work"
 "$bin" cnn-data --dataset "$data/hospital,$data/hypersim,$work/scenes" --out "$work/cnn-data" --force

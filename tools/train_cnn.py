@@ -3,7 +3,7 @@
 front image, from the grids `groundseg cnn-data` writes.
 
     python3 tools/train_cnn.py --data DIR[,DIR2,...] --out MODEL.json \
-        [--test DIR] [--epochs N] [--seed S] [--threads T]
+        [--test DIR] [--epochs N] [--seed S] [--threads T] [--augment LIST]
     python3 tools/train_cnn.py --check MODEL.json --data DIR [--dump-logits FILE]
 
 The network (ARCH below) has int8 weights, i32 biases and accumulators and
@@ -539,18 +539,89 @@ def batches(frames, rng):
     return [out[j] for j in rng.permutation(len(out))]
 
 
-def augment(frames, idx, rng):
-    """A batch with horizontal flips and an exposure gain g in [0.7, 1.3]:
-    rgb' = clamp(round(g·rgb)), rel' = clamp(round(128 + g·(rel − 128)))."""
+AUGMENTS = ('wb', 'exposure', 'noise', 'blur', 'vignette', 'pitch', 'roll')
+
+
+def bottom_centre(x):
+    """The bottom frames' centre per channel, recovered from a grid: the
+    relative channels are clamp(128 + mean − centre), so centre = mean −
+    (rel − 128) on every cell not clamped (its median; the median of the
+    means where every cell is clamped, which no real frame is)."""
+    out = np.empty(3)
+    for c in range(3):
+        d = x[c] - (x[3 + c] - 128)
+        ok = (x[3 + c] > 0) & (x[3 + c] < 255)
+        out[c] = np.median(d[ok]) if ok.any() else np.median(x[c])
+    return out
+
+
+def warp(x, f, o, rng, pitch, roll):
+    """A vertical shift of up to 10 % of the grid's height (the camera
+    pitched) and a roll of up to 5 degrees, by nearest cells about the
+    grid's centre. Cells brought in from outside the frame repeat the edge
+    in the input and carry no label (they weigh nothing in the loss)."""
+    _, gh, gw = x.shape
+    dy = rng.uniform(-0.1, 0.1) * gh if pitch else 0.0
+    a = math.radians(rng.uniform(-5.0, 5.0)) if roll else 0.0
+    yy, xx = np.mgrid[0:gh, 0:gw].astype(np.float64)
+    cy, cx = (gh - 1) / 2, (gw - 1) / 2
+    u, v = xx - cx, yy - cy
+    sx = np.cos(a) * u + np.sin(a) * v + cx
+    sy = -np.sin(a) * u + np.cos(a) * v + cy - dy
+    ix, iy = np.floor(sx + 0.5).astype(np.int64), np.floor(sy + 0.5).astype(np.int64)
+    inside = (ix >= 0) & (ix < gw) & (iy >= 0) & (iy < gh)
+    ix, iy = ix.clip(0, gw - 1), iy.clip(0, gh - 1)
+    return x[:, iy, ix], np.where(inside, f[iy, ix], 0.0), np.where(inside, o[iy, ix], 0.0)
+
+
+def augment_one(x, f, o, rng, extra):
+    """One frame of a batch: a horizontal flip, an exposure gain g in
+    [0.7, 1.3] on both cameras and the extras named in `extra` (AUGMENTS),
+    the relative channels re-derived from the changed front means and
+    bottom centre as the engine derives them."""
+    if rng.random() < 0.5:
+        x, f, o = x[:, :, ::-1], f[:, ::-1], o[:, ::-1]
+    g = rng.uniform(0.7, 1.3)
+    if not extra:
+        x = np.concatenate([np.floor(g * x[:3] + 0.5), np.floor(128 + g * (x[3:] - 128) + 0.5)])
+        return np.clip(x, 0, 255), f, o
+    if 'pitch' in extra or 'roll' in extra:
+        x, f, o = warp(x, f, o, rng, 'pitch' in extra, 'roll' in extra)
+    bc = bottom_centre(x)
+    rgb = x[:3].copy()
+    _, gh, gw = x.shape
+    front, bottom = np.full(3, g), np.full(3, g)
+    if 'wb' in extra:  # white balance: a gain a channel, both cameras
+        wb = np.exp(rng.uniform(-0.15, 0.15, 3))
+        front, bottom = front * wb, bottom * wb
+    if 'exposure' in extra:  # the bottom camera's own white balance and exposure
+        bottom = bottom * np.exp(rng.uniform(-0.05, 0.05, 3))
+        bottom = bottom * np.exp(rng.uniform(-0.2, 0.2))
+    if 'blur' in extra and rng.random() < 0.3:  # a 3x3 binomial blur of the cell means
+        pad = np.pad(rgb, ((0, 0), (1, 1), (1, 1)), mode='edge')
+        k = np.array([1.0, 2.0, 1.0]) / 4
+        rows = k[0] * pad[:, :-2] + k[1] * pad[:, 1:-1] + k[2] * pad[:, 2:]
+        rgb = k[0] * rows[:, :, :-2] + k[1] * rows[:, :, 1:-1] + k[2] * rows[:, :, 2:]
+    rgb = rgb * front[:, None, None]
+    if 'vignette' in extra:  # 1 − v·r², r = 1 at the corners
+        yy, xx = np.mgrid[0:gh, 0:gw]
+        r2 = (((xx - (gw - 1) / 2) / (gw / 2)) ** 2 + ((yy - (gh - 1) / 2) / (gh / 2)) ** 2) / 2
+        rgb = rgb * (1 - rng.uniform(0, 0.35) * r2)[None]
+    if 'noise' in extra:
+        rgb = rgb + rng.normal(0, rng.uniform(0, 4.0), rgb.shape)
+    rgb = np.clip(np.floor(rgb + 0.5), 0, 255)
+    bc = np.floor(bc * bottom + 0.5)
+    rel = np.clip(128 + rgb - bc[:, None, None], 0, 255)
+    return np.concatenate([rgb, rel]), f, o
+
+
+def augment(frames, idx, rng, extra=()):
+    """A batch of augmented frames (augment_one)."""
     xs, fs, obs = [], [], []
     for i in idx:
         fr = frames[i]
-        x, f, o = fr.x.astype(np.float64), fr.floor, fr.obstacle
-        if rng.random() < 0.5:
-            x, f, o = x[:, :, ::-1], f[:, ::-1], o[:, ::-1]
-        g = rng.uniform(0.7, 1.3)
-        x = np.concatenate([np.floor(g * x[:3] + 0.5), np.floor(128 + g * (x[3:] - 128) + 0.5)])
-        xs.append(np.clip(x, 0, 255))
+        x, f, o = augment_one(fr.x.astype(np.float64), fr.floor, fr.obstacle, rng, extra)
+        xs.append(x)
         fs.append(f)
         obs.append(o)
     torch, _ = torch_modules()
@@ -558,7 +629,8 @@ def augment(frames, idx, rng):
     return t(xs), t(fs), t(obs)
 
 
-def run_phase(name, net, frames, epochs, lr, pos_weight, rng, first_epoch, total_epochs, after_step=None):
+def run_phase(name, net, frames, epochs, lr, pos_weight, rng, first_epoch, total_epochs, after_step=None,
+              extra=()):
     """Adam (cosine-decayed learning rate) on the class-balanced soft BCE:
     per cell, pos_weight·floor·softplus(−z) + obstacle·softplus(z), over
     the batch's weight pos_weight·floor + obstacle."""
@@ -572,7 +644,7 @@ def run_phase(name, net, frames, epochs, lr, pos_weight, rng, first_epoch, total
         loss_sum = weight_sum = 0.0
         conf = np.zeros(4)  # tp, fn, fp, tn
         for idx in batches(frames, rng):
-            x, f, o = augment(frames, idx, rng)
+            x, f, o = augment(frames, idx, rng, extra)
             for group in opt.param_groups:
                 group['lr'] = lr * 0.5 * (1 + math.cos(math.pi * step / steps))
             z = net(x)
@@ -606,6 +678,10 @@ def train(args):
     rng = np.random.default_rng(args.seed)
     t_start = time.time()
 
+    extra = tuple(a for a in (args.augment or '').split(',') if a)
+    for a in extra:
+        if a not in AUGMENTS:
+            sys.exit(f'--augment: {a!r} is none of {",".join(AUGMENTS)}')
     dirs, per_dir, frames = load_dirs(args.data)
     floor = sum(fr.floor.sum() for fr in frames)
     obstacle = sum(fr.obstacle.sum() for fr in frames)
@@ -621,13 +697,13 @@ def train(args):
         sys.exit('--epochs must be at least 1')
 
     fnet = make_float_net(ARCH)
-    run_phase('float', fnet, frames, float_epochs, FLOAT_LR, pos_weight, rng, 1, args.epochs)
+    run_phase('float', fnet, frames, float_epochs, FLOAT_LR, pos_weight, rng, 1, args.epochs, extra=extra)
 
     folded, w_scale, b_scale, shifts, logit_scale = calibrate(fnet, frames, ARCH)
     print(f'calibrated: shifts {shifts}, logit scale {logit_scale:.1f} per float logit unit', flush=True)
     qnet = make_qat_net(ARCH, folded, w_scale, b_scale, shifts, logit_scale)
     run_phase('quantised', qnet, frames, qat_epochs, QAT_LR, pos_weight, rng,
-              float_epochs + 1, args.epochs, after_step=qnet.clamp_)
+              float_epochs + 1, args.epochs, after_step=qnet.clamp_, extra=extra)
 
     # The integer logits of the (unaugmented) training frames by the numpy
     # forward, which the float32 forward of training must equal exactly.
@@ -653,6 +729,8 @@ def train(args):
         'torch': torch.__version__, 'pos_weight': round(float(pos_weight), 6),
         'train': {k: round(v, 6) if isinstance(v, float) else v for k, v in m.items()},
     }
+    if extra:
+        provenance['augment'] = ['flip', 'gain'] + list(extra)
     model = qnet.export(threshold, provenance)
     validate(model)
     write_model(model, args.out)
@@ -686,6 +764,9 @@ def main():
                    help=f'epochs in all, the last third quantisation-aware (default {DEFAULT_EPOCHS})')
     p.add_argument('--seed', type=int, default=1)
     p.add_argument('--threads', type=int, default=2)
+    p.add_argument('--augment', default='',
+                   help='augmentations beyond flips and the exposure gain, comma-separated: '
+                        + ','.join(AUGMENTS) + ' (default none)')
     p.add_argument('--check', metavar='MODEL', help='verify MODEL and report its accuracy on --data')
     p.add_argument('--dump-logits', metavar='FILE',
                    help='with --check: the first frame\'s logits, little-endian i32, row by row')
