@@ -329,10 +329,7 @@ impl Sequence {
             None => None,
             Some(path) => Some(load_label(path, front.width, front.height)?),
         };
-        let front = match self.attitudes.get(&files.name) {
-            Some(&a) => front.taken_at(a),
-            None => front,
-        };
+        let front = front.taken_at(self.attitudes.get(&files.name).copied());
         Ok(LoadedFrame {
             name: files.name.clone(),
             front,

@@ -69,9 +69,9 @@ impl Frame {
         self
     }
 
-    /// The same frame taken at `attitude`.
-    pub fn taken_at(mut self, attitude: Attitude) -> Frame {
-        self.attitude = Some(attitude);
+    /// The same frame taken at `attitude` (None: not known).
+    pub fn taken_at(mut self, attitude: Option<Attitude>) -> Frame {
+        self.attitude = attitude;
         self
     }
 

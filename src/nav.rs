@@ -79,10 +79,12 @@ pub fn bottom_region(
     bottom_band_region(mask, width, height, 1, is_floor)
 }
 
-/// The rows a hand-drawn label's floor may stop short of the bottom edge
-/// and still reach it: max(2, ⌊height/40⌋), the free-space profile's gap
-/// (its region is seeded from the bottom that many rows plus one).
-pub fn label_edge_rows(height: usize) -> usize {
+/// The gap of an image `height` rows high, max(2, ⌊height/40⌋) (the
+/// free-space profile's too): `bottom-columns` ends a column's floor at a
+/// run of that many obstacle rows, and a hand-drawn label's floor may stop
+/// that many rows short of the bottom edge and still reach it (its region
+/// is seeded from the bottom that many rows plus one).
+pub fn gap_rows(height: usize) -> usize {
     (height / 40).max(2)
 }
 
@@ -197,7 +199,7 @@ pub fn floor_region(
         FloorRegion::All => mask,
         FloorRegion::BottomConnected => bottom_region(&mask, width, height, |v| v == 255),
         FloorRegion::BottomColumns => {
-            let columns = column_free_space(&mask, width, height, (height / 40).max(2));
+            let columns = column_free_space(&mask, width, height, gap_rows(height));
             bottom_region(&columns, width, height, |v| v == 255)
         }
         FloorRegion::BelowHorizon => {
@@ -217,11 +219,11 @@ pub fn navigate(mask: &[u8], width: u32, height: u32, params: &NavParams) -> Nav
 }
 
 /// The way a label says: as `navigate`, but its floor may stop up to
-/// `label_edge_rows` short of the bottom edge and still count as the
+/// `gap_rows` short of the bottom edge and still count as the
 /// drone's (hand-drawn polygons seldom reach the last row exactly).
 pub fn navigate_label(label: &[u8], width: u32, height: u32, params: &NavParams) -> Navigation {
     let (w, h) = (width as usize, height as usize);
-    let rows = label_edge_rows(h) + 1;
+    let rows = gap_rows(h) + 1;
     let region = bottom_band_region(label, w, h, rows, |v| v == 255);
     navigate_region(region, width, params)
 }
@@ -453,7 +455,7 @@ mod tests {
             "........",
         ];
         let (m3, _, _) = grid(&short[..7]);
-        assert_eq!(label_edge_rows(7), 2);
+        assert_eq!(gap_rows(7), 2);
         assert_eq!(navigate_label(&m3, w, 7, &p).decision, Decision::Stop);
         // A label reaching the edge decides as navigate does.
         let (full, _, _) = grid(&["....####", "....####", "########"]);

@@ -453,7 +453,7 @@ impl Engine {
     /// The segmentation of a run's buffers, laid out for a frame of the
     /// plan's width and `h` rows (the plan's own height, or the whole
     /// frame's when the plan is a band's), for a frame captured and taken
-    /// at `taken`.
+    /// as the pair says (its capture time and attitude).
     fn segmentation(
         &self,
         plan: &Plan,

@@ -203,10 +203,7 @@ impl Station {
                 FrameUse::Front => jobs.push(Job::Front {
                     // The attitude navdata gave last: the camera is fixed
                     // to the body (for the below-horizon floor region).
-                    frame: match self.pilot.attitude() {
-                        Some(a) => picture.to_frame().taken_at(a),
-                        None => picture.to_frame(),
-                    },
+                    frame: picture.to_frame().taken_at(self.pilot.attitude()),
                     stamp: Stamp {
                         arrival: now,
                         captured,
